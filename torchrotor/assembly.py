@@ -1,0 +1,220 @@
+"""Eq. (17): the coupled shaft/disk/bearing system in complex rotating coordinates.
+
+Coordinates Z = [Z_S1 (NS1) | Z_S2 (NS2) | Z_D1 (ND) | ... | Z_DM (ND)], Z = Q_V + j Q_W
+(shaft) and Z_D = Q_xi + j Q_eta (disks).  For every rotor of the batch,
+
+    M Z'' + (C0 + Omega C1) Z' + (K0 + Omega K1 + Omega^2 K2) Z = 0,
+
+  M  = [[M_t + R_d, -M_SD], [-M_SD^T, M_D]]            (M_t translational, R_d diametral)
+  C0 = sum_b (c - j c_x) Phi_b^T Phi_b                  (bearing damping)
+  C1 = j (2 M_t + 2 R_d - R_p)                          (Coriolis + gyroscopic; R_p polar)
+  K0 = E I, k G A, K_D elastic + sum_b (k - j k_x) Phi_b^T Phi_b
+  K1 = sum_b (c_x + j c) Phi_b^T Phi_b                  (damping seen from the rotating frame)
+  K2 = -M_t + R_p - R_d + K_D centrifugal,  -M_SD off the diagonal
+
+The matrices that do not depend on the speed are built once per geometry; `at(omega)` only
+recombines them.  docs/theory.md derives every block from the energies.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+
+from .basis.paper import PaperShaftBasis
+from .batch import RotorBatch
+from .bearing import BearingMatrices, bearing_matrices
+from .disk import DiskMatrices, disk_matrices
+from .shaft import ShaftMatrices, shaft_matrices
+
+
+def shaft_basis(batch: RotorBatch):
+    """The admissible functions the rotors' basis family asks for."""
+    b = batch.basis
+    if b.family == "paper":
+        return PaperShaftBasis(b.bending, b.shear, batch.length)
+    raise NotImplementedError(f"basis.family = {b.family!r} is not available yet (only 'paper')")
+
+
+@dataclass(frozen=True)
+class DofLayout:
+    n_bending: int
+    n_shear: int
+    n_disks: int
+    n_disk_modes: int
+
+    @property
+    def n_shaft(self) -> int:
+        return self.n_bending + self.n_shear
+
+    @property
+    def n(self) -> int:
+        return self.n_shaft + self.n_disks * self.n_disk_modes
+
+    @property
+    def bending(self) -> slice:
+        return slice(0, self.n_bending)
+
+    @property
+    def shear(self) -> slice:
+        return slice(self.n_bending, self.n_shaft)
+
+    def disk(self, i: int) -> slice:
+        start = self.n_shaft + i * self.n_disk_modes
+        return slice(start, start + self.n_disk_modes)
+
+
+def _blockdiag(blocks: torch.Tensor) -> torch.Tensor:
+    """(B, M, n, n) -> (B, M n, M n)."""
+    B, M, n, _ = blocks.shape
+    out = blocks.new_zeros(B, M * n, M * n)
+    for i in range(M):
+        out[:, i * n:(i + 1) * n, i * n:(i + 1) * n] = blocks[:, i]
+    return out
+
+
+@dataclass
+class SystemMatrices:
+    """Eq. (17) for a batch of rotors, split by the power of Omega (B, N, N)."""
+
+    layout: DofLayout
+    mass: torch.Tensor            # real symmetric
+    damping: torch.Tensor         # C0, complex
+    gyroscopic: torch.Tensor      # C1, complex
+    stiffness: torch.Tensor       # K0, complex
+    stiffness_1: torch.Tensor     # K1, complex
+    stiffness_2: torch.Tensor     # K2, complex
+    shaft: ShaftMatrices
+    disks: DiskMatrices
+    bearings: BearingMatrices
+    basis: object
+    batch: RotorBatch
+
+    def at(self, omega: torch.Tensor):
+        """(M, C, K) at spin speeds omega (rad/s), shape (B, S) or (S,) -> (B, S, N, N)."""
+        om = _speeds(omega, len(self.batch), self.mass.device)[..., None, None].to(torch.complex128)
+        M = self.mass[:, None].to(torch.complex128).expand(-1, om.shape[1], -1, -1)
+        C = self.damping[:, None] + om * self.gyroscopic[:, None]
+        K = self.stiffness[:, None] + om * self.stiffness_1[:, None] + om**2 * self.stiffness_2[:, None]
+        return M, C, K
+
+    # -- the blocks, summed over substructures -------------------------------------------
+    def _shaft_blocks(self):
+        L = self.layout
+        s, d = self.shaft, self.disks
+        Mt = s.translational_mass + d.translational_mass
+        Rd = torch.zeros_like(Mt)
+        Rp = torch.zeros_like(Mt)
+        Rd[:, L.bending, L.bending] = s.diametral_inertia + d.diametral_inertia
+        Rp[:, L.bending, L.bending] = s.polar_inertia + d.polar_inertia
+        Ks = torch.zeros_like(Mt)
+        Ks[:, L.bending, L.bending] = s.bending_stiffness
+        Ks[:, L.shear, L.shear] = s.shear_stiffness
+        # disk coupling G (B, M ND, NS), zero on the shear columns
+        B = Mt.shape[0]
+        G = Mt.new_zeros(B, L.n_disks * L.n_disk_modes, L.n_shaft)
+        G[:, :, L.bending] = self.disks.coupling.reshape(B, -1, L.n_bending)
+        return Mt, Rd, Rp, Ks, G
+
+    def real_form(self, omega: torch.Tensor):
+        """The real 2N-coordinate form, written from the energies in real coordinates.
+
+        q = [Q_V (NS), Q_W (NS), Q_xi (M ND), Q_eta (M ND)];  T = 1/2 q'^T M q' + q'^T N q
+        + 1/2 q^T P q, so Lagrange gives M q'' + (N - N^T + C_b) q' + (K - P + K_b) q = 0.
+        Independent of the complex reduction above, so comparing the two checks it.
+        """
+        L = self.layout
+        Mt, Rd, Rp, Ks, G = self._shaft_blocks()
+        br = self.bearings
+        dk = self.disks
+        om = _speeds(omega, len(self.batch), Mt.device)[..., None, None]    # (B, S, 1, 1)
+        ns, nd = L.n_shaft, L.n_disks * L.n_disk_modes
+        n2 = 2 * ns + 2 * nd
+        B, S = om.shape[:2]
+        v, w = slice(0, ns), slice(ns, 2 * ns)
+        xi, eta = slice(2 * ns, 2 * ns + nd), slice(2 * ns + nd, n2)
+        ex = lambda a: a[:, None].expand(B, S, *a.shape[1:])  # noqa: E731
+        Mt, Rd, Rp, Ks, G = map(ex, (Mt, Rd, Rp, Ks, G))
+        MD, KDe, KDc = (ex(_blockdiag(t)) for t in (dk.mass, dk.elastic, dk.centrifugal))
+        Kk, Kx, Cc, Cx = (ex(t) for t in (br.stiffness, br.cross_stiffness, br.damping, br.cross_damping))
+        z = lambda: Mt.new_zeros(B, S, n2, n2)  # noqa: E731
+        M, N, P, K, C = z(), z(), z(), z(), z()
+        GT = G.transpose(-1, -2)
+        # kinetic: mass
+        M[..., v, v] = M[..., w, w] = Mt + Rd
+        M[..., xi, xi] = M[..., eta, eta] = MD
+        M[..., xi, v] = M[..., eta, w] = -G
+        M[..., v, xi] = M[..., w, eta] = -GT
+        # kinetic: terms linear in velocity (Coriolis, gyroscopic, disk-shaft)
+        N[..., v, w] = -om * (Mt + Rd)
+        N[..., w, v] = om * (Mt + Rd - Rp)
+        N[..., eta, v] = -om * G
+        N[..., xi, w] = om * G
+        N[..., v, eta] = -om * GT
+        N[..., w, xi] = om * GT
+        # kinetic: quadratic in displacement (centrifugal)
+        P[..., v, v] = P[..., w, w] = om**2 * (Mt + Rd - Rp)
+        P[..., xi, v] = P[..., eta, w] = om**2 * G
+        P[..., v, xi] = P[..., w, eta] = om**2 * GT
+        # potential: shaft strain, plate strain + centrifugal membrane stress
+        K[..., v, v] = K[..., w, w] = Ks
+        K[..., xi, xi] = K[..., eta, eta] = KDe + om**2 * KDc
+        # bearings, eq. (11)
+        K[..., v, v] += Kk + om * Cx
+        K[..., w, w] += Kk + om * Cx
+        K[..., v, w] += Kx - om * Cc
+        K[..., w, v] -= Kx - om * Cc
+        C[..., v, v] = C[..., w, w] = Cc
+        C[..., v, w] = Cx
+        C[..., w, v] = -Cx
+        return M, N - N.transpose(-1, -2) + C, K - P
+
+
+def _speeds(omega, n_batch: int, device) -> torch.Tensor:
+    om = torch.as_tensor(omega, dtype=torch.float64, device=device)
+    if om.dim() == 0:
+        om = om[None]
+    if om.dim() == 1:
+        om = om[None].expand(n_batch, -1)
+    if om.shape[0] != n_batch or om.dim() != 2:
+        raise ValueError(f"speeds must have shape (S,) or ({n_batch}, S), got {tuple(om.shape)}")
+    if not torch.isfinite(om).all():
+        raise ValueError(f"speeds must be finite, got {om.flatten().tolist()[:8]}")
+    return om
+
+
+def assemble(batch: RotorBatch) -> SystemMatrices:
+    """Build the speed-independent parts of eq. (17) for every rotor of the batch."""
+    basis = shaft_basis(batch)
+    bs = batch.basis
+    layout = DofLayout(bs.bending, bs.shear, batch.n_disks, bs.disk)
+    shaft = shaft_matrices(batch, basis)
+    disks = disk_matrices(batch, basis, bs.disk)
+    bearings = bearing_matrices(batch, basis)
+    sysm = SystemMatrices(layout, *([None] * 6), shaft, disks, bearings, basis, batch)
+    Mt, Rd, Rp, Ks, G = sysm._shaft_blocks()
+    B, N, ns = len(batch), layout.n, layout.n_shaft
+    real = lambda: Mt.new_zeros(B, N, N)  # noqa: E731
+    M, K0, K2 = real(), real(), real()
+    sh, dd = slice(0, ns), slice(ns, N)
+    M[:, sh, sh] = Mt + Rd
+    M[:, dd, dd] = _blockdiag(disks.mass)
+    M[:, dd, sh] = -G
+    M[:, sh, dd] = -G.transpose(1, 2)
+    K0[:, sh, sh] = Ks
+    K0[:, dd, dd] = _blockdiag(disks.elastic)
+    K2[:, sh, sh] = -Mt + Rp - Rd
+    K2[:, dd, dd] = _blockdiag(disks.centrifugal)
+    K2[:, dd, sh] = -G
+    K2[:, sh, dd] = -G.transpose(1, 2)
+    j = 1j
+    cplx = lambda a: a.to(torch.complex128)  # noqa: E731
+    big = lambda a: torch.nn.functional.pad(a, (0, N - ns, 0, N - ns))  # noqa: E731
+    br = bearings
+    sysm.mass = M
+    sysm.damping = big(cplx(br.damping) - j * br.cross_damping)
+    sysm.gyroscopic = j * cplx(big(2 * Mt + 2 * Rd - Rp))
+    sysm.stiffness = cplx(K0) + big(cplx(br.stiffness) - j * br.cross_stiffness)
+    sysm.stiffness_1 = big(cplx(br.cross_damping) + j * br.damping)
+    sysm.stiffness_2 = cplx(K2)
+    return sysm

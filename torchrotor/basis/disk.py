@@ -1,0 +1,271 @@
+"""Clamped-free one-nodal-diameter modes of an annular Kirchhoff plate (paper 2.3, 3.1, 4.1, App. A).
+
+The disk is clamped to a rigid hub at r = a and free at r = b.  Only modes with one nodal
+diameter couple with shaft bending, so every mode is w = R(r) cos(theta) with
+
+    R(r) = A J1(x) + B Y1(x) + C I1(x) + D K1(x),   x = beta r / b,   beta^4 = omega^2 rho h b^4 / D.
+
+I1 grows and K1 decays like e^{+-x}, so the coefficients are stored scaled (``DiskModes.coefficients``):
+
+    R(r) = c0 J1(x) + c1 Y1(x) + c2 e^{x - beta} ive(1, x) + c3 e^{x_a - x} kve(1, x),   x_a = beta a / b,
+
+i.e. C = c2 e^{-beta} and D = c3 e^{x_a}.  Both exponential factors are <= 1 on [a, b], which keeps
+the 4x4 boundary-condition system well conditioned for any number of nodal circles.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+from scipy.special import comb, ive, jv, kve, yv
+
+__all__ = [
+    "DiskMatrices",
+    "DiskModes",
+    "centrifugal_stress_resultants",
+    "clamped_free_betas",
+    "disk_modes",
+]
+
+# Root scan in t = beta (1 - a/b): roots are roughly pi apart in t (beam-like for narrow annuli),
+# so a step of 0.02 cannot jump over a pair.  det ~ beta^8 -> 0 as beta -> 0 without changing sign.
+_SCAN_START = 0.1
+_SCAN_STEP = 0.02
+_SCAN_CHUNK = 2000
+_SCAN_MAX_T = 1.0e4
+_RTOL = 4 * np.finfo(float).eps  # brentq's tightest allowed relative tolerance
+_NORM_QUAD = 256  # Gauss-Legendre points for the normalisation integrals in x
+
+
+def _basis(x, beta, x_a, k: int) -> np.ndarray:
+    """k-th x-derivative of the four scaled basis functions, stacked on a new last axis."""
+    x = np.asarray(x, dtype=float)
+    j = np.arange(k + 1)
+    orders = 1 - k + 2 * j
+    # d^k Z_1/dx^k = 2^-k sum_j binom(k, j) (+-1)^j Z_{1-k+2j}, with the scale factors applied after.
+    weights = comb(k, j) / 2.0**k
+    alternating = weights * (-1.0) ** j
+    xe = x[..., None]
+    d_j = (alternating * jv(orders, xe)).sum(-1)
+    d_y = (alternating * yv(orders, xe)).sum(-1)
+    d_i = np.exp(x - beta) * (weights * ive(orders, xe)).sum(-1)
+    d_k = (-1.0) ** k * np.exp(x_a - x) * (weights * kve(orders, xe)).sum(-1)
+    return np.stack([d_j, d_y, d_i, d_k], axis=-1)
+
+
+def _bc_matrix(beta, radius_ratio: float, poisson_ratio: float) -> np.ndarray:
+    """Boundary-condition matrix (..., 4, 4) in x, each row scaled to unit norm."""
+    beta = np.asarray(beta, dtype=float)
+    nu = poisson_ratio
+    x_a = radius_ratio * beta
+    inner = [_basis(x_a, beta, x_a, k) for k in range(2)]
+    r0, r1, r2, r3 = (_basis(beta, beta, x_a, k) for k in range(4))
+    x = beta[..., None]
+    moment = r2 + nu * (r1 / x - r0 / x**2)
+    shear = r3 + r2 / x - (3.0 - nu) * r1 / x**2 + (3.0 - nu) * r0 / x**3
+    rows = np.stack([inner[0], inner[1], moment, shear], axis=-2)
+    # Positive row scaling leaves the sign of det (and the null space) unchanged.
+    return rows / np.linalg.norm(rows, axis=-1, keepdims=True)
+
+
+def _bc_determinant(beta, radius_ratio: float, poisson_ratio: float):
+    return np.linalg.det(_bc_matrix(beta, radius_ratio, poisson_ratio))
+
+
+def _check_ratio_nu(radius_ratio: float, poisson_ratio: float) -> None:
+    if not 0.0 < radius_ratio < 1.0:
+        raise ValueError(f"radius ratio a/b must lie in (0, 1), got {radius_ratio}")
+    if not -1.0 < poisson_ratio < 0.5 + 1e-12:
+        raise ValueError(f"Poisson's ratio must lie in (-1, 0.5], got {poisson_ratio}")
+
+
+@functools.lru_cache(maxsize=256)
+def _unit_modes(radius_ratio: float, poisson_ratio: float, n_modes: int):
+    """Roots beta_n and scaled coefficients with int_{x_a}^{beta} R^2 x dx = 1 and int R x^2 dx > 0.
+
+    The scan grid does not depend on n_modes, so the first k roots are identical for any n_modes >= k.
+    """
+    eps, nu = radius_ratio, poisson_ratio
+    width = 1.0 - eps
+    f = functools.partial(_bc_determinant, radius_ratio=eps, poisson_ratio=nu)
+    betas: list[float] = []
+    t0 = _SCAN_START
+    while len(betas) < n_modes:
+        if t0 > _SCAN_MAX_T:
+            raise RuntimeError("clamped-free root scan did not find enough roots")
+        grid = (t0 + _SCAN_STEP * np.arange(_SCAN_CHUNK + 1)) / width
+        det = f(grid)
+        for i in np.nonzero(np.signbit(det[:-1]) != np.signbit(det[1:]))[0]:
+            root = brentq(lambda s: float(f(s)), grid[i], grid[i + 1], xtol=1e-15, rtol=_RTOL, maxiter=200)
+            betas.append(root)
+            if len(betas) == n_modes:
+                break
+        t0 += _SCAN_STEP * _SCAN_CHUNK
+
+    nodes, weights = np.polynomial.legendre.leggauss(_NORM_QUAD)
+    coefficients = np.empty((n_modes, 4))
+    for n, beta in enumerate(betas):
+        _, _, vt = np.linalg.svd(_bc_matrix(beta, eps, nu))
+        c = vt[-1]
+        x_a = eps * beta
+        x = 0.5 * (beta - x_a) * (nodes + 1.0) + x_a
+        w = 0.5 * (beta - x_a) * weights
+        values = _basis(x, beta, x_a, 0) @ c
+        c = c / np.sqrt(np.dot(w, values**2 * x))
+        if np.dot(w, values * x**2) < 0.0:
+            c = -c
+        coefficients[n] = c
+    betas_arr = np.array(betas, dtype=float)
+    betas_arr.setflags(write=False)
+    coefficients.setflags(write=False)
+    return betas_arr, coefficients
+
+
+def _cached_unit_modes(radius_ratio: float, poisson_ratio: float, n_modes: int):
+    radius_ratio, poisson_ratio = float(radius_ratio), float(poisson_ratio)
+    n_modes = int(n_modes)
+    if n_modes < 0:
+        raise ValueError(f"n_modes must be >= 0, got {n_modes}")
+    _check_ratio_nu(radius_ratio, poisson_ratio)
+    return _unit_modes(radius_ratio, poisson_ratio, n_modes)
+
+
+def clamped_free_betas(radius_ratio: float, poisson_ratio: float, n_modes: int) -> np.ndarray:
+    """Frequency parameters beta_n (n = 0, 1, ... nodal circles), ascending, for inner/outer radius a/b."""
+    betas, _ = _cached_unit_modes(radius_ratio, poisson_ratio, n_modes)
+    return betas.copy()
+
+
+def centrifugal_stress_resultants(r, inner_radius, outer_radius, density, thickness, poisson_ratio):
+    """Plane-stress resultants (N_r, N_theta) of the spinning annulus, in N/m per (rad/s)^2.
+
+    Appendix A of the paper with Omega = 1: zero radial displacement at r = a, traction-free at r = b.
+    """
+    r = np.asarray(r, dtype=float)
+    a, b, nu = float(inner_radius), float(outer_radius), float(poisson_ratio)
+    scale = float(density) * float(thickness) / 8.0
+    denominator = (1.0 + nu) * b**2 + (1.0 - nu) * a**2
+    c1 = ((1.0 + nu) * (3.0 + nu) * b**4 + (1.0 - nu**2) * a**4) / denominator
+    c2 = b**2 * a**2 * ((1.0 - nu) * (3.0 + nu) * b**2 - (1.0 - nu**2) * a**2) / denominator
+    n_r = scale * (-(3.0 + nu) * r**2 + c1 + c2 / r**2)
+    n_theta = scale * (-(1.0 + 3.0 * nu) * r**2 + c1 - c2 / r**2)
+    return n_r, n_theta
+
+
+# eq=False: the fields are arrays, so value equality/hashing would be ill-defined.
+@dataclass(frozen=True, eq=False)
+class DiskMatrices:
+    """Modal matrices of one disk (theta already integrated); (n, n) or (n,), float64."""
+
+    mass: np.ndarray  # pi rho h int R_i R_j r dr (identity for mass-normalised modes)
+    elastic: np.ndarray  # plate bending stiffness (diag(omega^2) for exact modes)
+    centrifugal: np.ndarray  # geometric stiffness per Omega^2
+    moment: np.ndarray  # pi rho h int R_i r^2 dr, couples the disk to the shaft slope
+
+
+@dataclass(frozen=True, eq=False)
+class DiskModes:
+    """Clamped-free one-nodal-diameter modes of an annular plate, mass-normalised.
+
+    ``coefficients[n] = (c0, c1, c2, c3)`` in the scaled form of the module docstring:
+    R_n(r) = c0 J1(x) + c1 Y1(x) + c2 e^{x-beta_n} ive(1, x) + c3 e^{x_a-x} kve(1, x), x = beta_n r/b,
+    x_a = beta_n a/b, normalised so that pi rho h int_a^b R_n^2 r dr = 1 and int_a^b R_n r^2 dr > 0.
+    """
+
+    inner_radius: float
+    outer_radius: float
+    thickness: float
+    density: float
+    youngs_modulus: float
+    poisson_ratio: float
+    betas: np.ndarray  # (n,)
+    coefficients: np.ndarray  # (n, 4)
+
+    @property
+    def n_modes(self) -> int:
+        return int(np.shape(self.betas)[0])
+
+    @property
+    def flexural_rigidity(self) -> float:
+        return self.youngs_modulus * self.thickness**3 / (12.0 * (1.0 - self.poisson_ratio**2))
+
+    @property
+    def omegas(self) -> np.ndarray:
+        """Natural frequencies at rest, rad/s."""
+        betas = np.asarray(self.betas, dtype=float)
+        stiffness_per_mass = self.flexural_rigidity / (self.density * self.thickness)
+        return betas**2 / self.outer_radius**2 * np.sqrt(stiffness_per_mass)
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        return self.omegas / (2.0 * np.pi)
+
+    def radial(self, r, derivative: int = 0) -> np.ndarray:
+        """d^k R_n / dr^k (k = ``derivative`` in 0..3, units 1/m^k times R); shape (n,) + shape(r)."""
+        if derivative not in (0, 1, 2, 3):
+            raise ValueError(f"derivative must be 0, 1, 2 or 3, got {derivative}")
+        r = np.asarray(r, dtype=float)
+        betas = np.asarray(self.betas, dtype=float).reshape((-1,) + (1,) * r.ndim)
+        x = betas * r / self.outer_radius
+        x_a = betas * (self.inner_radius / self.outer_radius)
+        basis = _basis(x, betas, x_a, derivative)
+        coefficients = np.asarray(self.coefficients, dtype=float).reshape((-1,) + (1,) * r.ndim + (4,))
+        return (basis * coefficients).sum(-1) * (betas / self.outer_radius) ** derivative
+
+    def matrices(self, n_quad: int = 64) -> DiskMatrices:
+        """Modal mass, elastic, centrifugal (per Omega^2) and moment arrays by Gauss-Legendre on [a, b]."""
+        a, b, nu = self.inner_radius, self.outer_radius, self.poisson_ratio
+        rho_h = self.density * self.thickness
+        nodes, weights = np.polynomial.legendre.leggauss(int(n_quad))
+        r = 0.5 * (b - a) * (nodes + 1.0) + a
+        w = 0.5 * (b - a) * weights * r  # includes the polar Jacobian r
+        r0, r1, r2 = (self.radial(r, k) for k in range(3))
+        p = r1 / r - r0 / r**2
+        lap = r2 + p
+        n_r, n_theta = centrifugal_stress_resultants(r, a, b, self.density, self.thickness, nu)
+
+        def gram(f, g):
+            return np.pi * (f * w) @ g.T
+
+        mass = rho_h * gram(r0, r0)
+        elastic = self.flexural_rigidity * (
+            gram(lap, lap) - (1.0 - nu) * (gram(r2, p) + gram(p, r2)) + 2.0 * (1.0 - nu) * gram(p, p)
+        )
+        centrifugal = gram(n_r * r1, r1) + gram(n_theta * r0 / r**2, r0)
+        moment = np.pi * rho_h * (r0 * w) @ r
+        return DiskMatrices(mass=mass, elastic=elastic, centrifugal=centrifugal, moment=moment)
+
+
+def disk_modes(
+    inner_radius: float,
+    outer_radius: float,
+    thickness: float,
+    density: float,
+    youngs_modulus: float,
+    poisson_ratio: float,
+    n_modes: int,
+) -> DiskModes:
+    """Lowest ``n_modes`` clamped-free one-nodal-diameter modes (n = 0, 1, ... nodal circles)."""
+    a, b = float(inner_radius), float(outer_radius)
+    h, rho, e, nu = float(thickness), float(density), float(youngs_modulus), float(poisson_ratio)
+    for name, value in (("inner_radius", a), ("thickness", h), ("density", rho), ("youngs_modulus", e)):
+        if not value > 0.0:
+            raise ValueError(f"{name} must be positive, got {value}")
+    if not b > a:
+        raise ValueError(f"outer_radius must exceed inner_radius, got a={a}, b={b}")
+    betas, unit = _cached_unit_modes(a / b, nu, n_modes)
+    # int R^2 r dr = (b/beta)^2 int R^2 x dx, so this scaling makes pi rho h int R^2 r dr = 1.
+    scale = betas / (b * np.sqrt(np.pi * rho * h))
+    return DiskModes(
+        inner_radius=a,
+        outer_radius=b,
+        thickness=h,
+        density=rho,
+        youngs_modulus=e,
+        poisson_ratio=nu,
+        betas=betas.copy(),
+        coefficients=unit * scale[:, None],
+    )

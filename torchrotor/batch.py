@@ -1,0 +1,106 @@
+"""RotorBatch: many rotors of one layout as float64 tensors with a leading batch dimension."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import torch
+
+from .rotor import Rotor, RotorValidationError
+
+
+def _t(values, device) -> torch.Tensor:
+    return torch.tensor(values, dtype=torch.float64, device=device)
+
+
+@dataclass
+class RotorBatch:
+    """B rotors that share a layout (counts of sections, disks, bearings; basis sizes).
+
+    Every tensor is (B, count) in SI units; `rotors` keeps the validated descriptions.
+    """
+
+    rotors: tuple[Rotor, ...]
+    device: torch.device = field(default_factory=lambda: torch.device("cpu"))
+
+    def __post_init__(self):
+        if not self.rotors:
+            raise RotorValidationError("rotors", "[]", "a batch needs at least one rotor")
+        layout = self.rotors[0].layout()
+        for i, r in enumerate(self.rotors[1:], start=1):
+            if r.layout() != layout:
+                raise RotorValidationError(f"rotors[{i}]", r.name or "<rotor>",
+                                           "has a different layout (counts, basis, options) from rotors[0]")
+        dev = self.device = torch.device(self.device)
+        R = self.rotors
+        self.length = _t([r.length for r in R], dev)
+        sec = [[(s.start, s.end, s.outer_radius, s.inner_radius) for s in r.sections] for r in R]
+        self.section_start, self.section_end, self.section_outer, self.section_inner = _t(sec, dev).unbind(-1)
+        mats = [[r.section_material(i) for i in range(len(r.sections))] for r in R]
+        self.section_density = _t([[m.density for m in ms] for ms in mats], dev)
+        self.section_youngs = _t([[m.youngs_modulus for m in ms] for ms in mats], dev)
+        self.section_shear_modulus = _t([[m.shear_modulus for m in ms] for ms in mats], dev)
+        self.section_shear_coefficient = _t([list(r.shear_coefficients()) for r in R], dev)
+        nd = len(R[0].disks)
+        disk = [[(d.position, d.hub_radius, d.rim_radius, d.thickness) for d in r.disks] for r in R]
+        dm = [[r.disk_material(i) for i in range(nd)] for r in R]
+        shape = (len(R), nd)
+        self.disk_position, self.disk_hub, self.disk_rim, self.disk_thickness = (
+            _t(disk, dev).unbind(-1) if nd else [torch.zeros(shape, dtype=torch.float64, device=dev)] * 4)
+        self.disk_density = _t([[m.density for m in ms] for ms in dm], dev).reshape(shape)
+        self.disk_youngs = _t([[m.youngs_modulus for m in ms] for ms in dm], dev).reshape(shape)
+        self.disk_poisson = _t([[m.poisson_ratio for m in ms] for ms in dm], dev).reshape(shape)
+        nb = len(R[0].bearings)
+        brg = [[(b.position, b.k, b.k_cross, b.c, b.c_cross) for b in r.bearings] for r in R]
+        bshape = (len(R), nb)
+        cols = _t(brg, dev).unbind(-1) if nb else [torch.zeros(bshape, dtype=torch.float64, device=dev)] * 5
+        self.bearing_position, self.bearing_k, self.bearing_k_cross, self.bearing_c, self.bearing_c_cross = cols
+
+    @classmethod
+    def stack(cls, rotors: Sequence[Rotor] | Rotor, device="cpu") -> "RotorBatch":
+        if isinstance(rotors, Rotor):
+            rotors = [rotors]
+        return cls(tuple(rotors), torch.device(device))
+
+    def __len__(self) -> int:
+        return len(self.rotors)
+
+    @property
+    def basis(self):
+        return self.rotors[0].basis
+
+    @property
+    def n_disks(self) -> int:
+        return len(self.rotors[0].disks)
+
+    @property
+    def n_bearings(self) -> int:
+        return len(self.rotors[0].bearings)
+
+    @property
+    def paper_shear_scaling(self) -> bool:
+        return self.rotors[0].paper_shear_scaling
+
+    # derived section properties (B, n_sections)
+    @property
+    def section_area(self) -> torch.Tensor:
+        return torch.pi * (self.section_outer**2 - self.section_inner**2)
+
+    @property
+    def section_second_moment(self) -> torch.Tensor:
+        return torch.pi * (self.section_outer**4 - self.section_inner**4) / 4
+
+    # rigid-body properties of the disks (B, n_disks), thin-plate kinematics as in the paper
+    @property
+    def disk_mass(self) -> torch.Tensor:
+        return self.disk_density * self.disk_thickness * torch.pi * (self.disk_rim**2 - self.disk_hub**2)
+
+    @property
+    def disk_polar_inertia(self) -> torch.Tensor:
+        """J_x = rho h pi (b^4 - a^4) / 2 about the spin axis."""
+        return self.disk_density * self.disk_thickness * torch.pi * (self.disk_rim**4 - self.disk_hub**4) / 2
+
+    @property
+    def disk_diametral_inertia(self) -> torch.Tensor:
+        """J_y = J_x / 2 (thin plate)."""
+        return self.disk_polar_inertia / 2

@@ -1,0 +1,206 @@
+"""Modes: the solved natural modes of a batch of rotors at a list of speeds.
+
+Every per-mode quantity has shape (B, S, n_modes): B rotors, S speeds.  Frequencies are the
+DAMPED natural frequencies (imaginary parts of the eigenvalues), in Hz:
+
+  rotating_hz   Im(lambda) / 2 pi in the rotating frame of eq. (17), signed (the paper's omega)
+  shaft_view_hz rotating_hz + Omega / 2 pi, eq. (18): the whirl seen by a stationary observer;
+                forward whirl > 0, backward < 0 (this is the sign `whirl` reports)
+  disk_view_hz  (..., 2): |omega| + Omega and ||omega| - Omega|, eq. (21)
+
+Modes are ordered by |shaft_view_hz|, backward before forward at equal magnitude.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+TWO_PI = 2 * np.pi
+
+
+@dataclass
+class Modes:
+    eigenvalues: torch.Tensor   # (B, S, m) complex, rotating frame, 1/s
+    vectors: torch.Tensor       # (B, S, N, m) complex generalised coordinates Z of each mode
+    omega: torch.Tensor         # (B, S) spin speed, rad/s
+    system: object              # SystemMatrices they came from
+
+    @classmethod
+    def from_eig(cls, lam, Z, omega, system) -> "Modes":
+        # unit norm, largest coordinate real and positive: a reproducible phase
+        Z = Z / torch.linalg.vector_norm(Z, dim=-2, keepdim=True)
+        big = torch.gather(Z, -2, Z.abs().argmax(dim=-2, keepdim=True))
+        Z = Z * (big.conj() / big.abs())
+        f0 = (lam.imag + omega[..., None]) / TWO_PI
+        whirl = torch.sign(torch.where(f0.abs() < 1e-9 * (1 + omega[..., None].abs()), 0.0, f0))
+        # |f0| on a 1e-7 Hz grid so that a pair equal up to round-off sorts by whirl
+        key = torch.round(f0.abs() * 1e7) * 4 + (whirl + 1)
+        order = torch.argsort(key, dim=-1, stable=True)
+        lam = torch.gather(lam, -1, order)
+        Z = torch.gather(Z, -1, order[..., None, :].expand_as(Z))
+        return cls(lam, Z, omega, system)
+
+    # -- selection -------------------------------------------------------------------------
+    @property
+    def n_modes(self) -> int:
+        return self.eigenvalues.shape[-1]
+
+    def select(self, index: torch.Tensor) -> "Modes":
+        """Keep the modes index (B, S, k) (or (k,)) in that order."""
+        index = torch.as_tensor(index, device=self.eigenvalues.device)
+        if index.dim() == 1:
+            index = index.expand(*self.eigenvalues.shape[:2], -1)
+        lam = torch.gather(self.eigenvalues, -1, index)
+        Z = torch.gather(self.vectors, -1, index[..., None, :].expand(*self.vectors.shape[:-1], -1))
+        return Modes(lam, Z, self.omega, self.system)
+
+    def lowest(self, n: int, whirl: str | None = None) -> "Modes":
+        """The n lowest modes by |shaft-view frequency|; whirl='forward'/'backward' keeps one kind.
+
+        Rigid-body modes of a free rotor (zero shaft-view frequency) count as neither.
+        """
+        if whirl is None:
+            if n > self.n_modes:
+                raise ValueError(f"asked for {n} modes, the system has {self.n_modes}")
+            return self.select(torch.arange(n, device=self.eigenvalues.device))
+        sign = {"forward": 1.0, "backward": -1.0}[whirl]
+        keep = self.whirl == sign
+        counts = keep.sum(-1)
+        if int(counts.min()) < n:
+            raise ValueError(f"only {int(counts.min())} {whirl} modes in some member/speed, asked for {n}")
+        # stable sort puts the kept modes first, in their existing order
+        order = torch.argsort((~keep).to(torch.int8), dim=-1, stable=True)[..., :n]
+        return self.select(order)
+
+    # -- frequencies, damping ----------------------------------------------------------------
+    @property
+    def spin_hz(self) -> torch.Tensor:
+        return self.omega[..., None] / TWO_PI
+
+    @property
+    def rotating_hz(self) -> torch.Tensor:
+        """Damped natural frequency in the rotating frame, Im(lambda)/2pi, signed (Hz)."""
+        return self.eigenvalues.imag / TWO_PI
+
+    @property
+    def shaft_view_hz(self) -> torch.Tensor:
+        """Eq. (18): rotating_hz + Omega/2pi, stationary observer of the shaft; forward > 0."""
+        return self.rotating_hz + self.spin_hz
+
+    whirl_hz = shaft_view_hz
+
+    @property
+    def whirl(self) -> torch.Tensor:
+        """+1 forward, -1 backward (sign of shaft_view_hz), 0 for a non-whirling mode."""
+        f0 = self.shaft_view_hz
+        tol = 1e-9 * (1 + self.spin_hz.abs())
+        return torch.sign(torch.where(f0.abs() < tol, 0.0, f0))
+
+    @property
+    def disk_view_hz(self) -> torch.Tensor:
+        """Eq. (21): the two branches |omega| + Omega and ||omega| - Omega| (..., 2), Hz."""
+        w = self.rotating_hz.abs()
+        return torch.stack([w + self.spin_hz, (w - self.spin_hz).abs()], dim=-1)
+
+    @property
+    def stationary_eigenvalues(self) -> torch.Tensor:
+        """lambda + j Omega: the eigenvalues a stationary observer of the shaft sees."""
+        return self.eigenvalues + 1j * self.omega[..., None]
+
+    @property
+    def damping_ratio(self) -> torch.Tensor:
+        """-Re(lambda) / |lambda_stationary| (the real part is the same in both frames)."""
+        lam = self.stationary_eigenvalues
+        return -lam.real / lam.abs().clamp_min(torch.finfo(torch.float64).tiny)
+
+    @property
+    def log_decrement(self) -> torch.Tensor:
+        """-2 pi Re(lambda) / |Im(lambda_stationary)|; inf for a non-oscillating mode."""
+        lam = self.stationary_eigenvalues
+        return -TWO_PI * lam.real / lam.imag.abs()
+
+    @property
+    def unstable(self) -> torch.Tensor:
+        return self.eigenvalues.real > 1e-9 * self.eigenvalues.abs()
+
+    # -- energies ---------------------------------------------------------------------------
+    @property
+    def part_names(self) -> list[str]:
+        return ["shaft_bending", "shaft_shear", "bearings"] + [f"disk_{i + 1}" for i in range(self.system.layout.n_disks)]
+
+    def strain_energy_fractions(self) -> torch.Tensor:
+        """Share of each mode's potential energy per part (B, S, m, parts), rows sum to 1.
+
+        Parts: shaft bending (E I), shaft shear (k G A), bearings (direct k), and each disk's
+        plate strain + centrifugal membrane energy.  Rigid-body modes of a free rotor have
+        no strain energy and give NaN.
+        """
+        sysm, L = self.system, self.system.layout
+        Z = self.vectors
+        quad = lambda K, z: torch.einsum("bij,bsim,bsjm->bsm", K.to(z.dtype), z.conj(), z).real  # noqa: E731
+        zb, zs, zsh = Z[..., L.bending, :], Z[..., L.shear, :], Z[..., : L.n_shaft, :]
+        parts = [quad(sysm.shaft.bending_stiffness, zb), quad(sysm.shaft.shear_stiffness, zs),
+                 quad(sysm.bearings.stiffness, zsh)]
+        om2 = (self.omega**2)[..., None, None]
+        for i in range(L.n_disks):
+            zd = Z[..., L.disk(i), :]
+            KD = sysm.disks.elastic[:, i][:, None] + om2 * sysm.disks.centrifugal[:, i][:, None]
+            parts.append(torch.einsum("bsij,bsim,bsjm->bsm", KD.to(zd.dtype), zd.conj(), zd).real)
+        E = torch.stack(parts, dim=-1)
+        return E / E.sum(-1, keepdim=True)
+
+    # -- mode shapes ---------------------------------------------------------------------------
+    def shaft_deflection(self, x, part: str = "total") -> torch.Tensor:
+        """Complex deflection v + j w of the shaft at x (P,) or (B, P) metres: (B, S, m, P).
+
+        part: 'total', 'bending' or 'shear'.  Rotating-frame amplitude of each mode.
+        """
+        sysm, L = self.system, self.system.layout
+        x = torch.as_tensor(x, dtype=torch.float64, device=self.vectors.device)
+        if x.dim() == 1:
+            x = x.expand(len(sysm.batch), -1)
+        Z = self.vectors
+        u = 0
+        if part in ("total", "bending"):
+            u = u + torch.einsum("bip,bsim->bsmp", sysm.basis.bending(x).to(Z.dtype), Z[..., L.bending, :])
+        if part in ("total", "shear"):
+            u = u + torch.einsum("bip,bsim->bsmp", sysm.basis.shear(x).to(Z.dtype), Z[..., L.shear, :])
+        if part not in ("total", "bending", "shear"):
+            raise ValueError(f"part must be 'total', 'bending' or 'shear', got {part!r}")
+        return u
+
+    def disk_deflection(self, disk: int, r) -> torch.Tensor:
+        """Complex amplitude of the one-nodal-diameter deflection of disk `disk` (0-based) at
+        radii r (P,) in metres, relative to the disk frame: u_D = Re(conj(.) e^{j theta}) ...
+        returned as Phi_D(r) Z_D, shape (B, S, m, P).  Zero for rigid disks (ND = 0)."""
+        sysm, L = self.system, self.system.layout
+        r = np.asarray(r, dtype=np.float64)
+        B, S, _, m = self.vectors.shape
+        if L.n_disk_modes == 0:
+            return self.vectors.new_zeros(B, S, m, r.size)
+        phi = np.stack([sysm.disks.modes[b][disk].radial(r) for b in range(B)])   # (B, ND, P)
+        phi_t = torch.as_tensor(phi, device=self.vectors.device).to(self.vectors.dtype)
+        return torch.einsum("bip,bsim->bsmp", phi_t, self.vectors[..., L.disk(disk), :])
+
+    # -- reporting -----------------------------------------------------------------------------
+    def table(self, member: int = 0, speed: int = 0, n: int = 15, whirl: str | None = "forward") -> list[dict]:
+        """Rows for the n lowest modes of one rotor at one speed (plain Python numbers)."""
+        sel = self.lowest(n, whirl) if (whirl or n < self.n_modes) else self
+        idx = (member, speed)
+        fr = sel.strain_energy_fractions()[idx]
+        rows = []
+        for k in range(sel.n_modes):
+            w = int(sel.whirl[idx][k])
+            rows.append({
+                "mode": k + 1,
+                "shaft_view_hz": float(sel.shaft_view_hz[idx][k]),
+                "rotating_hz": float(sel.rotating_hz[idx][k]),
+                "disk_view_hz": [float(v) for v in sel.disk_view_hz[idx][k]],
+                "whirl": {1: "forward", -1: "backward", 0: "none"}[w],
+                "damping_ratio": float(sel.damping_ratio[idx][k]),
+                "log_decrement": float(sel.log_decrement[idx][k]),
+                "strain_energy": {name: float(v) for name, v in zip(self.part_names, fr[k])},
+            })
+        return rows

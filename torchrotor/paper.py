@@ -1,0 +1,72 @@
+"""The paper's convergence study (Tables 1-3) and a side-by-side comparison with ours."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .rotor import Rotor
+from .solve import solve
+
+# (NS1, NS2, ND) -> the paper's 15 lowest frequencies at rest (Hz), as printed.
+TABLE_1 = {
+    (10, 10, 2): [16.0, 25.9, 40.9, 52.5, 60.0, 67.4, 84.2, 87.3, 94.5, 111.4, 121.2, 142.6, 235.8, 349.8, 563.6],
+    (15, 10, 2): [15.3, 23.9, 39.9, 52.1, 59.2, 64.2, 67.9, 76.8, 80.3, 102.9, 115.3, 135.2, 177.3, 224.3, 295.0],
+    (20, 10, 2): [15.2, 23.3, 39.7, 52.0, 58.5, 63.3, 67.7, 76.6, 79.9, 101.6, 114.6, 131.0, 169.8, 189.2, 270.6],
+    (22, 10, 2): [15.2, 23.0, 39.6, 51.8, 58.5, 63.3, 67.7, 76.3, 79.9, 100.3, 112.8, 128.0, 168.0, 188.2, 268.0],
+    (24, 10, 2): [15.1, 23.0, 39.6, 51.7, 58.5, 63.2, 67.7, 76.1, 79.6, 97.9, 111.8, 127.5, 167.5, 187.3, 262.4],
+    (26, 10, 2): [15.1, 23.0, 39.6, 51.7, 58.4, 63.2, 67.6, 76.1, 79.6, 97.5, 111.3, 127.5, 167.4, 187.2, 262.3],
+}
+TABLE_2 = {
+    (26, 0, 2): [15.102, 22.990, 39.575, 51.711, 58.445, 63.205, 67.627, 76.109, 79.642, 97.490, 111.32, 127.48, 167.41, 187.24, 262.32],
+    (26, 5, 2): [15.102, 22.989, 39.575, 51.711, 58.445, 63.205, 67.627, 76.109, 79.641, 97.485, 111.32, 127.48, 167.40, 187.23, 262.32],
+    (26, 10, 2): [15.102, 22.989, 39.574, 51.711, 58.444, 63.204, 67.625, 76.108, 79.641, 97.483, 111.32, 127.47, 167.39, 187.22, 262.29],
+    (26, 15, 2): [15.102, 22.988, 39.574, 51.711, 58.444, 63.204, 67.625, 76.108, 79.641, 97.483, 111.32, 127.47, 167.39, 187.21, 262.27],
+}
+TABLE_3 = {
+    (26, 10, 0): [15.114, 22.990, 39.777, 53.048, 58.866, 66.937, 70.302, 98.743, 128.68, 157.05, 183.51, 265.38, 322.72, 350.82, 375.18],
+    (26, 10, 1): [15.102, 22.989, 39.574, 51.711, 58.445, 63.205, 67.625, 76.108, 79.642, 97.485, 111.32, 127.48, 167.46, 187.30, 262.51],
+    (26, 10, 2): [15.102, 22.989, 39.574, 51.711, 58.444, 63.204, 67.625, 76.108, 79.641, 97.483, 111.32, 127.47, 167.39, 187.22, 262.29],
+    (26, 10, 5): [15.102, 22.989, 39.574, 51.711, 58.444, 63.204, 67.625, 76.108, 79.641, 97.483, 111.32, 127.47, 167.39, 187.22, 262.28],
+}
+TABLES = {1: TABLE_1, 2: TABLE_2, 3: TABLE_3}
+
+
+@dataclass
+class TableRow:
+    sizes: tuple[int, int, int]     # (NS1, NS2, ND)
+    dof: int                        # real degrees of freedom, 2 (NS1 + NS2 + 4 ND)
+    ours_hz: np.ndarray             # 15 lowest forward frequencies at rest
+    paper_hz: np.ndarray
+
+    @property
+    def relative_error(self) -> np.ndarray:
+        return (self.ours_hz - self.paper_hz) / self.paper_hz
+
+    @property
+    def rms_error(self) -> float:
+        return float(np.sqrt(np.mean(self.relative_error**2)))
+
+
+def convergence_table(rotor: Rotor, table: int, paper_shear_scaling: bool = False, n: int = 15) -> list[TableRow]:
+    """Our frequencies for every row of the paper's Table `table` (1, 2 or 3), at rest."""
+    rows = []
+    base = rotor.replace(paper_shear_scaling=paper_shear_scaling)
+    for sizes, paper in TABLES[table].items():
+        r = base.with_basis(bending=sizes[0], shear=sizes[1], disk=sizes[2])
+        f = solve(r, rpm=[0.0]).lowest(n, "forward").shaft_view_hz[0, 0].cpu().numpy()
+        dof = 2 * (sizes[0] + sizes[1] + len(r.disks) * sizes[2])
+        rows.append(TableRow(sizes, dof, f, np.array(paper[:n])))
+    return rows
+
+
+def format_table(rows: list[TableRow], digits: int = 3) -> str:
+    """Ours above the paper's, row by row, with the rms relative difference."""
+    lines = []
+    for row in rows:
+        ns1, ns2, nd = row.sizes
+        head = f"{row.dof:4d} {ns1:3d} {ns2:3d} {nd:2d}"
+        lines.append(f"{head}  ours  " + " ".join(f"{v:8.{digits}f}" for v in row.ours_hz))
+        lines.append(f"{'':15}paper " + " ".join(f"{v:8.{digits}f}" for v in row.paper_hz)
+                     + f"   rms {100 * row.rms_error:.2f} %")
+    return "\n".join(lines)

@@ -1,0 +1,58 @@
+"""The shaft substructure: eqs. (6)-(7) in matrices.
+
+Bending deflection v1 = Phi1 Q_V1 (slope theta = v1'), shear deflection v2 = Phi2 Q_V2,
+total v = v1 + v2 (and the same for w).  Energies per unit length:
+  kinetic    1/2 rho A |u_dot + j Omega u|^2                     (translation, u = v + j w)
+           + 1/2 rho I |s_dot + j Omega s|^2                    (rotation, s = v1' + j w1')
+           + rho I Omega^2 (1 - |s|^2) - rho I Omega Im(conj(s) s_dot)   (spin, J_p = 2 rho I)
+  potential  1/2 E I |v1''|^2 + 1/2 k G A |v2'|^2
+docs/theory.md derives the complex form; here are the integrals it needs.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+
+from .batch import RotorBatch
+from .quadrature import section_rule
+
+
+@dataclass
+class ShaftMatrices:
+    """Integrals over the shaft (B, n, n), coordinates [Q_1 (bending, NS1) | Q_2 (shear, NS2)]."""
+
+    translational_mass: torch.Tensor   # int rho A [Phi1 Phi2]^T [Phi1 Phi2] dx      (NS, NS)
+    diametral_inertia: torch.Tensor    # int rho I Phi1'^T Phi1' dx                  (NS1, NS1)
+    polar_inertia: torch.Tensor        # int 2 rho I Phi1'^T Phi1' dx                (NS1, NS1)
+    bending_stiffness: torch.Tensor    # int E I Phi1''^T Phi1'' dx                  (NS1, NS1)
+    shear_stiffness: torch.Tensor      # int k G A Phi2'^T Phi2' dx                  (NS2, NS2)
+
+
+def _gram(weight: torch.Tensor, a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """int weight a^T b: weight (B, Q), a (B, m, Q), b (B, n, Q) -> (B, m, n)."""
+    return torch.einsum("bq,biq,bjq->bij", weight, a, b)
+
+
+def shaft_matrices(batch: RotorBatch, basis, order: int = 16) -> ShaftMatrices:
+    x, w, sec = section_rule(batch.section_start, batch.section_end, basis.quadrature_subintervals(), order)
+    area = batch.section_area[:, sec]
+    inertia = batch.section_second_moment[:, sec]
+    rho = batch.section_density[:, sec]
+    EI = batch.section_youngs[:, sec] * inertia
+    kGA = batch.section_shear_coefficient[:, sec] * batch.section_shear_modulus[:, sec] * area
+    if batch.paper_shear_scaling:
+        # The paper's Table 2 behaves as if kGA were S^2 larger (a derivative taken in x/S).
+        kGA = kGA * batch.length[:, None] ** 2
+    phi = torch.cat([basis.bending(x, 0), basis.shear(x, 0)], dim=1)
+    slope = basis.bending(x, 1)
+    curvature = basis.bending(x, 2)
+    shear_strain = basis.shear(x, 1)
+    rotary = w * rho * inertia
+    return ShaftMatrices(
+        translational_mass=_gram(w * rho * area, phi, phi),
+        diametral_inertia=_gram(rotary, slope, slope),
+        polar_inertia=2 * _gram(rotary, slope, slope),
+        bending_stiffness=_gram(w * EI, curvature, curvature),
+        shear_stiffness=_gram(w * kGA, shear_strain, shear_strain),
+    )
