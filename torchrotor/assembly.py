@@ -187,7 +187,7 @@ def assemble(batch: RotorBatch) -> SystemMatrices:
     """Build the speed-independent parts of eq. (17) for every rotor of the batch."""
     basis = shaft_basis(batch)
     bs = batch.basis
-    layout = DofLayout(bs.bending, bs.shear, batch.n_disks, bs.disk)
+    layout = DofLayout(basis.n_bending, basis.n_shear, batch.n_disks, bs.disk)
     shaft = shaft_matrices(batch, basis)
     disks = disk_matrices(batch, basis, bs.disk)
     bearings = bearing_matrices(batch, basis)

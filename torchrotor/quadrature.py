@@ -8,8 +8,7 @@ import torch
 def section_rule(start: torch.Tensor, end: torch.Tensor, n_sub: int, order: int = 16):
     """Nodes and weights on every section [start, end] (B, n_sec), each split into n_sub equal parts.
 
-    Returns x (B, Q), w (B, Q) and section (Q,), the section index of each node (the layout
-    is shared by the batch, so it is one vector).
+    Returns x (B, Q), w (B, Q) and section (B, Q), the section index of each node.
     """
     t, wt = np.polynomial.legendre.leggauss(order)
     # reference nodes on [0, 1] for n_sub subintervals
@@ -22,4 +21,4 @@ def section_rule(start: torch.Tensor, end: torch.Tensor, n_sub: int, order: int 
     w = span[..., None] * refw_t
     n_sec = start.shape[-1]
     section = torch.arange(n_sec, device=start.device).repeat_interleave(len(ref))
-    return x.flatten(-2), w.flatten(-2), section
+    return x.flatten(-2), w.flatten(-2), section.expand(start.shape[0], -1)

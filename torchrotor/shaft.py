@@ -15,7 +15,6 @@ from dataclasses import dataclass
 import torch
 
 from .batch import RotorBatch
-from .quadrature import section_rule
 
 
 @dataclass
@@ -34,13 +33,14 @@ def _gram(weight: torch.Tensor, a: torch.Tensor, b: torch.Tensor) -> torch.Tenso
     return torch.einsum("bq,biq,bjq->bij", weight, a, b)
 
 
-def shaft_matrices(batch: RotorBatch, basis, order: int = 16) -> ShaftMatrices:
-    x, w, sec = section_rule(batch.section_start, batch.section_end, basis.quadrature_subintervals(), order)
-    area = batch.section_area[:, sec]
-    inertia = batch.section_second_moment[:, sec]
-    rho = batch.section_density[:, sec]
-    EI = batch.section_youngs[:, sec] * inertia
-    kGA = batch.section_shear_coefficient[:, sec] * batch.section_shear_modulus[:, sec] * area
+def shaft_matrices(batch: RotorBatch, basis) -> ShaftMatrices:
+    x, w, sec = basis.quadrature(batch)
+    at = lambda prop: torch.gather(prop, 1, sec)  # noqa: E731  (section property at each node)
+    area = at(batch.section_area)
+    inertia = at(batch.section_second_moment)
+    rho = at(batch.section_density)
+    EI = at(batch.section_youngs) * inertia
+    kGA = at(batch.section_shear_coefficient) * at(batch.section_shear_modulus) * area
     if batch.paper_shear_scaling:
         # The paper's Table 2 behaves as if kGA were S^2 larger (a derivative taken in x/S).
         kGA = kGA * batch.length[:, None] ** 2

@@ -16,6 +16,8 @@ import numpy as np
 import torch
 from scipy.optimize import brentq
 
+from ..quadrature import section_rule
+
 
 @lru_cache(maxsize=None)
 def free_free_roots(n_elastic: int) -> tuple[float, ...]:
@@ -129,6 +131,11 @@ class PaperShaftBasis:
     def shear(self, x: torch.Tensor, derivative: int = 0) -> torch.Tensor:
         return self._eval(self._shear, x, derivative)
 
-    def quadrature_subintervals(self) -> int:
-        """Gauss subintervals per section: enough for the highest wave number on any section."""
-        return 2 + (self.n_bending + self.n_shear) // 3
+    def quadrature(self, batch, order: int = 16):
+        """Gauss nodes x (B, Q), weights w (B, Q) and section index (B, Q) for the shaft integrals.
+
+        The functions are smooth, so each section is split into equal parts, enough for the
+        highest wave number on any section.
+        """
+        n_sub = 2 + (self.n_bending + self.n_shear) // 3
+        return section_rule(batch.section_start, batch.section_end, n_sub, order)
