@@ -7,6 +7,9 @@ halves give Z = L^{-T} y.  The transformed matrices are formed once per geometry
 """
 from __future__ import annotations
 
+import os
+import threading
+from concurrent.futures import ThreadPoolExecutor
 from typing import Sequence
 
 import torch
@@ -52,6 +55,40 @@ class StateSpace:
         return torch.linalg.solve_triangular(L.transpose(-1, -2), y, upper=True)
 
 
+_POOL: ThreadPoolExecutor | None = None
+_POOL_LOCK = threading.Lock()
+
+
+def _workers() -> int:
+    return max(1, min(os.cpu_count() or 1, torch.get_num_threads()))
+
+
+def eig(A: torch.Tensor, workers: int | None = None):
+    """torch.linalg.eig over a batch (..., n, n), using every core on the CPU.
+
+    LAPACK's geev is sequential per matrix and a batched call does not spread the batch over
+    cores, so the batch is split into one chunk per core, each run by one thread with one
+    intra-op thread (about 2x on 2 cores, measured in benchmarks/).  On a GPU it is one call.
+    """
+    workers = workers or _workers()
+    flat = A.reshape(-1, *A.shape[-2:])
+    if A.device.type != "cpu" or workers == 1 or flat.shape[0] < 2:
+        return torch.linalg.eig(A)
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is None or _POOL._max_workers < workers:
+            _POOL = ThreadPoolExecutor(workers, thread_name_prefix="torchrotor-eig")
+        threads = torch.get_num_threads()
+        torch.set_num_threads(1)
+        try:
+            parts = list(_POOL.map(torch.linalg.eig, flat.tensor_split(workers)))
+        finally:
+            torch.set_num_threads(threads)
+    lam = torch.cat([p[0] for p in parts]).reshape(A.shape[:-1])
+    vec = torch.cat([p[1] for p in parts]).reshape(A.shape)
+    return lam, vec
+
+
 def _as_batch(rotors, device) -> RotorBatch:
     if isinstance(rotors, RotorBatch):
         return rotors
@@ -74,7 +111,7 @@ def solve(rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices, rpm=Non
     om = _speeds(speeds_rad_s(rpm, omega).to(system.mass.device), len(system.batch), system.mass.device)
     state = StateSpace(system)
     A = state.matrix(om)
-    lam, vec = torch.linalg.eig(A)
+    lam, vec = eig(A)
     N = system.layout.n
     Z = state.coordinates(vec[..., :N, :])
     return Modes.from_eig(lam, Z, om, system)
