@@ -33,7 +33,10 @@ def shaft_basis(batch: RotorBatch):
     b = batch.basis
     if b.family == "paper":
         return PaperShaftBasis(b.bending, b.shear, batch.length)
-    raise NotImplementedError(f"basis.family = {b.family!r} is not available yet (only 'paper')")
+    if b.family == "local":
+        from .basis.local import LocalShaftBasis
+        return LocalShaftBasis(batch)
+    raise NotImplementedError(f"basis.family = {b.family!r} is not available (only 'paper' and 'local')")
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,104 @@
+"""Results: mode shapes, energy split, views, and the CLI."""
+import json
+
+import numpy as np
+import pytest
+import torch
+
+import torchrotor as tr
+from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
+from torchrotor.cli import main
+
+from conftest import PAPER_ROTOR
+
+STEEL = Material(7800.0, 2.1e11, 0.3)
+
+
+def test_pinned_beam_first_mode_shape_is_a_half_sine():
+    L = 2.0
+    rotor = Rotor(material=STEEL, sections=(Section(0.0, L, 0.05),),
+                  bearings=(Bearing(0.0, 1e13), Bearing(L, 1e13)), basis=Basis(30, 30, 0))
+    first = tr.solve(rotor, rpm=[0.0]).lowest(1, "forward")
+    x = torch.linspace(0, L, 41)
+    u = first.shaft_deflection(x)[0, 0, 0]
+    u = u / u[20]                                  # real-valued, unit at mid-span
+    # exact Timoshenko pinned-pinned mode is sin(pi x / L); the basis converges slowly at
+    # supports (about 1/NS1), so 1e-2 is what 30 functions give
+    assert (u.imag.abs().max() < 1e-9)
+    assert (u.real - torch.sin(torch.pi * x / L)).abs().max() < 1e-2
+    # bending + shear parts add up to the total
+    total = first.shaft_deflection(x, "bending") + first.shaft_deflection(x, "shear")
+    assert (total - first.shaft_deflection(x)).abs().max() < 1e-14
+
+
+def test_disk_dominated_mode_on_a_rigid_shaft_has_the_plate_shape():
+    stiff = Material(7800.0, 2.1e16, 0.3)
+    a, b = 0.05, 0.4
+    rotor = Rotor(material=stiff, sections=(Section(0.0, 0.2, a),), disks=(Disk(0.1, a, b, 0.01, material=STEEL),),
+                  bearings=(Bearing(0.0, 1e14), Bearing(0.2, 1e14)), basis=Basis(6, 2, 3))
+    modes = tr.solve(rotor, rpm=[0.0])
+    first = modes.lowest(1, "forward")
+    shares = first.strain_energy_fractions()[0, 0, 0]
+    assert shares[first.part_names.index("disk_1")] > 0.999      # the disk holds the strain energy
+    r = np.linspace(a, b, 30)
+    w = first.disk_deflection(0, r)[0, 0, 0].numpy()
+    plate = modes.system.disks.modes[0][0].radial(r)[0]          # the first clamped-free mode
+    w = w / w[-1] * plate[-1]
+    assert np.abs(w - plate).max() < 1e-6 * np.abs(plate).max()
+
+
+def test_views_follow_eqs_18_and_21(paper_rotor):
+    rotor = paper_rotor.with_basis(bending=12, shear=4)
+    m = tr.solve(rotor, rpm=[3000.0])
+    spin = 50.0
+    assert torch.allclose(m.shaft_view_hz, m.rotating_hz + spin, atol=1e-12)
+    dv = m.disk_view_hz
+    assert torch.allclose(dv[..., 0], m.rotating_hz.abs() + spin, atol=1e-12)
+    assert torch.allclose(dv[..., 1], (m.rotating_hz.abs() - spin).abs(), atol=1e-12)
+    # ordering by |shaft view| and whirl = its sign
+    f = m.shaft_view_hz.abs()[0, 0]
+    assert torch.all(f[1:] >= f[:-1] - 1e-6)
+    assert torch.equal(m.whirl, torch.sign(m.shaft_view_hz))
+    fwd, bwd = m.lowest(5, "forward"), m.lowest(5, "backward")
+    assert (fwd.shaft_view_hz > 0).all() and (bwd.shaft_view_hz < 0).all()
+
+
+def test_damping_ratio_and_log_decrement_agree(paper_rotor):
+    m = tr.solve(paper_rotor.with_basis(bending=12, shear=4), rpm=[0.0]).lowest(10, "forward")
+    zeta, delta = m.damping_ratio, m.log_decrement
+    # delta = 2 pi zeta / sqrt(1 - zeta^2) for an underdamped mode
+    assert torch.allclose(delta, 2 * torch.pi * zeta / torch.sqrt(1 - zeta**2), rtol=1e-10)
+    assert (zeta > 0).all()
+
+
+def test_strain_energy_fractions_sum_to_one(paper_rotor):
+    m = tr.solve(paper_rotor.with_basis(bending=12, shear=4), rpm=[0.0, 3000.0]).lowest(10, "forward")
+    E = m.strain_energy_fractions()
+    assert torch.allclose(E.sum(-1), torch.ones(()), atol=1e-12) and (E >= -1e-12).all()
+    assert E.shape[-1] == len(m.part_names) == 3 + 4
+
+
+def test_cli_modes_prints_the_table(capsys):
+    assert main(["modes", str(PAPER_ROTOR), "-n", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "14.8794" in out and "damped" in out          # pinned 26/10/2 first frequency
+
+
+def test_cli_json_and_rigid_disks(capsys):
+    assert main(["modes", str(PAPER_ROTOR), "--rigid-disks", "--rpm", "0", "-n", "2", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["basis"]["disk"] == 0
+    assert abs(data["modes"][0]["shaft_view_hz"] - 14.8902221) < 1e-6    # Table 3, ND = 0
+
+
+def test_cli_bad_file_exits_2_naming_the_field(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(PAPER_ROTOR.read_text().replace("outer_radius = 0.769", "outer_raduis = 0.769", 1))
+    assert main(["modes", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "outer_raduis" in err and "bad.toml" in err
+
+
+def test_cli_missing_file_exits_2(capsys):
+    assert main(["modes", "no/such/rotor.toml"]) == 2
+    assert "no/such/rotor.toml" in capsys.readouterr().err
