@@ -204,3 +204,16 @@ class Modes:
                 "strain_energy": {name: float(v) for name, v in zip(self.part_names, fr[k])},
             })
         return rows
+
+    def residual(self) -> torch.Tensor:
+        """Backward error of each mode in the full eq. (17), (B, S, m):
+        |(lambda^2 M + lambda C + K) Z| / ((|lambda|^2 |M| + |lambda| |C| + |K|) |Z|), Frobenius
+        norms for the matrices.  Round-off level (~1e-15) for the full solve; an a-posteriori
+        error indicator for the reduced one."""
+        M, C, K = self.system.at(self.omega)
+        lam = self.eigenvalues[..., None, :]                       # (B, S, 1, m)
+        Z = self.vectors
+        r = lam**2 * (M @ Z) + lam * (C @ Z) + K @ Z
+        nrm = lambda A: torch.linalg.matrix_norm(A)[..., None]  # noqa: E731
+        scale = (lam.abs().squeeze(-2) ** 2 * nrm(M) + lam.abs().squeeze(-2) * nrm(C) + nrm(K))
+        return torch.linalg.vector_norm(r, dim=-2) / (scale * torch.linalg.vector_norm(Z, dim=-2))

@@ -1,9 +1,16 @@
 """One solve: eq. (17) as a first-order problem, eigenvalues by torch.linalg.eig.
 
-With M = L L^T (Cholesky) and Z = L^{-T} y the system becomes y'' + C~ y' + K~ y = 0, and
-    d/dt [y; y'] = [[0, I], [-K~, -C~]] [y; y'],
-whose eigenvalues are those of eq. (17) (rotating frame) and whose eigenvectors' upper
-halves give Z = L^{-T} y.  The transformed matrices are formed once per geometry.
+Full solve.  With M = L L^T (Cholesky) and Z = L^{-T} y the system becomes
+y'' + C~ y' + K~ y = 0, and d/dt [y; y'] = [[0, I], [-K~, -C~]] [y; y'], whose eigenvalues
+are those of eq. (17) (rotating frame) and whose eigenvectors' upper halves give Z.
+
+Reduced solve (`cutoff_hz=`).  Project eq. (17) onto the lowest m modes Psi of the undamped,
+non-rotating system (K_r Psi = M Psi diag(w^2), real symmetric: batched eigh), m = every mode
+below `margin * cutoff_hz`.  Psi^T M Psi = I, and the small complex problem with
+Psi^T C(Omega) Psi and Psi^T K(Omega) Psi is solved at every speed with the same Psi (it does
+not depend on speed).  `Modes.residual()` says how well each mode solves the full problem.
+
+Either way the matrices that do not depend on speed are transformed once per geometry.
 """
 from __future__ import annotations
 
@@ -23,14 +30,18 @@ RPM = 2 * torch.pi / 60.0
 
 
 class StateSpace:
-    """Speed-independent pieces of the state matrix of one SystemMatrices."""
+    """Speed-independent pieces of the state matrix of M Z'' + C(Omega) Z' + K(Omega) Z = 0."""
 
-    def __init__(self, system: SystemMatrices):
-        self.system = system
-        self.chol = torch.linalg.cholesky(system.mass).to(torch.complex128)   # (B, N, N)
+    def __init__(self, mass, damping, gyroscopic, stiffness, stiffness_1, stiffness_2, chol=None):
+        self.chol = (torch.linalg.cholesky(mass) if chol is None else chol).to(torch.complex128)
         t = self._congruence
-        self.C0, self.C1 = t(system.damping), t(system.gyroscopic)
-        self.K0, self.K1, self.K2 = t(system.stiffness), t(system.stiffness_1), t(system.stiffness_2)
+        self.C0, self.C1 = t(damping), t(gyroscopic)
+        self.K0, self.K1, self.K2 = t(stiffness), t(stiffness_1), t(stiffness_2)
+
+    @classmethod
+    def of(cls, system: SystemMatrices) -> "StateSpace":
+        return cls(system.mass, system.damping, system.gyroscopic, system.stiffness,
+                   system.stiffness_1, system.stiffness_2)
 
     def _congruence(self, X: torch.Tensor) -> torch.Tensor:
         """L^{-1} X L^{-T}."""
@@ -53,6 +64,93 @@ class StateSpace:
         """Z = L^{-T} y for the upper half y (B, S, N, m)."""
         L = self.chol[:, None].expand(y.shape[0], y.shape[1], -1, -1)
         return torch.linalg.solve_triangular(L.transpose(-1, -2), y, upper=True)
+
+    def solve(self, omega: torch.Tensor):
+        lam, vec = eig(self.matrix(omega))
+        return lam, self.coordinates(vec[..., : self.chol.shape[-1], :])
+
+
+class ModalReduction:
+    """The lowest undamped, non-rotating modes of each rotor of a SystemMatrices.
+
+    The reference problem is M psi w^2 = K_r psi with K_r the real part of K0 (shaft, disks,
+    direct bearing stiffness; cross-coupling and damping are left to the projected problem).
+    """
+
+    def __init__(self, system: SystemMatrices, cutoff_hz: float, margin: float = 4.0, min_modes: int = 4,
+                 enrich: bool = True):
+        if not cutoff_hz > 0:
+            raise ValueError(f"cutoff_hz = {cutoff_hz}: must be a positive frequency")
+        M = system.mass
+        Kr = system.stiffness.real
+        Kr = 0.5 * (Kr + Kr.transpose(-1, -2))
+        hz, shapes = _generalized_eigh(Kr, M)
+        n = M.shape[-1]
+        # one m for the whole batch (tensors are rectangular): the largest count asked for
+        m = min(n, max(int((hz < margin * cutoff_hz).sum(-1).max()), min_modes))
+        shapes = shapes[..., :m]
+        extra = []
+        if enrich and m < n:
+            # Two things the truncated modes miss.  (1) Bearing damping acts at points and
+            # needs the local flexibility there: add the (shifted) static deflections under
+            # unit bearing forces.  (2) Spin stiffens the disks (K_centrifugal couples their
+            # plate modes) and couples them to the shaft slope: keep every disk coordinate.
+            ns = system.layout.n_shaft
+            shift = (2 * torch.pi * cutoff_hz) ** 2
+            if system.batch.n_bearings:
+                x_b = system.batch.bearing_position
+                phi_b = torch.cat([system.basis.bending(x_b), system.basis.shear(x_b)], dim=1)
+                F = torch.nn.functional.pad(phi_b, (0, 0, 0, n - ns))
+                extra.append(torch.linalg.solve(Kr + shift * M, F))
+            if system.batch.n_disks:
+                # (3) the disks' gyroscopic moments act on the shaft slope at the disks: static
+                # deflections under unit moments there
+                slope = system.basis.bending(system.batch.disk_position, 1)
+                F = torch.nn.functional.pad(slope, (0, 0, 0, n - system.layout.n_bending))
+                extra.append(torch.linalg.solve(Kr + shift * M, F))
+            if n > ns:
+                extra.append(torch.eye(n, dtype=M.dtype, device=M.device)[:, ns:].expand(M.shape[0], -1, -1))
+        if extra:
+            Q = _m_orthonormal(torch.cat([shapes] + extra, dim=-1), M)
+            hz, V = _generalized_eigh(Q.transpose(-1, -2) @ Kr @ Q, Q.transpose(-1, -2) @ M @ Q)
+            shapes = Q @ V
+        self.shapes = shapes
+        self.n_modes = shapes.shape[-1]
+        self.natural_hz = hz[..., : self.n_modes]
+        self.cutoff_hz, self.margin = cutoff_hz, margin
+
+    def project(self, X: torch.Tensor) -> torch.Tensor:
+        P = self.shapes.to(X.dtype)
+        return P.transpose(-1, -2) @ X @ P
+
+    def state_space(self, system: SystemMatrices) -> StateSpace:
+        eye = torch.eye(self.n_modes, dtype=torch.float64, device=system.mass.device).expand(len(system.batch), -1, -1)
+        p = self.project
+        return StateSpace(eye, p(system.damping), p(system.gyroscopic), p(system.stiffness),
+                          p(system.stiffness_1), p(system.stiffness_2), chol=eye)
+
+    def lift(self, q: torch.Tensor) -> torch.Tensor:
+        """Z = Psi q for reduced coordinates q (B, S, m, k)."""
+        return torch.einsum("bnm,bsmk->bsnk", self.shapes.to(q.dtype), q)
+
+
+def _generalized_eigh(K: torch.Tensor, M: torch.Tensor):
+    """K psi = M psi w^2 for symmetric K and SPD M (batched): frequencies (Hz) and M-orthonormal psi."""
+    L = torch.linalg.cholesky(M)
+    Y = torch.linalg.solve_triangular(L, K, upper=False)
+    Kt = torch.linalg.solve_triangular(L, Y.transpose(-1, -2), upper=False).transpose(-1, -2)
+    w2, vec = torch.linalg.eigh(0.5 * (Kt + Kt.transpose(-1, -2)))
+    psi = torch.linalg.solve_triangular(L.transpose(-1, -2), vec, upper=True)
+    return w2.clamp_min(0).sqrt() / (2 * torch.pi), psi
+
+
+def _m_orthonormal(Q: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
+    """An M-orthonormal basis of span(Q) (B, n, k), by Cholesky of the Gram matrix (done twice)."""
+    for _ in range(2):
+        G = Q.transpose(-1, -2) @ M @ Q
+        R = torch.linalg.cholesky(0.5 * (G + G.transpose(-1, -2)))
+        Q = torch.linalg.solve_triangular(R, Q.transpose(-1, -2), upper=False).transpose(-1, -2)
+    return Q
 
 
 _POOL: ThreadPoolExecutor | None = None
@@ -104,14 +202,20 @@ def speeds_rad_s(rpm=None, omega=None) -> torch.Tensor:
 
 
 def solve(rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices, rpm=None, omega=None,
-          device="cpu") -> Modes:
+          cutoff_hz: float | None = None, margin: float = 4.0, device="cpu") -> Modes:
     """Natural modes of one rotor, a list of rotors of one layout, or a RotorBatch,
-    at every speed given (rpm in rev/min, or omega in rad/s; shape (S,) or (B, S))."""
+    at every speed given (rpm in rev/min, or omega in rad/s; shape (S,) or (B, S)).
+
+    cutoff_hz: solve the reduced problem on the undamped non-rotating modes below
+    margin * cutoff_hz instead of the full one; trust the modes below cutoff_hz
+    (check `Modes.residual()`).
+    """
     system = rotors if isinstance(rotors, SystemMatrices) else assemble(_as_batch(rotors, device))
     om = _speeds(speeds_rad_s(rpm, omega).to(system.mass.device), len(system.batch), system.mass.device)
-    state = StateSpace(system)
-    A = state.matrix(om)
-    lam, vec = eig(A)
-    N = system.layout.n
-    Z = state.coordinates(vec[..., :N, :])
+    if cutoff_hz is None:
+        lam, Z = StateSpace.of(system).solve(om)
+    else:
+        reduction = ModalReduction(system, cutoff_hz, margin)
+        lam, q = reduction.state_space(system).solve(om)
+        Z = reduction.lift(q)
     return Modes.from_eig(lam, Z, om, system)

@@ -1,0 +1,51 @@
+"""The reduced-order solve: modal projection on the undamped, non-rotating modes."""
+import pytest
+import torch
+
+import torchrotor as tr
+from torchrotor.solve import ModalReduction
+
+
+@pytest.fixture(scope="module")
+def paper_system(paper_rotor):
+    return tr.assemble(tr.RotorBatch.stack(paper_rotor))
+
+
+def _modes_below(full, cutoff_hz):
+    return int((full.shaft_view_hz.abs() < cutoff_hz).sum(-1).min())
+
+
+def test_reduced_solve_reproduces_the_full_one_below_the_cutoff(paper_system):
+    rpm = torch.linspace(0, 3000, 7)
+    full = tr.solve(paper_system, rpm=rpm)
+    reduced = tr.solve(paper_system, rpm=rpm, cutoff_hz=150.0, margin=6.0)
+    k = _modes_below(full, 150.0)
+    a, b = full.lowest(k), reduced.lowest(k)
+    rel = (a.eigenvalues - b.eigenvalues).abs() / a.stationary_eigenvalues.abs()
+    # damped, 0-3000 rpm: 3.5e-6 measured with modes up to 6 x cutoff; 1e-4 is the promise
+    assert rel.max() < 1e-4
+    assert reduced.n_modes < full.n_modes
+
+
+def test_residual_is_round_off_for_the_full_solve_and_flags_the_reduced_error(paper_system):
+    rpm = torch.tensor([0.0, 3000.0])
+    full = tr.solve(paper_system, rpm=rpm)
+    assert full.residual().max() < 1e-13
+    coarse = tr.solve(paper_system, rpm=rpm, cutoff_hz=60.0, margin=1.5)
+    k = _modes_below(full, 60.0)
+    err = ((full.lowest(k).eigenvalues - coarse.lowest(k).eigenvalues).abs()
+           / full.lowest(k).stationary_eigenvalues.abs())
+    res = coarse.lowest(k).residual()
+    # a truncated basis is seen by its residual: where the error is large, so is the residual
+    assert res.max() > 1e-6 and err.max() > 1e-6
+    assert res[err > 10 * err.median()].min() > 10 * full.residual().max()
+
+
+def test_reduction_is_mass_orthonormal_and_sized_by_the_cutoff(paper_system):
+    red = ModalReduction(paper_system, cutoff_hz=100.0, margin=2.0, enrich=False)
+    P = red.shapes
+    eye = torch.eye(red.n_modes, dtype=torch.float64)
+    assert (P.transpose(-1, -2) @ paper_system.mass @ P - eye).abs().max() < 1e-10
+    assert (red.natural_hz < 200.0).all() and red.n_modes >= 4
+    with pytest.raises(ValueError, match="cutoff_hz"):
+        ModalReduction(paper_system, cutoff_hz=-1.0)
