@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from .rotor import Rotor, RotorValidationError
 
@@ -58,6 +59,176 @@ def _tables(args) -> int:
     return 0
 
 
+def _speed_list(text: str) -> list[float]:
+    """'0:3000:31' (start:stop:count, inclusive) or '0,1500,3000' (rev/min)."""
+    try:
+        if ":" in text:
+            a, b, n = text.split(":")
+            import numpy as np
+            n = int(n)
+            if n < 2:
+                raise ValueError
+            return np.linspace(float(a), float(b), n).tolist()
+        return [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--rpm {text!r}: expected START:STOP:COUNT (COUNT >= 2) or a comma list")
+
+
+def _range(text: str) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--operating {text!r}: expected MIN:MAX in rpm")
+    return lo, hi
+
+
+def _floats(text: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a comma list of numbers")
+
+
+def _ints(text: str) -> list[int]:
+    try:
+        return [int(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a comma list of integers")
+
+
+def _outdir(args) -> Path:
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def _campbell(args) -> int:
+    from .campbell import campbell
+
+    rotor = _load(args)
+    c = campbell(rotor, args.rpm, cutoff_hz=args.cutoff_hz, progress=not args.no_progress and sys.stderr.isatty())
+    out = _outdir(args)
+    files = [out / "campbell.csv", out / f"campbell_shaft.{args.format}", out / f"campbell_disk.{args.format}",
+             out / "critical_speeds.csv"]
+    c.to_csv(files[0])
+    c.plot("shaft", args.orders, args.window, files[1])
+    c.plot("disk", args.orders, args.window, files[2])
+    crit = c.critical_speeds(args.orders, window_hz=args.window)
+    margins = c.separation_margins(args.operating, args.orders, args.window) if args.operating else None
+    rows = [dict(rpm=m.rpm, order=m.order, branch=m.branch, whirl=m.whirl, mode_type=m.mode_type,
+                 frequency_hz=m.frequency_hz, damping_ratio=m.damping_ratio,
+                 amplification_factor=m.amplification_factor) for m in crit]
+    if margins:
+        for r, m in zip(rows, margins):
+            r.update(margin_percent=m.margin_percent, required_percent=m.required_percent,
+                     inside_operating_range=m.inside_range, ok=m.ok)
+    import csv
+    with open(files[3], "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["rpm"])
+        w.writeheader()
+        w.writerows(rows)
+    onset = c.instability_onset_rpm()
+    if args.json:
+        json.dump({"rotor": rotor.name, "files": [str(f) for f in files],
+                   "critical_speeds": rows, "instability_onset_rpm": onset}, sys.stdout, indent=1)
+        print()
+        return 0
+    n_f = sum(1 for k in range(len(c.labels)) if c.in_window(args.window)[k] and c.whirl[0, k] > 0)
+    n_b = sum(1 for k in range(len(c.labels)) if c.in_window(args.window)[k] and c.whirl[0, k] < 0)
+    print(f"{rotor.name or args.rotor}: {len(c.rpm)} speeds {c.rpm[0]:g}-{c.rpm[-1]:g} rpm; "
+          f"{n_f} forward and {n_b} backward branches within +-{args.window:g} Hz")
+    print(f"critical speeds (crossings with {', '.join(f'{o:g}X' for o in args.orders)}):")
+    for r in rows:
+        line = (f"  {r['rpm']:9.1f} rpm  {r['order']:g}X  {r['branch']:>4} {r['whirl']:>8}  {r['mode_type']:<19}"
+                f" zeta {r['damping_ratio']:.4f}  AF {r['amplification_factor']:.1f}")
+        if margins:
+            line += (f"  margin {r['margin_percent']:.1f} % (API 684 needs {r['required_percent']:.1f} %)"
+                     f" {'ok' if r['ok'] else 'FAIL'}")
+        print(line)
+    print(f"UNSTABLE from {onset:g} rpm" if onset is not None else "no unstable mode over the sweep")
+    print("wrote", ", ".join(str(f) for f in files))
+    return 0
+
+
+def _shapes(args) -> int:
+    from .plot import plot_mode_shapes
+    from .solve import solve
+
+    rotor = _load(args)
+    models = [("flexible shaft, rigid disks", solve(rotor.rigid_disks(), rpm=[args.rpm]))]
+    if rotor.disks and rotor.basis.disk > 0:
+        models.append(("flexible shaft, elastic disks", solve(rotor, rpm=[args.rpm])))
+    path = _outdir(args) / f"shapes.{args.format}"
+    plot_mode_shapes(models, n=args.n, path=path)
+    if args.json:
+        json.dump({"file": str(path)}, sys.stdout)
+        print()
+    else:
+        print("wrote", path)
+    return 0
+
+
+def _digits_table(title: str, rows: list[tuple[tuple, list[float]]], digits: int) -> str:
+    """The paper's convergence layout: a '*' marks a value unchanged (to `digits`) from the row above."""
+    lines = [title, f"{'DOF':>4} {'NS1':>4} {'NS2':>4} {'ND':>3}  frequencies (Hz), * = unchanged"]
+    prev = None
+    for (dof, ns1, ns2, nd), f in rows:
+        cells = []
+        for k, v in enumerate(f):
+            txt = f"{v:.{digits}f}"
+            same = prev is not None and k < len(prev) and f"{prev[k]:.{digits}f}" == txt
+            cells.append(f"{txt + ('*' if same else ' '):>{digits + 6}}")
+        lines.append(f"{dof:4d} {ns1:4d} {ns2:4d} {nd:3d}  " + "".join(cells))
+        prev = f
+    return "\n".join(lines)
+
+
+def _converge(args) -> int:
+    from .solve import solve
+
+    rotor = _load(args)
+    b = rotor.basis
+    studies = [("bending functions NS1", [dict(bending=v) for v in args.bending]),
+               ("shear functions NS2", [dict(shear=v) for v in args.shear]),
+               ("disk functions ND", [dict(disk=v) for v in args.disk] if rotor.disks else [])]
+    result = {}
+    for title, variants in studies:
+        rows = []
+        for kw in variants:
+            r = rotor.with_basis(**kw)
+            f = solve(r, rpm=[args.rpm]).lowest(args.n, "forward").shaft_view_hz[0, 0].tolist()
+            rb = r.basis
+            rows.append(((2 * (rb.bending + rb.shear + len(r.disks) * rb.disk), rb.bending, rb.shear, rb.disk), f))
+        result[title] = rows
+        if not args.json and rows:
+            print(_digits_table(f"Convergence in {title} (others as in the file: {b.bending}/{b.shear}/{b.disk})",
+                                rows, args.digits))
+            print()
+    if args.json:
+        json.dump({t: [{"dof": s[0], "bending": s[1], "shear": s[2], "disk": s[3], "frequencies_hz": f}
+                       for s, f in rows] for t, rows in result.items()}, sys.stdout, indent=1)
+        print()
+    return 0
+
+
+def _compare(args) -> int:
+    from .compare import compare_rigid_flexible
+
+    rotor = _load(args)
+    rows = compare_rigid_flexible(rotor, rpm=args.rpm, n=args.n)
+    if args.json:
+        json.dump({"rotor": rotor.name, "rpm": args.rpm, "modes": rows}, sys.stdout, indent=1)
+        print()
+        return 0
+    print(f"{rotor.name or args.rotor} at {args.rpm:g} rpm: flexible-shaft/elastic-disk modes vs the rigid-disk model")
+    print(f"{'mode':>4} {'elastic Hz':>11} {'type':<19} {'rigid Hz':>9} {'MAC':>5}  note")
+    for r in rows:
+        rigid = f"{r['rigid_hz']:9.3f}" if r["rigid_hz"] is not None else f"{'-':>9}"
+        mac = f"{r['mac']:5.2f}" if r["mac"] is not None else f"{'-':>5}"
+        print(f"{r['mode']:4d} {r['elastic_hz']:11.3f} {r['mode_type']:<19} {rigid} {mac}  {r['note']}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="torchrotor", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -75,6 +246,48 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("rotor", help="rotor file (TOML)")
     t.add_argument("--paper-shear-scaling", action="store_true", help="kGA * S^2, as the paper's Table 2 behaves")
     t.set_defaults(run=_tables)
+
+    c = sub.add_parser("campbell", help="Campbell diagram (shaft and disk views), critical speeds, margins")
+    c.add_argument("rotor", help="rotor file (TOML)")
+    c.add_argument("--rpm", type=_speed_list, default=_speed_list("0:3000:31"), help="START:STOP:COUNT or a list (default 0:3000:31)")
+    c.add_argument("--orders", type=_floats, default=[1.0], help="excitation orders, e.g. 1,2 (default 1)")
+    c.add_argument("--window", type=float, default=300.0, help="frequency window, Hz (default 300)")
+    c.add_argument("--operating", type=_range, default=None, help="operating range MIN:MAX rpm: API 684 margins")
+    c.add_argument("--cutoff-hz", type=float, default=None, help="reduced solve on the modes below this")
+    c.add_argument("--out", default="campbell_out", help="output folder (default campbell_out)")
+    c.add_argument("--format", choices=["png", "pdf", "svg"], default="png")
+    c.add_argument("--rigid-disks", action="store_true", help="ND = 0")
+    c.add_argument("--no-progress", action="store_true")
+    c.add_argument("--json", action="store_true")
+    c.set_defaults(run=_campbell)
+
+    s = sub.add_parser("shapes", help="mode shapes, rigid-disk and elastic-disk models side by side (Fig. 8)")
+    s.add_argument("rotor", help="rotor file (TOML)")
+    s.add_argument("--rpm", type=float, default=0.0)
+    s.add_argument("-n", type=int, default=10, help="how many forward modes (default 10)")
+    s.add_argument("--out", default="shapes_out")
+    s.add_argument("--format", choices=["png", "pdf", "svg"], default="png")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(run=_shapes)
+
+    v = sub.add_parser("converge", help="convergence study in NS1, NS2, ND (as the paper's Tables 1-3)")
+    v.add_argument("rotor", help="rotor file (TOML)")
+    v.add_argument("--bending", type=_ints, default=[10, 15, 20, 22, 24, 26])
+    v.add_argument("--shear", type=_ints, default=[0, 5, 10, 15])
+    v.add_argument("--disk", type=_ints, default=[0, 1, 2, 5])
+    v.add_argument("--rpm", type=float, default=0.0)
+    v.add_argument("-n", type=int, default=15)
+    v.add_argument("--digits", type=int, default=3, help="decimals compared for the '*' marks")
+    v.add_argument("--paper-shear-scaling", action="store_true")
+    v.add_argument("--json", action="store_true")
+    v.set_defaults(run=_converge)
+
+    k = sub.add_parser("compare", help="rigid-disk vs elastic-disk model side by side (Fig. 6a vs 6b)")
+    k.add_argument("rotor", help="rotor file (TOML)")
+    k.add_argument("--rpm", type=float, default=0.0)
+    k.add_argument("-n", type=int, default=15)
+    k.add_argument("--json", action="store_true")
+    k.set_defaults(run=_compare)
     return p
 
 

@@ -1,0 +1,290 @@
+"""Speed sweeps: Campbell diagrams with tracked branches, mode types, critical speeds, margins.
+
+A sweep solves one rotor at S speeds, then follows each mode from speed to speed (MAC of the
+mass-weighted mode shapes, with the predicted frequency as the fallback where shapes mix at
+crossings and veerings), so every branch is one continuous line with one label.
+
+Mode types (paper section 5.2), from each mode's strain-energy split and the disks' inertia
+moments on the shaft, m_i = g_i . Z_Di (g = pi rho h int Phi_D r^2 dr):
+  shaft-dominating   the disks hold < 20 % of the strain energy
+  disk-dominating    the disks hold >= 90 %, or their moments cancel: |sum m_i| / sum |m_i| <= 0.3
+  shaft-disk coupled otherwise (the disks deform and load the shaft)
+"""
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import numpy as np
+import torch
+from scipy.optimize import brentq, linear_sum_assignment
+
+from .assembly import SystemMatrices, assemble
+from .batch import RotorBatch
+from .modes import Modes
+from .rotor import Rotor
+from .solve import RPM, solve
+
+SHAFT, COUPLED, DISK = 0, 1, 2
+MODE_TYPES = {SHAFT: "shaft-dominating", COUPLED: "shaft-disk coupled", DISK: "disk-dominating"}
+DISK_SHARE_SHAFT = 0.2     # below: shaft-dominating
+DISK_SHARE_DISK = 0.9      # at or above: disk-dominating
+MOMENT_CANCEL = 0.3        # |sum m_i| / sum |m_i| at or below: the moments cancel
+
+
+def mode_types(modes: Modes) -> torch.Tensor:
+    """Mode type codes (B, S, m): SHAFT, COUPLED or DISK (see the module docstring)."""
+    L = modes.system.layout
+    E = modes.strain_energy_fractions()
+    disk_share = E[..., 3:].sum(-1).nan_to_num(0.0)
+    codes = torch.full(disk_share.shape, SHAFT, dtype=torch.int8)
+    if L.n_disks == 0 or L.n_disk_modes == 0:
+        return codes
+    g = torch.as_tensor(np.stack([[dm.matrices().moment for dm in row] for row in modes.system.disks.modes]))
+    Z = modes.vectors
+    moments = torch.stack([torch.einsum("bk,bskm->bsm", g[:, i].to(Z.dtype), Z[..., L.disk(i), :])
+                           for i in range(L.n_disks)], dim=-1)               # (B, S, m, M)
+    net = moments.sum(-1).abs() / moments.abs().sum(-1).clamp_min(1e-300)
+    disk = (disk_share >= DISK_SHARE_DISK) | ((disk_share >= DISK_SHARE_SHAFT) & (net <= MOMENT_CANCEL))
+    codes[disk_share >= DISK_SHARE_SHAFT] = COUPLED
+    codes[disk] = DISK
+    return codes
+
+
+def mac(a: torch.Tensor, b: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
+    """Mass-weighted modal assurance criterion between the columns of a (N, p) and b (N, q)."""
+    Mc = M.to(a.dtype)
+    ab = a.conj().T @ Mc @ b
+    aa = torch.einsum("np,nk,kp->p", a.conj(), Mc, a).real
+    bb = torch.einsum("nq,nk,kq->q", b.conj(), Mc, b).real
+    return ab.abs() ** 2 / (aa[:, None] * bb[None, :])
+
+
+def track(modes: Modes, member: int = 0, frequency_weight: float = 2.0) -> np.ndarray:
+    """Permutation (S, m): column k follows one branch through the speeds.
+
+    Neighbouring speeds are matched by the assignment that minimises
+    (1 - MAC) + w |f_predicted - f| / (|f_predicted| + 1 Hz), f the signed shaft-view
+    frequency and f_predicted its linear extrapolation along the branch.  The MAC term keeps
+    branches through veerings; the frequency term decides crossings, where two shapes
+    mix, and separates a forward mode from the backward mode of the same shape.
+    """
+    f = modes.shaft_view_hz[member].cpu().numpy()
+    Z = modes.vectors[member]
+    M = modes.system.mass[member]
+    S, m = f.shape
+    perm = np.zeros((S, m), dtype=np.int64)
+    perm[0] = np.arange(m)
+    for s in range(1, S):
+        prev = perm[s - 1]
+        pred = f[s - 1, prev] if s < 2 else 2 * f[s - 1, prev] - f[s - 2, perm[s - 2]]
+        cost = 1.0 - mac(Z[s - 1][:, prev], Z[s], M).cpu().numpy()
+        cost = cost + frequency_weight * np.abs(pred[:, None] - f[s][None, :]) / (np.abs(pred)[:, None] + 1.0)
+        rows, cols = linear_sum_assignment(cost)
+        perm[s, rows] = cols
+    return perm
+
+
+@dataclass
+class CriticalSpeed:
+    rpm: float
+    order: float
+    branch: str
+    whirl: str
+    mode_type: str
+    frequency_hz: float
+    damping_ratio: float
+
+    @property
+    def amplification_factor(self) -> float:
+        """API 684's AF, approximated by 1 / (2 zeta) for a lightly damped mode."""
+        return float("inf") if self.damping_ratio <= 0 else 1.0 / (2.0 * self.damping_ratio)
+
+
+@dataclass
+class Margin:
+    critical: CriticalSpeed
+    margin_percent: float       # distance to the operating range, % of the nearer limit (0 inside)
+    required_percent: float     # API 684 separation margin for this AF (0 if AF < 2.5)
+    inside_range: bool
+
+    @property
+    def ok(self) -> bool:
+        return self.critical.amplification_factor < 2.5 or (not self.inside_range and self.margin_percent >= self.required_percent)
+
+
+@dataclass
+class Campbell:
+    """Tracked branches of one rotor over a speed sweep; arrays are (S speeds, K branches)."""
+
+    rotor: Rotor
+    rpm: np.ndarray
+    shaft_view_hz: np.ndarray
+    rotating_hz: np.ndarray
+    damping_ratio: np.ndarray
+    whirl: np.ndarray
+    mode_type: np.ndarray
+    unstable: np.ndarray
+    labels: list[str]
+    system: SystemMatrices = field(repr=False)
+    modes: Modes = field(repr=False)
+    perm: np.ndarray = field(repr=False)      # (S, K): branch k is mode perm[s, k] of `modes`
+
+    # -- views ------------------------------------------------------------------------------
+    @property
+    def spin_hz(self) -> np.ndarray:
+        return self.rpm / 60.0
+
+    @property
+    def disk_view_hz(self) -> np.ndarray:
+        """Eq. (21): (S, K, 2) = |omega| + Omega, ||omega| - Omega|."""
+        w = np.abs(self.rotating_hz)
+        return np.stack([w + self.spin_hz[:, None], np.abs(w - self.spin_hz[:, None])], axis=-1)
+
+    def branch(self, label: str) -> int:
+        return self.labels.index(label)
+
+    def branch_type(self, k: int) -> str:
+        """The type the branch has at most speeds."""
+        return MODE_TYPES[int(np.bincount(self.mode_type[:, k], minlength=3).argmax())]
+
+    def in_window(self, window_hz: float) -> np.ndarray:
+        """Branches whose |shaft-view frequency| enters [0, window_hz] somewhere."""
+        return (np.abs(self.shaft_view_hz) <= window_hz).any(axis=0)
+
+    # -- critical speeds and margins ----------------------------------------------------------
+    def critical_speeds(self, orders: Iterable[float] = (1.0,), window_hz: float | None = None,
+                        refine: bool = True) -> list[CriticalSpeed]:
+        """Crossings of each branch's |shaft-view frequency| with the lines f = n rpm / 60.
+
+        Bracketed on the sweep, then refined by re-solving the rotor (Brent) unless refine=False.
+        """
+        out = []
+        for n in orders:
+            line = n * self.spin_hz
+            for k, label in enumerate(self.labels):
+                f = np.abs(self.shaft_view_hz[:, k])
+                if window_hz is not None and f.min() > window_hz:
+                    continue
+                g = f - line
+                for s in np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)[0]:
+                    rpm = self._refine(k, s, n) if refine else float(
+                        self.rpm[s] - g[s] * (self.rpm[s + 1] - self.rpm[s]) / (g[s + 1] - g[s]))
+                    t = (rpm - self.rpm[s]) / (self.rpm[s + 1] - self.rpm[s])
+                    lerp = lambda a: float((1 - t) * a[s, k] + t * a[s + 1, k])  # noqa: E731
+                    out.append(CriticalSpeed(rpm, float(n), label, "forward" if self.whirl[s, k] > 0 else "backward",
+                                             MODE_TYPES[int(self.mode_type[s, k])], n * rpm / 60.0,
+                                             lerp(self.damping_ratio)))
+        return sorted(out, key=lambda c: (c.rpm, c.order))
+
+    def _refine(self, k: int, s: int, order: float) -> float:
+        """Root of |f_k(rpm)| - order rpm/60 between sweep points s and s+1, re-solving."""
+        ref = self.modes.vectors[0, s, :, self.perm[s, k]]
+        M = self.system.mass[0]
+
+        def branch_hz(rpm: float) -> float:
+            m = solve(self.system, rpm=[rpm])
+            f0 = m.shaft_view_hz[0, 0].cpu().numpy()
+            t = (rpm - self.rpm[s]) / (self.rpm[s + 1] - self.rpm[s])
+            pred = (1 - t) * self.shaft_view_hz[s, k] + t * self.shaft_view_hz[s + 1, k]
+            score = (1 - mac(ref[:, None], m.vectors[0, 0], M)[0].cpu().numpy()) + 2 * np.abs(f0 - pred) / (abs(pred) + 1)
+            return abs(f0[int(score.argmin())]) - order * rpm / 60.0
+
+        lo, hi = float(self.rpm[s]), float(self.rpm[s + 1])
+        try:
+            return float(brentq(branch_hz, lo, hi, xtol=1e-6, rtol=1e-10))
+        except ValueError:      # the re-solved branch did not bracket: keep the linear estimate
+            g0, g1 = branch_hz(lo), branch_hz(hi)
+            return lo - g0 * (hi - lo) / (g1 - g0)
+
+    def separation_margins(self, operating_rpm: tuple[float, float], orders: Iterable[float] = (1.0,),
+                           window_hz: float | None = None) -> list[Margin]:
+        """API 684 separation margins of every critical speed against an operating range.
+
+        Below the range the margin is (N_min - N_c)/N_min, above it (N_c - N_max)/N_max (%).
+        Required for AF >= 2.5: 17 (1 - 1/(AF - 1.5)) % below, 10 + 17 (1 - 1/(AF - 1.5)) % above.
+        """
+        lo, hi = operating_rpm
+        if not 0 <= lo <= hi:
+            raise ValueError(f"operating range = {operating_rpm}: must be 0 <= min <= max (rpm)")
+        out = []
+        for c in self.critical_speeds(orders, window_hz):
+            af = c.amplification_factor
+            base = 0.0 if af < 2.5 else 17.0 * (1 - 1 / (af - 1.5))
+            if c.rpm < lo:
+                out.append(Margin(c, 100 * (lo - c.rpm) / lo, base, False))
+            elif c.rpm > hi:
+                out.append(Margin(c, 100 * (c.rpm - hi) / hi, 10.0 + base if af >= 2.5 else 0.0, False))
+            else:
+                out.append(Margin(c, 0.0, base, True))
+        return out
+
+    def instability_onset_rpm(self) -> float | None:
+        """The lowest swept speed at which some mode has a positive real part, or None."""
+        bad = self.unstable.any(axis=1)
+        return float(self.rpm[np.argmax(bad)]) if bad.any() else None
+
+    # -- output -----------------------------------------------------------------------------------
+    def rows(self) -> list[dict]:
+        dv = self.disk_view_hz
+        out = []
+        for k, label in enumerate(self.labels):
+            for s, rpm in enumerate(self.rpm):
+                out.append({"branch": label, "rpm": float(rpm), "shaft_view_hz": float(self.shaft_view_hz[s, k]),
+                            "rotating_hz": float(self.rotating_hz[s, k]), "disk_view_plus_hz": float(dv[s, k, 0]),
+                            "disk_view_minus_hz": float(dv[s, k, 1]),
+                            "whirl": "forward" if self.whirl[s, k] > 0 else ("backward" if self.whirl[s, k] < 0 else "none"),
+                            "damping_ratio": float(self.damping_ratio[s, k]),
+                            "mode_type": MODE_TYPES[int(self.mode_type[s, k])], "unstable": bool(self.unstable[s, k])})
+        return out
+
+    def to_csv(self, path) -> Path:
+        path = Path(path)
+        rows = self.rows()
+        with open(path, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+        return path
+
+    def plot(self, view: str = "shaft", orders: Sequence[float] = (1.0,), window_hz: float = 300.0, path=None, ax=None):
+        from .plot import plot_campbell
+        return plot_campbell(self, view=view, orders=orders, window_hz=window_hz, path=path, ax=ax)
+
+
+def campbell(rotor: Rotor, rpm, cutoff_hz: float | None = None, chunk: int = 8, progress: bool = False) -> Campbell:
+    """Sweep `rotor` over `rpm` (rev/min), track the branches and classify the modes.
+
+    The speed-independent matrices are built once; speeds are solved in chunks (progress bar
+    with progress=True).
+    """
+    rpm = np.asarray(rpm, dtype=np.float64)
+    if rpm.ndim != 1 or rpm.size < 2 or not np.all(np.isfinite(rpm)) or np.any(np.diff(rpm) <= 0):
+        raise ValueError(f"rpm = {rpm.tolist()[:6]}...: need at least two finite, increasing speeds")
+    system = assemble(RotorBatch.stack(rotor))
+    parts = []
+    chunks = [rpm[i:i + chunk] for i in range(0, rpm.size, chunk)]
+    it = chunks
+    if progress:
+        from tqdm.auto import tqdm
+        it = tqdm(chunks, desc="campbell", unit="chunk", leave=False)
+    for c in it:
+        parts.append(solve(system, rpm=torch.as_tensor(c), cutoff_hz=cutoff_hz))
+    modes = Modes(torch.cat([p.eigenvalues for p in parts], 1), torch.cat([p.vectors for p in parts], 1),
+                  torch.cat([p.omega for p in parts], 1), system)
+    perm = track(modes)
+    take = lambda a: np.take_along_axis(a[0].cpu().numpy(), perm, axis=1)  # noqa: E731
+    f0 = take(modes.shaft_view_hz)
+    whirl = take(modes.whirl)
+    # label branches by whirl and order of |frequency| at the first speed: F1, F2, ..., B1, ...
+    labels = [""] * f0.shape[1]
+    for sign, name in ((1, "F"), (-1, "B"), (0, "R")):
+        ks = [k for k in np.argsort(np.abs(f0[0])) if np.sign(whirl[0, k]) == sign]
+        for i, k in enumerate(ks):
+            labels[k] = f"{name}{i + 1}"
+    out = Campbell(rotor, rpm, f0, take(modes.rotating_hz), take(modes.damping_ratio), whirl,
+                   take(mode_types(modes)).astype(np.int8), take(modes.unstable), labels, system, modes, perm)
+    return out

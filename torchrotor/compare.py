@@ -1,0 +1,37 @@
+"""Rigid-disk vs elastic-disk models of one rotor (the paper's Fig. 6a vs 6b, Fig. 8a vs 8b)."""
+from __future__ import annotations
+
+from .campbell import MODE_TYPES, mac, mode_types
+from .rotor import Rotor
+from .solve import solve
+
+PRESENT_IN_BOTH = 0.8   # shaft-shape MAC above which a mode is the rigid model's mode too
+
+
+def compare_rigid_flexible(rotor: Rotor, rpm: float = 0.0, n: int = 15) -> list[dict]:
+    """The n lowest forward elastic-disk modes, each matched to the rigid-disk mode of the most
+    similar shaft shape (mass-weighted MAC on the shaft coordinates, which both models share)."""
+    elastic = solve(rotor, rpm=[rpm]).lowest(n, "forward")
+    rigid_all = solve(rotor.rigid_disks(), rpm=[rpm])
+    available = int((rigid_all.whirl > 0).sum(-1).min())
+    rigid = rigid_all.lowest(min(2 * n, available), "forward")
+    ns = elastic.system.layout.n_shaft
+    M = rigid.system.mass[0]
+    ze = elastic.vectors[0, 0, :ns, :]
+    zr = rigid.vectors[0, 0, :ns, :]
+    mac_er = mac(ze, zr, M).cpu().numpy()          # (n, 2n)
+    types = mode_types(elastic)[0, 0]
+    rows = []
+    for k in range(n):
+        j = int(mac_er[k].argmax())
+        best = float(mac_er[k, j])
+        both = best >= PRESENT_IN_BOTH
+        rows.append({
+            "mode": k + 1,
+            "elastic_hz": float(elastic.shaft_view_hz[0, 0, k]),
+            "mode_type": MODE_TYPES[int(types[k])],
+            "rigid_hz": float(rigid.shaft_view_hz[0, 0, j]) if both else None,
+            "mac": best if both else None,
+            "note": "present in both models" if both else "only with elastic disks",
+        })
+    return rows
