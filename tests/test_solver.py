@@ -192,3 +192,18 @@ def test_batch_and_speed_sweep_equal_one_at_a_time(paper_rotor):
             assert (a - b).abs().max() < 1e-12 * b.abs().max()
             fa, fb = batched.strain_energy_fractions()[i, s], one.strain_energy_fractions()[0, 0]
             assert (fa - fb).abs().max() < 1e-9
+
+
+def test_a_failing_batch_member_is_reported_and_the_others_still_solve(paper_rotor):
+    rotor = paper_rotor.with_basis(bending=10, shear=3, disk=1)
+    system = assemble(tr.RotorBatch.stack([rotor] * 3))
+    system.stiffness[1, 0, 0] = float("nan")          # member 1 breaks numerically
+    for cutoff in (None, 100.0):
+        modes = tr.solve(system, rpm=[0.0, 3000.0], cutoff_hz=cutoff)
+        assert modes.failed.tolist() == [False, True, False]
+        assert "non-finite" in modes.failure_reasons[1]
+        f = modes.lowest(3, "forward").shaft_view_hz
+        assert torch.isnan(f[1]).all() and torch.isfinite(f[[0, 2]]).all()
+    alone = tr.solve(rotor, rpm=[0.0, 3000.0]).lowest(3, "forward").shaft_view_hz[0]
+    full = tr.solve(system, rpm=[0.0, 3000.0]).lowest(3, "forward").shaft_view_hz
+    assert (full[0] - alone).abs().max() < 1e-12 and (full[2] - alone).abs().max() < 1e-12

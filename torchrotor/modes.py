@@ -26,6 +26,14 @@ class Modes:
     vectors: torch.Tensor       # (B, S, N, m) complex generalised coordinates Z of each mode
     omega: torch.Tensor         # (B, S) spin speed, rad/s
     system: object              # SystemMatrices they came from
+    failure_reasons: tuple = ()  # per member: None, or why its solve failed (its results are NaN)
+
+    @property
+    def failed(self) -> torch.Tensor:
+        """(B,) True for the members whose solve failed (see failure_reasons)."""
+        B = self.eigenvalues.shape[0]
+        reasons = self.failure_reasons or (None,) * B
+        return torch.tensor([r is not None for r in reasons], device=self.eigenvalues.device)
 
     @classmethod
     def from_eig(cls, lam, Z, omega, system) -> "Modes":
@@ -54,7 +62,7 @@ class Modes:
             index = index.expand(*self.eigenvalues.shape[:2], -1)
         lam = torch.gather(self.eigenvalues, -1, index)
         Z = torch.gather(self.vectors, -1, index[..., None, :].expand(*self.vectors.shape[:-1], -1))
-        return Modes(lam, Z, self.omega, self.system)
+        return Modes(lam, Z, self.omega, self.system, self.failure_reasons)
 
     def lowest(self, n: int, whirl: str | None = None) -> "Modes":
         """The n lowest modes by |shaft-view frequency|; whirl='forward'/'backward' keeps one kind.
@@ -67,8 +75,8 @@ class Modes:
             return self.select(torch.arange(n, device=self.eigenvalues.device))
         sign = {"forward": 1.0, "backward": -1.0}[whirl]
         keep = self.whirl == sign
-        counts = keep.sum(-1)
-        if int(counts.min()) < n:
+        counts = keep.sum(-1)[~self.failed]      # failed members are all NaN: not counted
+        if counts.numel() and int(counts.min()) < n:
             raise ValueError(f"only {int(counts.min())} {whirl} modes in some member/speed, asked for {n}")
         # stable sort puts the kept modes first, in their existing order
         order = torch.argsort((~keep).to(torch.int8), dim=-1, stable=True)[..., :n]

@@ -212,10 +212,68 @@ def solve(rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices, rpm=Non
     """
     system = rotors if isinstance(rotors, SystemMatrices) else assemble(_as_batch(rotors, device))
     om = _speeds(speeds_rad_s(rpm, omega).to(system.mass.device), len(system.batch), system.mass.device)
+    matrices, reasons = _screen(system)
     if cutoff_hz is None:
-        lam, Z = StateSpace.of(system).solve(om)
+        lam, Z, reasons = _solve_members(StateSpace(*matrices), om, reasons)
     else:
-        reduction = ModalReduction(system, cutoff_hz, margin)
-        lam, q = reduction.state_space(system).solve(om)
+        work = system if not any(reasons) else _replace_matrices(system, matrices)
+        reduction = ModalReduction(work, cutoff_hz, margin)
+        lam, q, reasons = _solve_members(reduction.state_space(work), om, reasons)
         Z = reduction.lift(q)
-    return Modes.from_eig(lam, Z, om, system)
+    modes = Modes.from_eig(lam, Z, om, system)
+    modes.failure_reasons = tuple(reasons)
+    return modes
+
+
+_MATRIX_FIELDS = ("mass", "damping", "gyroscopic", "stiffness", "stiffness_1", "stiffness_2")
+
+
+def _screen(system: SystemMatrices):
+    """Members whose matrices are not finite or whose mass matrix is not positive definite
+    are reported (reason per member, None if fine) and replaced by a harmless placeholder
+    (M = I, the rest 0), so that the rest of the batch still solves."""
+    mats = [getattr(system, f) for f in _MATRIX_FIELDS]
+    finite = torch.stack([torch.isfinite(m).flatten(1).all(1) for m in mats]).all(0)
+    _, info = torch.linalg.cholesky_ex(torch.where(finite[:, None, None], system.mass, torch.eye(system.mass.shape[-1], dtype=system.mass.dtype, device=system.mass.device)))
+    reasons = [None if ok and i == 0 else ("non-finite system matrices" if not ok else "mass matrix not positive definite")
+               for ok, i in zip(finite.tolist(), info.tolist())]
+    if not any(reasons):
+        return mats, reasons
+    bad = torch.tensor([r is not None for r in reasons], device=system.mass.device)[:, None, None]
+    eye = torch.eye(system.mass.shape[-1], dtype=system.mass.dtype, device=system.mass.device)
+    clean = [torch.where(bad, eye.to(m.dtype) if f == "mass" else torch.zeros((), dtype=m.dtype, device=m.device), m)
+             for f, m in zip(_MATRIX_FIELDS, mats)]
+    return clean, reasons
+
+
+def _replace_matrices(system: SystemMatrices, matrices) -> SystemMatrices:
+    from dataclasses import replace
+    return replace(system, **dict(zip(_MATRIX_FIELDS, matrices)))
+
+
+def _solve_members(state: StateSpace, om: torch.Tensor, reasons: list):
+    """Solve all members; if LAPACK fails on the batch, solve one member at a time and report
+    the failing ones.  Failed members get NaN eigenvalues and vectors."""
+    try:
+        lam, Z = state.solve(om)
+    except (RuntimeError, torch.linalg.LinAlgError):
+        lams, Zs = [], []
+        for b in range(om.shape[0]):
+            sub = StateSpace.__new__(StateSpace)
+            sub.chol = state.chol[b:b + 1]
+            sub.C0, sub.C1, sub.K0, sub.K1, sub.K2 = (t[b:b + 1] for t in (state.C0, state.C1, state.K0, state.K1, state.K2))
+            try:
+                lb, zb = sub.solve(om[b:b + 1])
+            except (RuntimeError, torch.linalg.LinAlgError) as e:
+                reasons[b] = reasons[b] or f"eigensolver failed: {e}"
+                n = state.chol.shape[-1]
+                lb = torch.full((1, om.shape[1], 2 * n), complex("nan+nanj"), dtype=torch.complex128, device=om.device)
+                zb = torch.full((1, om.shape[1], n, 2 * n), complex("nan+nanj"), dtype=torch.complex128, device=om.device)
+            lams.append(lb)
+            Zs.append(zb)
+        lam, Z = torch.cat(lams), torch.cat(Zs)
+    bad = torch.tensor([r is not None for r in reasons], device=om.device)
+    if bad.any():
+        lam = torch.where(bad[:, None, None], torch.full_like(lam, complex("nan+nanj")), lam)
+        Z = torch.where(bad[:, None, None, None], torch.full_like(Z, complex("nan+nanj")), Z)
+    return lam, Z, reasons
