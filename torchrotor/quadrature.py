@@ -1,8 +1,19 @@
 """Composite Gauss-Legendre rules over the shaft sections, batched."""
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 import torch
+
+
+@lru_cache(maxsize=None)
+def gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on [-1, 1], cached (numpy solves an eigenproblem per call)."""
+    t, w = np.polynomial.legendre.leggauss(n)
+    t.setflags(write=False)
+    w.setflags(write=False)
+    return t, w
 
 
 def section_rule(start: torch.Tensor, end: torch.Tensor, n_sub: int, order: int = 16):
@@ -10,7 +21,7 @@ def section_rule(start: torch.Tensor, end: torch.Tensor, n_sub: int, order: int 
 
     Returns x (B, Q), w (B, Q) and section (B, Q), the section index of each node.
     """
-    t, wt = np.polynomial.legendre.leggauss(order)
+    t, wt = gauss_legendre(order)
     # reference nodes on [0, 1] for n_sub subintervals
     ref = ((np.arange(n_sub)[:, None] + (t[None, :] + 1) / 2) / n_sub).ravel()
     refw = np.tile(wt / 2 / n_sub, n_sub)

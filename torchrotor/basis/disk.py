@@ -22,6 +22,8 @@ import numpy as np
 from scipy.optimize import brentq
 from scipy.special import comb, ive, jv, kve, yv
 
+from ..quadrature import gauss_legendre
+
 __all__ = [
     "DiskMatrices",
     "DiskModes",
@@ -34,7 +36,7 @@ __all__ = [
 # so a step of 0.02 cannot jump over a pair.  det ~ beta^8 -> 0 as beta -> 0 without changing sign.
 _SCAN_START = 0.1
 _SCAN_STEP = 0.02
-_SCAN_CHUNK = 2000
+_SCAN_CHUNK = 256  # ~5 units of t: the first roots need one chunk, not a 40-unit scan
 _SCAN_MAX_T = 1.0e4
 _RTOL = 4 * np.finfo(float).eps  # brentq's tightest allowed relative tolerance
 _NORM_QUAD = 256  # Gauss-Legendre points for the normalisation integrals in x
@@ -105,7 +107,7 @@ def _unit_modes(radius_ratio: float, poisson_ratio: float, n_modes: int):
                 break
         t0 += _SCAN_STEP * _SCAN_CHUNK
 
-    nodes, weights = np.polynomial.legendre.leggauss(_NORM_QUAD)
+    nodes, weights = gauss_legendre(_NORM_QUAD)
     coefficients = np.empty((n_modes, 4))
     for n, beta in enumerate(betas):
         _, _, vt = np.linalg.svd(_bc_matrix(beta, eps, nu))
@@ -219,7 +221,7 @@ class DiskModes:
         """Modal mass, elastic, centrifugal (per Omega^2) and moment arrays by Gauss-Legendre on [a, b]."""
         a, b, nu = self.inner_radius, self.outer_radius, self.poisson_ratio
         rho_h = self.density * self.thickness
-        nodes, weights = np.polynomial.legendre.leggauss(int(n_quad))
+        nodes, weights = gauss_legendre(int(n_quad))
         r = 0.5 * (b - a) * (nodes + 1.0) + a
         w = 0.5 * (b - a) * weights * r  # includes the polar Jacobian r
         r0, r1, r2 = (self.radial(r, k) for k in range(3))
