@@ -33,10 +33,10 @@ __all__ = [
 ]
 
 # Root scan in t = beta (1 - a/b): roots are roughly pi apart in t (beam-like for narrow annuli),
-# so a step of 0.02 cannot jump over a pair.  det ~ beta^8 -> 0 as beta -> 0 without changing sign.
+# so a step of 0.05 cannot jump over a pair.  det ~ beta^8 -> 0 as beta -> 0 without changing sign.
 _SCAN_START = 0.1
-_SCAN_STEP = 0.02
-_SCAN_CHUNK = 256  # ~5 units of t: the first roots need one chunk, not a 40-unit scan
+_SCAN_STEP = 0.05
+_SCAN_CHUNK = 128  # 6.4 units of t: the first two roots need one chunk
 _SCAN_MAX_T = 1.0e4
 _RTOL = 4 * np.finfo(float).eps  # brentq's tightest allowed relative tolerance
 _NORM_QUAD = 256  # Gauss-Legendre points for the normalisation integrals in x
