@@ -1,0 +1,30 @@
+# python train.py fit --config data/surrogate.yaml
+seed_everything: 0
+trainer:
+  accelerator: cpu
+  deterministic: true
+  max_epochs: 400
+  log_every_n_steps: 10
+  enable_progress_bar: true
+  logger:
+    class_path: lightning.pytorch.loggers.CSVLogger
+    init_args:
+      save_dir: runs/surrogate
+      name: logs
+checkpoint:
+  dirpath: runs/surrogate
+  filename: best
+early_stopping:
+  patience: 60
+model:
+  hidden: 256
+  layers: 4
+  lr: 0.003
+  weight_decay: 1.0e-6
+data:
+  data_dir: runs/tg
+  n_modes: 10
+  batch_size: 512
+  val_fraction: 0.1
+  test_fraction: 0.1
+  seed: 0
