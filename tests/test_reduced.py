@@ -15,16 +15,22 @@ def _modes_below(full, cutoff_hz):
     return int((full.shaft_view_hz.abs() < cutoff_hz).sum(-1).min())
 
 
-def test_reduced_solve_reproduces_the_full_one_below_the_cutoff(paper_system):
+@pytest.mark.parametrize("family", ["paper", "local"])
+def test_reduced_solve_reproduces_the_full_one_below_the_cutoff(paper_rotor, family):
+    rotor = paper_rotor if family == "paper" else paper_rotor.with_basis(family="local", elements_per_span=2)
+    system = tr.assemble(tr.RotorBatch.stack(rotor))
     rpm = torch.linspace(0, 3000, 7)
-    full = tr.solve(paper_system, rpm=rpm)
-    reduced = tr.solve(paper_system, rpm=rpm, cutoff_hz=150.0, margin=6.0)
+    full = tr.solve(system, rpm=rpm)
+    reduced = tr.solve(system, rpm=rpm, cutoff_hz=150.0)           # default margin: modes < 8 x cutoff
     k = _modes_below(full, 150.0)
     a, b = full.lowest(k), reduced.lowest(k)
     rel = (a.eigenvalues - b.eigenvalues).abs() / a.stationary_eigenvalues.abs()
-    # damped, 0-3000 rpm: 3.5e-6 measured with modes up to 6 x cutoff; 1e-4 is the promise
+    # damped, 0-3000 rpm: measured 4.0e-5 for the local basis with 53 of its 234 coordinates
+    # (the spin-dependent gyroscopic and disk terms need modes well above the cutoff); the
+    # paper basis has only 44, and 8 x 150 Hz with the enrichment spans them all (exact)
     assert rel.max() < 1e-4
-    assert reduced.n_modes < full.n_modes
+    if family == "local":
+        assert reduced.n_modes < full.n_modes / 4
 
 
 def test_residual_is_round_off_for_the_full_solve_and_flags_the_reduced_error(paper_system):

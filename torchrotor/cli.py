@@ -32,9 +32,11 @@ def _modes(args) -> int:
                    "frequencies": "damped natural frequencies, Hz", "modes": rows}, sys.stdout, indent=1)
         print()
         return 0
-    b = rotor.basis
-    print(f"{rotor.name or args.rotor}: {args.rpm:g} rpm, NS1 = {b.bending}, NS2 = {b.shear}, ND = {b.disk}"
-          f" ({'rigid' if b.disk == 0 else 'elastic'} disks), {2 * modes.system.layout.n} real DOF")
+    b, L = rotor.basis, modes.system.layout
+    sizes = (f"NS1 = {b.bending}, NS2 = {b.shear}" if b.family == "paper"
+             else f"local basis, {b.elements_per_span} elements per span: {L.n_bending} bending + {L.n_shear} shear functions")
+    print(f"{rotor.name or args.rotor}: {args.rpm:g} rpm, {sizes}, ND = {b.disk}"
+          f" ({'rigid' if b.disk == 0 else 'elastic'} disks), {2 * L.n} real DOF")
     print("damped natural frequencies (Hz): shaft view eq. (18), rotating frame, disk view eq. (21)")
     print(f"{'mode':>4} {'shaft':>10} {'whirl':>5} {'rotating':>10} {'disk +':>10} {'disk -':>10}"
           f" {'zeta':>9} {'log dec':>9}  largest strain energy")
@@ -288,6 +290,9 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("-n", type=int, default=15)
     k.add_argument("--json", action="store_true")
     k.set_defaults(run=_compare)
+
+    from . import dataset_cli
+    dataset_cli.register(sub)
     return p
 
 

@@ -18,6 +18,12 @@ import numpy as np
 import torch
 
 TWO_PI = 2 * np.pi
+ZERO_TOL = 1e-7   # relative to the largest |frequency| of a member at a speed: round-off level
+
+
+def _whirl(f0: torch.Tensor) -> torch.Tensor:
+    scale = f0.abs().nan_to_num(0.0).amax(-1, keepdim=True)
+    return torch.sign(torch.where(f0.abs() <= ZERO_TOL * scale, 0.0, f0))
 
 
 @dataclass
@@ -42,7 +48,7 @@ class Modes:
         big = torch.gather(Z, -2, Z.abs().argmax(dim=-2, keepdim=True))
         Z = Z * (big.conj() / big.abs())
         f0 = (lam.imag + omega[..., None]) / TWO_PI
-        whirl = torch.sign(torch.where(f0.abs() < 1e-9 * (1 + omega[..., None].abs()), 0.0, f0))
+        whirl = _whirl(f0)
         # |f0| on a 1e-7 Hz grid so that a pair equal up to round-off sorts by whirl
         key = torch.round(f0.abs() * 1e7) * 4 + (whirl + 1)
         order = torch.argsort(key, dim=-1, stable=True)
@@ -101,10 +107,9 @@ class Modes:
 
     @property
     def whirl(self) -> torch.Tensor:
-        """+1 forward, -1 backward (sign of shaft_view_hz), 0 for a non-whirling mode."""
-        f0 = self.shaft_view_hz
-        tol = 1e-9 * (1 + self.spin_hz.abs())
-        return torch.sign(torch.where(f0.abs() < tol, 0.0, f0))
+        """+1 forward, -1 backward (sign of shaft_view_hz), 0 for a non-whirling mode
+        (|f| below ZERO_TOL of the largest |f| at that member and speed)."""
+        return _whirl(self.shaft_view_hz)
 
     @property
     def disk_view_hz(self) -> torch.Tensor:
@@ -131,7 +136,11 @@ class Modes:
 
     @property
     def unstable(self) -> torch.Tensor:
-        return self.eigenvalues.real > 1e-9 * self.eigenvalues.abs()
+        """Re(lambda) > 0, beyond round-off: ZERO_TOL of the largest |lambda| at that member
+        and speed.  (A free rotor's rigid-body double root splits by ~sqrt(eps) under round-off
+        and must not read as unstable; growth rates that small are no instability in practice.)"""
+        scale = self.stationary_eigenvalues.abs().nan_to_num(0.0).amax(-1, keepdim=True)
+        return self.eigenvalues.real > ZERO_TOL * scale
 
     # -- energies ---------------------------------------------------------------------------
     @property

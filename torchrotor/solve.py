@@ -77,7 +77,7 @@ class ModalReduction:
     direct bearing stiffness; cross-coupling and damping are left to the projected problem).
     """
 
-    def __init__(self, system: SystemMatrices, cutoff_hz: float, margin: float = 4.0, min_modes: int = 4,
+    def __init__(self, system: SystemMatrices, cutoff_hz: float, margin: float = 8.0, min_modes: int = 4,
                  enrich: bool = True):
         if not cutoff_hz > 0:
             raise ValueError(f"cutoff_hz = {cutoff_hz}: must be a positive frequency")
@@ -110,6 +110,9 @@ class ModalReduction:
                 extra.append(torch.linalg.solve(Kr + shift * M, F))
             if n > ns:
                 extra.append(torch.eye(n, dtype=M.dtype, device=M.device)[:, ns:].expand(M.shape[0], -1, -1))
+        if extra and m + sum(e.shape[-1] for e in extra) >= n:
+            extra, m = [], n        # the enriched basis would span everything: keep all modes
+            shapes = _generalized_eigh(Kr, M)[1]
         if extra:
             Q = _m_orthonormal(torch.cat([shapes] + extra, dim=-1), M)
             hz, V = _generalized_eigh(Q.transpose(-1, -2) @ Kr @ Q, Q.transpose(-1, -2) @ M @ Q)
@@ -145,11 +148,16 @@ def _generalized_eigh(K: torch.Tensor, M: torch.Tensor):
 
 
 def _m_orthonormal(Q: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
-    """An M-orthonormal basis of span(Q) (B, n, k), by Cholesky of the Gram matrix (done twice)."""
+    """An M-orthonormal basis of span(Q) (B, n, k'), k' <= k: eigen-decomposition of the Gram
+    matrix, dropping directions that are (numerically) dependent in any member, done twice."""
     for _ in range(2):
+        # unit M-norm columns first, so that the threshold sees dependence, not scale
+        Q = Q / torch.einsum("bnk,bnm,bmk->bk", Q, M, Q).sqrt()[:, None, :]
         G = Q.transpose(-1, -2) @ M @ Q
-        R = torch.linalg.cholesky(0.5 * (G + G.transpose(-1, -2)))
-        Q = torch.linalg.solve_triangular(R, Q.transpose(-1, -2), upper=False).transpose(-1, -2)
+        w, V = torch.linalg.eigh(0.5 * (G + G.transpose(-1, -2)))
+        keep = int((w > 1e-14 * w[..., -1:]).sum(-1).min())      # one count for the batch
+        w, V = w[..., -keep:], V[..., -keep:]
+        Q = Q @ (V / w.sqrt()[..., None, :])
     return Q
 
 
@@ -202,7 +210,7 @@ def speeds_rad_s(rpm=None, omega=None) -> torch.Tensor:
 
 
 def solve(rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices, rpm=None, omega=None,
-          cutoff_hz: float | None = None, margin: float = 4.0, device="cpu") -> Modes:
+          cutoff_hz: float | None = None, margin: float = 8.0, device="cpu") -> Modes:
     """Natural modes of one rotor, a list of rotors of one layout, or a RotorBatch,
     at every speed given (rpm in rev/min, or omega in rad/s; shape (S,) or (B, S)).
 

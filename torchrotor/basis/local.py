@@ -3,17 +3,20 @@
 Knots sit at every section boundary, disk and bearing; each span between knots is split into
 `elements_per_span` equal elements.  On an element of length h, t = (x - x_e)/h in [0, 1]:
 
-  bending v1: Hermite cubics, dofs v1 and h_n v1' at every node (C1: v1'' may jump, as
-              E I v1'' must at a radius step), H = [1 - 3t^2 + 2t^3, t - 2t^2 + t^3,
-              3t^2 - 2t^3, -t^2 + t^3] with the slope pieces times h / h_n;
-  shear v2:   Lagrange quadratics, dofs v2 at the element ends and midpoint (C0: the shear
-              strain v2' may jump, as the shear force does at a bearing or disk).
+  bending v1 (degree p1, C1): the Hermite cubics (dofs v1 and h_n v1' at each node) plus
+      p1 - 3 bubbles whose t-curvature is the Legendre polynomial P_j(2t - 1), j = 2..p1 - 2
+      (zero value and slope at both ends).  C1 lets v1'' jump, as E I v1'' must at a step.
+  shear v2 (degree p2, C0): the linear hats (dof v2 at each node) plus p2 - 1 bubbles whose
+      t-derivative is P_j(2t - 1), j = 1..p2 - 1.  C0 lets the shear strain v2' jump, as the
+      shear force does at a bearing or a disk.
 
-h_n, the length scale of a node's slope dof, is the mean of its elements' lengths, so every
-function is O(1) and the mass matrix is well conditioned.  Nothing is constrained: the
-rigid-body motions v1 = a + b x are in the basis.  Only the shear dof at x = 0 is left out:
-a constant v2 = c is the same motion as v1 = c (v, v1' and v2' unchanged), so keeping it would
-make the mass and stiffness singular (the paper's cosines likewise have zero mean).
+h_n, the length scale of a node's slope dof, is the mean of its elements' lengths and every
+bubble peaks at 1, so all functions are O(1) and the mass matrix is well scaled.  Nothing is
+constrained: the rigid-body motions v1 = a + b x are in the basis, as its first two
+functions (in place of the end nodes' value functions: the same span).  Only the shear dof at
+x = 0 is left out: a constant v2 = c is the same motion as v1 = c (v, v1' and v2' unchanged),
+so keeping it would make the mass and stiffness singular (the paper's cosines have zero mean
+for the same reason).  docs/local-basis.md has the derivation and the choice of degrees.
 """
 from __future__ import annotations
 
@@ -22,21 +25,46 @@ import torch
 
 from ..rotor import AXIAL_TOLERANCE
 
-# Coefficients of t^0..t^3 of the Hermite cubics (value, slope, value, slope).
-_HERMITE = torch.tensor([[1.0, 0.0, -3.0, 2.0],
-                         [0.0, 1.0, -2.0, 1.0],
-                         [0.0, 0.0, 3.0, -2.0],
-                         [0.0, 0.0, -1.0, 1.0]], dtype=torch.float64)
-# Coefficients of t^0..t^2 of the Lagrange quadratics on t = 0, 1/2, 1.
-_LAGRANGE = torch.tensor([[1.0, -3.0, 2.0],
-                          [0.0, 4.0, -4.0],
-                          [0.0, -1.0, 2.0]], dtype=torch.float64)
-# Gauss points per element: the mass integrand (cubic x cubic, rho A constant) has degree 6.
-GAUSS_ORDER = 4
+BENDING_DEGREE = 5
+SHEAR_DEGREE = 4
+
+
+def _bubbles(degree: int, integrations: int) -> list[np.ndarray]:
+    """Monomial coefficients in t of the bubbles of one element, each scaled to peak at 1."""
+    P = np.polynomial
+    grid = np.linspace(0.0, 1.0, 2001)
+    out = []
+    for j in range(integrations, degree - integrations + 1):
+        b = P.Legendre.basis(j, domain=[0, 1]).convert(kind=P.Polynomial).integ(integrations, lbnd=0)
+        out.append(b.coef / np.abs(b(grid)).max())
+    return out
+
+
+def _table(rows: list, degree: int) -> torch.Tensor:
+    """Coefficient rows, zero-padded to degree + 1 columns (n, degree + 1)."""
+    out = np.zeros((len(rows), degree + 1))
+    for i, r in enumerate(rows):
+        out[i, :len(r)] = r
+    return torch.tensor(out, dtype=torch.float64)
+
+
+def bending_shapes(degree: int) -> torch.Tensor:
+    """Element functions: value, slope (per unit h) at t = 0, value, slope at t = 1, bubbles."""
+    if degree < 3:
+        raise ValueError(f"bending degree must be >= 3 (C1 needs the Hermite cubics), got {degree}")
+    hermite = [[1.0, 0.0, -3.0, 2.0], [0.0, 1.0, -2.0, 1.0], [0.0, 0.0, 3.0, -2.0], [0.0, 0.0, -1.0, 1.0]]
+    return _table(hermite + _bubbles(degree, 2), degree)
+
+
+def shear_shapes(degree: int) -> torch.Tensor:
+    """Element functions: hat at t = 0, hat at t = 1, bubbles."""
+    if degree < 1:
+        raise ValueError(f"shear degree must be >= 1, got {degree}")
+    return _table([[1.0, -1.0], [0.0, 1.0]] + _bubbles(degree, 1), degree)
 
 
 def _polynomials(coef: torch.Tensor, t: torch.Tensor, derivative: int) -> torch.Tensor:
-    """d^k/dt^k of the polynomials with rows of coefficients `coef` at t (B, P) -> (n, B, P)."""
+    """d^k/dt^k of the polynomials with coefficient rows `coef` at t (B, P) -> (n, B, P)."""
     n, degree = coef.shape[0], coef.shape[1] - 1
     coef = coef.to(t.device)
     out = t.new_zeros((n,) + t.shape)
@@ -68,35 +96,41 @@ def shaft_knots(batch) -> torch.Tensor:
         if n != counts[0]:
             raise ValueError(
                 f"basis.family = 'local': rotors[{b}] has {n} distinct knots (section boundaries, disks, "
-                f"bearings) but rotors[0] has {counts[0]}; a disk or bearing coincides with another knot "
-                f"in one of them. Batch only rotors whose knots coincide alike, or solve them separately.")
+                f"bearings) but rotors[0] has {counts[0]}, so their bases differ in size: a disk or bearing "
+                f"coincides with another knot in one of them. Solve such rotors in separate batches.")
     return torch.tensor(np.stack(rows), dtype=torch.float64, device=batch.length.device)
 
 
 class LocalShaftBasis:
-    """Hermite-cubic bending and Lagrange-quadratic shear functions on a per-member mesh.
+    """Piecewise-polynomial bending (C1) and shear (C0) functions on a per-member mesh.
 
     `bending(x, k)` and `shear(x, k)` return d^k/dx^k of the functions at x (B, P) in 1/m^k,
-    shape (B, n, P).  At a node the element to the right is used (the left one at x = S):
-    values and slopes there are continuous, so either gives the same.
+    shape (B, n, P).  At a node the element to the right is used (the left one at x = S);
+    the bending value and slope and the shear value are continuous there, so either is the same.
+    Bending dofs: [1, 2x/S - 1, then node by node: value, h_n slope, the bubbles of the element
+    to its right], less the two end values; shear dofs: node by node, hat then bubbles.
     """
 
     family = "local"
 
-    def __init__(self, batch):
+    def __init__(self, batch, bending_degree: int = BENDING_DEGREE, shear_degree: int = SHEAR_DEGREE):
         self.elements_per_span = n = batch.basis.elements_per_span
+        self.bending_degree, self.shear_degree = bending_degree, shear_degree
+        self._bending_shapes = bending_shapes(bending_degree)
+        self._shear_shapes = shear_shapes(shear_degree)
         knots = shaft_knots(batch)
         span = knots[:, 1:] - knots[:, :-1]
         frac = torch.arange(n, dtype=torch.float64, device=knots.device) / n
         inner = knots[:, :-1, None] + span[:, :, None] * frac                  # (B, K - 1, n)
         self.knots = knots
         self.nodes = torch.cat([inner.flatten(1), knots[:, -1:]], dim=1)      # (B, E + 1)
-        self.element_length = self.nodes[:, 1:] - self.nodes[:, :-1]          # (B, E)
-        self.n_elements = self.element_length.shape[1]
-        h = self.element_length
+        h = self.element_length = self.nodes[:, 1:] - self.nodes[:, :-1]      # (B, E)
+        self.n_elements = E = h.shape[1]
         self.slope_scale = torch.cat([h[:, :1], (h[:, 1:] + h[:, :-1]) / 2, h[:, -1:]], dim=1)
-        self.n_bending = 2 * (self.n_elements + 1)
-        self.n_shear = 2 * self.n_elements
+        self._bending_stride = 2 + (bending_degree - 3)     # dofs per node + bubbles per element
+        self._shear_stride = 1 + (shear_degree - 1)
+        self.n_bending = 2 * (E + 1) + E * (bending_degree - 3)
+        self.n_shear = E * shear_degree                      # (E + 1) hats, less the one at x = 0
 
     def _locate(self, x: torch.Tensor):
         """Element index e, local coordinate t and element length h of every point (B, P)."""
@@ -116,29 +150,43 @@ class LocalShaftBasis:
     def bending(self, x: torch.Tensor, derivative: int = 0) -> torch.Tensor:
         if not 0 <= derivative <= 3:
             raise ValueError(f"bending derivative must be 0..3, got {derivative}")
+        x = x.to(torch.float64)
         e, t, h = self._locate(x)
-        H = _polynomials(_HERMITE, t, derivative) / h**derivative
-        # slope pieces: the unit-slope cubic is h H_1(t); its dof is h_n v1'
-        H[1] = H[1] * h / torch.gather(self.slope_scale, 1, e)
-        H[3] = H[3] * h / torch.gather(self.slope_scale, 1, e + 1)
-        index = 2 * e + torch.arange(4, device=e.device).reshape(4, 1, 1)
-        return self._scatter(self.n_bending, index, H)
+        f = _polynomials(self._bending_shapes, t, derivative) / h**derivative
+        # the unit-slope cubic is h H_1(t); its dof is h_n v1'
+        f[1] = f[1] * h / torch.gather(self.slope_scale, 1, e)
+        f[3] = f[3] * h / torch.gather(self.slope_scale, 1, e + 1)
+        s = self._bending_stride
+        local = [0, 1, s, s + 1] + list(range(2, s))
+        index = s * e + torch.tensor(local, device=e.device).reshape(-1, 1, 1)
+        out = self._scatter(self.n_bending, index, f)
+        # The end nodes' value functions give way to the rigid-body functions 1 and 2 x / S - 1,
+        # placed first: the same span (1 and 2x/S - 1 are +-1 on them), but with exactly zero
+        # curvature, so a free rotor's rigid modes stay exact.
+        S, zero = self.nodes[:, -1:], torch.zeros_like(x)
+        rigid = {0: [zero + 1, 2 * x / S - 1], 1: [zero, zero + 2 / S]}.get(derivative, [zero, zero])
+        last = s * self.n_elements
+        return torch.cat([torch.stack(rigid, dim=1), out[:, 1:last], out[:, last + 1:]], dim=1)
 
     def shear(self, x: torch.Tensor, derivative: int = 0) -> torch.Tensor:
         if not 0 <= derivative <= 2:
             raise ValueError(f"shear derivative must be 0..2, got {derivative}")
         e, t, h = self._locate(x)
-        N = _polynomials(_LAGRANGE, t, derivative) / h**derivative
-        index = 2 * e + torch.arange(3, device=e.device).reshape(3, 1, 1)
-        # Lagrange node 0 (x = 0) carries no dof, see the module docstring
-        return self._scatter(self.n_shear + 1, index, N)[:, 1:]
+        f = _polynomials(self._shear_shapes, t, derivative) / h**derivative
+        s = self._shear_stride
+        local = [0, s] + list(range(1, s))
+        index = s * e + torch.tensor(local, device=e.device).reshape(-1, 1, 1)
+        # global row 0 is the hat at x = 0, which is not in the basis (module docstring)
+        return self._scatter(self.n_shear + 1, index, f)[:, 1:]
 
-    def quadrature(self, batch, order: int = GAUSS_ORDER):
+    def quadrature(self, batch, order: int | None = None):
         """Gauss nodes x (B, Q), weights w (B, Q) and section index (B, Q), `order` per element.
 
         Exact for every shaft integral: the section properties are constant on an element
-        (knots at the section boundaries) and the integrands are polynomials of degree <= 6.
+        (knots at the section boundaries) and the integrands are polynomials of degree at
+        most 2 p1, so p1 + 1 points suffice.
         """
+        order = order or self.bending_degree + 1
         t, wt = np.polynomial.legendre.leggauss(order)
         dev = self.nodes.device
         t = torch.tensor((t + 1) / 2, dtype=torch.float64, device=dev)
