@@ -3,7 +3,7 @@ seed_everything: 0
 trainer:
   accelerator: cpu
   deterministic: true
-  max_epochs: 400
+  max_epochs: 600
   log_every_n_steps: 10
   enable_progress_bar: true
   logger:
@@ -15,16 +15,16 @@ checkpoint:
   dirpath: runs/surrogate
   filename: best
 early_stopping:
-  patience: 60
+  patience: 100
 model:
-  hidden: 256
+  hidden: 192
   layers: 4
   lr: 0.003
   weight_decay: 1.0e-6
 data:
   data_dir: runs/tg
   n_modes: 10
-  batch_size: 512
+  batch_size: 1024
   val_fraction: 0.1
   test_fraction: 0.1
   seed: 0

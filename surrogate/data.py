@@ -63,7 +63,8 @@ class FrequencyData(L.LightningDataModule):
     """Rows (design numbers, rpm) -> the n_modes lowest |shaft-view frequencies|."""
 
     def __init__(self, data_dir: str = "runs/tg", n_modes: int = 10, batch_size: int = 512,
-                 val_fraction: float = 0.1, test_fraction: float = 0.1, seed: int = 0):
+                 val_fraction: float = 0.1, test_fraction: float = 0.1, seed: int = 0,
+                 max_train_geometries: int | None = None):
         super().__init__()
         self.save_hyperparameters()
         self.manifest, self.space, sample, X, Y = read_rows(data_dir, n_modes)
@@ -71,6 +72,8 @@ class FrequencyData(L.LightningDataModule):
         self.log_features = feature_logs(self.space)
         self.n_modes = n_modes
         train, val, test = split_geometries(sample, val_fraction, test_fraction, seed)
+        if max_train_geometries is not None:          # learning curves: fewer geometries, same val/test
+            train = train[:max_train_geometries]
         to_t = lambda a: torch.as_tensor(a, dtype=torch.float64)  # noqa: E731
         self.parts = {}
         for name, ids in (("train", train), ("val", val), ("test", test)):

@@ -23,7 +23,8 @@ class FrequencySurrogate(L.LightningModule):
         blocks = []
         for a, b in zip(dims[:-1], dims[1:]):
             blocks += [nn.Linear(a, b), nn.SiLU()]
-        self.net = nn.Sequential(*blocks, nn.Linear(dims[-1], n_modes)).double()
+        # float32 network (2x faster on a CPU, ample for a 1e-4 relative fit); float64 around it
+        self.net = nn.Sequential(*blocks, nn.Linear(dims[-1], n_modes)).to(torch.float32)
         self.register_buffer("log_mask", torch.tensor(log_features or [False] * n_inputs))
         self.register_buffer("x_mean", torch.zeros(n_inputs, dtype=torch.float64))
         self.register_buffer("x_std", torch.ones(n_inputs, dtype=torch.float64))
@@ -53,7 +54,8 @@ class FrequencySurrogate(L.LightningModule):
     # -- forward ----------------------------------------------------------------------------
     def normalised(self, x: torch.Tensor) -> torch.Tensor:
         """Standardised log-frequencies (the training target)."""
-        return self.net((self._features(x) - self.x_mean) / self.x_std)
+        z = ((self._features(x) - self.x_mean) / self.x_std).to(torch.float32)
+        return self.net(z).to(torch.float64)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """Frequencies (Hz), ascending, for raw features x (..., n_inputs)."""
@@ -68,10 +70,11 @@ class FrequencySurrogate(L.LightningModule):
         loss = nn.functional.mse_loss(self.normalised(x), self._target(y))
         self.log(f"{name}_loss", loss, prog_bar=name != "train", on_epoch=True, on_step=False, batch_size=len(x))
         if name != "train":
-            rel = (self(x) - y).abs() / y
+            f = self(x)
+            rel = (f - y).abs() / y
             self.log(f"{name}_rel_median", rel.median(), on_epoch=True, batch_size=len(x))
             self.log(f"{name}_rel_max", rel.max(), on_epoch=True, reduce_fx="max", batch_size=len(x))
-            self.log(f"{name}_mae_hz", (self(x) - y).abs().mean(), on_epoch=True, batch_size=len(x))
+            self.log(f"{name}_mae_hz", (f - y).abs().mean(), on_epoch=True, batch_size=len(x))
         return loss
 
     def training_step(self, batch, batch_idx):

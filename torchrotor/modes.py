@@ -136,11 +136,14 @@ class Modes:
 
     @property
     def unstable(self) -> torch.Tensor:
-        """Re(lambda) > 0, beyond round-off: ZERO_TOL of the largest |lambda| at that member
-        and speed.  (A free rotor's rigid-body double root splits by ~sqrt(eps) under round-off
-        and must not read as unstable; growth rates that small are no instability in practice.)"""
-        scale = self.stationary_eigenvalues.abs().nan_to_num(0.0).amax(-1, keepdim=True)
-        return self.eigenvalues.real > ZERO_TOL * scale
+        """Re(lambda) > 0 beyond round-off: 1e-9 |lambda| for a whirling mode.  A mode at zero
+        stationary frequency (a free rotor's rigid-body double root, which round-off splits by
+        ~sqrt(eps)) must exceed ZERO_TOL of the largest |lambda| instead."""
+        lam = self.stationary_eigenvalues
+        scale = lam.abs().nan_to_num(0.0).amax(-1, keepdim=True)
+        near_zero = lam.abs() <= ZERO_TOL * scale
+        tol = torch.where(near_zero, ZERO_TOL * scale, 1e-9 * lam.abs())
+        return self.eigenvalues.real > tol
 
     # -- energies ---------------------------------------------------------------------------
     @property

@@ -6,6 +6,7 @@ raises `RotorValidationError` naming the offending field, its value and the rule
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 import numbers
 import os
@@ -57,7 +58,7 @@ class RotorValidationError(ValueError):
         self.value = value
         self.rule = rule
         self.source = source
-        where = field if value is NO_VALUE else f"{field} = {value!r}"
+        where = field if value is NO_VALUE else f"{field} = {_short_repr(value)}"
         message = f"{where}: {rule}" if where else rule
         super().__init__(f"{source}: {message}" if source else message)
 
@@ -71,6 +72,14 @@ class RotorValidationError(ValueError):
     def in_file(self, source: str | os.PathLike) -> RotorValidationError:
         """The same error, attributed to the file `source`."""
         return RotorValidationError(self.field, self.value, self.rule, source=os.fspath(source))
+
+
+def _short_repr(value: Any, limit: int = 100) -> str:
+    """repr(value), cut in the middle if longer than `limit` (a 400-digit integer, a long string)."""
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit // 2]}...{text[-limit // 4:]} ({len(text)} characters)"
 
 
 def _rebuild_error(field, value, rule, source):
@@ -100,7 +109,10 @@ def _number(obj: Any, name: str) -> float:
     value = getattr(obj, name)
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise RotorValidationError(name, value, "must be a number")
-    number = float(value)
+    try:
+        number = float(value)
+    except OverflowError:  # an int beyond float64 (TOML and Python ints are unbounded here)
+        raise RotorValidationError(name, value, "must be finite (too large for a float64)") from None
     if not math.isfinite(number):
         raise RotorValidationError(name, value, "must be finite")
     object.__setattr__(obj, name, number)
@@ -274,7 +286,7 @@ class Basis:
         _integer(self, "bending", 1)
         _integer(self, "shear", 0)
         _integer(self, "disk", 0)
-        if self.family not in FAMILIES:
+        if not isinstance(self.family, str) or self.family not in FAMILIES:
             raise RotorValidationError("family", self.family, f"must be one of: {', '.join(FAMILIES)}")
         _integer(self, "elements_per_span", 1)
 
@@ -329,12 +341,19 @@ class Rotor:
         if not isinstance(self.paper_shear_scaling, bool):
             raise RotorValidationError("paper_shear_scaling", self.paper_shear_scaling, "must be true or false")
         for name in ("name", "description"):
-            if not isinstance(getattr(self, name), str):
-                raise RotorValidationError(name, getattr(self, name), "must be a string")
+            text = getattr(self, name)
+            if not isinstance(text, str):
+                raise RotorValidationError(name, text, "must be a string")
+            try:
+                text.encode("utf-8")
+            except UnicodeEncodeError as err:
+                raise RotorValidationError(
+                    name, text, f"must be valid Unicode text (a rotor file is UTF-8: {err.reason})") from None
         self._check_sections()
         self._check_disks()
         for i, bearing in enumerate(self.bearings):
             self._check_on_shaft(f"bearings[{i}].position", bearing.position)
+        self._check_representable()
 
     def _check_sections(self) -> None:
         sections = self.sections
@@ -355,6 +374,13 @@ class Rotor:
                 raise RotorValidationError(
                     f"sections[{i}].start", start,
                     f"{problem} sections[{i - 1}], which ends at {previous_end!r}; sections must touch")
+        for i, section in enumerate(sections):
+            # positions are matched to sections within tol: a shorter section could not be told from a boundary
+            if section.length <= tol:
+                raise RotorValidationError(
+                    f"sections[{i}].end", section.end,
+                    f"makes sections[{i}] {section.length!r} m long, not longer than the axial tolerance {tol!r} m "
+                    f"({AXIAL_TOLERANCE:g} x the shaft length {self.length!r})")
 
     def _check_disks(self) -> None:
         for i, disk in enumerate(self.disks):
@@ -371,6 +397,51 @@ class Rotor:
                 raise RotorValidationError(
                     f"disks[{i}].hub_radius", disk.hub_radius,
                     f"must not be smaller than the shaft's outer radius at the disk ({shaft!r})")
+
+    def _check_representable(self) -> None:
+        """Every derived property the model uses must be a finite, positive float64.
+
+        Inputs can each be finite and positive while a product of their powers overflows to inf
+        (outer_radius = 1e100: r^4) or underflows to 0 (thickness = 1e-120: h^3); the solver would
+        then return NaN.  Refuse those here, naming the input the property grows with.
+        """
+        def check(field: str, value, what: str) -> None:
+            try:
+                value = float(value())
+            except OverflowError:  # float ** int raises where float * float gives inf
+                value = math.inf
+            if not (math.isfinite(value) and value > 0.0):
+                raise RotorValidationError(
+                    field, _read_path(self, field),
+                    f"out of range: {what} = {value!r} is not a finite positive float64")
+
+        for i, s in enumerate(self.sections):
+            where = f"sections[{i}]"
+            mat = f"{where}.material" if s.material is not None else "material"
+            m = self.section_material(i)
+            check(f"{where}.outer_radius", lambda: s.area, f"the area pi (ro^2 - ri^2) of {where}")
+            check(f"{where}.outer_radius", lambda: s.second_moment,
+                  f"the second moment pi (ro^4 - ri^4)/4 of {where}")
+            check(f"{where}.end", lambda: s.area * s.length, f"the volume A l of {where}")
+            check(f"{mat}.density", lambda: m.density * s.area * s.length, f"the mass rho A l of {where}")
+            check(f"{mat}.density", lambda: m.density * s.second_moment * s.length,
+                  f"the rotary inertia rho I l of {where}")
+            check(f"{mat}.youngs_modulus", lambda: m.youngs_modulus * s.second_moment,
+                  f"the bending stiffness E I of {where}")
+            check(f"{mat}.youngs_modulus", lambda: m.shear_modulus * s.area, f"the shear stiffness G A of {where}")
+        for i, d in enumerate(self.disks):
+            where = f"disks[{i}]"
+            mat = f"{where}.material" if d.material is not None else "material"
+            m = self.disk_material(i)
+            check(f"{where}.thickness", lambda: d.thickness**3, f"h^3 of {where}")
+            check(f"{where}.rim_radius", lambda: d.thickness * math.pi * (d.rim_radius**4 - d.hub_radius**4),
+                  f"h pi (b^4 - a^4) of {where}")
+            check(f"{mat}.density", lambda: d.mass(m), f"the mass rho h pi (b^2 - a^2) of {where}")
+            check(f"{mat}.density", lambda: d.polar_inertia(m),
+                  f"the polar inertia rho h pi (b^4 - a^4)/2 of {where}")
+            check(f"{mat}.youngs_modulus",
+                  lambda: m.youngs_modulus * d.thickness**3 / (12.0 * (1.0 - m.poisson_ratio**2)),
+                  f"the flexural rigidity E h^3 / 12 (1 - nu^2) of {where}")
 
     def _check_on_shaft(self, field: str, x: float) -> None:
         if not 0.0 <= x <= self.length:
@@ -519,7 +590,7 @@ class Rotor:
         with open(path, "rb") as file:
             raw = file.read()
         try:
-            return cls.from_toml_string(raw.decode("utf-8"))
+            return cls.from_toml_string(raw.decode("utf-8-sig"))  # a byte-order mark is tolerated
         except UnicodeDecodeError as err:
             raise RotorValidationError("", NO_VALUE, f"not valid TOML ({err})", source=os.fspath(path)) from None
         except RotorValidationError as err:
@@ -547,7 +618,10 @@ def _field_names(cls: type) -> list[str]:
 
 
 def _unknown_key(where: str, cls: type) -> RotorValidationError:
-    return RotorValidationError(where, NO_VALUE, f"unknown key (expected one of: {', '.join(_field_names(cls))})")
+    names = _field_names(cls)
+    close = difflib.get_close_matches(str(where).rsplit(".", 1)[-1], names, n=1)
+    hint = f"did you mean '{close[0]}'? " if close else ""
+    return RotorValidationError(where, NO_VALUE, f"unknown key ({hint}expected one of: {', '.join(names)})")
 
 
 def _to_dict(obj: Any) -> dict[str, Any]:
@@ -636,6 +710,16 @@ def _resolve(tree: dict[str, Any], path: str) -> list[tuple[Any, Any, str]]:
                 raise RotorValidationError(where, NO_VALUE, "not set (the rotor's default applies)")
             nodes.append((value, child, where))
     raise AssertionError("unreachable")
+
+
+def _read_path(rotor: Rotor, field: str) -> Any:
+    """The value of a concrete field path such as 'sections[1].material.density' (NO_VALUE if unset)."""
+    obj: Any = rotor
+    for name, index in _SEGMENT.findall(field):
+        obj = getattr(obj, name, None)
+        if index:
+            obj = obj[int(index)]
+    return NO_VALUE if obj is None else obj
 
 
 def _read(container: Any, key: Any) -> Any:

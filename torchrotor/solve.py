@@ -78,7 +78,7 @@ class ModalReduction:
     """
 
     def __init__(self, system: SystemMatrices, cutoff_hz: float, margin: float = 8.0, min_modes: int = 4,
-                 enrich: bool = True):
+                 enrich: bool = True, members: torch.Tensor | None = None):
         if not cutoff_hz > 0:
             raise ValueError(f"cutoff_hz = {cutoff_hz}: must be a positive frequency")
         M = system.mass
@@ -87,7 +87,11 @@ class ModalReduction:
         hz, shapes = _generalized_eigh(Kr, M)
         n = M.shape[-1]
         # one m for the whole batch (tensors are rectangular): the largest count asked for
-        m = min(n, max(int((hz < margin * cutoff_hz).sum(-1).max()), min_modes))
+        # (members: the ones that count, e.g. not a failed member's placeholder)
+        counts = (hz < margin * cutoff_hz).sum(-1)
+        if members is not None and bool(members.any()):
+            counts = counts[members]
+        m = min(n, max(int(counts.max()), min_modes))
         shapes = shapes[..., :m]
         extra = []
         if enrich and m < n:
@@ -218,20 +222,28 @@ def solve(rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices, rpm=Non
     margin * cutoff_hz instead of the full one; trust the modes below cutoff_hz
     (check `Modes.residual()`).
     """
+    speeds = speeds_rad_s(rpm, omega)
+    if not torch.isfinite(speeds).all():       # before any work
+        raise ValueError(f"speeds must be finite, got {speeds.flatten().tolist()[:8]}")
+    if cutoff_hz is not None and not cutoff_hz > 0:
+        raise ValueError(f"cutoff_hz = {cutoff_hz}: must be a positive frequency")
     system = rotors if isinstance(rotors, SystemMatrices) else assemble(_as_batch(rotors, device))
-    om = _speeds(speeds_rad_s(rpm, omega).to(system.mass.device), len(system.batch), system.mass.device)
+    om = _speeds(speeds.to(system.mass.device), len(system.batch), system.mass.device)
     matrices, reasons = _screen(system)
     if cutoff_hz is None:
         lam, Z, reasons = _solve_members(StateSpace(*matrices), om, reasons)
     else:
         work = system if not any(reasons) else _replace_matrices(system, matrices)
-        reduction = ModalReduction(work, cutoff_hz, margin)
+        ok = torch.tensor([r is None for r in reasons], device=om.device)
+        reduction = ModalReduction(work, cutoff_hz, margin, members=ok)
         lam, q, reasons = _solve_members(reduction.state_space(work), om, reasons)
         Z = reduction.lift(q)
     modes = Modes.from_eig(lam, Z, om, system)
     modes.failure_reasons = tuple(reasons)
     return modes
 
+
+MAX_MASS_CONDITION = 1e13   # real rotors measured at 1e6..1e9
 
 _MATRIX_FIELDS = ("mass", "damping", "gyroscopic", "stiffness", "stiffness_1", "stiffness_2")
 
@@ -242,13 +254,27 @@ def _screen(system: SystemMatrices):
     (M = I, the rest 0), so that the rest of the batch still solves."""
     mats = [getattr(system, f) for f in _MATRIX_FIELDS]
     finite = torch.stack([torch.isfinite(m).flatten(1).all(1) for m in mats]).all(0)
-    _, info = torch.linalg.cholesky_ex(torch.where(finite[:, None, None], system.mass, torch.eye(system.mass.shape[-1], dtype=system.mass.dtype, device=system.mass.device)))
-    reasons = [None if ok and i == 0 else ("non-finite system matrices" if not ok else "mass matrix not positive definite")
-               for ok, i in zip(finite.tolist(), info.tolist())]
+    eye = torch.eye(system.mass.shape[-1], dtype=system.mass.dtype, device=system.mass.device)
+    M = torch.where(finite[:, None, None], system.mass, eye)
+    # Jacobi-scaled (units differ between shaft and disk coordinates; that scaling is
+    # harmless), its condition number: past ~1e13 float64 keeps no digits of the eigenvalues
+    s = M.diagonal(dim1=-2, dim2=-1).abs().clamp_min(1e-300).rsqrt()
+    w = torch.linalg.eigvalsh(M * s[:, :, None] * s[:, None, :])
+    info = (w[:, 0] <= 0).to(torch.int64)
+    cond_bound = w[:, -1] / w[:, 0].clamp_min(1e-300)
+    reasons = []
+    for ok, i, c in zip(finite.tolist(), info.tolist(), cond_bound.tolist()):
+        if not ok:
+            reasons.append("non-finite system matrices")
+        elif i != 0:
+            reasons.append("mass matrix not positive definite")
+        elif not c < MAX_MASS_CONDITION:
+            reasons.append(f"mass matrix too ill-conditioned for float64 (condition number > {c:.1e})")
+        else:
+            reasons.append(None)
     if not any(reasons):
         return mats, reasons
     bad = torch.tensor([r is not None for r in reasons], device=system.mass.device)[:, None, None]
-    eye = torch.eye(system.mass.shape[-1], dtype=system.mass.dtype, device=system.mass.device)
     clean = [torch.where(bad, eye.to(m.dtype) if f == "mass" else torch.zeros((), dtype=m.dtype, device=m.device), m)
              for f, m in zip(_MATRIX_FIELDS, mats)]
     return clean, reasons

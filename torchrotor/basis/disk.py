@@ -42,6 +42,17 @@ _RTOL = 4 * np.finfo(float).eps  # brentq's tightest allowed relative tolerance
 _NORM_QUAD = 256  # Gauss-Legendre points for the normalisation integrals in x
 
 
+def _graded_rule(lo: float, hi: float, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre on [lo, hi] split geometrically (each part spans at most a factor 4):
+    the plate functions vary on the scale of r near a small hub, so a uniform rule would
+    under-resolve them there."""
+    parts = max(1, int(np.ceil(np.log(hi / lo) / np.log(4.0))))
+    edges = lo * (hi / lo) ** (np.arange(parts + 1) / parts)
+    t, w = gauss_legendre(n)
+    x = (0.5 * np.diff(edges)[:, None] * (t + 1.0) + edges[:-1, None]).ravel()
+    return x, (0.5 * np.diff(edges)[:, None] * w).ravel()
+
+
 def _basis(x, beta, x_a, k: int) -> np.ndarray:
     """k-th x-derivative of the four scaled basis functions, stacked on a new last axis."""
     x = np.asarray(x, dtype=float)
@@ -107,14 +118,12 @@ def _unit_modes(radius_ratio: float, poisson_ratio: float, n_modes: int):
                 break
         t0 += _SCAN_STEP * _SCAN_CHUNK
 
-    nodes, weights = gauss_legendre(_NORM_QUAD)
     coefficients = np.empty((n_modes, 4))
     for n, beta in enumerate(betas):
         _, _, vt = np.linalg.svd(_bc_matrix(beta, eps, nu))
         c = vt[-1]
         x_a = eps * beta
-        x = 0.5 * (beta - x_a) * (nodes + 1.0) + x_a
-        w = 0.5 * (beta - x_a) * weights
+        x, w = _graded_rule(x_a, beta, _NORM_QUAD)
         values = _basis(x, beta, x_a, 0) @ c
         c = c / np.sqrt(np.dot(w, values**2 * x))
         if np.dot(w, values * x**2) < 0.0:
@@ -218,12 +227,12 @@ class DiskModes:
         return (basis * coefficients).sum(-1) * (betas / self.outer_radius) ** derivative
 
     def matrices(self, n_quad: int = 64) -> DiskMatrices:
-        """Modal mass, elastic, centrifugal (per Omega^2) and moment arrays by Gauss-Legendre on [a, b]."""
+        """Modal mass, elastic, centrifugal (per Omega^2) and moment arrays by Gauss-Legendre on [a, b]
+        (n_quad points per geometrically graded part)."""
         a, b, nu = self.inner_radius, self.outer_radius, self.poisson_ratio
         rho_h = self.density * self.thickness
-        nodes, weights = gauss_legendre(int(n_quad))
-        r = 0.5 * (b - a) * (nodes + 1.0) + a
-        w = 0.5 * (b - a) * weights * r  # includes the polar Jacobian r
+        r, w = _graded_rule(a, b, int(n_quad))
+        w = w * r  # includes the polar Jacobian r
         r0, r1, r2 = (self.radial(r, k) for k in range(3))
         p = r1 / r - r0 / r**2
         lap = r2 + p
