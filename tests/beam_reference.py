@@ -55,3 +55,12 @@ def timoshenko_pinned_hz(n, L, EI, kGA, rhoA, rhoI):
         om2 = (-b - np.sqrt(b * b - 4 * a * c)) / (2 * a)
         out.append(np.sqrt(om2) / (2 * np.pi))
     return np.array(out)
+
+
+def solid_beam_properties(R, material):
+    """EI, kGA (Cowper's solid-circle k), rho A, rho I of a solid circular shaft of radius R."""
+    nu = material.poisson_ratio
+    A, I = np.pi * R**2, np.pi * R**4 / 4
+    kappa = 6 * (1 + nu) / (7 + 6 * nu)
+    return dict(EI=material.youngs_modulus * I, kGA=kappa * material.shear_modulus * A,
+                rhoA=material.density * A, rhoI=material.density * I)

@@ -10,7 +10,7 @@ from torchrotor.assembly import assemble
 from torchrotor.basis.local import LocalShaftBasis
 from torchrotor.solve import RPM
 
-from beam_reference import timoshenko_free_free_hz
+from beam_reference import solid_beam_properties, timoshenko_free_free_hz
 from fe_reference import FERotor, extrapolated_whirl_hz, whirl_hz
 
 STEEL = Material(7800.0, 2.1e11, 0.3)
@@ -27,13 +27,6 @@ def _forward(rotor, n=15, rpm=0.0):
 def _basis(rotor, elements_per_span=2):
     batch = tr.RotorBatch.stack(_local(rotor, elements_per_span))
     return LocalShaftBasis(batch), batch
-
-
-def _beam_properties(R, mat=STEEL):
-    A, I = np.pi * R**2, np.pi * R**4 / 4
-    kappa = 6 * (1 + mat.poisson_ratio) / (7 + 6 * mat.poisson_ratio)   # Cowper, solid circle
-    return dict(EI=mat.youngs_modulus * I, kGA=kappa * mat.shear_modulus * A,
-                rhoA=mat.density * A, rhoI=mat.density * I)
 
 
 # --- the functions ------------------------------------------------------------------------------
@@ -133,7 +126,7 @@ def _fe_rotor(rotor: Rotor) -> FERotor:
 
 def test_fe_reference_matches_the_exact_free_free_beam():
     L, R = 2.0, 0.1
-    p = _beam_properties(R)
+    p = solid_beam_properties(R, STEEL)
     exact = timoshenko_free_free_hz(5, L, **p)
     fe = FERotor([(0.0, L, p["EI"], p["kGA"], p["rhoA"], p["rhoI"])])
     coarse, plain = (whirl_hz(fe.eigenvalues(0.0, h), 5, "forward") for h in (0.04, 0.02))
@@ -223,7 +216,7 @@ def test_free_rotor_rigid_body_modes(paper_rotor, rpm):
 
 def test_free_free_beam_agrees_with_the_paper_basis_and_the_exact_solution():
     L, R = 2.0, 0.1
-    exact = timoshenko_free_free_hz(5, L, **_beam_properties(R))
+    exact = timoshenko_free_free_hz(5, L, **solid_beam_properties(R, STEEL))
     rotor = Rotor(material=STEEL, sections=(Section(0.0, L, R),), basis=Basis(40, 40, 0))
     paper = _forward(rotor, 5)
     local_modes = tr.solve(_local(rotor, 12), rpm=[0.0])        # 98 complex dofs

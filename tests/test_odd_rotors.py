@@ -15,6 +15,7 @@ from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
 
 from beam_reference import timoshenko_pinned_hz
 from plate_reference import spinning_plate_frequencies
+from rigid_reference import rigid_rotor_eigenvalues
 
 STEEL = Material(7800.0, 2.1e11, 0.3)
 L, R = 2.0, 0.05
@@ -185,30 +186,6 @@ def test_bearing_exactly_at_a_disk_is_continuous_with_a_bearing_beside_it():
         assert ((lam[other] - lam[0]).abs() / lam[0].abs()).max() < 1e-5
 
 
-def _rigid_rotor_eigenvalues(rotor, omega):
-    """Closed form of a rigid rotor, stationary frame, q = [U(0), Theta] (U = V + jW):
-    M q'' + (C - j Omega G) q' + K q = 0."""
-    M = np.zeros((2, 2)); G = np.zeros((2, 2)); K = np.zeros((2, 2), complex); C = np.zeros((2, 2), complex)  # noqa: E702
-
-    def body(m, xc, Jd, Jp):
-        M[:] += m * np.array([[1, xc], [xc, xc * xc]]) + np.diag([0, Jd])
-        G[1, 1] += Jp
-
-    for i, s in enumerate(rotor.sections):
-        mat = rotor.section_material(i)
-        A, I, ls = s.area, s.second_moment, s.length
-        body(mat.density * A * ls, (s.start + s.end) / 2, mat.density * (A * ls**3 / 12 + I * ls), 2 * mat.density * I * ls)
-    for i, d in enumerate(rotor.disks):
-        body(rotor.disk_mass(i), d.position, rotor.disk_diametral_inertia(i), rotor.disk_polar_inertia(i))
-    for b in rotor.bearings:
-        e = np.array([1.0, b.position])
-        K += (b.k - 1j * b.k_cross) * np.outer(e, e)
-        C += (b.c - 1j * b.c_cross) * np.outer(e, e)
-    A = np.block([[np.zeros((2, 2)), np.eye(2)],
-                  [-np.linalg.solve(M, K), -np.linalg.solve(M, C - 1j * omega * G)]])
-    return np.linalg.eigvals(A)
-
-
 @pytest.mark.parametrize("end", ["left", "right"])
 def test_overhung_disk_at_a_shaft_end_matches_the_rigid_rotor(end):
     x = 0.0 if end == "left" else L
@@ -218,7 +195,7 @@ def test_overhung_disk_at_a_shaft_end_matches_the_rigid_rotor(end):
     modes = tr.solve(rotor, rpm=rpm)
     for s, speed in enumerate(rpm.tolist()):
         lam = modes.stationary_eigenvalues[0, s].numpy()
-        for e in _rigid_rotor_eigenvalues(rotor, speed * 2 * math.pi / 60):
+        for e in rigid_rotor_eigenvalues(rotor, speed * 2 * math.pi / 60):
             # shaft flexibility (first bending ~1e5 Hz vs rigid modes ~50 Hz) enters as (f/f_flex)^2
             assert np.abs(lam - e).min() < 1e-6 * abs(e)
 
@@ -348,7 +325,7 @@ def test_cross_coupling_destabilises_at_the_closed_form_threshold():
         assert first.unstable[i, 0, 0]
         # the eigenvalue is the rigid rotor's, with cross-coupling; the shaft's flexibility
         # (first bending ~1.2e5 rad/s under the disk) enters as (|lambda|/w_flex)^2 ~ 1e-6
-        exact = _rigid_rotor_eigenvalues(rotors[i], 0.0)
+        exact = rigid_rotor_eigenvalues(rotors[i], 0.0)
         for e in lam.numpy():
             assert np.abs(exact - e).min() < 1e-5 * abs(e)
 

@@ -8,17 +8,11 @@ from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
 from torchrotor.assembly import assemble
 from torchrotor.solve import RPM
 
-from beam_reference import timoshenko_free_free_hz, timoshenko_pinned_hz
+from beam_reference import solid_beam_properties, timoshenko_free_free_hz, timoshenko_pinned_hz
+from rigid_reference import rigid_rotor_eigenvalues
 from plate_reference import spinning_plate_frequencies
 
 STEEL = Material(7800.0, 2.1e11, 0.3)
-
-
-def _beam_properties(R, mat=STEEL):
-    A, I = np.pi * R**2, np.pi * R**4 / 4
-    kappa = 6 * (1 + mat.poisson_ratio) / (7 + 6 * mat.poisson_ratio)   # Cowper, solid circle
-    return dict(EI=mat.youngs_modulus * I, kGA=kappa * mat.shear_modulus * A,
-                rhoA=mat.density * A, rhoI=mat.density * I)
 
 
 def _eig_sorted(lam):
@@ -30,7 +24,7 @@ def _eig_sorted(lam):
 
 def test_free_free_timoshenko_beam_matches_the_exact_frequencies():
     L, R = 2.0, 0.1                                  # L/R = 20: shear and rotary inertia matter
-    exact = timoshenko_free_free_hz(5, L, **_beam_properties(R))   # 225.08, 593.96, ... Hz
+    exact = timoshenko_free_free_hz(5, L, **solid_beam_properties(R, STEEL))   # 225.08, 593.96, ... Hz
     errors = []
     for n in (20, 40):
         rotor = Rotor(material=STEEL, sections=(Section(0.0, L, R),), basis=Basis(n, n, 0))
@@ -47,7 +41,7 @@ def test_free_free_timoshenko_beam_matches_the_exact_frequencies():
 
 def test_near_pinned_timoshenko_beam_converges_slowly_from_above():
     L, R = 2.0, 0.1
-    exact = timoshenko_pinned_hz(3, L, **_beam_properties(R))    # 100.67, 389.4, 833.7 Hz
+    exact = timoshenko_pinned_hz(3, L, **solid_beam_properties(R, STEEL))    # 100.67, 389.4, 833.7 Hz
     errors = []
     for n in (10, 20, 40):
         rotor = Rotor(material=STEEL, sections=(Section(0.0, L, R),),
@@ -103,26 +97,6 @@ def test_paper_damping_at_rest_gives_no_positive_real_part(paper_rotor):
 
 # --- item 5: rigid rotor, one disk on two bearings ----------------------------------------------
 
-def _rigid_rotor_eigenvalues(rotor, omega):
-    """Closed form: 2 complex rigid-body coordinates q = [U(0), Theta], stationary frame:
-    M q'' + (C - j Omega G) q' + K q = 0 (G: polar inertia on Theta)."""
-    M = np.zeros((2, 2)); G = np.zeros((2, 2)); K = np.zeros((2, 2), complex); C = np.zeros((2, 2), complex)
-    def body(m, xc, Jd, Jp):
-        M[:] += m * np.array([[1, xc], [xc, xc * xc]]) + np.diag([0, Jd]); G[1, 1] += Jp
-    for i, s in enumerate(rotor.sections):
-        mat = rotor.section_material(i)
-        A, I, Ls = s.area, s.second_moment, s.length
-        body(mat.density * A * Ls, (s.start + s.end) / 2, mat.density * (A * Ls**3 / 12 + I * Ls), 2 * mat.density * I * Ls)
-    for i, d in enumerate(rotor.disks):
-        body(rotor.disk_mass(i), d.position, rotor.disk_diametral_inertia(i), rotor.disk_polar_inertia(i))
-    for b in rotor.bearings:
-        e = np.array([1.0, b.position])
-        K += (b.k - 1j * b.k_cross) * np.outer(e, e)
-        C += (b.c - 1j * b.c_cross) * np.outer(e, e)
-    Cg = C - 1j * omega * G
-    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-np.linalg.solve(M, K), -np.linalg.solve(M, Cg)]])
-    return np.linalg.eigvals(A)
-
 
 @pytest.mark.parametrize("rpm", [0.0, 3000.0, 12000.0])
 def test_rigid_rotor_whirl_with_gyroscopics_and_damping(rpm):
@@ -132,7 +106,7 @@ def test_rigid_rotor_whirl_with_gyroscopics_and_damping(rpm):
                   bearings=(Bearing(0.0, 1e7, 2e6, 800.0, 100.0), Bearing(1.0, 2e7, 0.0, 1500.0, 0.0)),
                   basis=Basis(10, 4, 0))
     omega = rpm * RPM
-    exact = _rigid_rotor_eigenvalues(rotor, omega)
+    exact = rigid_rotor_eigenvalues(rotor, omega)
     modes = tr.solve(rotor, rpm=[rpm])
     lam = modes.stationary_eigenvalues[0, 0].numpy()
     for e in exact:
