@@ -84,22 +84,23 @@ def plot_campbell(c, view: str = "shaft", orders: Sequence[float] = (1.0,), wind
     return _save(fig, path)
 
 
-def _disk_lines(ax, modes, k, member, speed, scale_x, scale_y):
-    """Each disk as a line across the shaft: its axial deflection (rigid tilt + plate mode)
-    drawn horizontally, exaggerated, against the radius drawn vertically."""
+def _disk_lines(ax, modes, k, member, speed, scale, scale_x):
+    """Each disk as a line across the shaft: its axial deflection (rigid tilt + plate mode, times
+    the shape's complex `scale`) drawn horizontally, exaggerated by scale_x, against the radius
+    drawn vertically."""
     sysm = modes.system
     batch = sysm.batch
     for i in range(batch.n_disks):
-        d = batch.disk_position[member, i].item()
-        a, b = batch.disk_hub[member, i].item(), batch.disk_rim[member, i].item()
-        r = np.linspace(a, b, 30)
-        u_d = modes.shaft_deflection(torch.tensor([d]))[member, speed, k, 0]
-        slope = torch.einsum("ip,i->p", sysm.basis.bending(batch.disk_position[member:member + 1, i:i + 1], 1)[0].to(modes.vectors.dtype),
-                             modes.vectors[member, speed, sysm.layout.bending, k])[0]
-        plate = modes.disk_deflection(i, r)[member, speed, k].cpu().numpy()
+        x_d = batch.disk_position[member:member + 1, i:i + 1]
+        b = batch.disk_rim[member, i].item()
+        r = np.linspace(batch.disk_hub[member, i].item(), b, 30)
+        u_d = (modes.shaft_deflection(x_d[0])[member, speed, k, 0] * scale).real.item()
+        phi1 = sysm.basis.bending(x_d, 1)[0, :, 0].to(modes.vectors.dtype)
+        slope = ((phi1 @ modes.vectors[member, speed, sysm.layout.bending, k]) * scale).real.item()
+        plate = (modes.disk_deflection(i, r)[member, speed, k] * scale).real.cpu().numpy()
         for side in (1, -1):            # theta = 0 (+y) and theta = pi (-y)
-            axial = -side * r * slope.real.item() + side * plate.real
-            ax.plot(d + scale_x * axial, (u_d.real.item() + side * r / b * 0.35) * scale_y, color="tab:red", lw=1.2)
+            axial = side * (plate - r * slope)
+            ax.plot(x_d.item() + scale_x * axial, u_d + side * 0.35 * r / b, color="tab:red", lw=1.2)
 
 
 def plot_mode_shapes(models: Sequence[tuple[str, object]], n: int = 10, path=None, speed: int = 0, member: int = 0):
@@ -117,10 +118,8 @@ def plot_mode_shapes(models: Sequence[tuple[str, object]], n: int = 10, path=Non
             scale = 1.0 / phase            # real, unit peak
             ax.plot(x.numpy(), (uk * scale).real.numpy(), color="tab:blue", lw=1.2)
             ax.axhline(0, color="0.7", lw=0.5)
-            # disks: shaft-scaled so that a rigid tilt reads as a tilted line
-            vec_scale = scale
-            shaped = type(sel)(sel.eigenvalues, sel.vectors * vec_scale, sel.omega, sel.system)
-            _disk_lines(ax, shaped, k, member, speed, scale_x=0.04 * L, scale_y=1.0)
+            # disks on the same (unit-peak) scale as the shaft, so a rigid tilt reads as a tilted line
+            _disk_lines(ax, sel, k, member, speed, scale=scale, scale_x=0.04 * L)
             f = sel.shaft_view_hz[member, speed, k].item()
             ax.set_ylim(-1.6, 1.6)
             ax.set_yticks([])
