@@ -280,7 +280,7 @@ class Basis:
     shear: int = 10  #: NS2 >= 0, shaft shearing functions
     disk: int = 2  #: ND >= 0, transverse functions per disk (0 = rigid disks)
     family: str = "paper"  #: "paper" (free-free beam + cosines) or "local" (piecewise polynomials)
-    elements_per_span: int = 4  #: >= 1, refinement between knots for the "local" family
+    elements_per_span: int = 2  #: >= 1, refinement between knots for the "local" family (2: ~3e-6 on the paper rotor)
 
     def __post_init__(self) -> None:
         _integer(self, "bending", 1)
