@@ -95,7 +95,7 @@ def sweep_vs_separate(n_speeds=31):
 def paper_vs_local(tol=1e-3):
     """Time to the 15 lowest forward frequencies at rest within tol of the converged answer."""
     base = rotor()
-    ref = tr.solve(base.with_basis(family="local", elements_per_span=12), rpm=[0.0]).lowest(15, "forward").shaft_view_hz[0, 0]
+    ref = tr.solve(base.with_basis(family="local", elements_per_span=8), rpm=[0.0]).lowest(15, "forward").shaft_view_hz[0, 0]
 
     def err(r):
         f = tr.solve(r, rpm=[0.0]).lowest(15, "forward").shaft_view_hz[0, 0]
@@ -109,7 +109,7 @@ def paper_vs_local(tol=1e-3):
         r = base.with_basis(family="local", elements_per_span=e)
         n = tr.assemble(tr.RotorBatch.stack(r)).layout.n
         rows.append(("local", f"{e}/span", n, err(r), best(lambda: tr.solve(r, rpm=[0.0]), 1)))
-    print(f"[bases] 15 lowest forward at rest vs local 12/span; complex DOF, max rel. error, time:")
+    print(f"[bases] 15 lowest forward at rest vs local 8/span; complex DOF, max rel. error, time:")
     for fam, size, n, e, t in rows:
         print(f"   {fam:5} {size:>7}  N = {n:4d}  error {e:.1e}  {1e3 * t:7.1f} ms")
     paper_best = min((r for r in rows if r[0] == "paper"), key=lambda r: r[3])

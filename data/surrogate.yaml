@@ -1,9 +1,11 @@
 # python train.py fit --config data/surrogate.yaml
+# (after: torchrotor generate data/design_spaces/turbine_generator.toml --samples 4096 --out runs/tg)
+# 900 epochs on 4096 geometries: about 7 minutes on 2 CPU cores
 seed_everything: 0
 trainer:
   accelerator: cpu
   deterministic: true
-  max_epochs: 600
+  max_epochs: 900
   log_every_n_steps: 10
   enable_progress_bar: true
   logger:
@@ -15,7 +17,7 @@ checkpoint:
   dirpath: runs/surrogate
   filename: best
 early_stopping:
-  patience: 100
+  patience: 150
 model:
   hidden: 192
   layers: 4

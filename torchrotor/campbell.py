@@ -43,7 +43,7 @@ def mode_types(modes: Modes) -> torch.Tensor:
     codes = torch.full(disk_share.shape, SHAFT, dtype=torch.int8)
     if L.n_disks == 0 or L.n_disk_modes == 0:
         return codes
-    g = torch.as_tensor(np.stack([[dm.matrices().moment for dm in row] for row in modes.system.disks.modes]))
+    g = modes.system.disks.moment                                           # (B, M, ND)
     Z = modes.vectors
     moments = torch.stack([torch.einsum("bk,bskm->bsm", g[:, i].to(Z.dtype), Z[..., L.disk(i), :])
                            for i in range(L.n_disks)], dim=-1)               # (B, S, m, M)

@@ -27,6 +27,7 @@ class DiskMatrices:
     mass: torch.Tensor
     elastic: torch.Tensor
     centrifugal: torch.Tensor          # per Omega^2
+    moment: torch.Tensor               # g = pi rho h int Phi_D r^2 dr (B, M, ND): the disk's moment on the shaft
     coupling: torch.Tensor             # G = g^T Phi1'(d): (M_SD)^T of eq. (17)
     modes: list                        # DiskModes per (batch member, disk), for mode shapes
 
@@ -60,4 +61,4 @@ def disk_matrices(batch: RotorBatch, basis, n_disk_modes: int) -> DiskMatrices:
     as_t = lambda a: torch.as_tensor(a, dtype=torch.float64, device=dev)  # noqa: E731
     moment_t = as_t(moment)
     coupling = moment_t[..., :, None] * slope.transpose(1, 2)[:, :, None, :]   # (B, M, ND, NS1)
-    return DiskMatrices(trans, diam, polar, as_t(mass), as_t(elastic), as_t(centrifugal), coupling, modes)
+    return DiskMatrices(trans, diam, polar, as_t(mass), as_t(elastic), as_t(centrifugal), moment_t, coupling, modes)
