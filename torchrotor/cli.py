@@ -300,6 +300,10 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.run(args)
+    except BrokenPipeError:            # `torchrotor ... | head`: the reader left, not an error
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except RotorValidationError as e:
         print(f"torchrotor: invalid input: {e}", file=sys.stderr)
         return 2
