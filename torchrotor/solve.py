@@ -75,6 +75,9 @@ class ModalReduction:
 
     The reference problem is M psi w^2 = K_r psi with K_r the real part of K0 (shaft, disks,
     direct bearing stiffness; cross-coupling and damping are left to the projected problem).
+    The modes below margin * cutoff_hz are enriched (enrich=True) with static shapes under
+    bearing forces and disk moments and with the disk coordinates, then re-diagonalised on
+    that subspace (Rayleigh-Ritz); `shapes` (B, N, m) are M-orthonormal.
     """
 
     def __init__(self, system: SystemMatrices, cutoff_hz: float, margin: float = 8.0, min_modes: int = 4,
@@ -84,7 +87,7 @@ class ModalReduction:
         M = system.mass
         Kr = system.stiffness.real
         Kr = 0.5 * (Kr + Kr.transpose(-1, -2))
-        hz, shapes = _generalized_eigh(Kr, M)
+        hz, all_shapes = _generalized_eigh(Kr, M)
         n = M.shape[-1]
         # one m for the whole batch (tensors are rectangular): the largest count asked for
         # (members: the ones that count, e.g. not a failed member's placeholder)
@@ -92,13 +95,14 @@ class ModalReduction:
         if members is not None and bool(members.any()):
             counts = counts[members]
         m = min(n, max(int(counts.max()), min_modes))
-        shapes = shapes[..., :m]
+        shapes = all_shapes[..., :m]
         extra = []
         if enrich and m < n:
-            # Two things the truncated modes miss.  (1) Bearing damping acts at points and
+            # Three things the truncated modes miss.  (1) Bearing damping acts at points and
             # needs the local flexibility there: add the (shifted) static deflections under
-            # unit bearing forces.  (2) Spin stiffens the disks (K_centrifugal couples their
-            # plate modes) and couples them to the shaft slope: keep every disk coordinate.
+            # unit bearing forces.  (2) The disks' gyroscopic moments act on the shaft slope:
+            # the same under unit moments at the disks.  (3) Spin stiffens the disks
+            # (K_centrifugal couples their plate modes): keep every disk coordinate.
             ns = system.layout.n_shaft
             shift = (2 * torch.pi * cutoff_hz) ** 2
             if system.batch.n_bearings:
@@ -107,16 +111,13 @@ class ModalReduction:
                 F = torch.nn.functional.pad(phi_b, (0, 0, 0, n - ns))
                 extra.append(torch.linalg.solve(Kr + shift * M, F))
             if system.batch.n_disks:
-                # (3) the disks' gyroscopic moments act on the shaft slope at the disks: static
-                # deflections under unit moments there
                 slope = system.basis.bending(system.batch.disk_position, 1)
                 F = torch.nn.functional.pad(slope, (0, 0, 0, n - system.layout.n_bending))
                 extra.append(torch.linalg.solve(Kr + shift * M, F))
             if n > ns:
                 extra.append(torch.eye(n, dtype=M.dtype, device=M.device)[:, ns:].expand(M.shape[0], -1, -1))
         if extra and m + sum(e.shape[-1] for e in extra) >= n:
-            extra, m = [], n        # the enriched basis would span everything: keep all modes
-            shapes = _generalized_eigh(Kr, M)[1]
+            extra, shapes = [], all_shapes     # the enriched basis would span everything: keep all modes
         if extra:
             Q = _m_orthonormal(torch.cat([shapes] + extra, dim=-1), M)
             hz, V = _generalized_eigh(Q.transpose(-1, -2) @ Kr @ Q, Q.transpose(-1, -2) @ M @ Q)
