@@ -102,3 +102,10 @@ def test_cli_bad_file_exits_2_naming_the_field(tmp_path, capsys):
 def test_cli_missing_file_exits_2(capsys):
     assert main(["modes", "no/such/rotor.toml"]) == 2
     assert "no/such/rotor.toml" in capsys.readouterr().err
+
+
+def test_cli_tables_prints_ours_beside_the_papers(capsys):
+    assert main(["tables", str(PAPER_ROTOR)]) == 0
+    out = capsys.readouterr().out
+    # Table 1's 26/10/2 row: ours 14.879 Hz under the paper's 15.100, 5.34 % rms apart
+    assert out.count("Table") == 3 and "14.879" in out and "15.100" in out and "rms 5.34 %" in out
