@@ -447,3 +447,10 @@ def test_speeds_are_checked_before_any_work(small_rotor, monkeypatch):
     monkeypatch.setattr(solve_module, "assemble", no_assembly)
     with pytest.raises(ValueError, match="speeds must be finite"):
         tr.solve(small_rotor, rpm=[math.nan])
+
+
+@pytest.mark.parametrize("field, value", [("bending", 401), ("shear", 401), ("disk", 41), ("elements_per_span", 65)])
+def test_basis_sizes_have_an_upper_bound(field, value):
+    from torchrotor import Basis, RotorValidationError
+    with pytest.raises(RotorValidationError, match=rf"{field} = {value}: must be at most"):
+        Basis(**{field: value})

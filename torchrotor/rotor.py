@@ -133,13 +133,15 @@ def _non_negative(obj: Any, name: str) -> float:
     return value
 
 
-def _integer(obj: Any, name: str, minimum: int) -> int:
+def _integer(obj: Any, name: str, minimum: int, maximum: int | None = None) -> int:
     value = getattr(obj, name)
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise RotorValidationError(name, value, "must be an integer")
     value = int(value)
     if value < minimum:
         raise RotorValidationError(name, value, f"must be at least {minimum}")
+    if maximum is not None and value > maximum:
+        raise RotorValidationError(name, value, f"must be at most {maximum} (a larger basis would not fit in memory or in float64)")
     object.__setattr__(obj, name, value)
     return value
 
@@ -272,6 +274,11 @@ class Bearing:
         _number(self, "c_cross")
 
 
+MAX_SHAFT_FUNCTIONS = 400
+MAX_DISK_FUNCTIONS = 40
+MAX_ELEMENTS_PER_SPAN = 64
+
+
 @dataclass(frozen=True)
 class Basis:
     """Sizes of the admissible-function sets (paper section 4.1)."""
@@ -283,12 +290,13 @@ class Basis:
     elements_per_span: int = 2  #: >= 1, refinement between knots for the "local" family (2: ~3e-6 on the paper rotor)
 
     def __post_init__(self) -> None:
-        _integer(self, "bending", 1)
-        _integer(self, "shear", 0)
-        _integer(self, "disk", 0)
+        # upper bounds: far past convergence, well inside memory and the plate-mode root scan
+        _integer(self, "bending", 1, MAX_SHAFT_FUNCTIONS)
+        _integer(self, "shear", 0, MAX_SHAFT_FUNCTIONS)
+        _integer(self, "disk", 0, MAX_DISK_FUNCTIONS)
         if not isinstance(self.family, str) or self.family not in FAMILIES:
             raise RotorValidationError("family", self.family, f"must be one of: {', '.join(FAMILIES)}")
-        _integer(self, "elements_per_span", 1)
+        _integer(self, "elements_per_span", 1, MAX_ELEMENTS_PER_SPAN)
 
 
 class Layout(NamedTuple):
