@@ -389,7 +389,9 @@ def test_fuzzed_rotor_file_loads_and_solves_or_is_refused(case):
         return
     assert not modes.failed.any(), modes.failure_reasons
     assert torch.isfinite(modes.eigenvalues).all()
-    assert torch.isfinite(modes.lowest(3, "forward").shaft_view_hz).all()
+    # by |frequency|, both whirl directions: absurd cross-coupling (c_cross ~ 1e15) can leave
+    # fewer than three modes that whirl at a frequency distinguishable from zero in float64
+    assert torch.isfinite(modes.lowest(3).shaft_view_hz).all()
 
 
 # --- the reduced solve ---------------------------------------------------------------------------------
