@@ -60,6 +60,13 @@ class StateSpace:
         A[..., N:, N:] = -C
         return A
 
+    def member(self, b: int) -> "StateSpace":
+        """The same state space for batch member b alone (a batch of one)."""
+        one = StateSpace.__new__(StateSpace)
+        for name in ("chol", "C0", "C1", "K0", "K1", "K2"):
+            setattr(one, name, getattr(self, name)[b:b + 1])
+        return one
+
     def coordinates(self, y: torch.Tensor) -> torch.Tensor:
         """Z = L^{-T} y for the upper half y (B, S, N, m)."""
         L = self.chol[:, None].expand(y.shape[0], y.shape[1], -1, -1)
@@ -294,11 +301,8 @@ def _solve_members(state: StateSpace, om: torch.Tensor, reasons: list):
     except (RuntimeError, torch.linalg.LinAlgError):
         lams, Zs = [], []
         for b in range(om.shape[0]):
-            sub = StateSpace.__new__(StateSpace)
-            sub.chol = state.chol[b:b + 1]
-            sub.C0, sub.C1, sub.K0, sub.K1, sub.K2 = (t[b:b + 1] for t in (state.C0, state.C1, state.K0, state.K1, state.K2))
             try:
-                lb, zb = sub.solve(om[b:b + 1])
+                lb, zb = state.member(b).solve(om[b:b + 1])
             except (RuntimeError, torch.linalg.LinAlgError) as e:
                 reasons[b] = reasons[b] or f"eigensolver failed: {e}"
                 n = state.chol.shape[-1]
