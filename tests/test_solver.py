@@ -181,3 +181,25 @@ def test_a_failing_batch_member_is_reported_and_the_others_still_solve(paper_rot
     alone = tr.solve(rotor, rpm=[0.0, 3000.0]).lowest(3, "forward").shaft_view_hz[0]
     full = tr.solve(system, rpm=[0.0, 3000.0]).lowest(3, "forward").shaft_view_hz
     assert (full[0] - alone).abs().max() < 1e-12 and (full[2] - alone).abs().max() < 1e-12
+
+
+def test_an_eigensolver_failure_is_isolated_to_its_member(paper_rotor, monkeypatch):
+    import importlib
+    solve_module = importlib.import_module("torchrotor.solve")
+    rotor = paper_rotor.with_basis(bending=8, shear=2, disk=1)
+    system = assemble(tr.RotorBatch.stack([rotor, rotor.with_value("bearings[*].k", 1e9), rotor]))
+    bad = solve_module.StateSpace.of(system).member(1).matrix(torch.zeros(1, 1))
+    real_eig = solve_module.eig
+
+    def flaky_eig(A, workers=None):          # LAPACK "fails" on member 1 (and so on the batch)
+        if A.shape[0] > 1 or torch.equal(A, bad):
+            raise RuntimeError("linalg.eig: the algorithm failed to converge")
+        return real_eig(A, workers)
+
+    monkeypatch.setattr(solve_module, "eig", flaky_eig)
+    modes = tr.solve(system, rpm=[0.0])
+    assert modes.failed.tolist() == [False, True, False]
+    assert "eigensolver failed" in modes.failure_reasons[1]
+    alone = tr.solve(rotor, rpm=[0.0]).eigenvalues[0, 0]
+    # round-off only (the congruence was done for the batch of three): 2e-12 measured
+    assert (modes.eigenvalues[0, 0] - alone).abs().max() < 1e-10 * alone.abs().max()
