@@ -35,10 +35,12 @@ DISK_SHARE_DISK = 0.9      # at or above: disk-dominating
 MOMENT_CANCEL = 0.3        # |sum m_i| / sum |m_i| at or below: the moments cancel
 
 
-def mode_types(modes: Modes) -> torch.Tensor:
-    """Mode type codes (B, S, m): SHAFT, COUPLED or DISK (see the module docstring)."""
+def mode_types(modes: Modes, energy: torch.Tensor | None = None) -> torch.Tensor:
+    """Mode type codes (B, S, m): SHAFT, COUPLED or DISK (see the module docstring).
+
+    energy: modes.strain_energy_fractions(), if the caller has it already."""
     L = modes.system.layout
-    E = modes.strain_energy_fractions()
+    E = modes.strain_energy_fractions() if energy is None else energy
     disk_share = E[..., 3:].sum(-1).nan_to_num(0.0)
     codes = torch.full(disk_share.shape, SHAFT, dtype=torch.int8)
     if L.n_disks == 0 or L.n_disk_modes == 0:

@@ -42,7 +42,7 @@ from scipy.stats import qmc
 
 from .campbell import DISK_SHARE_DISK, DISK_SHARE_SHAFT, MOMENT_CANCEL, mode_types
 from .modes import Modes
-from .rotor import NO_VALUE, Basis, Rotor, RotorValidationError
+from .rotor import NO_VALUE, Basis, Rotor, RotorValidationError, _join
 from .solve import solve
 
 __all__ = ["DesignSpace", "Parameter", "SpeedGrid", "Outputs", "Sampling", "generate", "info",
@@ -73,10 +73,6 @@ _PARQUET_OPTIONS = dict(compression="zstd", compression_level=3, use_dictionary=
 
 
 # --- reading the design-space file --------------------------------------------------------------
-
-
-def _join(where: str, key: str) -> str:
-    return f"{where}.{key}" if where else key
 
 
 def _check_keys(table: Any, where: str, allowed: Sequence[str], required: Sequence[str] = ()) -> Mapping:
@@ -407,7 +403,7 @@ def _mode_types(modes: Modes) -> torch.Tensor:
     """0 shaft / 1 coupled / 2 disk (MODE_TYPES, the rule of torchrotor.campbell.mode_types),
     -1 where there is no strain energy (rigid-body modes)."""
     energy = modes.strain_energy_fractions()
-    return torch.where(energy[..., 0].isnan(), -1, mode_types(modes).to(torch.int64))
+    return torch.where(energy[..., 0].isnan(), -1, mode_types(modes, energy).to(torch.int64))
 
 
 def _solve_geometries(space: DesignSpace, rotors: list[Rotor], samples: list[int],
