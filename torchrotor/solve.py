@@ -230,13 +230,11 @@ def solve(rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices, rpm=Non
     margin * cutoff_hz instead of the full one; trust the modes below cutoff_hz
     (check `Modes.residual()`).
     """
-    speeds = speeds_rad_s(rpm, omega)
-    if not torch.isfinite(speeds).all():       # before any work
-        raise ValueError(f"speeds must be finite, got {speeds.flatten().tolist()[:8]}")
+    batch = rotors.batch if isinstance(rotors, SystemMatrices) else _as_batch(rotors, device)
+    om = _speeds(speeds_rad_s(rpm, omega), len(batch), batch.device)     # checked before any work
     if cutoff_hz is not None and not cutoff_hz > 0:
         raise ValueError(f"cutoff_hz = {cutoff_hz}: must be a positive frequency")
-    system = rotors if isinstance(rotors, SystemMatrices) else assemble(_as_batch(rotors, device))
-    om = _speeds(speeds.to(system.mass.device), len(system.batch), system.mass.device)
+    system = rotors if isinstance(rotors, SystemMatrices) else assemble(batch)
     matrices, reasons = _screen(system)
     if cutoff_hz is None:
         lam, Z, reasons = _solve_members(StateSpace(*matrices), om, reasons)
