@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+import threadpoolctl
 import torch
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -56,10 +57,8 @@ def end_to_end_vs_bare_eig(n_geometries=16, n_speeds=8):
 def cores(n=128):
     A = StateSpace.of(tr.assemble(tr.RotorBatch.stack(rotor()))).matrix(torch.linspace(0, 314, n)[None])
     w = os.cpu_count() or 1
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    t1 = best(lambda: torch.linalg.eig(A))
-    torch.set_num_threads(threads)
+    with threadpoolctl.threadpool_limits(1, user_api="openmp"):      # one thread (not torch.set_num_threads: see solve.py)
+        t1 = best(lambda: torch.linalg.eig(A))
     tw = best(lambda: eig(A, workers=w))
     print(f"[cores] {n} state matrices {tuple(A.shape[-2:])}: 1 core {t1:.3f} s, {w} cores {tw:.3f} s,"
           f" throughput ratio {t1 / tw:.2f} (goal >= 1.8 on 2 cores)")

@@ -365,3 +365,15 @@ def test_a_rotor_that_fails_numerically_gets_the_solvers_reason(tmp_path):
     assert status[:3] == status[6:] == ["ok"] * 3
     assert status[3:6] == ["solve failed: mass matrix not positive definite"] * 3
     assert table["f1_hz"].null_count == 3 and table["type1"].null_count == 3
+
+
+def test_a_reduced_solve_row_does_not_depend_on_its_shard_mates(tmp_path):
+    """With cutoff_hz each rotor is reduced on its own basis: shards of 4 and of 1 agree."""
+    text = SPACE.replace("bending = 8\nshear = 3\ndisk = 1", "bending = 26\nshear = 10\ndisk = 2")
+    text = text.replace("modes = 6\n", "modes = 6\ncutoff_hz = 30.0\n")
+    space = write_space(tmp_path, text)
+    ds.generate(space, 8, tmp_path / "by4", shard_size=4, progress=False)
+    ds.generate(space, 8, tmp_path / "by1", shard_size=1, progress=False)
+    cols = [f"f{k}_hz" for k in range(1, 7)] + [f"zeta{k}" for k in range(1, 7)]
+    a, b = (pd.read_parquet(tmp_path / d)[cols].to_numpy() for d in ("by4", "by1"))
+    np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-14)

@@ -49,9 +49,31 @@ def test_residual_is_round_off_for_the_full_solve_and_flags_the_reduced_error(pa
 
 def test_reduction_is_mass_orthonormal_and_sized_by_the_cutoff(paper_system):
     red = ModalReduction(paper_system, cutoff_hz=100.0, margin=2.0, enrich=False)
-    P = red.shapes
+    (_, P, natural_hz), = red.groups
     eye = torch.eye(red.n_modes, dtype=torch.float64)
     assert (P.transpose(-1, -2) @ paper_system.mass @ P - eye).abs().max() < 1e-10
-    assert (red.natural_hz < 200.0).all() and red.n_modes >= 4
+    assert (natural_hz < 200.0).all() and red.n_modes >= 4
     with pytest.raises(ValueError, match="cutoff_hz"):
         ModalReduction(paper_system, cutoff_hz=-1.0)
+
+
+def test_each_member_is_reduced_on_its_own_basis(paper_rotor):
+    """A rotor's reduced solve does not depend on the rotors that share its batch: members
+    needing different mode counts get their own bases (here 47, 34 and 52 functions), and each equals the
+    rotor solved alone to round-off."""
+    base = paper_rotor.with_basis(family="local", elements_per_span=2)
+    rotors = [base.with_value("material.density", f * base.material.density) for f in (1.0, 0.25, 2.0)]
+    rpm = [0.0, 3000.0]
+    red = ModalReduction(tr.assemble(tr.RotorBatch.stack(rotors)), cutoff_hz=100.0)
+    assert len(set(red.sizes.tolist())) == 3
+    together = tr.solve(rotors, rpm=rpm, cutoff_hz=100.0)
+    for i, r in enumerate(rotors):
+        alone = tr.solve(r, rpm=rpm, cutoff_hz=100.0)
+        k = together.n_modes
+        a, b = alone.lowest(k).eigenvalues[0], together.lowest(k).eigenvalues[i]
+        assert (a - b).abs().max() < 1e-10 * a.abs().max()
+    # and every basis is M-orthonormal
+    system = tr.assemble(tr.RotorBatch.stack(rotors))
+    for idx, P, _ in red.groups:
+        G = P.transpose(-1, -2) @ system.mass[idx] @ P
+        assert (G - torch.eye(P.shape[-1], dtype=torch.float64)).abs().max() < 1e-10

@@ -26,6 +26,14 @@ def _whirl(f0: torch.Tensor) -> torch.Tensor:
     return torch.sign(torch.where(f0.abs() <= ZERO_TOL * scale, 0.0, f0))
 
 
+def sort_order(lam: torch.Tensor, omega: torch.Tensor) -> torch.Tensor:
+    """The order of the modes (B, S, m): by |shaft-view frequency|, backward before forward."""
+    f0 = (lam.imag + omega[..., None]) / TWO_PI
+    # |f0| on a 1e-7 Hz grid so that a pair equal up to round-off sorts by whirl
+    key = torch.round(f0.abs() * 1e7) * 4 + (_whirl(f0) + 1)
+    return torch.argsort(key, dim=-1, stable=True)
+
+
 @dataclass
 class Modes:
     eigenvalues: torch.Tensor   # (B, S, m) complex, rotating frame, 1/s
@@ -47,11 +55,7 @@ class Modes:
         Z = Z / torch.linalg.vector_norm(Z, dim=-2, keepdim=True)
         big = torch.gather(Z, -2, Z.abs().argmax(dim=-2, keepdim=True))
         Z = Z * (big.conj() / big.abs())
-        f0 = (lam.imag + omega[..., None]) / TWO_PI
-        whirl = _whirl(f0)
-        # |f0| on a 1e-7 Hz grid so that a pair equal up to round-off sorts by whirl
-        key = torch.round(f0.abs() * 1e7) * 4 + (whirl + 1)
-        order = torch.argsort(key, dim=-1, stable=True)
+        order = sort_order(lam, omega)
         lam = torch.gather(lam, -1, order)
         Z = torch.gather(Z, -1, order[..., None, :].expand_as(Z))
         return cls(lam, Z, omega, system)

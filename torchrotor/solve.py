@@ -8,7 +8,8 @@ Reduced solve (`cutoff_hz=`).  Project eq. (17) onto the lowest m modes Psi of t
 non-rotating system (K_r Psi = M Psi diag(w^2), real symmetric: batched eigh), m = every mode
 below `margin * cutoff_hz`.  Psi^T M Psi = I, and the small complex problem with
 Psi^T C(Omega) Psi and Psi^T K(Omega) Psi is solved at every speed with the same Psi (it does
-not depend on speed).  `Modes.residual()` says how well each mode solves the full problem.
+not depend on speed).  Each rotor of a batch gets its own Psi (its own m), so its result does not depend on
+the other rotors.  `Modes.residual()` says how well each mode solves the full problem.
 
 Either way the matrices that do not depend on speed are transformed once per geometry.
 """
@@ -19,6 +20,7 @@ import threading
 from concurrent.futures import ThreadPoolExecutor
 from typing import Sequence
 
+import threadpoolctl
 import torch
 
 from .assembly import SystemMatrices, _speeds, assemble
@@ -84,7 +86,12 @@ class ModalReduction:
     direct bearing stiffness; cross-coupling and damping are left to the projected problem).
     The modes below margin * cutoff_hz are enriched (enrich=True) with static shapes under
     bearing forces and disk moments and with the disk coordinates, then re-diagonalised on
-    that subspace (Rayleigh-Ritz); `shapes` (B, N, m) are M-orthonormal.
+    that subspace (Rayleigh-Ritz).
+
+    Each member gets its own basis (its own mode count), so its result does not depend on
+    which rotors share its batch; members whose bases have the same size are solved together
+    (`groups`: (members, shapes (g, N, r) M-orthonormal, natural_hz (g, r))).  Members not in
+    `members` (failed ones, whose results are discarded) get the min_modes lowest modes.
     """
 
     def __init__(self, system: SystemMatrices, cutoff_hz: float, margin: float = 8.0, min_modes: int = 4,
@@ -95,58 +102,98 @@ class ModalReduction:
         Kr = system.stiffness.real
         Kr = 0.5 * (Kr + Kr.transpose(-1, -2))
         hz, all_shapes = _generalized_eigh(Kr, M)
-        n = M.shape[-1]
-        # one m for the whole batch (tensors are rectangular): the largest count asked for
-        # (members: the ones that count, e.g. not a failed member's placeholder)
-        counts = (hz < margin * cutoff_hz).sum(-1)
-        if members is not None and bool(members.any()):
-            counts = counts[members]
-        m = min(n, max(int(counts.max()), min_modes))
-        shapes = all_shapes[..., :m]
-        extra = []
-        if enrich and m < n:
-            # Three things the truncated modes miss.  (1) Bearing damping acts at points and
-            # needs the local flexibility there: add the (shifted) static deflections under
-            # unit bearing forces.  (2) The disks' gyroscopic moments act on the shaft slope:
-            # the same under unit moments at the disks.  (3) Spin stiffens the disks
-            # (K_centrifugal couples their plate modes): keep every disk coordinate.
-            ns = system.layout.n_shaft
-            shift = (2 * torch.pi * cutoff_hz) ** 2
-            if system.batch.n_bearings:
-                x_b = system.batch.bearing_position
-                phi_b = torch.cat([system.basis.bending(x_b), system.basis.shear(x_b)], dim=1)
-                F = torch.nn.functional.pad(phi_b, (0, 0, 0, n - ns))
-                extra.append(torch.linalg.solve(Kr + shift * M, F))
-            if system.batch.n_disks:
-                slope = system.basis.bending(system.batch.disk_position, 1)
-                F = torch.nn.functional.pad(slope, (0, 0, 0, n - system.layout.n_bending))
-                extra.append(torch.linalg.solve(Kr + shift * M, F))
-            if n > ns:
-                extra.append(torch.eye(n, dtype=M.dtype, device=M.device)[:, ns:].expand(M.shape[0], -1, -1))
-        if extra and m + sum(e.shape[-1] for e in extra) >= n:
-            extra, shapes = [], all_shapes     # the enriched basis would span everything: keep all modes
-        if extra:
-            Q = _m_orthonormal(torch.cat([shapes] + extra, dim=-1), M)
-            hz, V = _generalized_eigh(Q.transpose(-1, -2) @ Kr @ Q, Q.transpose(-1, -2) @ M @ Q)
-            shapes = Q @ V
-        self.shapes = shapes
-        self.n_modes = shapes.shape[-1]
-        self.natural_hz = hz[..., : self.n_modes]
+        B, n = M.shape[0], M.shape[-1]
+        counted = torch.ones(B, dtype=torch.bool) if members is None else members.cpu()
+        counts = ((hz < margin * cutoff_hz).sum(-1).cpu().clamp_min(min_modes).clamp_max(n)
+                  .where(counted, torch.tensor(min(min_modes, n))))
+        extra = self._enrichment(system, Kr, cutoff_hz) if enrich else None
+        per_member = []
+        for b in range(B):
+            m = int(counts[b])
+            shapes, f = all_shapes[b, :, :m], hz[b, :m]
+            if extra is not None and bool(counted[b]) and m < n:
+                if m + extra.shape[-1] >= n:
+                    shapes, f = all_shapes[b], hz[b]    # the enriched basis would span everything
+                else:
+                    Q = _m_orthonormal(torch.cat([shapes, extra[b]], dim=-1)[None], M[b:b + 1])
+                    f, V = _generalized_eigh(Q.transpose(-1, -2) @ Kr[b] @ Q, Q.transpose(-1, -2) @ M[b] @ Q)
+                    shapes, f = (Q @ V)[0], f[0]
+            per_member.append((shapes, f))
+        sizes = torch.tensor([s.shape[-1] for s, _ in per_member])
+        self.groups = []
+        for r in sorted(set(sizes.tolist())):
+            idx = torch.nonzero(sizes == r).flatten()
+            self.groups.append((idx.to(M.device), torch.stack([per_member[i][0] for i in idx.tolist()]),
+                                torch.stack([per_member[i][1] for i in idx.tolist()])))
+        # the modes every counted member has: the batch's result keeps that many per member
+        self.n_modes = int(sizes[counted].min()) if bool(counted.any()) else int(sizes.min())
+        self.sizes = sizes
         self.cutoff_hz, self.margin = cutoff_hz, margin
 
-    def project(self, X: torch.Tensor) -> torch.Tensor:
-        P = self.shapes.to(X.dtype)
-        return P.transpose(-1, -2) @ X @ P
+    @staticmethod
+    def _enrichment(system: SystemMatrices, Kr: torch.Tensor, cutoff_hz: float) -> torch.Tensor | None:
+        # Three things the truncated modes miss.  (1) Bearing damping acts at points and needs
+        # the local flexibility there: the (shifted) static deflections under unit bearing
+        # forces.  (2) The disks' gyroscopic moments act on the shaft slope: the same under
+        # unit moments at the disks.  (3) Spin stiffens the disks (K_centrifugal couples their
+        # plate modes): every disk coordinate.
+        M = system.mass
+        n, ns = M.shape[-1], system.layout.n_shaft
+        solve = _spd_solver(Kr + (2 * torch.pi * cutoff_hz) ** 2 * M)
+        extra = []
+        if system.batch.n_bearings:
+            x_b = system.batch.bearing_position
+            phi_b = torch.cat([system.basis.bending(x_b), system.basis.shear(x_b)], dim=1)
+            extra.append(solve(torch.nn.functional.pad(phi_b, (0, 0, 0, n - ns))))
+        if system.batch.n_disks:
+            slope = system.basis.bending(system.batch.disk_position, 1)
+            extra.append(solve(torch.nn.functional.pad(slope, (0, 0, 0, n - system.layout.n_bending))))
+        if n > ns:
+            extra.append(torch.eye(n, dtype=M.dtype, device=M.device)[:, ns:].expand(M.shape[0], -1, -1))
+        return torch.cat(extra, dim=-1) if extra else None
 
-    def state_space(self, system: SystemMatrices) -> StateSpace:
-        eye = torch.eye(self.n_modes, dtype=torch.float64, device=system.mass.device).expand(len(system.batch), -1, -1)
-        p = self.project
-        return StateSpace(eye, p(system.damping), p(system.gyroscopic), p(system.stiffness),
-                          p(system.stiffness_1), p(system.stiffness_2), chol=eye)
+    def solve(self, system: SystemMatrices, omega: torch.Tensor, reasons: list):
+        """Eigenvalues (B, S, 2 n_modes) and full coordinates Z (B, S, N, 2 n_modes) of the
+        projected problems at speeds omega (B, S): each group in one call, each member's
+        modes kept by |shaft-view frequency| up to the common count."""
+        from .modes import sort_order
+        k = 2 * self.n_modes
+        B, S, N = omega.shape[0], omega.shape[1], system.mass.shape[-1]
+        lam = torch.full((B, S, k), complex("nan+nanj"), dtype=torch.complex128, device=omega.device)
+        Z = torch.full((B, S, N, k), complex("nan+nanj"), dtype=torch.complex128, device=omega.device)
+        reasons = list(reasons)
+        for idx, shapes, _ in self.groups:
+            P = shapes.to(torch.complex128)
+            pick = lambda X: X[idx]
+            proj = lambda X: P.transpose(-1, -2) @ pick(X).to(torch.complex128) @ P
+            eye = torch.eye(P.shape[-1], dtype=torch.float64, device=P.device).expand(len(idx), -1, -1)
+            state = StateSpace(eye, proj(system.damping), proj(system.gyroscopic), proj(system.stiffness),
+                               proj(system.stiffness_1), proj(system.stiffness_2), chol=eye)
+            sub = [reasons[i] for i in idx.tolist()]
+            lg, qg, sub = _solve_members(state, omega[idx], sub)
+            for i, r in zip(idx.tolist(), sub):
+                reasons[i] = r
+            zg = torch.einsum("gnm,gsmk->gsnk", P, qg)
+            keep = min(k, lg.shape[-1])
+            order = sort_order(lg, omega[idx])[..., :keep]
+            lam[idx, :, :keep] = torch.gather(lg, -1, order)
+            Z[idx, :, :, :keep] = torch.gather(zg, -1, order[..., None, :].expand(-1, -1, N, -1))
+        return lam, Z, reasons
 
-    def lift(self, q: torch.Tensor) -> torch.Tensor:
-        """Z = Psi q for reduced coordinates q (B, S, m, k)."""
-        return torch.einsum("bnm,bsmk->bsnk", self.shapes.to(q.dtype), q)
+
+def _spd_solver(A: torch.Tensor):
+    """X -> A^{-1} X for a batch of symmetric positive definite A, by Cholesky.  (Not a batched
+    LU, torch.linalg.solve: on the CPU it can hang once torch.set_num_threads has been called,
+    pytorch/pytorch#141358.)  A member that is not positive definite is solved on its own."""
+    L, info = torch.linalg.cholesky_ex(A)
+    bad = [b for b, i in enumerate(info.tolist()) if i != 0]
+
+    def solve(X: torch.Tensor) -> torch.Tensor:
+        out = torch.cholesky_solve(X, L)
+        for b in bad:
+            out[b] = torch.linalg.solve(A[b], X[b])     # one matrix: no batched LU
+        return out
+    return solve
 
 
 def _generalized_eigh(K: torch.Tensor, M: torch.Tensor):
@@ -181,12 +228,21 @@ def _workers() -> int:
     return max(1, min(os.cpu_count() or 1, torch.get_num_threads()))
 
 
+def _one_openmp_thread() -> None:
+    """Pool initializer: one OpenMP thread in this worker.  OpenMP's thread count is a
+    per-thread setting, so LAPACK runs single-threaded here while the caller's threads keep
+    theirs.  Not torch.set_num_threads: it also switches MKL's dynamic threading off for the
+    whole process, after which a batched LU (torch.linalg.solve / inv on a batch of large
+    matrices) can hang or fail (pytorch/pytorch#141358, #142815)."""
+    threadpoolctl.threadpool_limits(1, user_api="openmp")
+
+
 def eig(A: torch.Tensor, workers: int | None = None):
     """torch.linalg.eig over a batch (..., n, n), using every core on the CPU.
 
     LAPACK's geev is sequential per matrix and a batched call does not spread the batch over
-    cores, so the batch is split into one chunk per core, each run by one thread with one
-    intra-op thread (about 2x on 2 cores, measured in benchmarks/).  On a GPU it is one call.
+    cores, so the batch is split into one chunk per core, each run by a worker thread with
+    one OpenMP thread (about 2x on 2 cores, measured in benchmarks/).  On a GPU it is one call.
     """
     workers = workers or _workers()
     flat = A.reshape(-1, *A.shape[-2:])
@@ -195,13 +251,8 @@ def eig(A: torch.Tensor, workers: int | None = None):
     global _POOL
     with _POOL_LOCK:
         if _POOL is None or _POOL._max_workers < workers:
-            _POOL = ThreadPoolExecutor(workers, thread_name_prefix="torchrotor-eig")
-        threads = torch.get_num_threads()
-        torch.set_num_threads(1)
-        try:
-            parts = list(_POOL.map(torch.linalg.eig, flat.tensor_split(workers)))
-        finally:
-            torch.set_num_threads(threads)
+            _POOL = ThreadPoolExecutor(workers, thread_name_prefix="torchrotor-eig", initializer=_one_openmp_thread)
+        parts = list(_POOL.map(torch.linalg.eig, flat.tensor_split(workers)))
     lam = torch.cat([p[0] for p in parts]).reshape(A.shape[:-1])
     vec = torch.cat([p[1] for p in parts]).reshape(A.shape)
     return lam, vec
@@ -242,8 +293,7 @@ def solve(rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices, rpm=Non
         work = system if not any(reasons) else _replace_matrices(system, matrices)
         ok = torch.tensor([r is None for r in reasons], device=om.device)
         reduction = ModalReduction(work, cutoff_hz, margin, members=ok)
-        lam, q, reasons = _solve_members(reduction.state_space(work), om, reasons)
-        Z = reduction.lift(q)
+        lam, Z, reasons = reduction.solve(work, om, reasons)
     modes = Modes.from_eig(lam, Z, om, system)
     modes.failure_reasons = tuple(reasons)
     return modes
