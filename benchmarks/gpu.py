@@ -52,7 +52,23 @@ def main():
                   f" reduced solve {t_red:7.3f} s  (64 geometries x 16 speeds, N = {system.layout.n})")
         agree = max(float(((results["cpu"][i] - results["cuda"][i]).abs() / results["cpu"][i]).max()) for i in (0, 1))
         print(f"[{family}] cpu and cuda agree to {agree:.1e} (relative)")
+        steps(tr.assemble(tr.RotorBatch.stack(rotors)), rpm, family)
     return 0
+
+
+def steps(system, rpm, family):
+    """Each step alone on each device, on the same matrices: where should it run?"""
+    from torchrotor.solve import RPM, StateSpace, _generalized_eigh, eig
+    A = StateSpace.of(system).matrix((rpm * RPM).expand(len(system.batch), -1))
+    K, M = system.stiffness.real, system.mass
+    A_gpu, K_gpu, M_gpu = A.cuda(), K.cuda(), M.cuda()
+    for name, cpu_fn, gpu_fn in (
+        (f"eig {tuple(A.shape)}", lambda: eig(A), lambda: torch.linalg.eig(A_gpu)),
+        (f"generalised eigh {tuple(M.shape)}", lambda: _generalized_eigh(K, M), lambda: _generalized_eigh(K_gpu, M_gpu)),
+    ):
+        t_cpu, _ = timed(cpu_fn, "cpu", 1)
+        t_gpu, _ = timed(gpu_fn, "cuda", 1)
+        print(f"[{family}] step {name}: cpu {t_cpu:.3f} s, cuda {t_gpu:.3f} s, cpu/cuda {t_cpu / t_gpu:.2f}")
 
 
 if __name__ == "__main__":

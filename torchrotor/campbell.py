@@ -42,7 +42,7 @@ def mode_types(modes: Modes, energy: torch.Tensor | None = None) -> torch.Tensor
     L = modes.system.layout
     E = modes.strain_energy_fractions() if energy is None else energy
     disk_share = E[..., 3:].sum(-1).nan_to_num(0.0)
-    codes = torch.full(disk_share.shape, SHAFT, dtype=torch.int8)
+    codes = torch.full(disk_share.shape, SHAFT, dtype=torch.int8, device=disk_share.device)
     if L.n_disks == 0 or L.n_disk_modes == 0:
         return codes
     g = modes.system.disks.moment                                           # (B, M, ND)

@@ -110,7 +110,7 @@ def plot_mode_shapes(models: Sequence[tuple[str, object]], n: int = 10, path=Non
         sel = modes.lowest(n, "forward")
         L = sel.system.batch.length[member].item()
         x = torch.linspace(0, L, 300)
-        u = sel.shaft_deflection(x)[member, speed]
+        u = sel.shaft_deflection(x)[member, speed].cpu()
         for k in range(n):
             ax = axes[k, col]
             uk = u[k]
