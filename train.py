@@ -33,4 +33,10 @@ def main(args=None, run=True):
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+    try:
+        main()
+    except ValueError as e:       # e.g. no dataset at data.data_dir: a message, not a traceback
+        print(f"train.py: {e} (generate one first: torchrotor generate ... --out DIR, then --data.data_dir DIR)",
+              file=sys.stderr)
+        sys.exit(2)

@@ -18,6 +18,7 @@ import numpy as np
 import torch
 
 import torchrotor as tr
+from torchrotor.cli import positive_int
 
 from .query import Surrogate
 
@@ -116,15 +117,15 @@ def _figures(s: Surrogate, rel: np.ndarray, exact: np.ndarray, out: Path) -> Non
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m surrogate.check", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("checkpoint")
-    p.add_argument("--samples", type=int, default=200)
+    p.add_argument("checkpoint", help="a checkpoint written by train.py (e.g. runs/surrogate/best.ckpt)")
+    p.add_argument("--samples", type=positive_int, default=200, help="fresh geometries to check (default 200)")
     p.add_argument("--seed", type=int, default=None, help="fresh sampling seed (default: dataset seed + 7919)")
     p.add_argument("--out", default=None, help="folder for check.json and the figures")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
     args = p.parse_args(argv)
     try:
         r = check(args.checkpoint, args.samples, args.seed, args.out)
-    except (ValueError, FileNotFoundError) as e:
+    except (ValueError, OSError) as e:
         print(f"surrogate.check: {e}", file=sys.stderr)
         return 2
     if args.json:

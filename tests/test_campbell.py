@@ -189,6 +189,47 @@ def test_cli_bad_flags_exit_nonzero_with_a_message(argv, capsys):
     assert e.value.code == 2 and "error" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("argv, says", [
+    (["modes", str(PAPER_ROTOR), "--rpm", "-3000"], "'-3000': expected a spin speed in rpm, finite and >= 0"),
+    (["modes", str(PAPER_ROTOR), "--rpm", "inf"], "'inf': expected a spin speed in rpm"),
+    (["modes", str(PAPER_ROTOR), "-n", "-3"], "'-3': expected a positive integer"),
+    (["compare", str(PAPER_ROTOR), "-n", "0"], "'0': expected a positive integer"),
+    (["shapes", str(PAPER_ROTOR), "-n", "0"], "'0': expected a positive integer"),
+    (["campbell", str(PAPER_ROTOR), "--orders", "1,0"], "'1,0': expected a comma list of positive excitation orders"),
+    (["campbell", str(PAPER_ROTOR), "--window", "-5"], "'-5': expected a positive number"),
+    (["campbell", str(PAPER_ROTOR), "--rpm", "0:-3000:4"], "speeds finite and >= 0"),
+    (["campbell", str(PAPER_ROTOR), "--operating", "3150:2850"], "0 <= MIN <= MAX"),
+    (["generate", "space.toml", "--samples", "0", "--out", "x"], "'0': expected a positive integer"),
+])
+def test_cli_refuses_out_of_range_flags_naming_them(argv, says, capsys):
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    assert e.value.code == 2 and says in capsys.readouterr().err
+
+
+def test_cli_unwritable_output_is_a_message_not_a_traceback(tmp_path, capsys):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert main(["shapes", str(PAPER_ROTOR), "-n", "2", "--out", str(blocker / "sub")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("torchrotor: ") and "a_file" in err and "Traceback" not in err
+
+
+def test_cli_converge_checks_every_basis_before_solving(monkeypatch, capsys):
+    import importlib
+    solve_module = importlib.import_module("torchrotor.solve")   # (torchrotor.solve is also the function)
+    monkeypatch.setattr(solve_module, "solve", lambda *a, **k: pytest.fail("solved before checking"))
+    assert main(["converge", str(PAPER_ROTOR), "--shear", "4,-1"]) == 2
+    assert "shear = -1: must be at least 0" in capsys.readouterr().err
+
+
+def test_cli_tables_json(capsys):
+    assert main(["tables", str(PAPER_ROTOR), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    row = next(r for r in data["table_1"] if (r["bending"], r["shear"], r["disk"]) == (26, 10, 2))
+    assert abs(row["ours_hz"][0] - 14.879) < 1e-3 and row["paper_hz"][0] == 15.100
+
+
 def test_cli_campbell_bad_rotor_file(tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text("this is not = toml = at all")

@@ -109,3 +109,18 @@ def test_cli_tables_prints_ours_beside_the_papers(capsys):
     out = capsys.readouterr().out
     # Table 1's 26/10/2 row: ours 14.879 Hz under the paper's 15.100, 5.34 % rms apart
     assert out.count("Table") == 3 and "14.879" in out and "15.100" in out and "rms 5.34 %" in out
+
+
+def test_modes_methods_refuse_bad_arguments_naming_them(paper_rotor):
+    modes = tr.solve(paper_rotor, rpm=[0.0])
+    with pytest.raises(ValueError, match="whirl = 'sideways': must be 'forward', 'backward', 'both' or None"):
+        modes.lowest(3, "sideways")
+    with pytest.raises(ValueError, match="n = -1: must be a non-negative integer"):
+        modes.lowest(-1)
+    assert torch.equal(modes.lowest(5, "both").eigenvalues, modes.lowest(5).eigenvalues)
+    with pytest.raises(ValueError, match=r"disk = 7: this rotor has disks 0\.\.3"):
+        modes.disk_deflection(7, [1.0])
+    with pytest.raises(ValueError, match=r"must lie on disk 0, from its hub 0\.38 to its rim"):
+        modes.disk_deflection(0, [0.1, 1.0])
+    with pytest.raises(ValueError, match=r"x = \[30\.0\]: must lie on the shaft, \[0, 23\.599\] m"):
+        modes.shaft_deflection([0.0, 30.0])

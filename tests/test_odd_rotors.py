@@ -11,7 +11,7 @@ import pytest
 import torch
 
 import torchrotor as tr
-from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
+from torchrotor import Basis, Bearing, Disk, Material, Rotor, RotorValidationError, Section
 
 from beam_reference import timoshenko_pinned_hz
 from plate_reference import spinning_plate_frequencies
@@ -385,3 +385,19 @@ def test_a_rotor_too_disparate_for_float64_is_reported(paper_rotor, radius):
     rotor = paper_rotor.with_basis(bending=8, shear=2, disk=1).with_value("sections[5].outer_radius", radius)
     modes = tr.solve(rotor, rpm=[3000.0])
     assert modes.failed.tolist() == [True]
+
+
+@pytest.mark.parametrize("family", ["paper", "local"])
+@pytest.mark.parametrize("field, value", [("k", 1e14), ("c", 1e12)])
+def test_the_stiffest_allowed_bearings_are_not_reported_unstable(paper_rotor, family, field, value):
+    """Bearing stiffness and damping are capped (rotor.MAX_BEARING_*): there the damped rotor's
+    round-off is still not read as growth (at k = 1e16 N/m or c = 1e13 N s/m it was), while a
+    real instability (cross-coupling) still shows."""
+    rotor = paper_rotor if family == "paper" else paper_rotor.with_basis(family="local", elements_per_span=1)
+    rpm = torch.linspace(0, 3600, 7)
+    modes = tr.solve(rotor.with_value(f"bearings[*].{field}", value), rpm=rpm)
+    assert not modes.unstable.any()
+    assert torch.isfinite(modes.lowest(4, "forward").shaft_view_hz).all()
+    assert tr.solve(rotor.with_value("bearings[*].k_cross", 1e9), rpm=rpm).unstable.any()
+    with pytest.raises(RotorValidationError, match=rf"bearings\[0\]\.{field} = .*: must be at most"):
+        rotor.with_value(f"bearings[*].{field}", 10 * value)

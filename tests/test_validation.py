@@ -218,6 +218,10 @@ BAD_VALUES = [
     # bearings
     ("bearings[0].k", -1.0, "must not be negative"),
     ("bearings[0].c", -1e3, "must not be negative"),
+    ("bearings[0].k", 1e15, "must be at most 1e+14 N/m in magnitude (a rigid support is about 1e12 N/m)"),
+    ("bearings[0].k_cross", -2e14, "must be at most 1e+14 N/m in magnitude (a rigid support is about 1e12 N/m)"),
+    ("bearings[0].c", 1e13, "must be at most 1e+12 N s/m in magnitude"),
+    ("bearings[0].c_cross", -2e12, "must be at most 1e+12 N s/m in magnitude"),
     ("bearings[1].position", -0.2, "must lie on the shaft [0, 3.0]"),
     # basis sizes: positive integers (shear and disk may be 0)
     ("basis.bending", -3, "must be at least 1"),
@@ -434,8 +438,9 @@ def test_cli_refuses_a_nan_speed(tmp_path, capsys):
     from torchrotor.cli import main
     path = tmp_path / "rotor.toml"
     path.write_text(tomli_w.dumps(BASE))
-    assert main(["modes", str(path), "--rpm", "nan"]) == 2
-    assert "speeds must be finite" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:       # refused by argparse, before the file is read
+        main(["modes", str(path), "--rpm", "nan"])
+    assert e.value.code == 2 and "'nan': expected a spin speed in rpm, finite and >= 0" in capsys.readouterr().err
 
 
 def test_speeds_are_checked_before_any_work(small_rotor, monkeypatch):
@@ -447,6 +452,8 @@ def test_speeds_are_checked_before_any_work(small_rotor, monkeypatch):
     monkeypatch.setattr(solve_module, "assemble", no_assembly)
     with pytest.raises(ValueError, match="speeds must be finite"):
         tr.solve(small_rotor, rpm=[math.nan])
+    with pytest.raises(ValueError, match=r"speeds must not be negative, got \[-314\.1"):
+        tr.solve(small_rotor, rpm=[0.0, -3000.0])
 
 
 @pytest.mark.parametrize("field, value", [("bending", 401), ("shear", 401), ("disk", 41), ("elements_per_span", 65)])

@@ -183,6 +183,10 @@ def _speeds(omega, n_batch: int, device) -> torch.Tensor:
         raise ValueError(f"speeds must have shape (S,) or ({n_batch}, S), got {tuple(om.shape)}")
     if not torch.isfinite(om).all():
         raise ValueError(f"speeds must be finite, got {om.flatten().tolist()[:8]}")
+    if (om < 0).any():
+        # forward/backward whirl and the disk views are defined for a positive spin; a rotor
+        # spinning the other way is this one mirrored
+        raise ValueError(f"speeds must not be negative, got {om[om < 0].flatten().tolist()[:8]} rad/s")
     return om
 
 

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -52,6 +53,13 @@ def _tables(args) -> int:
     from .paper import TABLES, convergence_table, format_table
 
     rotor = _load(args)
+    if args.json:
+        out = {f"table_{t}": [{"bending": r.sizes[0], "shear": r.sizes[1], "disk": r.sizes[2], "dof": r.dof,
+                               "ours_hz": r.ours_hz.tolist(), "paper_hz": r.paper_hz.tolist()}
+                              for r in convergence_table(rotor, t, args.paper_shear_scaling)] for t in TABLES}
+        json.dump({"rotor": rotor.name, "paper_shear_scaling": args.paper_shear_scaling, **out}, sys.stdout, indent=1)
+        print()
+        return 0
     for t in TABLES:
         rows = convergence_table(rotor, t, args.paper_shear_scaling)
         print(f"Table {t} (DOF NS1 NS2 ND), ours above the paper's, Hz, at rest"
@@ -59,6 +67,39 @@ def _tables(args) -> int:
         print(format_table(rows))
         print()
     return 0
+
+
+def _number(text: str, minimum: float = 0.0, strict: bool = False) -> float:
+    value = float(text)
+    if not math.isfinite(value) or value < minimum or (strict and value == minimum):
+        raise ValueError
+    return value
+
+
+def _speed(text: str) -> float:
+    """A spin speed in rev/min: finite, >= 0."""
+    try:
+        return _number(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a spin speed in rpm, finite and >= 0") from None
+
+
+def _positive(text: str) -> float:
+    try:
+        return _number(text, strict=True)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a positive number") from None
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a positive integer")
+    return value
 
 
 def _speed_list(text: str) -> list[float]:
@@ -70,32 +111,37 @@ def _speed_list(text: str) -> list[float]:
             n = int(n)
             if n < 2:
                 raise ValueError
-            return np.linspace(float(a), float(b), n).tolist()
-        return [float(v) for v in text.split(",")]
+            speeds = np.linspace(_number(a), _number(b), n).tolist()
+        else:
+            speeds = [_number(v) for v in text.split(",")]
+        return speeds
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--rpm {text!r}: expected START:STOP:COUNT (COUNT >= 2) or a comma list")
+        raise argparse.ArgumentTypeError(
+            f"--rpm {text!r}: expected START:STOP:COUNT (COUNT >= 2) or a comma list, speeds finite and >= 0") from None
 
 
 def _range(text: str) -> tuple[float, float]:
     try:
-        lo, hi = (float(v) for v in text.split(":"))
+        lo, hi = (_number(v) for v in text.split(":"))
+        if hi < lo:
+            raise ValueError
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--operating {text!r}: expected MIN:MAX in rpm")
+        raise argparse.ArgumentTypeError(f"--operating {text!r}: expected MIN:MAX in rpm, 0 <= MIN <= MAX") from None
     return lo, hi
 
 
-def _floats(text: str) -> list[float]:
+def _orders(text: str) -> list[float]:
     try:
-        return [float(v) for v in text.split(",")]
+        return [_number(v, strict=True) for v in text.split(",")]
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a comma list of numbers")
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a comma list of positive excitation orders") from None
 
 
 def _ints(text: str) -> list[int]:
     try:
         return [int(v) for v in text.split(",")]
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a comma list of integers")
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a comma list of integers") from None
 
 
 def _outdir(args) -> Path:
@@ -193,11 +239,12 @@ def _converge(args) -> int:
     studies = [("bending functions NS1", [dict(bending=v) for v in args.bending]),
                ("shear functions NS2", [dict(shear=v) for v in args.shear]),
                ("disk functions ND", [dict(disk=v) for v in args.disk] if rotor.disks else [])]
+    # every variant is built (validated) before the first solve
+    studies = [(title, [rotor.with_basis(**kw) for kw in variants]) for title, variants in studies]
     result = {}
     for title, variants in studies:
         rows = []
-        for kw in variants:
-            r = rotor.with_basis(**kw)
+        for r in variants:
             f = solve(r, rpm=[args.rpm]).lowest(args.n, "forward").shaft_view_hz[0, 0].tolist()
             rb = r.basis
             rows.append(((2 * (rb.bending + rb.shear + len(r.disks) * rb.disk), rb.bending, rb.shear, rb.disk), f))
@@ -236,10 +283,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     m = sub.add_parser("modes", help="lowest natural frequencies of a rotor at one speed (as the paper's Table 3)")
     m.add_argument("rotor", help="rotor file (TOML)")
-    m.add_argument("--rpm", type=float, default=0.0, help="spin speed, rev/min (default 0)")
+    m.add_argument("--rpm", type=_speed, default=0.0, help="spin speed, rev/min (default 0)")
     m.add_argument("--rigid-disks", action="store_true", help="ND = 0: the flexible-shaft/rigid-disk model")
     m.add_argument("--paper-shear-scaling", action="store_true", help="kGA * S^2, as the paper's Table 2 behaves")
-    m.add_argument("-n", type=int, default=15, help="how many modes (default 15)")
+    m.add_argument("-n", type=positive_int, default=15, help="how many modes (default 15)")
     m.add_argument("--whirl", choices=["forward", "backward", "both"], default="forward",
                    help="which modes to list (default forward; 'both' lists by |frequency|)")
     m.add_argument("--json", action="store_true", help="machine-readable output")
@@ -247,48 +294,49 @@ def build_parser() -> argparse.ArgumentParser:
     t = sub.add_parser("tables", help="the paper's Tables 1-3 (convergence study) beside ours")
     t.add_argument("rotor", help="rotor file (TOML)")
     t.add_argument("--paper-shear-scaling", action="store_true", help="kGA * S^2, as the paper's Table 2 behaves")
+    t.add_argument("--json", action="store_true", help="machine-readable output")
     t.set_defaults(run=_tables)
 
     c = sub.add_parser("campbell", help="Campbell diagram (shaft and disk views), critical speeds, margins")
     c.add_argument("rotor", help="rotor file (TOML)")
     c.add_argument("--rpm", type=_speed_list, default=_speed_list("0:3000:31"), help="START:STOP:COUNT or a list (default 0:3000:31)")
-    c.add_argument("--orders", type=_floats, default=[1.0], help="excitation orders, e.g. 1,2 (default 1)")
-    c.add_argument("--window", type=float, default=300.0, help="frequency window, Hz (default 300)")
+    c.add_argument("--orders", type=_orders, default=[1.0], help="excitation orders, e.g. 1,2 (default 1)")
+    c.add_argument("--window", type=_positive, default=300.0, help="frequency window, Hz (default 300)")
     c.add_argument("--operating", type=_range, default=None, help="operating range MIN:MAX rpm: API 684 margins")
-    c.add_argument("--cutoff-hz", type=float, default=None, help="reduced solve on the modes below this")
+    c.add_argument("--cutoff-hz", type=_positive, default=None, help="reduced solve on the modes below this, Hz")
     c.add_argument("--out", default="campbell_out", help="output folder (default campbell_out)")
     c.add_argument("--format", choices=["png", "pdf", "svg"], default="png")
     c.add_argument("--rigid-disks", action="store_true", help="ND = 0")
-    c.add_argument("--no-progress", action="store_true")
-    c.add_argument("--json", action="store_true")
+    c.add_argument("--no-progress", action="store_true", help="no progress bar")
+    c.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
     c.set_defaults(run=_campbell)
 
     s = sub.add_parser("shapes", help="mode shapes, rigid-disk and elastic-disk models side by side (Fig. 8)")
     s.add_argument("rotor", help="rotor file (TOML)")
-    s.add_argument("--rpm", type=float, default=0.0)
-    s.add_argument("-n", type=int, default=10, help="how many forward modes (default 10)")
-    s.add_argument("--out", default="shapes_out")
+    s.add_argument("--rpm", type=_speed, default=0.0, help="spin speed, rev/min (default 0)")
+    s.add_argument("-n", type=positive_int, default=10, help="how many forward modes (default 10)")
+    s.add_argument("--out", default="shapes_out", help="output folder (default shapes_out)")
     s.add_argument("--format", choices=["png", "pdf", "svg"], default="png")
-    s.add_argument("--json", action="store_true")
+    s.add_argument("--json", action="store_true", help="machine-readable output")
     s.set_defaults(run=_shapes)
 
     v = sub.add_parser("converge", help="convergence study in NS1, NS2, ND (as the paper's Tables 1-3)")
     v.add_argument("rotor", help="rotor file (TOML)")
-    v.add_argument("--bending", type=_ints, default=[10, 15, 20, 22, 24, 26])
-    v.add_argument("--shear", type=_ints, default=[0, 5, 10, 15])
-    v.add_argument("--disk", type=_ints, default=[0, 1, 2, 5])
-    v.add_argument("--rpm", type=float, default=0.0)
-    v.add_argument("-n", type=int, default=15)
+    v.add_argument("--bending", type=_ints, default=[10, 15, 20, 22, 24, 26], help="NS1 values (default 10,...,26)")
+    v.add_argument("--shear", type=_ints, default=[0, 5, 10, 15], help="NS2 values (default 0,5,10,15)")
+    v.add_argument("--disk", type=_ints, default=[0, 1, 2, 5], help="ND values (default 0,1,2,5)")
+    v.add_argument("--rpm", type=_speed, default=0.0, help="spin speed, rev/min (default 0)")
+    v.add_argument("-n", type=positive_int, default=15, help="how many forward modes (default 15)")
     v.add_argument("--digits", type=int, default=3, help="decimals compared for the '*' marks")
-    v.add_argument("--paper-shear-scaling", action="store_true")
-    v.add_argument("--json", action="store_true")
+    v.add_argument("--paper-shear-scaling", action="store_true", help="kGA * S^2, as the paper's Table 2 behaves")
+    v.add_argument("--json", action="store_true", help="machine-readable output")
     v.set_defaults(run=_converge)
 
     k = sub.add_parser("compare", help="rigid-disk vs elastic-disk model side by side (Fig. 6a vs 6b)")
     k.add_argument("rotor", help="rotor file (TOML)")
-    k.add_argument("--rpm", type=float, default=0.0)
-    k.add_argument("-n", type=int, default=15)
-    k.add_argument("--json", action="store_true")
+    k.add_argument("--rpm", type=_speed, default=0.0, help="spin speed, rev/min (default 0)")
+    k.add_argument("-n", type=positive_int, default=15, help="how many modes (default 15)")
+    k.add_argument("--json", action="store_true", help="machine-readable output")
     k.set_defaults(run=_compare)
 
     from . import dataset_cli
@@ -307,7 +355,7 @@ def main(argv=None) -> int:
     except RotorValidationError as e:
         print(f"torchrotor: invalid input: {e}", file=sys.stderr)
         return 2
-    except (FileNotFoundError, IsADirectoryError) as e:
+    except OSError as e:               # a missing file, an unwritable output path, an unreachable scheduler
         print(f"torchrotor: {e}", file=sys.stderr)
         return 2
     except ValueError as e:

@@ -770,7 +770,10 @@ def info(out_dir: str | os.PathLike, verify: bool = False) -> dict[str, Any]:
         elif verify and hashlib.sha256(path.read_bytes()).hexdigest() != entry["sha256"]:
             corrupt.append(index)
         else:
-            tables.append(pq.read_table(path, columns=["sample", "rpm", "status", *names]))
+            try:
+                tables.append(pq.read_table(path, columns=["sample", "rpm", "status", *names]))
+            except (pa.ArrowException, OSError):    # unreadable without --verify: corrupt all the same
+                corrupt.append(index)
     empty = pa.table({"sample": pa.array([], pa.int64()), "rpm": pa.array([], pa.float64()),
                       "status": pa.array([], pa.string()), **{n: pa.array([], pa.float64()) for n in names}})
     table = pa.concat_tables(tables) if tables else empty

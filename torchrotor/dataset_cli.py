@@ -9,6 +9,7 @@ import argparse
 import json
 import sys
 
+from .cli import positive_int
 from .rotor import RotorValidationError
 
 
@@ -19,6 +20,12 @@ def _generate(args) -> int:
                         progress=not args.no_progress, seed=args.seed)
     rows = sum(s["rows"] for s in manifest["shards"])
     failed = sum(s["failed_rows"] for s in manifest["shards"])
+    if args.json:
+        json.dump({"directory": str(args.out), "rows": rows, "samples": manifest["n_samples"],
+                   "speeds_rpm": manifest["speeds_rpm"], "shards": len(manifest["shards"]), "failed_rows": failed},
+                  sys.stdout, indent=1)
+        print()
+        return 0
     print(f"{args.out}: {rows} rows ({manifest['n_samples']} geometries x {len(manifest['speeds_rpm'])} speeds)"
           f" in {len(manifest['shards'])} shards, {failed} failed rows")
     return 0
@@ -71,13 +78,14 @@ def register(subparsers) -> None:
                               description="Sample a design space, solve every geometry at every speed and write "
                                           "Parquet shards plus _manifest.json; rerun the same command to resume.")
     g.add_argument("space", help="design-space file (TOML), e.g. data/design_spaces/turbine_generator.toml")
-    g.add_argument("--samples", type=int, required=True, help="number of geometries (rows = samples x speeds)")
+    g.add_argument("--samples", type=positive_int, required=True, help="number of geometries (rows = samples x speeds)")
     g.add_argument("--out", required=True, help="output directory (created; an earlier run there is resumed)")
-    g.add_argument("--shard-size", type=int, default=64, help="geometries per shard file (default 64)")
+    g.add_argument("--shard-size", type=positive_int, default=64, help="geometries per shard file (default 64)")
     g.add_argument("--scheduler", help="Dask distributed scheduler address, e.g. tcp://host:8786 "
                                        "(workers write to --out, so it must be shared)")
     g.add_argument("--seed", type=int, help="sampling seed (default: the file's [sampling] seed)")
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
+    g.add_argument("--json", action="store_true", help="machine-readable summary")
     g.set_defaults(run=_generate)
 
     d = subparsers.add_parser("dataset", help="inspect a generated dataset")
@@ -98,7 +106,7 @@ def main(argv=None) -> int:
     except RotorValidationError as err:
         print(f"torchrotor: invalid input: {err}", file=sys.stderr)
         return 2
-    except (FileNotFoundError, IsADirectoryError, NotADirectoryError, ValueError) as err:
+    except (OSError, ValueError) as err:
         print(f"torchrotor: {err}", file=sys.stderr)
         return 2
 

@@ -78,8 +78,13 @@ class Modes:
         """The n lowest modes by |shaft-view frequency|; whirl='forward'/'backward' keeps one kind.
 
         Rigid-body modes of a free rotor (zero shaft-view frequency) count as neither.
+        whirl='both' is the same as None (every mode, by |frequency|).
         """
-        if whirl is None:
+        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+            raise ValueError(f"n = {n!r}: must be a non-negative integer (how many modes)")
+        if whirl not in (None, "both", "forward", "backward"):
+            raise ValueError(f"whirl = {whirl!r}: must be 'forward', 'backward', 'both' or None")
+        if whirl in (None, "both"):
             if n > self.n_modes:
                 raise ValueError(f"asked for {n} modes, the system has {self.n_modes}")
             return self.select(torch.arange(n, device=self.eigenvalues.device))
@@ -142,7 +147,9 @@ class Modes:
     def unstable(self) -> torch.Tensor:
         """Re(lambda) > 0 beyond round-off: 1e-9 |lambda| for a whirling mode.  A mode at zero
         stationary frequency (a free rotor's rigid-body double root, which round-off splits by
-        ~sqrt(eps)) must exceed ZERO_TOL of the largest |lambda| instead."""
+        ~sqrt(eps)) must exceed ZERO_TOL of the largest |lambda| instead.  (Bearing stiffness
+        and damping are capped, rotor.MAX_BEARING_*, where this stops telling round-off from
+        growth.)"""
         lam = self.stationary_eigenvalues
         scale = lam.abs().nan_to_num(0.0).amax(-1, keepdim=True)
         near_zero = lam.abs() <= ZERO_TOL * scale
@@ -183,6 +190,11 @@ class Modes:
         """
         sysm, L = self.system, self.system.layout
         x = torch.as_tensor(x, dtype=torch.float64, device=self.vectors.device)
+        length = sysm.batch.length
+        outside = (x < 0) | (x > (length if x.dim() == 1 and len(length) == 1 else length[:, None]))
+        if outside.any() or not torch.isfinite(x).all():
+            raise ValueError(f"x = {x[outside].flatten().tolist()[:4] or x.flatten().tolist()[:4]}: must lie on"
+                             f" the shaft, [0, {float(length.max()):g}] m")
         if x.dim() == 1:
             x = x.expand(len(sysm.batch), -1)
         Z = self.vectors
@@ -200,7 +212,14 @@ class Modes:
         radii r (P,) in metres, relative to the disk frame: u_D = Re(conj(.) e^{j theta}) ...
         returned as Phi_D(r) Z_D, shape (B, S, m, P).  Zero for rigid disks (ND = 0)."""
         sysm, L = self.system, self.system.layout
+        if not 0 <= disk < L.n_disks:
+            raise ValueError(f"disk = {disk!r}: this rotor has disks 0..{L.n_disks - 1}")
         r = np.asarray(r, dtype=np.float64)
+        hub, rim = (sysm.batch.disk_hub[:, disk].cpu().numpy(), sysm.batch.disk_rim[:, disk].cpu().numpy())
+        tol = 1e-9 * rim.max()
+        if not np.isfinite(r).all() or r.min() < hub.min() - tol or r.max() > rim.max() + tol:
+            raise ValueError(f"r from {r.min()!r} to {r.max()!r} m: must lie on disk {disk},"
+                             f" from its hub {hub.min():g} to its rim {rim.max():g} m")
         B, S, _, m = self.vectors.shape
         if L.n_disk_modes == 0:
             return self.vectors.new_zeros(B, S, m, r.size)

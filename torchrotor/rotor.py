@@ -272,6 +272,19 @@ class Bearing:
         _number(self, "k_cross")
         _non_negative(self, "c")
         _number(self, "c_cross")
+        # Far beyond any bearing.  Past them float64 cannot tell the damped modes' growth rates
+        # from round-off: the paper rotor (both bases, 0-3600 rpm) was reported unstable with
+        # k = 1e16 N/m or c = 1e13 N s/m, and was right up to 1e15 and 1e12.
+        for name, limit in (("k", MAX_BEARING_STIFFNESS), ("k_cross", MAX_BEARING_STIFFNESS),
+                            ("c", MAX_BEARING_DAMPING), ("c_cross", MAX_BEARING_DAMPING)):
+            if abs(getattr(self, name)) > limit:
+                raise RotorValidationError(name, getattr(self, name),
+                                           f"must be at most {limit:g} N/m in magnitude (a rigid support is about 1e12 N/m)"
+                                           if name.startswith("k") else f"must be at most {limit:g} N s/m in magnitude")
+
+
+MAX_BEARING_STIFFNESS = 1e14   # N/m; journal bearings are 1e7..1e10, a rigid support 1e12
+MAX_BEARING_DAMPING = 1e12     # N s/m; journal bearings are 1e4..1e7
 
 
 MAX_SHAFT_FUNCTIONS = 400
