@@ -18,6 +18,8 @@ class DomainError(ValueError):
 
 @dataclass
 class Prediction:
+    """What Surrogate.predict answers."""
+
     frequencies_hz: torch.Tensor   # (..., n_modes) the n lowest |shaft-view frequencies|, ascending
     in_domain: torch.Tensor        # (...) False where some input is outside the training ranges
 
@@ -41,6 +43,7 @@ class Surrogate:
 
     @classmethod
     def load(cls, path: str | Path, device="cpu") -> "Surrogate":
+        """Read a checkpoint written by train.py (it carries its design space and normalisation)."""
         ckpt = torch.load(path, map_location=device, weights_only=False)
         if "torchrotor_surrogate" not in ckpt:
             raise ValueError(f"{path}: not a torchrotor surrogate checkpoint (no design space inside)")
@@ -53,6 +56,7 @@ class Surrogate:
 
     @property
     def n_modes(self) -> int:
+        """How many of the lowest frequencies the network predicts."""
         return int(self.meta["n_modes"])
 
     def inputs(self, design: Mapping[str, object] | torch.Tensor, rpm=None) -> torch.Tensor:
@@ -90,6 +94,7 @@ class Surrogate:
         return torch.stack([*cols, r], dim=-1)
 
     def domain(self, x: torch.Tensor) -> torch.Tensor:
+        """(...,) True where every feature of x (..., F) lies within the training ranges."""
         tol = 1e-9 * (self.high - self.low)
         return ((x >= self.low - tol) & (x <= self.high + tol)).all(-1)
 

@@ -41,6 +41,8 @@ def shaft_basis(batch: RotorBatch):
 
 @dataclass(frozen=True)
 class DofLayout:
+    """Where each substructure's coordinates sit in Z: bending, shear, then each disk's modes."""
+
     n_bending: int
     n_shear: int
     n_disks: int

@@ -58,6 +58,8 @@ class RotorBatch:
 
     @classmethod
     def stack(cls, rotors: Sequence[Rotor] | Rotor, device="cpu") -> "RotorBatch":
+        """One rotor or several of one layout (same counts of sections, disks, bearings and the
+        same basis) as batched tensors on `device`."""
         if isinstance(rotors, Rotor):
             rotors = [rotors]
         return cls(tuple(rotors), torch.device(device))

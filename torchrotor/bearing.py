@@ -25,6 +25,7 @@ class BearingMatrices:
 
 
 def bearing_matrices(batch: RotorBatch, basis) -> BearingMatrices:
+    """The bearings' stiffness and damping on the shaft coordinates (docs/theory.md, bearings)."""
     x = batch.bearing_position
     phi = torch.cat([basis.bending(x, 0), basis.shear(x, 0)], dim=1)   # (B, NS, n_bearings)
 

@@ -92,6 +92,8 @@ def track(modes: Modes, member: int = 0, frequency_weight: float = 2.0) -> np.nd
 
 @dataclass
 class CriticalSpeed:
+    """A crossing of a tracked branch with an excitation line `order` x spin speed."""
+
     rpm: float
     order: float
     branch: str
@@ -108,6 +110,8 @@ class CriticalSpeed:
 
 @dataclass
 class Margin:
+    """API 684 separation margin of one critical speed from an operating range."""
+
     critical: CriticalSpeed
     margin_percent: float       # distance to the operating range, % of the nearer limit (0 inside)
     required_percent: float     # API 684 separation margin for this AF (0 if AF < 2.5)
@@ -115,6 +119,7 @@ class Margin:
 
     @property
     def ok(self) -> bool:
+        """Acceptable: critically damped (AF < 2.5), or outside the range by the required margin."""
         return self.critical.amplification_factor < 2.5 or (not self.inside_range and self.margin_percent >= self.required_percent)
 
 
@@ -138,6 +143,7 @@ class Campbell:
     # -- views ------------------------------------------------------------------------------
     @property
     def spin_hz(self) -> np.ndarray:
+        """Spin speeds (S,) in Hz."""
         return self.rpm / 60.0
 
     @property
@@ -147,6 +153,7 @@ class Campbell:
         return np.stack([w + self.spin_hz[:, None], np.abs(w - self.spin_hz[:, None])], axis=-1)
 
     def branch(self, label: str) -> int:
+        """Column of the branch called `label` (e.g. 'F3': the third forward branch)."""
         return self.labels.index(label)
 
     def branch_type(self, k: int) -> str:
@@ -231,6 +238,7 @@ class Campbell:
 
     # -- output -----------------------------------------------------------------------------------
     def rows(self) -> list[dict]:
+        """One plain dict per (branch, speed): views, whirl, damping, mode type, stability."""
         dv = self.disk_view_hz
         out = []
         for k, label in enumerate(self.labels):
@@ -244,6 +252,7 @@ class Campbell:
         return out
 
     def to_csv(self, path) -> Path:
+        """Write `rows()` to a CSV file; returns its path."""
         path = Path(path)
         rows = self.rows()
         with open(path, "w", newline="") as fh:
@@ -253,6 +262,8 @@ class Campbell:
         return path
 
     def plot(self, view: str = "shaft", orders: Sequence[float] = (1.0,), window_hz: float = 300.0, path=None, ax=None):
+        """The Campbell diagram: view 'shaft' (Fig. 6, forward above zero) or 'disk' (Fig. 7),
+        with the excitation lines `orders`, within +-window_hz; saved to `path` if given."""
         from .plot import plot_campbell
         return plot_campbell(self, view=view, orders=orders, window_hz=window_hz, path=path, ax=ax)
 

@@ -19,6 +19,8 @@ from .batch import RotorBatch
 
 @dataclass
 class DiskMatrices:
+    """Every disk's energies as matrices: rigid-body terms on the shaft, plate blocks, coupling."""
+
     # rigid-disk terms on the shaft coordinates (B, NS, NS) / (B, NS1, NS1)
     translational_mass: torch.Tensor   # sum m Phi(d)^T Phi(d)
     diametral_inertia: torch.Tensor    # sum J_y Phi1'(d)^T Phi1'(d)
@@ -33,6 +35,7 @@ class DiskMatrices:
 
 
 def disk_matrices(batch: RotorBatch, basis, n_disk_modes: int) -> DiskMatrices:
+    """The disks' kinetic and strain energies as matrices (docs/theory.md, disks)."""
     x = batch.disk_position
     phi = torch.cat([basis.bending(x, 0), basis.shear(x, 0)], dim=1)   # (B, NS, M)
     slope = basis.bending(x, 1)                                          # (B, NS1, M)

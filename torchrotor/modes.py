@@ -36,6 +36,9 @@ def sort_order(lam: torch.Tensor, omega: torch.Tensor) -> torch.Tensor:
 
 @dataclass
 class Modes:
+    """The natural modes of B rotors at S speeds, ordered by |shaft-view frequency| (see the
+    module docstring); every per-mode property has shape (B, S, n_modes)."""
+
     eigenvalues: torch.Tensor   # (B, S, m) complex, rotating frame, 1/s
     vectors: torch.Tensor       # (B, S, N, m) complex generalised coordinates Z of each mode
     omega: torch.Tensor         # (B, S) spin speed, rad/s
@@ -51,6 +54,7 @@ class Modes:
 
     @classmethod
     def from_eig(cls, lam, Z, omega, system) -> "Modes":
+        """From eigenvalues (B, S, m) and coordinates (B, S, N, m): normalised, phase-fixed, sorted."""
         # unit norm, largest coordinate real and positive: a reproducible phase
         Z = Z / torch.linalg.vector_norm(Z, dim=-2, keepdim=True)
         big = torch.gather(Z, -2, Z.abs().argmax(dim=-2, keepdim=True))
@@ -63,6 +67,7 @@ class Modes:
     # -- selection -------------------------------------------------------------------------
     @property
     def n_modes(self) -> int:
+        """Modes per rotor and speed."""
         return self.eigenvalues.shape[-1]
 
     def select(self, index: torch.Tensor) -> "Modes":
@@ -100,6 +105,7 @@ class Modes:
     # -- frequencies, damping ----------------------------------------------------------------
     @property
     def spin_hz(self) -> torch.Tensor:
+        """Spin speed Omega / 2 pi (B, S, 1), Hz."""
         return self.omega[..., None] / TWO_PI
 
     @property
@@ -159,6 +165,7 @@ class Modes:
     # -- energies ---------------------------------------------------------------------------
     @property
     def part_names(self) -> list[str]:
+        """Names of the last axis of strain_energy_fractions()."""
         return ["shaft_bending", "shaft_shear", "bearings"] + [f"disk_{i + 1}" for i in range(self.system.layout.n_disks)]
 
     def strain_energy_fractions(self) -> torch.Tensor:

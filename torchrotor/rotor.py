@@ -591,14 +591,17 @@ class Rotor:
         return _from_table(cls, data, "")
 
     def to_toml_string(self) -> str:
+        """The rotor file's text (what from_toml_string reads back to an equal Rotor)."""
         return _dump_toml(self.to_dict())
 
     def to_toml(self, path: str | os.PathLike) -> None:
+        """Write the rotor file (UTF-8 TOML, SI units)."""
         with open(path, "w", encoding="utf-8") as file:
             file.write(self.to_toml_string())
 
     @classmethod
     def from_toml_string(cls, text: str) -> Rotor:
+        """Parse and validate a rotor file's text; errors name the field (RotorValidationError)."""
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as err:

@@ -34,6 +34,8 @@ def _gram(weight: torch.Tensor, a: torch.Tensor, b: torch.Tensor) -> torch.Tenso
 
 
 def shaft_matrices(batch: RotorBatch, basis) -> ShaftMatrices:
+    """The shaft's kinetic and strain energies as matrices, by Gauss quadrature per section
+    (docs/theory.md, shaft)."""
     x, w, sec = basis.quadrature(batch)
     at = lambda prop: torch.gather(prop, 1, sec)  # noqa: E731  (section property at each node)
     area = at(batch.section_area)

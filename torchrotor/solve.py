@@ -42,6 +42,7 @@ class StateSpace:
 
     @classmethod
     def of(cls, system: SystemMatrices) -> "StateSpace":
+        """The state space of an assembled eq. (17)."""
         return cls(system.mass, system.damping, system.gyroscopic, system.stiffness,
                    system.stiffness_1, system.stiffness_2)
 
@@ -75,6 +76,7 @@ class StateSpace:
         return torch.linalg.solve_triangular(L.transpose(-1, -2), y, upper=True)
 
     def solve(self, omega: torch.Tensor):
+        """Eigenvalues (B, S, 2N) and coordinates Z (B, S, N, 2N) at speeds omega (B, S), rad/s."""
         lam, vec = eig(self.matrix(omega))
         return lam, self.coordinates(vec[..., : self.chol.shape[-1], :])
 
@@ -265,6 +267,7 @@ def _as_batch(rotors, device) -> RotorBatch:
 
 
 def speeds_rad_s(rpm=None, omega=None) -> torch.Tensor:
+    """Spin speeds in rad/s from rpm= (rev/min) or omega= (rad/s), exactly one of them."""
     if (rpm is None) == (omega is None):
         raise ValueError("give exactly one of rpm= (rev/min) or omega= (rad/s)")
     if rpm is not None:
