@@ -124,3 +124,14 @@ def test_modes_methods_refuse_bad_arguments_naming_them(paper_rotor):
         modes.disk_deflection(0, [0.1, 1.0])
     with pytest.raises(ValueError, match=r"x = \[30\.0\]: must lie on the shaft, \[0, 23\.599\] m"):
         modes.shaft_deflection([0.0, 30.0])
+
+
+def test_rigid_disks_see_the_shaft_view(paper_rotor):
+    """The paper (section 5.1): with rigid disks the disk view is the shaft view; eq. (21)
+    would add a ghost branch (82.84 Hz beside the 17.16 Hz forward mode at 3000 rpm)."""
+    rigid = tr.solve(paper_rotor.rigid_disks(), rpm=[3000.0]).lowest(4, "forward")
+    f = rigid.shaft_view_hz.abs()
+    assert torch.equal(rigid.disk_view_hz, torch.stack([f, f], dim=-1))
+    elastic = tr.solve(paper_rotor, rpm=[3000.0]).lowest(4, "forward")
+    w, spin = elastic.rotating_hz.abs(), 50.0
+    assert torch.allclose(elastic.disk_view_hz[..., 0], w + spin) and torch.allclose(elastic.disk_view_hz[..., 1], (w - spin).abs())

@@ -203,3 +203,27 @@ def test_an_eigensolver_failure_is_isolated_to_its_member(paper_rotor, monkeypat
     alone = tr.solve(rotor, rpm=[0.0]).eigenvalues[0, 0]
     # round-off only (the congruence was done for the batch of three): 2e-12 measured
     assert (modes.eigenvalues[0, 0] - alone).abs().max() < 1e-10 * alone.abs().max()
+
+
+def test_disk_shaft_coupling_matches_an_exact_kinematics_model():
+    """The coupling of an elastic disk to its shaft (the g / M_SD terms, their Omega and Omega^2
+    parts, centrifugal stiffening) against tests/coupled_reference.py: a rigid shaft on two
+    springs with one annular plate whose kinetic energy comes from exact 3D kinematics by
+    automatic differentiation.  Both sides converged (14 disk functions here, 16 radial
+    functions there): measured <= 1.2e-6 on the 8 lowest at 0, 100 and 400 rad/s, the rest
+    being round-off (the 1e5-times-steel shaft and 14 disk functions make M ill-conditioned:
+    a double root at rest splits by 3e-7); with 7 and 10 functions 4e-6 was left.
+    Scaling g by 0.97 or flipping the sign of its Omega^2 term moves these by >1e-3."""
+    from coupled_reference import rigid_shaft_plate_hz
+    stiff, steel = Material(7800.0, 2.1e17, 0.3), Material(7800.0, 2.1e11, 0.3)
+    springs = ((0.0, 3e6), (1.0, 5e6))
+    rotor = Rotor(stiff, (Section(0.0, 1.0, 0.05),), disks=(Disk(0.3, 0.05, 0.35, 0.006, material=steel),),
+                  bearings=tuple(Bearing(x, k) for x, k in springs), basis=Basis(8, 3, 14))
+    for omega in (0.0, 100.0, 400.0):
+        ref = rigid_shaft_plate_hz(omega, length=1.0, shaft_radius=0.05, shaft_density=7800.0, disk_x=0.3,
+                                   hub=0.05, rim=0.35, thickness=0.006, density=7800.0, youngs=2.1e11,
+                                   poisson=0.3, springs=springs, n_radial=16)[:8]
+        lam = tr.solve(rotor, omega=[omega]).eigenvalues[0, 0].numpy()
+        ours = np.sort(np.concatenate([lam.imag, -lam.imag]))     # the real form's conjugate pairs
+        ours = ours[ours > 0][:8] / (2 * np.pi)
+        np.testing.assert_allclose(ours, ref, rtol=2e-6, err_msg=f"omega = {omega} rad/s")

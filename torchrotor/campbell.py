@@ -148,7 +148,11 @@ class Campbell:
 
     @property
     def disk_view_hz(self) -> np.ndarray:
-        """Eq. (21): (S, K, 2) = |omega| + Omega, ||omega| - Omega|."""
+        """Eq. (21): (S, K, 2) = |omega| + Omega, ||omega| - Omega|; for rigid disks (ND = 0)
+        the shaft view in both columns (see Modes.disk_view_hz)."""
+        if self.system.layout.n_disk_modes == 0:
+            f = np.abs(self.shaft_view_hz)
+            return np.stack([f, f], axis=-1)
         w = np.abs(self.rotating_hz)
         return np.stack([w + self.spin_hz[:, None], np.abs(w - self.spin_hz[:, None])], axis=-1)
 

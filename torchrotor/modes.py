@@ -128,7 +128,13 @@ class Modes:
 
     @property
     def disk_view_hz(self) -> torch.Tensor:
-        """Eq. (21): the two branches |omega| + Omega and ||omega| - Omega| (..., 2), Hz."""
+        """Eq. (21): the two branches |omega| + Omega and ||omega| - Omega| (..., 2), Hz.
+
+        Rigid disks (ND = 0) have no deflection of their own to see: their disk view is the
+        shaft view (the paper, section 5.1), |shaft_view_hz| in both columns."""
+        if self.system.layout.n_disk_modes == 0:
+            f = self.shaft_view_hz.abs()
+            return torch.stack([f, f], dim=-1)
         w = self.rotating_hz.abs()
         return torch.stack([w + self.spin_hz, (w - self.spin_hz).abs()], dim=-1)
 
