@@ -201,6 +201,9 @@ INVALID = {
                                  r"parameters\[1\]\.low = 0\.0: must be > 0"),
     "negative speed": (SPACE.replace("rpm_low = 0.0", "rpm_low = -1.0"), r"speed\.rpm_low = -1\.0: must be >= 0"),
     "no speeds": (SPACE.replace("count = 3", "count = 0"), r"speed\.count = 0: must be at least 1"),
+    "a corner leaves the small-strain model": (SPACE.replace("rpm_high = 3600.0", "rpm_high = 36000.0"),
+        r"speed\.rpm_high = 36000\.0: at the corner \(.*generator_radius = 0\.78\): speed 36000 rpm: disks\[0\] would"
+        r" strain by rho \(Omega r\)\^2 / E = .* outside the small-strain model"),
     "one path, two parameters": (SPACE.replace('"sections[4].outer_radius"', '"bearings[2].k"').replace(
         "low = 0.78", "low = 1e9").replace("high = 0.86", "high = 2e9"),
         r"parameters\[2\]\.paths\[0\] = 'bearings\[2\]\.k': sets bearings\[2\]\.k, which parameters\[1\]"),

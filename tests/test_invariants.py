@@ -381,7 +381,14 @@ def test_fuzzed_rotor_file_loads_and_solves_or_is_refused(case):
         event(f"{kind}: refused")
         return
     event(f"{kind}: loaded")
-    modes = tr.solve(rotor.with_basis(bending=8, shear=2, disk=1), rpm=[3000.0])
+    try:
+        modes = tr.solve(rotor.with_basis(bending=8, shear=2, disk=1), rpm=[3000.0])
+    except ValueError as err:
+        # a wild rotor (a 1e3 m disk, a rubber shaft) spun at 3000 rpm leaves the small-strain
+        # model: refused by name, not solved
+        assert "outside the small-strain model" in str(err) and "rpm" in str(err)
+        event(f"{kind}: speed refused")
+        return
     if kind == "wild" and bool(modes.failed[0]):
         # a legal but numerically hopeless rotor (a 1e6 m shaft section, a shaft 1e15 times
         # lighter than its disks): reported, with NaN results, never silently wrong

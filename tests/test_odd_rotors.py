@@ -381,10 +381,13 @@ def test_a_failing_member_does_not_change_how_the_others_are_reduced(paper_rotor
 @pytest.mark.parametrize("radius", [1e4, 1e22])
 def test_a_rotor_too_disparate_for_float64_is_reported(paper_rotor, radius):
     """A last section 1e4 (1e22) m in radius on the paper rotor: legal, every property finite,
-    but cond(M) >= 5e18 (4e90) > 1/eps."""
+    but cond(M) >= 5e18 (4e90) > 1/eps.  (At rest: spun, such a section is refused before any
+    work, outside the small-strain model.)"""
     rotor = paper_rotor.with_basis(bending=8, shear=2, disk=1).with_value("sections[5].outer_radius", radius)
-    modes = tr.solve(rotor, rpm=[3000.0])
+    modes = tr.solve(rotor, rpm=[0.0])
     assert modes.failed.tolist() == [True]
+    with pytest.raises(ValueError, match="small-strain"):
+        tr.solve(rotor, rpm=[3000.0])
 
 
 @pytest.mark.parametrize("family", ["paper", "local"])

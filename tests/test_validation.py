@@ -454,6 +454,8 @@ def test_speeds_are_checked_before_any_work(small_rotor, monkeypatch):
         tr.solve(small_rotor, rpm=[math.nan])
     with pytest.raises(ValueError, match=r"speeds must not be negative, got \[-314\.1"):
         tr.solve(small_rotor, rpm=[0.0, -3000.0])
+    with pytest.raises(ValueError, match=r"speed 1e\+30 rpm: .* would strain by rho \(Omega r\)\^2 / E = .* outside the small-strain model"):
+        tr.solve(small_rotor, rpm=[0.0, 1e30])
 
 
 @pytest.mark.parametrize("field, value", [("bending", 401), ("shear", 401), ("disk", 41), ("elements_per_span", 65)])

@@ -43,7 +43,8 @@ from scipy.stats import qmc
 from .campbell import DISK_SHARE_DISK, DISK_SHARE_SHAFT, MOMENT_CANCEL, mode_types
 from .modes import Modes
 from .rotor import NO_VALUE, Basis, Rotor, RotorValidationError, _join
-from .solve import solve
+from .batch import RotorBatch
+from .solve import RPM, _check_small_strain, solve
 
 __all__ = ["DesignSpace", "Parameter", "SpeedGrid", "Outputs", "Sampling", "generate", "info",
            "shard_table", "write_shard", "read_manifest", "MODE_TYPES", "MANIFEST"]
@@ -371,13 +372,20 @@ class DesignSpace:
             corners = [lows, highs, *np.where(eye, highs, lows), *np.where(eye, lows, highs)]
             inner = Sampling("sobol", 0).unit_points(SPARSE_CHECK_POINTS, d)
             points = itertools.chain(corners, lows + inner * (highs - lows))
+        omega_high = torch.tensor([[self.speed.rpm_high * RPM]], dtype=torch.float64)
         for point in points:
+            at = lambda: ", ".join(f"{p.name} = {v!r}" for p, v in zip(self.parameters, point.tolist()))  # noqa: E731
             try:
-                self.rotor_at(point)
+                rotor = self.rotor_at(point)
             except RotorValidationError as err:
-                at = ", ".join(f"{p.name} = {v!r}" for p, v in zip(self.parameters, point.tolist()))
                 raise RotorValidationError("parameters", NO_VALUE,
-                                           f"the {'corner' if full else 'point'} ({at}) is not a valid rotor: {err}",
+                                           f"the {'corner' if full else 'point'} ({at()}) is not a valid rotor: {err}",
+                                           source=self.source) from None
+            try:    # centrifugal strain grows with radius and density, falls with E: corners bound it
+                _check_small_strain(RotorBatch.stack(rotor), omega_high)
+            except ValueError as err:
+                raise RotorValidationError("speed.rpm_high", self.speed.rpm_high,
+                                           f"at the {'corner' if full else 'point'} ({at()}): {err}",
                                            source=self.source) from None
         modes = solve(self.rotor, rpm=[self.speed.rpm_high], cutoff_hz=self.outputs.cutoff_hz)
         if modes.n_modes < self.outputs.modes:

@@ -286,6 +286,7 @@ def solve(rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices, rpm=Non
     """
     batch = rotors.batch if isinstance(rotors, SystemMatrices) else _as_batch(rotors, device)
     om = _speeds(speeds_rad_s(rpm, omega), len(batch), batch.device)     # checked before any work
+    _check_small_strain(batch, om)
     if cutoff_hz is not None and not cutoff_hz > 0:
         raise ValueError(f"cutoff_hz = {cutoff_hz}: must be a positive frequency")
     system = rotors if isinstance(rotors, SystemMatrices) else assemble(batch)
@@ -300,6 +301,27 @@ def solve(rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices, rpm=Non
     modes = Modes.from_eig(lam, Z, om, system)
     modes.failure_reasons = tuple(reasons)
     return modes
+
+
+MAX_SPIN_STRAIN = 1.0   # rho (Omega r)^2 / E at the largest radius: real rotors burst near 0.01
+
+
+def _check_small_strain(batch: RotorBatch, om: torch.Tensor) -> None:
+    """The model is linear elastic with small centrifugal strains, ~ rho (Omega r)^2 / E: refuse
+    speeds at which the rim of a disk or of the shaft would strain by more than MAX_SPIN_STRAIN
+    (at 1e30 rpm the solver returned 1e27 Hz with no complaint)."""
+    w2 = om.abs().amax(-1) ** 2                                                    # (B,)
+    parts = [("sections", batch.section_density * batch.section_outer**2 / batch.section_youngs)]
+    if batch.n_disks:
+        parts.append(("disks", batch.disk_density * batch.disk_rim**2 / batch.disk_youngs))
+    for name, per_w2 in parts:
+        strain = w2[:, None] * per_w2
+        if bool((strain > MAX_SPIN_STRAIN).any()):
+            b, i = divmod(int(strain.argmax()), strain.shape[1])
+            rpm = float(om[b].abs().max()) / RPM
+            raise ValueError(f"speed {rpm:.6g} rpm: {name}[{i}] would strain by rho (Omega r)^2 / E = "
+                             f"{float(strain[b, i]):.3g} at its outer radius, outside the small-strain model"
+                             f" (at most {MAX_SPIN_STRAIN:g}; real rotors burst near 0.01)")
 
 
 MAX_MASS_CONDITION = 1e13   # real rotors measured at 1e6..1e9
