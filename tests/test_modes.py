@@ -124,6 +124,11 @@ def test_modes_methods_refuse_bad_arguments_naming_them(paper_rotor):
         modes.disk_deflection(0, [0.1, 1.0])
     with pytest.raises(ValueError, match=r"x = \[30\.0\]: must lie on the shaft, \[0, 23\.599\] m"):
         modes.shaft_deflection([0.0, 30.0])
+    two = tr.solve([paper_rotor] * 2, rpm=[0.0])           # x (P,) against a batch of two
+    with pytest.raises(ValueError, match=r"x = \[30\.0\]: must lie on the shaft"):
+        two.shaft_deflection([0.0, 30.0])
+    with pytest.raises(ValueError, match=r"x = \[nan\]: must lie on the shaft"):
+        modes.shaft_deflection([float("nan")])
 
 
 def test_rigid_disks_see_the_shaft_view(paper_rotor):

@@ -203,13 +203,13 @@ class Modes:
         """
         sysm, L = self.system, self.system.layout
         x = torch.as_tensor(x, dtype=torch.float64, device=self.vectors.device)
-        length = sysm.batch.length
-        outside = (x < 0) | (x > (length if x.dim() == 1 and len(length) == 1 else length[:, None]))
-        if outside.any() or not torch.isfinite(x).all():
-            raise ValueError(f"x = {x[outside].flatten().tolist()[:4] or x.flatten().tolist()[:4]}: must lie on"
-                             f" the shaft, [0, {float(length.max()):g}] m")
         if x.dim() == 1:
             x = x.expand(len(sysm.batch), -1)
+        length = sysm.batch.length
+        outside = ~((x >= 0) & (x <= length[:, None]))          # NaN counts as outside
+        if outside.any():
+            raise ValueError(f"x = {x[outside].unique().tolist()[:4]}: must lie on the shaft,"
+                             f" [0, {float(length.max()):g}] m")
         Z = self.vectors
         u = 0
         if part in ("total", "bending"):
