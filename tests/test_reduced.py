@@ -64,16 +64,16 @@ def test_each_member_is_reduced_on_its_own_basis(paper_rotor):
     base = paper_rotor.with_basis(family="local", elements_per_span=2)
     rotors = [base.with_value("material.density", f * base.material.density) for f in (1.0, 0.25, 2.0)]
     rpm = [0.0, 3000.0]
-    red = ModalReduction(tr.assemble(tr.RotorBatch.stack(rotors)), cutoff_hz=100.0)
+    system = tr.assemble(tr.RotorBatch.stack(rotors))
+    red = ModalReduction(system, cutoff_hz=100.0)
     assert len(set(red.sizes.tolist())) == 3
-    together = tr.solve(rotors, rpm=rpm, cutoff_hz=100.0)
+    together = tr.solve(system, rpm=rpm, cutoff_hz=100.0)
     for i, r in enumerate(rotors):
         alone = tr.solve(r, rpm=rpm, cutoff_hz=100.0)
         k = together.n_modes
         a, b = alone.lowest(k).eigenvalues[0], together.lowest(k).eigenvalues[i]
         assert (a - b).abs().max() < 1e-10 * a.abs().max()
     # and every basis is M-orthonormal
-    system = tr.assemble(tr.RotorBatch.stack(rotors))
     for idx, P, _ in red.groups:
         G = P.transpose(-1, -2) @ system.mass[idx] @ P
         assert (G - torch.eye(P.shape[-1], dtype=torch.float64)).abs().max() < 1e-10

@@ -111,10 +111,8 @@ def _speed_list(text: str) -> list[float]:
             n = int(n)
             if n < 2:
                 raise ValueError
-            speeds = np.linspace(_number(a), _number(b), n).tolist()
-        else:
-            speeds = [_number(v) for v in text.split(",")]
-        return speeds
+            return np.linspace(_number(a), _number(b), n).tolist()
+        return [_number(v) for v in text.split(",")]
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"--rpm {text!r}: expected START:STOP:COUNT (COUNT >= 2) or a comma list, speeds finite and >= 0") from None
@@ -278,27 +276,36 @@ def _compare(args) -> int:
     return 0
 
 
+def _rotor_command(sub, name: str, help: str, run, *, one_speed: bool = True, n: int | None = None,
+                   n_what: str = "modes", shear_scaling: bool = False) -> argparse.ArgumentParser:
+    """A subcommand on one rotor file with the arguments they share: --rpm (one speed), -n,
+    --paper-shear-scaling where asked, and --json."""
+    p = sub.add_parser(name, help=help)
+    p.add_argument("rotor", help="rotor file (TOML)")
+    if one_speed:
+        p.add_argument("--rpm", type=_speed, default=0.0, help="spin speed, rev/min (default 0)")
+    if n is not None:
+        p.add_argument("-n", type=positive_int, default=n, help=f"how many {n_what} (default {n})")
+    if shear_scaling:
+        p.add_argument("--paper-shear-scaling", action="store_true", help="kGA * S^2, as the paper's Table 2 behaves")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(run=run)
+    return p
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="torchrotor", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
-    m = sub.add_parser("modes", help="lowest natural frequencies of a rotor at one speed (as the paper's Table 3)")
-    m.add_argument("rotor", help="rotor file (TOML)")
-    m.add_argument("--rpm", type=_speed, default=0.0, help="spin speed, rev/min (default 0)")
+    m = _rotor_command(sub, "modes", "lowest natural frequencies of a rotor at one speed (as the paper's Table 3)",
+                       _modes, n=15, shear_scaling=True)
     m.add_argument("--rigid-disks", action="store_true", help="ND = 0: the flexible-shaft/rigid-disk model")
-    m.add_argument("--paper-shear-scaling", action="store_true", help="kGA * S^2, as the paper's Table 2 behaves")
-    m.add_argument("-n", type=positive_int, default=15, help="how many modes (default 15)")
     m.add_argument("--whirl", choices=["forward", "backward", "both"], default="forward",
                    help="which modes to list (default forward; 'both' lists by |frequency|)")
-    m.add_argument("--json", action="store_true", help="machine-readable output")
-    m.set_defaults(run=_modes)
-    t = sub.add_parser("tables", help="the paper's Tables 1-3 (convergence study) beside ours")
-    t.add_argument("rotor", help="rotor file (TOML)")
-    t.add_argument("--paper-shear-scaling", action="store_true", help="kGA * S^2, as the paper's Table 2 behaves")
-    t.add_argument("--json", action="store_true", help="machine-readable output")
-    t.set_defaults(run=_tables)
+    _rotor_command(sub, "tables", "the paper's Tables 1-3 (convergence study) beside ours", _tables,
+                   one_speed=False, shear_scaling=True)
 
-    c = sub.add_parser("campbell", help="Campbell diagram (shaft and disk views), critical speeds, margins")
-    c.add_argument("rotor", help="rotor file (TOML)")
+    c = _rotor_command(sub, "campbell", "Campbell diagram (shaft and disk views), critical speeds, margins",
+                       _campbell, one_speed=False)
     c.add_argument("--rpm", type=_speed_list, default=_speed_list("0:3000:31"), help="START:STOP:COUNT or a list (default 0:3000:31)")
     c.add_argument("--orders", type=_orders, default=[1.0], help="excitation orders, e.g. 1,2 (default 1)")
     c.add_argument("--window", type=_positive, default=300.0, help="frequency window, Hz (default 300)")
@@ -308,36 +315,20 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--format", choices=["png", "pdf", "svg"], default="png")
     c.add_argument("--rigid-disks", action="store_true", help="ND = 0")
     c.add_argument("--no-progress", action="store_true", help="no progress bar")
-    c.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
-    c.set_defaults(run=_campbell)
 
-    s = sub.add_parser("shapes", help="mode shapes, rigid-disk and elastic-disk models side by side (Fig. 8)")
-    s.add_argument("rotor", help="rotor file (TOML)")
-    s.add_argument("--rpm", type=_speed, default=0.0, help="spin speed, rev/min (default 0)")
-    s.add_argument("-n", type=positive_int, default=10, help="how many forward modes (default 10)")
+    s = _rotor_command(sub, "shapes", "mode shapes, rigid-disk and elastic-disk models side by side (Fig. 8)",
+                       _shapes, n=10, n_what="forward modes")
     s.add_argument("--out", default="shapes_out", help="output folder (default shapes_out)")
     s.add_argument("--format", choices=["png", "pdf", "svg"], default="png")
-    s.add_argument("--json", action="store_true", help="machine-readable output")
-    s.set_defaults(run=_shapes)
 
-    v = sub.add_parser("converge", help="convergence study in NS1, NS2, ND (as the paper's Tables 1-3)")
-    v.add_argument("rotor", help="rotor file (TOML)")
+    v = _rotor_command(sub, "converge", "convergence study in NS1, NS2, ND (as the paper's Tables 1-3)",
+                       _converge, n=15, n_what="forward modes", shear_scaling=True)
     v.add_argument("--bending", type=_ints, default=[10, 15, 20, 22, 24, 26], help="NS1 values (default 10,...,26)")
     v.add_argument("--shear", type=_ints, default=[0, 5, 10, 15], help="NS2 values (default 0,5,10,15)")
     v.add_argument("--disk", type=_ints, default=[0, 1, 2, 5], help="ND values (default 0,1,2,5)")
-    v.add_argument("--rpm", type=_speed, default=0.0, help="spin speed, rev/min (default 0)")
-    v.add_argument("-n", type=positive_int, default=15, help="how many forward modes (default 15)")
     v.add_argument("--digits", type=int, default=3, help="decimals compared for the '*' marks")
-    v.add_argument("--paper-shear-scaling", action="store_true", help="kGA * S^2, as the paper's Table 2 behaves")
-    v.add_argument("--json", action="store_true", help="machine-readable output")
-    v.set_defaults(run=_converge)
 
-    k = sub.add_parser("compare", help="rigid-disk vs elastic-disk model side by side (Fig. 6a vs 6b)")
-    k.add_argument("rotor", help="rotor file (TOML)")
-    k.add_argument("--rpm", type=_speed, default=0.0, help="spin speed, rev/min (default 0)")
-    k.add_argument("-n", type=positive_int, default=15, help="how many modes (default 15)")
-    k.add_argument("--json", action="store_true", help="machine-readable output")
-    k.set_defaults(run=_compare)
+    _rotor_command(sub, "compare", "rigid-disk vs elastic-disk model side by side (Fig. 6a vs 6b)", _compare, n=15)
 
     from . import dataset_cli
     dataset_cli.register(sub)

@@ -166,8 +166,7 @@ class ModalReduction:
         reasons = list(reasons)
         for idx, shapes, _ in self.groups:
             P = shapes.to(torch.complex128)
-            pick = lambda X: X[idx]
-            proj = lambda X: P.transpose(-1, -2) @ pick(X).to(torch.complex128) @ P
+            proj = lambda X: P.transpose(-1, -2) @ X[idx].to(torch.complex128) @ P  # noqa: E731
             eye = torch.eye(P.shape[-1], dtype=torch.float64, device=P.device).expand(len(idx), -1, -1)
             state = StateSpace(eye, proj(system.damping), proj(system.gyroscopic), proj(system.stiffness),
                                proj(system.stiffness_1), proj(system.stiffness_2), chol=eye)
