@@ -29,7 +29,7 @@ from unittest import mock  # noqa: E402
 
 import torch  # noqa: E402
 
-from torchrotor import dataset, solve  # noqa: E402
+from torchrotor import PAPER_BASIS, dataset, solve  # noqa: E402
 from torchrotor.basis import disk as disk_basis  # noqa: E402
 
 SPACE = Path(__file__).resolve().parents[1] / "data" / "design_spaces" / "turbine_generator.toml"
@@ -87,10 +87,10 @@ def main() -> None:
     check_time = time.perf_counter() - start
     rotors = [space.rotor_at(v) for v in space.sample(args.samples)]
     rows = args.samples * space.speed.count
-    b = space.rotor.basis
+    b = space.solved_rotor.basis
     print(f"{Path(args.space).name}: {len(space.parameters)} parameters, {args.samples} geometries x "
-          f"{space.speed.count} speeds = {rows} rows, shards of {args.shard_size}, basis {b.bending}/{b.shear}/"
-          f"{b.disk}, {space.outputs.modes} modes; torch threads {torch.get_num_threads()}, "
+          f"{space.speed.count} speeds = {rows} rows, shards of {args.shard_size}, basis {b.describe()}"
+          f" {b.elements_per_span or ''}, {space.outputs.modes} modes; torch threads {torch.get_num_threads()}, "
           f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}")
     bare(space, rotors[:2], args.shard_size)  # warm-up: first-call costs of torch and the thread pool
     runs = []
@@ -105,6 +105,17 @@ def main() -> None:
         print(f"{name:10}  {t:7.2f} s  {rows / t:8.1f} rows/s  {args.samples / t:7.2f} geometries/s")
     print(f"generation overhead (goal <= 10 %): {100 * (t_gen / t_inside - 1):+.1f} % outside solve() in the run, "
           f"{100 * (t_gen / t_bare - 1):+.1f} % against the bare run")
+    # converged by default (issue 11): the same samples on the paper's 26/10/2, generated side by side
+    paper = dataset.DesignSpace.from_dict({**space.table, "basis": dict(PAPER_BASIS)}, base=space.base)
+    pairs = []
+    for _ in range(args.repeats):
+        default_run, _ = generation(space, args.samples, args.shard_size)
+        paper_run, _ = generation(paper, args.samples, args.shard_size)
+        pairs.append((default_run.wall, paper_run.wall))
+        print(f"  run: converged default {default_run.wall:.2f} s, paper 26/10/2 {paper_run.wall:.2f} s", flush=True)
+    t_default, t_paper = min(d for d, _ in pairs), min(p for _, p in pairs)
+    print(f"converged default {rows / t_default:8.1f} rows/s, paper 26/10/2 {rows / t_paper:8.1f} rows/s: "
+          f"time ratio {t_default / t_paper:.2f}x (goal <= 1.0x, limit 1.25x)")
     print(f"up-front check of the space: {check_time:.2f} s (once per run)")
     minutes = (1e5 / (rows / t_gen) + check_time) / 60
     print(f"100 000 rows ({1e5 / space.speed.count:.0f} geometries): {minutes:.1f} min at this rate")

@@ -2,14 +2,16 @@
 
     python -m surrogate.check runs/surrogate/best.ckpt --samples 200 --out runs/check
 
-Reports per mode the median, 95th percentile and max relative error, the error against
-speed, the queries per second of the surrogate and of the exact solver (same run), and
-writes an error histogram and a Campbell overlay (surrogate vs exact) for the base rotor.
+Reports per mode the median, 95th percentile and max relative error (printed in %, as the
+docs quote them; check.json and --json hold plain fractions), the error against speed, the
+queries per second of the surrogate and of the exact solver (same run), and writes an error
+histogram and a Campbell overlay (surrogate vs exact) for the base rotor.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -114,6 +116,18 @@ def _figures(s: Surrogate, rel: np.ndarray, exact: np.ndarray, out: Path) -> Non
     plt.close(fig)
 
 
+def percent(fraction: float) -> str:
+    """A relative error as a percentage with two significant digits, '0.025 %' (as the docs quote them)."""
+    value = 100.0 * fraction
+    if not math.isfinite(value):
+        return f"{value} %"
+    if value == 0:
+        return "0 %"
+    value = float(f"{value:.2g}")                       # round first: 0.99999 -> 1.0, not 1.00
+    decimals = max(0, 1 - math.floor(math.log10(abs(value))))
+    return f"{value:.{decimals}f} %"
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m surrogate.check", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -132,11 +146,12 @@ def main(argv=None) -> int:
         print(json.dumps(r, indent=1))
         return 0
     print(f"{r['samples']} fresh samples (seed {r['fresh_seed']}) x {r['speeds']} speeds = {r['queries']} queries")
-    print(f"{'mode':>4} {'median':>10} {'p95':>10} {'max':>10}   (relative error)")
+    print(f"{'mode':>6} {'median':>10} {'p95':>10} {'max':>10}   (relative error, %)")
     for m in r["per_mode"]:
-        print(f"{m['mode']:4d} {m['median']:10.2e} {m['p95']:10.2e} {m['max']:10.2e}")
+        print(f"{m['mode']:6d} {percent(m['median']):>10} {percent(m['p95']):>10} {percent(m['max']):>10}")
     a, q = r["all_modes"], r["queries_per_s"]
-    print(f" all {a['median']:10.2e} {a['p95']:10.2e} {a['max']:10.2e}")
+    print(f"{'all 10' if len(r['per_mode']) == 10 else 'all':>6} {percent(a['median']):>10} {percent(a['p95']):>10}"
+          f" {percent(a['max']):>10}")
     print(f"queries/s: surrogate {q['surrogate']:.3g}, exact solver {q['exact']:.3g}, ratio {q['ratio']:.3g}x")
     if "files" in r:
         print("wrote", ", ".join(r["files"]))

@@ -8,6 +8,8 @@ from typing import Mapping
 import numpy as np
 import torch
 
+from torchrotor._inputs import as_float64, as_float64_numpy, snap_tensor
+
 from .data import load_space
 from .model import FrequencySurrogate
 
@@ -63,10 +65,10 @@ class Surrogate:
         """Raw feature tensor (..., F) from a dict of design numbers (missing ones take the base
         rotor's value; arrays broadcast) and speeds, or from a tensor already in feature order."""
         if isinstance(design, (torch.Tensor, np.ndarray)):
-            x = torch.as_tensor(design, dtype=torch.float64, device=self.device)
+            x = as_float64(design, device=self.device)
             if x.shape[-1] == len(self.features) - 1 and rpm is not None:
                 # designs (..., F-1) times speeds (S,) -> (..., S, F)
-                r = torch.as_tensor(rpm, dtype=torch.float64, device=self.device).reshape(-1)
+                r = as_float64(rpm, device=self.device).reshape(-1)
                 x = torch.cat([x[..., None, :].expand(*x.shape[:-1], r.numel(), x.shape[-1]),
                                r.expand(*x.shape[:-1], r.numel())[..., None]], dim=-1)
             if x.shape[-1] != len(self.features):
@@ -81,8 +83,8 @@ class Surrogate:
             rpm = design.get("rpm")
         if rpm is None:
             raise ValueError("give the speed: rpm=... or design['rpm']")
-        cols = [torch.as_tensor(values[n], dtype=torch.float64, device=self.device) for n in self.features[:-1]]
-        r = torch.as_tensor(rpm, dtype=torch.float64, device=self.device)
+        cols = [as_float64(values[n], device=self.device) for n in self.features[:-1]]
+        r = as_float64(rpm, device=self.device)
         shape = torch.broadcast_shapes(*(c.shape for c in cols))
         cols = [c.expand(shape) for c in cols]
         if r.dim() and shape:                       # designs x speeds
@@ -94,9 +96,9 @@ class Surrogate:
         return torch.stack([*cols, r], dim=-1)
 
     def domain(self, x: torch.Tensor) -> torch.Tensor:
-        """(...,) True where every feature of x (..., F) lies within the training ranges."""
-        tol = 1e-9 * (self.high - self.low)
-        return ((x >= self.low - tol) & (x <= self.high + tol)).all(-1)
+        """(...,) True where every feature of x (..., F) lies within the training ranges (up to the
+        round-off of their ends: a float32 1.705 is in [1.395, 1.705]; torchrotor._inputs.snap)."""
+        return ~snap_tensor(as_float64(x, device=self.device), self.low, self.high)[1].any(-1)
 
     @torch.no_grad()
     def predict(self, design: Mapping[str, object] | torch.Tensor, rpm=None, outside: str = "raise") -> Prediction:
@@ -105,7 +107,9 @@ class Surrogate:
         outside='raise' refuses a query outside the training ranges (DomainError naming the
         number and its range); outside='flag' answers and returns in_domain beside it."""
         x = self.inputs(design, rpm)
-        ok = self.domain(x)
+        # values just past a range's end by round-off (float32 inputs) are moved onto it
+        x, off = snap_tensor(x, self.low, self.high)
+        ok = ~off.any(-1)
         if outside == "raise" and not bool(ok.all()):
             bad = ~((x >= self.low) & (x <= self.high))
             j = int(bad.reshape(-1, x.shape[-1]).any(0).nonzero()[0])
@@ -118,7 +122,8 @@ class Surrogate:
 
     def campbell(self, design: Mapping[str, object] | None = None, rpm=None, path=None):
         """(rpm, frequencies (S, n)) of one design over a speed range; a figure with path=."""
-        rpm = np.linspace(self.space.speed.rpm_low, self.space.speed.rpm_high, 61) if rpm is None else np.asarray(rpm)
+        rpm = (np.linspace(self.space.speed.rpm_low, self.space.speed.rpm_high, 61) if rpm is None
+               else as_float64_numpy(rpm))
         f = self.predict(dict(design or {}), rpm=torch.as_tensor(rpm)).frequencies_hz.cpu().numpy()
         if path is not None:
             import matplotlib

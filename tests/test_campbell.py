@@ -22,7 +22,7 @@ def _rigid_symmetric_rotor(L=0.4, b=0.5, k=1e7):
     cylindrical and conical modes decouple by symmetry, and both are known in closed form."""
     return Rotor(material=STIFF, sections=(Section(0.0, L, 0.03),),
                  disks=(Disk(L / 2, 0.03, b, 0.02, material=STEEL),),
-                 bearings=(Bearing(0.0, k), Bearing(L, k)), basis=Basis(8, 3, 0))
+                 bearings=(Bearing(0.0, k), Bearing(L, k)), basis=Basis(8, 3, 0, "paper"))
 
 
 def _closed_form(rotor):
@@ -86,7 +86,7 @@ def test_forward_whirl_stiffens_and_backward_softens_with_gyroscopics():
 def _one_disk_rotor(h, E_disk):
     disk_mat = Material(7800.0, E_disk, 0.3)
     return Rotor(material=STEEL, sections=(Section(0.0, 1.2, 0.05),), disks=(Disk(0.6, 0.05, 0.4, h, material=disk_mat),),
-                 bearings=(Bearing(0.0, 1e9), Bearing(1.2, 1e9)), basis=Basis(14, 4, 3))
+                 bearings=(Bearing(0.0, 1e9), Bearing(1.2, 1e9)), basis=Basis(14, 4, 3, "paper"))
 
 
 def _plate_hz(rotor):
@@ -116,7 +116,9 @@ def test_thick_stiff_disk_gives_no_disk_dominating_mode_below_its_plate_frequenc
 
 
 def test_paper_rotor_window_counts_and_the_disk_dominated_first_large_disk_mode():
-    rotor = Rotor.from_toml(PAPER_ROTOR)
+    # the paper's figure, so the paper's basis (converged, 17 forward and 17 backward branches lie
+    # within +-300 Hz: 26/10/2 puts two of each above)
+    rotor = Rotor.from_toml(PAPER_ROTOR).with_basis(**tr.PAPER_BASIS)
     c = campbell(rotor, np.linspace(0, 3000, 7))
     win = c.in_window(300.0)
     fwd = sum(1 for k in np.nonzero(win)[0] if c.whirl[0, k] > 0)
@@ -163,7 +165,8 @@ def test_cli_campbell_writes_its_files(tmp_path, capsys):
     for name in ("campbell.csv", "campbell_shaft.png", "campbell_disk.png", "critical_speeds.csv"):
         assert (out / name).stat().st_size > 100
     rows = list(csv.DictReader(open(out / "campbell.csv")))
-    assert len(rows) == 4 * 88 and {"branch", "rpm", "shaft_view_hz", "mode_type", "whirl"} <= set(rows[0])
+    n_branches = 2 * tr.assemble(tr.RotorBatch.stack(Rotor.from_toml(PAPER_ROTOR))).layout.n
+    assert len(rows) == 4 * n_branches and {"branch", "rpm", "shaft_view_hz", "mode_type", "whirl"} <= set(rows[0])
     assert all("margin_percent" in r for r in data["critical_speeds"])
 
 

@@ -208,7 +208,7 @@ INVALID = {
         "low = 0.78", "low = 1e9").replace("high = 0.86", "high = 2e9"),
         r"parameters\[2\]\.paths\[0\] = 'bearings\[2\]\.k': sets bearings\[2\]\.k, which parameters\[1\]"),
     "basis sampled": (SPACE.replace('"sections[4].outer_radius"', '"basis.bending"'), r"basis is fixed"),
-    "too many modes": (SPACE.replace("modes = 6", "modes = 31"), r"outputs\.modes = 31: the solve gives only 30"),
+    "too many modes": (SPACE.replace("modes = 6", "modes = 1000"), r"outputs\.modes = 1000: the solve gives only \d+"),
     "disks collide at a corner": (SPACE.replace('"sections[4].outer_radius"', '"disks[1].position"').replace(
         "low = 0.78", "low = 2.7").replace("high = 0.86", "high = 4.4"),
         r"the corner \(disk_thickness = 0\.18, bearing_k = 1000000000\.0, generator_radius = 2\.7\) is not a valid "

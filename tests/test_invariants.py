@@ -28,8 +28,8 @@ import torchrotor as tr
 from torchrotor.rotor import Rotor, RotorValidationError
 
 TURBINE = Path(__file__).resolve().parents[1] / "data" / "turbine_generator.toml"
-SMALL = dict(bending=10, shear=4, disk=1)
-RPM = torch.tensor([0.0, 1500.0, 3000.0])
+SMALL = dict(family="paper", bending=10, shear=4, disk=1)
+RPM = torch.tensor([0.0, 1500.0, 3000.0], dtype=torch.float64)   # divided by s below: float64
 
 
 EPS = torch.finfo(torch.float64).eps
@@ -146,7 +146,7 @@ def test_mirror_keeps_every_eigenvalue(paper, paper_modes):
 
 
 def test_mirror_with_two_plate_modes_per_disk(paper):
-    rotor = paper.with_basis(bending=12, shear=4, disk=2)
+    rotor = paper.with_basis(family="paper", bending=12, shear=4, disk=2)
     both = [tr.solve(r, rpm=[3000.0]).eigenvalues[0, 0] for r in (rotor, mirrored(rotor))]
     assert_same_spectrum(*both)
 
@@ -229,7 +229,7 @@ def rotor_dicts(draw, wide=False, elastic=False):
         data["name"] = draw(st.text(max_size=20))
         data["description"] = draw(st.text(max_size=40))
         data["paper_shear_scaling"] = draw(st.booleans())
-        data["basis"] = {"bending": draw(st.integers(1, 40)), "shear": draw(st.integers(0, 20)),
+        data["basis"] = {"family": "paper", "bending": draw(st.integers(1, 40)), "shear": draw(st.integers(0, 20)),
                          "disk": draw(st.integers(0, 4)), "family": draw(st.sampled_from(["paper", "local"])),
                          "elements_per_span": draw(st.integers(1, 8))}
         if draw(st.booleans()):                      # bearings that only damp, or nothing at all
@@ -237,7 +237,7 @@ def rotor_dicts(draw, wide=False, elastic=False):
             for b in data["bearings"]:
                 b["k"] = draw(st.sampled_from([0.0, b["k"]]))
     else:
-        data["basis"] = {"bending": 8, "shear": 3, "disk": 1 if elastic else 0}
+        data["basis"] = {"family": "paper", "bending": 8, "shear": 3, "disk": 1 if elastic else 0}
     return data
 
 
@@ -262,7 +262,7 @@ ILL_CONDITIONED = {   # found by hypothesis: a soft thin tube beside a thick sec
     "sections": [{"start": 0.0, "end": 2.0, "outer_radius": 0.01171875, "inner_radius": 0.01025390625},
                  {"start": 2.0, "end": 3.0, "outer_radius": 0.25}],
     "disks": [], "bearings": [{"position": 0.0, "k": 48310847.0}, {"position": 3.0, "k": 1e6}],
-    "basis": {"bending": 8, "shear": 3, "disk": 0},
+    "basis": {"family": "paper", "bending": 8, "shear": 3, "disk": 0},
 }
 
 
@@ -382,7 +382,7 @@ def test_fuzzed_rotor_file_loads_and_solves_or_is_refused(case):
         return
     event(f"{kind}: loaded")
     try:
-        modes = tr.solve(rotor.with_basis(bending=8, shear=2, disk=1), rpm=[3000.0])
+        modes = tr.solve(rotor.with_basis(family="paper", bending=8, shear=2, disk=1), rpm=[3000.0])
     except ValueError as err:
         # a wild rotor (a 1e3 m disk, a rubber shaft) spun at 3000 rpm leaves the small-strain
         # model: refused by name, not solved

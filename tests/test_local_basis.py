@@ -41,7 +41,7 @@ def test_knots_and_sizes(paper_rotor):
     assert basis.n_elements == E
     assert basis.n_bending == 2 * (E + 1) + 2 * E                               # quintic, C1
     assert basis.n_shear == 4 * E                                               # quartic, C0, no constant
-    assert torch.allclose(basis.element_length.sum(1), torch.tensor([r.length]))
+    assert torch.allclose(basis.element_length.sum(1), torch.tensor([r.length], dtype=torch.float64))
 
 
 def test_continuity_at_every_node(paper_rotor):
@@ -77,7 +77,7 @@ def test_shear_derivatives_match_finite_differences(paper_rotor, k):
 
 def test_rigid_body_functions_come_first_with_zero_curvature(paper_rotor):
     basis, _ = _basis(paper_rotor, 1)
-    x = torch.linspace(0, paper_rotor.length, 301)[None]
+    x = torch.linspace(0, paper_rotor.length, 301, dtype=torch.float64)[None]
     phi = basis.bending(x)
     assert torch.allclose(phi[:, 0], torch.ones_like(x))
     assert torch.allclose(phi[:, 1], 2 * x / paper_rotor.length - 1)
@@ -178,7 +178,7 @@ def test_local_basis_matches_the_fe_rotor(paper_rotor, rpm):
 # --- convergence on the paper's rotor with flexible disks ---------------------------------------------
 
 def test_paper_rotor_converges_to_a_tenth_of_a_percent_within_150_dofs(paper_rotor):
-    assert paper_rotor.basis.disk == 2                     # flexible disks, the file's default
+    paper_rotor = paper_rotor.with_basis(disk=2)            # flexible disks, the paper's ND
     fine = _forward(_local(paper_rotor, 3))                # 346 complex dofs, converged to 1.4e-7
     sizes, errors = [], []
     for eps in (1, 2):
@@ -194,7 +194,7 @@ def test_paper_basis_at_26_10_is_far_above_the_continuum(paper_rotor):
     """The issue's numbers: with rigid disks the paper's 26/10 basis is 1 to 33 % high."""
     rotor = paper_rotor.rigid_disks()
     converged = _forward(_local(rotor, 2))                 # 226 dofs, within 3.2e-6
-    err = _forward(rotor.with_basis(bending=26, shear=10)) / converged - 1
+    err = _forward(rotor.with_basis(**{**tr.PAPER_BASIS, "disk": 0})) / converged - 1
     assert err.min() > 0.009 and err.max() < 0.34 and abs(err[1] - 0.113) < 0.002
     assert err.max() > 0.33                                 # mode 15: 33.2 %
 
@@ -217,7 +217,7 @@ def test_free_rotor_rigid_body_modes(paper_rotor, rpm):
 def test_free_free_beam_agrees_with_the_paper_basis_and_the_exact_solution():
     L, R = 2.0, 0.1
     exact = timoshenko_free_free_hz(5, L, **solid_beam_properties(R, STEEL))
-    rotor = Rotor(material=STEEL, sections=(Section(0.0, L, R),), basis=Basis(40, 40, 0))
+    rotor = Rotor(material=STEEL, sections=(Section(0.0, L, R),), basis=Basis(40, 40, 0, "paper"))
     paper = _forward(rotor, 5)
     local_modes = tr.solve(_local(rotor, 12), rpm=[0.0])        # 98 complex dofs
     local = local_modes.lowest(5, "forward").shaft_view_hz[0, 0].numpy()

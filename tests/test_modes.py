@@ -17,7 +17,7 @@ STEEL = Material(7800.0, 2.1e11, 0.3)
 def test_pinned_beam_first_mode_shape_is_a_half_sine():
     L = 2.0
     rotor = Rotor(material=STEEL, sections=(Section(0.0, L, 0.05),),
-                  bearings=(Bearing(0.0, 1e13), Bearing(L, 1e13)), basis=Basis(30, 30, 0))
+                  bearings=(Bearing(0.0, 1e13), Bearing(L, 1e13)), basis=Basis(30, 30, 0, "paper"))
     first = tr.solve(rotor, rpm=[0.0]).lowest(1, "forward")
     x = torch.linspace(0, L, 41)
     u = first.shaft_deflection(x)[0, 0, 0]
@@ -35,7 +35,7 @@ def test_disk_dominated_mode_on_a_rigid_shaft_has_the_plate_shape():
     stiff = Material(7800.0, 2.1e16, 0.3)
     a, b = 0.05, 0.4
     rotor = Rotor(material=stiff, sections=(Section(0.0, 0.2, a),), disks=(Disk(0.1, a, b, 0.01, material=STEEL),),
-                  bearings=(Bearing(0.0, 1e14), Bearing(0.2, 1e14)), basis=Basis(6, 2, 3))
+                  bearings=(Bearing(0.0, 1e14), Bearing(0.2, 1e14)), basis=Basis(6, 2, 3, "paper"))
     modes = tr.solve(rotor, rpm=[0.0])
     first = modes.lowest(1, "forward")
     shares = first.strain_energy_fractions()[0, 0, 0]
@@ -74,21 +74,24 @@ def test_damping_ratio_and_log_decrement_agree(paper_rotor):
 def test_strain_energy_fractions_sum_to_one(paper_rotor):
     m = tr.solve(paper_rotor.with_basis(bending=12, shear=4), rpm=[0.0, 3000.0]).lowest(10, "forward")
     E = m.strain_energy_fractions()
-    assert torch.allclose(E.sum(-1), torch.ones(()), atol=1e-12) and (E >= -1e-12).all()
+    assert torch.allclose(E.sum(-1), torch.ones((), dtype=torch.float64), atol=1e-12) and (E >= -1e-12).all()
     assert E.shape[-1] == len(m.part_names) == 3 + 4
 
 
 def test_cli_modes_prints_the_table(capsys):
     assert main(["modes", str(PAPER_ROTOR), "-n", "3"]) == 0
     out = capsys.readouterr().out
-    assert "14.8794" in out and "damped" in out          # pinned 26/10/2 first frequency
+    # the converged first frequency (26/10/2 gave 14.8794) and the header naming basis and estimate
+    assert "14.6694" in out and "damped" in out and "local basis" in out and "error estimate" in out
 
 
 def test_cli_json_and_rigid_disks(capsys):
     assert main(["modes", str(PAPER_ROTOR), "--rigid-disks", "--rpm", "0", "-n", "2", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["basis"]["disk"] == 0
-    assert abs(data["modes"][0]["shaft_view_hz"] - 14.8902221) < 1e-6    # Table 3, ND = 0
+    # converged, rigid disks (the paper basis's Table 3, ND = 0 row: 14.8902221); the FE check
+    # of this number is tests/test_converged_default.py
+    assert abs(data["modes"][0]["shaft_view_hz"] - 14.6796108) < 1e-6
 
 
 def test_cli_bad_file_exits_2_naming_the_field(tmp_path, capsys):

@@ -42,7 +42,7 @@ def _undamped_omegas(modes, member=0, speed=0):
 
 
 def test_free_free_rigid_body_modes_come_first_at_zero_and_do_not_break_sorting():
-    rotor = Rotor(STEEL, SHAFT, basis=Basis(12, 6, 0))
+    rotor = Rotor(STEEL, SHAFT, basis=Basis(12, 6, 0, "paper"))
     modes = tr.solve(rotor, rpm=[0.0])
     f = modes.shaft_view_hz[0, 0]
     # translation and tilt of the free body: lambda = 0, twice each (Jordan pairs); at rest
@@ -58,7 +58,7 @@ def test_free_free_rigid_body_modes_come_first_at_zero_and_do_not_break_sorting(
 
 
 def test_free_spinning_rotor_has_its_rigid_gyroscopic_nutation():
-    rotor = Rotor(STEEL, SHAFT, basis=Basis(10, 4, 0))
+    rotor = Rotor(STEEL, SHAFT, basis=Basis(10, 4, 0, "paper"))
     rpm = torch.tensor([3000.0, 12000.0])
     modes = tr.solve(rotor, rpm=rpm)
     nutation = rpm / 60 * J_P / J_T                      # rigid free body: Omega J_p / J_t, forward
@@ -76,7 +76,7 @@ def test_free_spinning_rotor_has_its_rigid_gyroscopic_nutation():
 def test_free_spinning_rotor_lowest_forward_skips_the_rigid_body_modes():
     """The free body's translation is a defective (Jordan) pair: round-off moves it ~sqrt(eps)
     off zero (+-1.4e-7 Hz at 3000 rpm); it must still count as non-whirling."""
-    rotor = Rotor(STEEL, SHAFT, basis=Basis(10, 4, 0))
+    rotor = Rotor(STEEL, SHAFT, basis=Basis(10, 4, 0, "paper"))
     modes = tr.solve(rotor, rpm=[3000.0])
     assert (modes.whirl[0, 0, :3] == 0).all()
     first = modes.lowest(1, "forward").shaft_view_hz[0, 0, 0]
@@ -86,7 +86,7 @@ def test_free_spinning_rotor_lowest_forward_skips_the_rigid_body_modes():
 def test_free_spinning_undamped_rotor_is_not_reported_unstable():
     """The same Jordan pair splits in a complex direction (Re(lambda) up to 2e-5 1/s at
     lambda = -j Omega): a conservative free rotor must not read as unstable."""
-    rotor = Rotor(STEEL, SHAFT, basis=Basis(10, 4, 0))
+    rotor = Rotor(STEEL, SHAFT, basis=Basis(10, 4, 0, "paper"))
     modes = tr.solve(rotor, rpm=[300.0, 3000.0, 12000.0])
     assert not modes.unstable.any()
 
@@ -99,7 +99,7 @@ def test_single_bearing_interlaces_with_the_free_free_rotor(x, k):
     """One spring is a rank-one stiffening: w_i(free) <= w_i(spring) <= w_(i+1)(free) for every i
     (Cauchy interlacing of K + k phi phi^T against K, same M).  One rigid motion is left: the
     rotation about the bearing, at zero."""
-    rotor = Rotor(STEEL, SHAFT, basis=Basis(12, 6, 0))
+    rotor = Rotor(STEEL, SHAFT, basis=Basis(12, 6, 0, "paper"))
     both = tr.solve([rotor.replace(bearings=(Bearing(x, 0.0),)), rotor.replace(bearings=(Bearing(x, k),))], rpm=[0.0])
     free, one = _undamped_omegas(both, 0), _undamped_omegas(both, 1)
     scale = free.max()
@@ -121,7 +121,7 @@ K_SWEEP = [1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12]
 
 @pytest.fixture(scope="module")
 def bearing_sweep():
-    basis = Basis(20, 20, 0)
+    basis = Basis(20, 20, 0, "paper")
     rotors = [Rotor(STEEL, SHAFT, bearings=(Bearing(0.0, k), Bearing(L, k)), basis=basis) for k in K_SWEEP]
     rotors.append(Rotor(STEEL, SHAFT, bearings=(Bearing(0.0, 0.0), Bearing(L, 0.0)), basis=basis))   # free
     return tr.solve(rotors, rpm=[0.0])
@@ -142,15 +142,15 @@ def test_soft_bearings_tend_to_the_free_free_limit(bearing_sweep):
     # the two rigid-body modes on springs: bounce sqrt(2k/m) and rock sqrt(2k (L/2)^2 / J_t)
     errors = []
     for i, k in enumerate(K_SWEEP[:2]):
-        rigid = torch.tensor([math.sqrt(2 * k / MASS), math.sqrt(2 * k * (L / 2) ** 2 / J_T)]) / (2 * math.pi)
+        rigid = torch.tensor([math.sqrt(2 * k / MASS), math.sqrt(2 * k * (L / 2) ** 2 / J_T)], dtype=torch.float64) / (2 * math.pi)
         errors.append(((f[i, :2] - rigid) / rigid).abs())
     # the beam's flexibility lowers them by ~ (f_rigid / f_elastic)^2, so the error is ~ k
-    assert (errors[0] < 1e-4).all() and torch.allclose(errors[1] / errors[0], torch.tensor(10.0), rtol=0.05)
+    assert (errors[0] < 1e-4).all() and torch.allclose(errors[1] / errors[0], torch.tensor(10.0, dtype=torch.float64), rtol=0.05)
     # and the elastic modes are the free-free ones, moved by first-order perturbation
     # ~ k phi(0)^2 / (m w^2): 6e-5 at 1e3 N/m for the first mode, linear in k
     shift = (f[:2, 2:] - free) / free
     assert (shift > 0).all() and (shift[0] < 1e-4).all()
-    assert torch.allclose(shift[1] / shift[0], torch.tensor(10.0), rtol=0.01)
+    assert torch.allclose(shift[1] / shift[0], torch.tensor(10.0, dtype=torch.float64), rtol=0.01)
 
 
 def test_stiff_bearings_tend_to_the_pinned_limit(bearing_sweep):
@@ -169,7 +169,7 @@ def test_stiff_bearings_tend_to_the_pinned_limit(bearing_sweep):
 # --- a bearing exactly at a disk, a disk at a shaft end ---------------------------------------------
 
 
-def _disk_rotor(disk_x, bearings, stiff=False, basis=Basis(12, 4, 0)):
+def _disk_rotor(disk_x, bearings, stiff=False, basis=Basis(12, 4, 0, "paper")):
     shaft = Material(7800.0, 2.1e17, 0.3) if stiff else STEEL
     return Rotor(shaft, SHAFT, disks=(Disk(disk_x, R, 0.3, 0.04, material=STEEL),), bearings=bearings, basis=basis)
 
@@ -177,7 +177,7 @@ def _disk_rotor(disk_x, bearings, stiff=False, basis=Basis(12, 4, 0)):
 def test_bearing_exactly_at_a_disk_is_continuous_with_a_bearing_beside_it():
     bearings = lambda x: (Bearing(x, 5e7, 0.0, 2e3), Bearing(L, 5e7, 0.0, 2e3))  # noqa: E731
     x = 0.7
-    rotors = [_disk_rotor(x, bearings(x + dx), basis=Basis(12, 4, 2)) for dx in (0.0, -1e-7, 1e-7)]
+    rotors = [_disk_rotor(x, bearings(x + dx), basis=Basis(12, 4, 2, "paper")) for dx in (0.0, -1e-7, 1e-7)]
     modes = tr.solve(rotors, rpm=[0.0, 3000.0])
     lam = modes.eigenvalues
     assert torch.isfinite(lam).all()
@@ -202,7 +202,7 @@ def test_overhung_disk_at_a_shaft_end_matches_the_rigid_rotor(end):
 
 def test_disks_at_both_ends_mirror_each_other():
     bearings = (Bearing(0.3, 5e7, 1e6, 2e3, 10.0), Bearing(L - 0.3, 5e7, 1e6, 2e3, 10.0))
-    left, right = (_disk_rotor(x, bearings, basis=Basis(10, 4, 1)) for x in (0.0, L))
+    left, right = (_disk_rotor(x, bearings, basis=Basis(10, 4, 1, "paper")) for x in (0.0, L))
     modes = tr.solve([left, right], rpm=[0.0, 3000.0])
     lam = modes.eigenvalues
     assert ((lam[1] - lam[0]).abs() / lam[0].abs()).max() < 1e-9
@@ -218,7 +218,7 @@ def test_very_thin_disk_keeps_its_plate_frequency_and_stiffens_with_spin():
 
     def disk_hz(h, nd):
         rotor = Rotor(shaft, (Section(0.0, 0.2, a),), disks=(Disk(0.1, a, b, h, material=STEEL),),
-                      bearings=(Bearing(0.0, 1e11), Bearing(0.2, 1e11)), basis=Basis(6, 2, nd))
+                      bearings=(Bearing(0.0, 1e11), Bearing(0.2, 1e11)), basis=Basis(6, 2, nd, "paper"))
         return tr.solve(rotor, omega=speeds).rotating_hz[0].abs()
 
     refs = [spinning_plate_frequencies(a, b, 1e-3, STEEL.density, STEEL.youngs_modulus, STEEL.poisson_ratio, om, 1)[0]
@@ -252,7 +252,7 @@ def test_disk_with_a_small_hub_keeps_its_plate_frequency(ratio):
 def test_symmetric_rotor_at_rest_gives_equal_forward_and_backward_pairs():
     bearings = (Bearing(0.2, 1e8), Bearing(L - 0.2, 1e8))
     disks = (Disk(0.6, R, 0.3, 0.04), Disk(L - 0.6, R, 0.3, 0.04))
-    rotor = Rotor(STEEL, SHAFT, disks=disks, bearings=bearings, basis=Basis(12, 4, 2))
+    rotor = Rotor(STEEL, SHAFT, disks=disks, bearings=bearings, basis=Basis(12, 4, 2, "paper"))
     modes = tr.solve(rotor, rpm=[0.0, 1e-3])
     f, whirl = modes.shaft_view_hz[0], modes.whirl[0]
     # at rest each frequency is a +-pair (one forward and one backward whirl, the v and w planes
@@ -273,7 +273,7 @@ def test_two_identical_disks_give_two_independent_disk_modes():
     eigenvalues; the solver must return two independent modes, not the same one twice."""
     shaft = Material(7800.0, 2.1e13, 0.3)
     disks = (Disk(0.6, R, 0.4, 0.005, material=STEEL), Disk(L - 0.6, R, 0.4, 0.005, material=STEEL))
-    rotor = Rotor(shaft, SHAFT, disks=disks, bearings=(Bearing(0.0, 1e11), Bearing(L, 1e11)), basis=Basis(10, 4, 2))
+    rotor = Rotor(shaft, SHAFT, disks=disks, bearings=(Bearing(0.0, 1e11), Bearing(L, 1e11)), basis=Basis(10, 4, 2, "paper"))
     modes = tr.solve(rotor, rpm=[0.0])
     from torchrotor.basis.disk import disk_modes
     plate = disk_modes(R, 0.4, 0.005, STEEL.density, STEEL.youngs_modulus, STEEL.poisson_ratio, 1).frequencies_hz[0]
@@ -285,8 +285,8 @@ def test_two_identical_disks_give_two_independent_disk_modes():
     energy = modes.strain_energy_fractions()[0, 0][pair]
     parts = modes.part_names
     # between them the two modes hold all of each disk's strain energy
-    assert torch.allclose(energy[:, parts.index("disk_1")].sum(), torch.tensor(1.0), atol=1e-4)
-    assert torch.allclose(energy[:, parts.index("disk_2")].sum(), torch.tensor(1.0), atol=1e-4)
+    assert torch.allclose(energy[:, parts.index("disk_1")].sum(), torch.tensor(1.0, dtype=torch.float64), atol=1e-4)
+    assert torch.allclose(energy[:, parts.index("disk_2")].sum(), torch.tensor(1.0, dtype=torch.float64), atol=1e-4)
     assert (modes.residual()[0, 0, pair] < 1e-10).all()
 
 
@@ -299,7 +299,7 @@ def _cylindrical_rotor(k_cross):
     shaft = Material(7800.0, 2.1e17, 0.3)
     bearing = lambda x: Bearing(x, 1e7, k_cross, 1e3)  # noqa: E731
     return Rotor(shaft, SHAFT, disks=(Disk(L / 2, R, 0.3, 0.04, material=STEEL),),
-                 bearings=(bearing(0.0), bearing(L)), basis=Basis(10, 4, 0))
+                 bearings=(bearing(0.0), bearing(L)), basis=Basis(10, 4, 0, "paper"))
 
 
 def test_cross_coupling_destabilises_at_the_closed_form_threshold():
@@ -331,7 +331,7 @@ def test_cross_coupling_destabilises_at_the_closed_form_threshold():
 
 
 def test_large_cross_coupling_on_the_paper_rotor_is_reported(paper_rotor):
-    rotor = paper_rotor.with_basis(bending=10, shear=4, disk=1).with_value("bearings[*].k_cross", 2e9)
+    rotor = paper_rotor.with_basis(family="paper", bending=10, shear=4, disk=1).with_value("bearings[*].k_cross", 2e9)
     modes = tr.solve(rotor, rpm=[0.0, 3000.0])
     unstable = modes.unstable
     assert unstable.any(-1).all()                      # at both speeds
@@ -350,7 +350,7 @@ STEEL_TABLE = {"density": 7700.0, "youngs_modulus": 1.9e11, "poisson_ratio": 0.3
 def _batch_with_a_failing_member(paper_rotor, basis=(10, 4, 1)):
     """A shaft 1e15 times lighter than its (steel) disks is a legal rotor whose mass matrix is
     not positive definite in float64 (the disks' rigid-body terms alone have rank 8)."""
-    good = paper_rotor.with_basis(bending=basis[0], shear=basis[1], disk=basis[2]).with_value(
+    good = paper_rotor.with_basis(family="paper", bending=basis[0], shear=basis[1], disk=basis[2]).with_value(
         "disks[*].material", STEEL_TABLE)
     return [good, good.with_value("bearings[*].k", 1e9), good.with_value("material.density", 1e-12)]
 

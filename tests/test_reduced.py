@@ -8,7 +8,7 @@ from torchrotor.solve import ModalReduction
 
 @pytest.fixture(scope="module")
 def paper_system(paper_rotor):
-    return tr.assemble(tr.RotorBatch.stack(paper_rotor))
+    return tr.assemble(tr.RotorBatch.stack(paper_rotor.with_basis(**tr.PAPER_BASIS)))
 
 
 def _modes_below(full, cutoff_hz):
@@ -17,7 +17,8 @@ def _modes_below(full, cutoff_hz):
 
 @pytest.mark.parametrize("family", ["paper", "local"])
 def test_reduced_solve_reproduces_the_full_one_below_the_cutoff(paper_rotor, family):
-    rotor = paper_rotor if family == "paper" else paper_rotor.with_basis(family="local", elements_per_span=2)
+    rotor = (paper_rotor.with_basis(**tr.PAPER_BASIS) if family == "paper"
+             else paper_rotor.with_basis(family="local", elements_per_span=2, disk=2))
     system = tr.assemble(tr.RotorBatch.stack(rotor))
     rpm = torch.linspace(0, 3000, 7)
     full = tr.solve(system, rpm=rpm)
@@ -61,7 +62,7 @@ def test_each_member_is_reduced_on_its_own_basis(paper_rotor):
     """A rotor's reduced solve does not depend on the rotors that share its batch: members
     needing different mode counts get their own bases (here 47, 34 and 52 functions), and each equals the
     rotor solved alone to round-off."""
-    base = paper_rotor.with_basis(family="local", elements_per_span=2)
+    base = paper_rotor.with_basis(family="local", elements_per_span=2, disk=2)
     rotors = [base.with_value("material.density", f * base.material.density) for f in (1.0, 0.25, 2.0)]
     rpm = [0.0, 3000.0]
     system = tr.assemble(tr.RotorBatch.stack(rotors))

@@ -42,7 +42,7 @@ def test_turbine_counts_and_length(turbine):
     assert len(turbine.disks) == 4
     assert len(turbine.bearings) == 4
     assert turbine.length == 23.599
-    assert turbine.basis == Basis(bending=26, shear=10, disk=2, family="paper")
+    assert turbine.basis == Basis()      # no [basis] table: the converged default
     assert turbine.material == Material(7700.0, 19.0e10, 0.3)
     assert [b.k for b in turbine.bearings] == [2.0e9, 2.0e9, 3.0e9, 3.0e9]
     assert all(b.c == 6.5e5 and b.k_cross == 0.0 and b.c_cross == 0.0 for b in turbine.bearings)
@@ -145,7 +145,7 @@ def test_layout_tracks_batching_structure(turbine):
 
 def test_basis_helpers(turbine):
     assert turbine.rigid_disks().basis.disk == 0
-    assert turbine.basis.disk == 2
+    assert turbine.basis.disk is None and turbine.basis.n_disk_modes == 5   # chosen for 1e-4
     local = turbine.with_basis(family="local", elements_per_span=8)
     assert (local.basis.family, local.basis.elements_per_span, local.basis.bending) == ("local", 8, 26)
     with pytest.raises(RotorValidationError, match=r"basis\.shear = -1"):

@@ -27,7 +27,7 @@ def test_free_free_timoshenko_beam_matches_the_exact_frequencies():
     exact = timoshenko_free_free_hz(5, L, **solid_beam_properties(R, STEEL))   # 225.08, 593.96, ... Hz
     errors = []
     for n in (20, 40):
-        rotor = Rotor(material=STEEL, sections=(Section(0.0, L, R),), basis=Basis(n, n, 0))
+        rotor = Rotor(material=STEEL, sections=(Section(0.0, L, R),), basis=Basis(n, n, 0, "paper"))
         f = tr.solve(rotor, rpm=[0.0]).lowest(5, "forward").shaft_view_hz[0, 0].numpy()
         errors.append((f - exact) / exact)
     errors = np.array(errors)
@@ -45,7 +45,7 @@ def test_near_pinned_timoshenko_beam_converges_slowly_from_above():
     errors = []
     for n in (10, 20, 40):
         rotor = Rotor(material=STEEL, sections=(Section(0.0, L, R),),
-                      bearings=(Bearing(0.0, 1e13), Bearing(L, 1e13)), basis=Basis(n, n, 0))
+                      bearings=(Bearing(0.0, 1e13), Bearing(L, 1e13)), basis=Basis(n, n, 0, "paper"))
         f = tr.solve(rotor, rpm=[0.0]).lowest(3, "forward").shaft_view_hz[0, 0].numpy()
         errors.append((f - exact) / exact)
     errors = np.array(errors)
@@ -104,7 +104,7 @@ def test_rigid_rotor_whirl_with_gyroscopics_and_damping(rpm):
     rotor = Rotor(material=stiff, sections=(Section(0.0, 1.0, 0.05),),
                   disks=(Disk(0.3, 0.05, 0.35, 0.04, material=STEEL),),
                   bearings=(Bearing(0.0, 1e7, 2e6, 800.0, 100.0), Bearing(1.0, 2e7, 0.0, 1500.0, 0.0)),
-                  basis=Basis(10, 4, 0))
+                  basis=Basis(10, 4, 0, "paper"))
     omega = rpm * RPM
     exact = rigid_rotor_eigenvalues(rotor, omega)
     modes = tr.solve(rotor, rpm=[rpm])
@@ -138,7 +138,7 @@ def test_disk_on_rigid_shaft_stiffens_like_a_spinning_plate():
     a, b, h = 0.05, 0.40, 0.01
     rotor = Rotor(material=stiff, sections=(Section(0.0, 0.2, a),),
                   disks=(Disk(0.1, a, b, h, material=STEEL),),
-                  bearings=(Bearing(0.0, 1e14), Bearing(0.2, 1e14)), basis=Basis(6, 2, 6))
+                  bearings=(Bearing(0.0, 1e14), Bearing(0.2, 1e14)), basis=Basis(6, 2, 6, "paper"))
     speeds = [0.0, 150.0, 400.0]                        # rad/s
     modes = tr.solve(rotor, omega=speeds)
     f_rot = modes.rotating_hz[0].abs()
@@ -218,7 +218,7 @@ def test_disk_shaft_coupling_matches_an_exact_kinematics_model():
     stiff, steel = Material(7800.0, 2.1e17, 0.3), Material(7800.0, 2.1e11, 0.3)
     springs = ((0.0, 3e6), (1.0, 5e6))
     rotor = Rotor(stiff, (Section(0.0, 1.0, 0.05),), disks=(Disk(0.3, 0.05, 0.35, 0.006, material=steel),),
-                  bearings=tuple(Bearing(x, k) for x, k in springs), basis=Basis(8, 3, 14))
+                  bearings=tuple(Bearing(x, k) for x, k in springs), basis=Basis(8, 3, 14, "paper"))
     for omega in (0.0, 100.0, 400.0):
         ref = rigid_shaft_plate_hz(omega, length=1.0, shaft_radius=0.05, shaft_density=7800.0, disk_x=0.3,
                                    hub=0.05, rim=0.35, thickness=0.006, density=7800.0, youngs=2.1e11,

@@ -105,7 +105,7 @@ def test_predict_takes_dicts_and_tensors_and_keeps_shapes(dataset, tmp_path):
     assert grid.shape == (3, 2, 4)
     designs = torch.tensor([[1.7, 2e9], [1.8, 3e9]])
     assert s.predict(designs, rpm=torch.tensor([0.0, 500.0, 900.0])).frequencies_hz.shape == (2, 3, 4)
-    full = torch.tensor([[1.7, 2e9, 100.0]])
+    full = torch.tensor([[1.7, 2e9, 100.0]], dtype=torch.float64)   # the same numbers as the dict's
     assert torch.equal(s.predict(full).frequencies_hz, s.predict({"rim_radius_outer": 1.7, "bearing_k": 2e9}, rpm=[100.0]).frequencies_hz)
     f = grid[0, 0]
     assert torch.all(f[1:] >= f[:-1])                         # ascending

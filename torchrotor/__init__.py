@@ -8,9 +8,9 @@
 from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
 from .modes import Modes
-from .rotor import Basis, Bearing, Disk, Material, Rotor, RotorValidationError, Section
+from .rotor import PAPER_BASIS, Basis, Bearing, Disk, Material, Rotor, RotorValidationError, Section
 from .solve import solve
 
-__all__ = ["Rotor", "Material", "Section", "Disk", "Bearing", "Basis", "RotorValidationError",
+__all__ = ["Rotor", "PAPER_BASIS", "Material", "Section", "Disk", "Bearing", "Basis", "RotorValidationError",
            "RotorBatch", "SystemMatrices", "assemble", "solve", "Modes"]
 __version__ = "0.1.0"

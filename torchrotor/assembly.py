@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import torch
 
+from .basis import refine
+from .basis.local import LocalShaftBasis
 from .basis.paper import PaperShaftBasis
 from .batch import RotorBatch
 from .bearing import BearingMatrices, bearing_matrices
@@ -28,13 +30,12 @@ from .disk import DiskMatrices, disk_matrices
 from .shaft import ShaftMatrices, shaft_matrices
 
 
-def shaft_basis(batch: RotorBatch):
-    """The admissible functions the rotors' basis family asks for."""
+def make_shaft_basis(batch: RotorBatch):
+    """The admissible functions the rotors' basis family asks for (explicit sizes)."""
     b = batch.basis
     if b.family == "paper":
         return PaperShaftBasis(b.bending, b.shear, batch.length)
     if b.family == "local":
-        from .basis.local import LocalShaftBasis
         return LocalShaftBasis(batch)
     raise NotImplementedError(f"basis.family = {b.family!r} is not available (only 'paper' and 'local')")
 
@@ -192,13 +193,22 @@ def _speeds(omega, n_batch: int, device) -> torch.Tensor:
     return om
 
 
-def assemble(batch: RotorBatch) -> SystemMatrices:
-    """Build the speed-independent parts of eq. (17) for every rotor of the batch."""
-    basis = shaft_basis(batch)
-    bs = batch.basis
-    layout = DofLayout(basis.n_bending, basis.n_shear, batch.n_disks, bs.disk)
+def assemble(batch: RotorBatch, shaft_basis=None, n_disk_modes: int | None = None) -> SystemMatrices:
+    """Build the speed-independent parts of eq. (17) for every rotor of the batch.
+
+    shaft_basis, n_disk_modes: other admissible functions than the rotors' basis names (the
+    error estimate uses a richer set).  A local basis whose mesh is left unset is chosen for
+    its tolerance first (basis/refine.py)."""
+    nd = batch.basis.n_disk_modes if n_disk_modes is None else n_disk_modes
+    if shaft_basis is None and batch.basis.chosen:
+        counts, coarse = refine.choose(batch)
+        if coarse is not None and coarse.layout.n_disk_modes == nd:
+            return coarse
+        shaft_basis = LocalShaftBasis(batch, counts)
+    basis = make_shaft_basis(batch) if shaft_basis is None else shaft_basis
+    layout = DofLayout(basis.n_bending, basis.n_shear, batch.n_disks, nd)
     shaft = shaft_matrices(batch, basis)
-    disks = disk_matrices(batch, basis, bs.disk)
+    disks = disk_matrices(batch, basis, nd)
     bearings = bearing_matrices(batch, basis)
     sysm = SystemMatrices(layout, *([None] * 6), shaft, disks, bearings, basis, batch)
     Mt, Rd, Rp, Ks, G = sysm._shaft_blocks()

@@ -22,6 +22,7 @@ import numpy as np
 import torch
 from scipy.optimize import brentq, linear_sum_assignment
 
+from ._inputs import as_float64_numpy, floats, integer, real
 from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
 from .modes import Modes
@@ -74,6 +75,7 @@ def track(modes: Modes, member: int = 0, frequency_weight: float = 2.0) -> np.nd
     branches through veerings; the frequency term decides crossings, where two shapes
     mix, and separates a forward mode from the backward mode of the same shape.
     """
+    member, frequency_weight = integer(member, "member"), real(frequency_weight, "frequency_weight")
     f = modes.shaft_view_hz[member].cpu().numpy()
     Z = modes.vectors[member]
     M = modes.system.mass[member]
@@ -139,6 +141,7 @@ class Campbell:
     system: SystemMatrices = field(repr=False)
     modes: Modes = field(repr=False)
     perm: np.ndarray = field(repr=False)      # (S, K): branch k is mode perm[s, k] of `modes`
+    _refined: dict = field(default_factory=dict, repr=False, compare=False)   # (k, s, order) -> rpm
 
     # -- views ------------------------------------------------------------------------------
     @property
@@ -166,7 +169,7 @@ class Campbell:
 
     def in_window(self, window_hz: float) -> np.ndarray:
         """Branches whose |shaft-view frequency| enters [0, window_hz] somewhere."""
-        return (np.abs(self.shaft_view_hz) <= window_hz).any(axis=0)
+        return (np.abs(self.shaft_view_hz) <= real(window_hz, "window_hz")).any(axis=0)
 
     # -- critical speeds and margins ----------------------------------------------------------
     def critical_speeds(self, orders: Iterable[float] = (1.0,), window_hz: float | None = None,
@@ -176,7 +179,8 @@ class Campbell:
         Bracketed on the sweep, then refined by re-solving the rotor (Brent) unless refine=False.
         """
         out = []
-        for n in orders:
+        window_hz = None if window_hz is None else real(window_hz, "window_hz")
+        for n in floats(orders, "orders"):
             line = n * self.spin_hz
             for k, label in enumerate(self.labels):
                 f = np.abs(self.shaft_view_hz[:, k])
@@ -194,7 +198,14 @@ class Campbell:
         return sorted(out, key=lambda c: (c.rpm, c.order))
 
     def _refine(self, k: int, s: int, order: float) -> float:
-        """Root of |f_k(rpm)| - order rpm/60 between sweep points s and s+1, re-solving."""
+        """Root of |f_k(rpm)| - order rpm/60 between sweep points s and s+1, re-solving (once:
+        separation_margins after critical_speeds reuses the roots)."""
+        key = (int(k), int(s), float(order))
+        if key not in self._refined:
+            self._refined[key] = self._brent(k, s, order)
+        return self._refined[key]
+
+    def _brent(self, k: int, s: int, order: float) -> float:
         ref = self.modes.vectors[0, s, :, self.perm[s, k]]
         M = self.system.mass[0]
 
@@ -220,9 +231,10 @@ class Campbell:
         Below the range the margin is (N_min - N_c)/N_min, above it (N_c - N_max)/N_max (%).
         Required for AF >= 2.5: 17 (1 - 1/(AF - 1.5)) % below, 10 + 17 (1 - 1/(AF - 1.5)) % above.
         """
-        lo, hi = operating_rpm
-        if not 0 <= lo <= hi:
+        bounds = floats(operating_rpm, "operating range")
+        if len(bounds) != 2 or not 0 <= bounds[0] <= bounds[1]:
             raise ValueError(f"operating range = {operating_rpm}: must be 0 <= min <= max (rpm)")
+        lo, hi = bounds
         out = []
         for c in self.critical_speeds(orders, window_hz):
             af = c.amplification_factor
@@ -278,7 +290,9 @@ def campbell(rotor: Rotor, rpm, cutoff_hz: float | None = None, chunk: int = 8, 
     The speed-independent matrices are built once; speeds are solved in chunks (progress bar
     with progress=True).
     """
-    rpm = np.asarray(rpm, dtype=np.float64)
+    rpm = as_float64_numpy(rpm)
+    chunk = integer(chunk, "chunk", 1)
+    cutoff_hz = None if cutoff_hz is None else real(cutoff_hz, "cutoff_hz")
     if rpm.ndim != 1 or rpm.size < 2 or not np.all(np.isfinite(rpm)) or np.any(np.diff(rpm) <= 0):
         raise ValueError(f"rpm = {rpm.tolist()[:6]}...: need at least two finite, increasing speeds")
     system = assemble(RotorBatch.stack(rotor))

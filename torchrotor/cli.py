@@ -12,6 +12,29 @@ from .rotor import Rotor, RotorValidationError
 WHIRL = {"forward": "F", "backward": "B", "none": "-"}
 
 
+def _json_safe(obj):
+    """obj with every non-finite float (NaN, +-inf) replaced by None: bare NaN is not JSON."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_safe(v) for v in obj]
+    return obj
+
+
+def print_json(obj, indent: int | None = 1) -> None:
+    """`--json` output: strict JSON on stdout (a NaN, e.g. the damping ratio of a rigid-body mode, is null)."""
+    print(json.dumps(_json_safe(obj), indent=indent, allow_nan=False))
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse with a one-line error: 'torchrotor modes: error: ... (see torchrotor modes --help)', status 2."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def _load(args) -> Rotor:
     rotor = Rotor.from_toml(args.rotor)
     if getattr(args, "rigid_disks", False):
@@ -29,23 +52,20 @@ def _modes(args) -> int:
     modes = solve(rotor, rpm=[args.rpm])
     rows = modes.table(0, 0, n=args.n, whirl=whirl)
     if args.json:
-        json.dump({"rotor": rotor.name, "rpm": args.rpm, "basis": rotor.basis.__dict__,
-                   "frequencies": "damped natural frequencies, Hz", "modes": rows}, sys.stdout, indent=1)
-        print()
+        print_json({"rotor": rotor.name, "rpm": args.rpm, "basis": modes.basis_dict(),
+                    "frequencies": "damped natural frequencies, Hz", "modes": rows})
         return 0
-    b, L = rotor.basis, modes.system.layout
-    sizes = (f"NS1 = {b.bending}, NS2 = {b.shear}" if b.family == "paper"
-             else f"local basis, {b.elements_per_span} elements per span: {L.n_bending} bending + {L.n_shear} shear functions")
-    print(f"{rotor.name or args.rotor}: {args.rpm:g} rpm, {sizes}, ND = {b.disk}"
-          f" ({'rigid' if b.disk == 0 else 'elastic'} disks), {2 * L.n} real DOF")
+    print(f"{rotor.name or args.rotor}: {args.rpm:g} rpm")
+    print(modes.basis_summary(max(r["error_estimate"] for r in rows) if rows else None))
     print("damped natural frequencies (Hz): shaft view eq. (18), rotating frame, disk view eq. (21)")
     print(f"{'mode':>4} {'shaft':>10} {'whirl':>5} {'rotating':>10} {'disk +':>10} {'disk -':>10}"
           f" {'zeta':>9} {'log dec':>9}  largest strain energy")
     for r in rows:
         part, share = max(r["strain_energy"].items(), key=lambda kv: kv[1] if kv[1] == kv[1] else -1)
+        largest = f"{part} {100 * share:.0f} %" if share == share else "- (no strain energy: a rigid-body mode)"
         print(f"{r['mode']:4d} {r['shaft_view_hz']:10.4f} {WHIRL[r['whirl']]:>5} {r['rotating_hz']:10.4f}"
               f" {r['disk_view_hz'][0]:10.4f} {r['disk_view_hz'][1]:10.4f} {r['damping_ratio']:9.2e}"
-              f" {r['log_decrement']:9.2e}  {part} {100 * share:.0f} %")
+              f" {r['log_decrement']:9.2e}  {largest}")
     return 0
 
 
@@ -57,8 +77,7 @@ def _tables(args) -> int:
         out = {f"table_{t}": [{"bending": r.sizes[0], "shear": r.sizes[1], "disk": r.sizes[2], "dof": r.dof,
                                "ours_hz": r.ours_hz.tolist(), "paper_hz": r.paper_hz.tolist()}
                               for r in convergence_table(rotor, t, args.paper_shear_scaling)] for t in TABLES}
-        json.dump({"rotor": rotor.name, "paper_shear_scaling": args.paper_shear_scaling, **out}, sys.stdout, indent=1)
-        print()
+        print_json({"rotor": rotor.name, "paper_shear_scaling": args.paper_shear_scaling, **out})
         return 0
     for t in TABLES:
         rows = convergence_table(rotor, t, args.paper_shear_scaling)
@@ -175,9 +194,8 @@ def _campbell(args) -> int:
         w.writerows(rows)
     onset = c.instability_onset_rpm()
     if args.json:
-        json.dump({"rotor": rotor.name, "files": [str(f) for f in files],
-                   "critical_speeds": rows, "instability_onset_rpm": onset}, sys.stdout, indent=1)
-        print()
+        print_json({"rotor": rotor.name, "files": [str(f) for f in files],
+                    "critical_speeds": rows, "instability_onset_rpm": onset})
         return 0
     n_f = sum(1 for k in range(len(c.labels)) if c.in_window(args.window)[k] and c.whirl[0, k] > 0)
     n_b = sum(1 for k in range(len(c.labels)) if c.in_window(args.window)[k] and c.whirl[0, k] < 0)
@@ -202,13 +220,12 @@ def _shapes(args) -> int:
 
     rotor = _load(args)
     models = [("flexible shaft, rigid disks", solve(rotor.rigid_disks(), rpm=[args.rpm]))]
-    if rotor.disks and rotor.basis.disk > 0:
+    if rotor.disks and rotor.basis.n_disk_modes > 0:
         models.append(("flexible shaft, elastic disks", solve(rotor, rpm=[args.rpm])))
     path = _outdir(args) / f"shapes.{args.format}"
     plot_mode_shapes(models, n=args.n, path=path)
     if args.json:
-        json.dump({"file": str(path)}, sys.stdout)
-        print()
+        print_json({"file": str(path)}, indent=None)
     else:
         print("wrote", path)
     return 0
@@ -234,8 +251,9 @@ def _converge(args) -> int:
 
     rotor = _load(args)
     b = rotor.basis
-    studies = [("bending functions NS1", [dict(bending=v) for v in args.bending]),
-               ("shear functions NS2", [dict(shear=v) for v in args.shear]),
+    # NS1 and NS2 size the paper's basis: those studies use it, whatever the file's family
+    studies = [("bending functions NS1 (paper basis)", [dict(family="paper", bending=v) for v in args.bending]),
+               ("shear functions NS2 (paper basis)", [dict(family="paper", shear=v) for v in args.shear]),
                ("disk functions ND", [dict(disk=v) for v in args.disk] if rotor.disks else [])]
     # every variant is built (validated) before the first solve
     studies = [(title, [rotor.with_basis(**kw) for kw in variants]) for title, variants in studies]
@@ -245,16 +263,16 @@ def _converge(args) -> int:
         for r in variants:
             f = solve(r, rpm=[args.rpm]).lowest(args.n, "forward").shaft_view_hz[0, 0].tolist()
             rb = r.basis
-            rows.append(((2 * (rb.bending + rb.shear + len(r.disks) * rb.disk), rb.bending, rb.shear, rb.disk), f))
+            nd = rb.n_disk_modes
+            rows.append(((2 * (rb.bending + rb.shear + len(r.disks) * nd), rb.bending, rb.shear, nd), f))
         result[title] = rows
         if not args.json and rows:
-            print(_digits_table(f"Convergence in {title} (others as in the file: {b.bending}/{b.shear}/{b.disk})",
+            print(_digits_table(f"Convergence in {title} (others as in the file: {b.bending}/{b.shear}/{b.n_disk_modes})",
                                 rows, args.digits))
             print()
     if args.json:
-        json.dump({t: [{"dof": s[0], "bending": s[1], "shear": s[2], "disk": s[3], "frequencies_hz": f}
-                       for s, f in rows] for t, rows in result.items()}, sys.stdout, indent=1)
-        print()
+        print_json({t: [{"dof": s[0], "bending": s[1], "shear": s[2], "disk": s[3], "frequencies_hz": f}
+                        for s, f in rows] for t, rows in result.items()})
     return 0
 
 
@@ -264,8 +282,7 @@ def _compare(args) -> int:
     rotor = _load(args)
     rows = compare_rigid_flexible(rotor, rpm=args.rpm, n=args.n)
     if args.json:
-        json.dump({"rotor": rotor.name, "rpm": args.rpm, "modes": rows}, sys.stdout, indent=1)
-        print()
+        print_json({"rotor": rotor.name, "rpm": args.rpm, "modes": rows})
         return 0
     print(f"{rotor.name or args.rotor} at {args.rpm:g} rpm: flexible-shaft/elastic-disk modes vs the rigid-disk model")
     print(f"{'mode':>4} {'elastic Hz':>11} {'type':<19} {'rigid Hz':>9} {'MAC':>5}  note")
@@ -294,7 +311,7 @@ def _rotor_command(sub, name: str, help: str, run, *, one_speed: bool = True, n:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="torchrotor", description=__doc__)
+    p = ArgumentParser(prog="torchrotor", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
     m = _rotor_command(sub, "modes", "lowest natural frequencies of a rotor at one speed (as the paper's Table 3)",
                        _modes, n=15, shear_scaling=True)

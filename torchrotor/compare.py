@@ -1,6 +1,7 @@
 """Rigid-disk vs elastic-disk models of one rotor (the paper's Fig. 6a vs 6b, Fig. 8a vs 8b)."""
 from __future__ import annotations
 
+from ._inputs import integer, real
 from .campbell import MODE_TYPES, mac, mode_types
 from .rotor import Rotor
 from .solve import solve
@@ -11,8 +12,12 @@ PRESENT_IN_BOTH = 0.8   # shaft-shape MAC above which a mode is the rigid model'
 def compare_rigid_flexible(rotor: Rotor, rpm: float = 0.0, n: int = 15) -> list[dict]:
     """The n lowest forward elastic-disk modes, each matched to the rigid-disk mode of the most
     similar shaft shape (mass-weighted MAC on the shaft coordinates, which both models share)."""
+    rpm, n = real(rpm, "rpm"), integer(n, "n", 1)
     elastic = solve(rotor, rpm=[rpm]).lowest(n, "forward")
-    rigid_all = solve(rotor.rigid_disks(), rpm=[rpm])
+    rigid_rotor = rotor.rigid_disks()
+    if rotor.basis.family == "local":      # the same shaft mesh, not one chosen anew for the rigid model
+        rigid_rotor = rigid_rotor.with_basis(elements_per_span=tuple(elastic.system.basis.elements_per_span))
+    rigid_all = solve(rigid_rotor, rpm=[rpm])
     available = int((rigid_all.whirl > 0).sum(-1).min())
     rigid = rigid_all.lowest(min(2 * n, available), "forward")
     ns = elastic.system.layout.n_shaft

@@ -40,9 +40,12 @@ import scipy
 import torch
 from scipy.stats import qmc
 
+from ._inputs import integer, is_integer, is_number, to_float, to_int
 from .campbell import DISK_SHARE_DISK, DISK_SHARE_SHAFT, MOMENT_CANCEL, mode_types
 from .modes import Modes
 from .rotor import NO_VALUE, Basis, Rotor, RotorValidationError, _join
+from .assembly import assemble
+from .basis import refine
 from .batch import RotorBatch
 from .solve import RPM, _check_small_strain, solve
 
@@ -91,18 +94,18 @@ def _check_keys(table: Any, where: str, allowed: Sequence[str], required: Sequen
 
 def _real(table: Mapping, key: str, where: str, default: Any = NO_VALUE) -> float:
     value = table.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+    if not is_number(value) or not math.isfinite(to_float(value)):   # numpy and 0-d torch too; not bools
         raise RotorValidationError(_join(where, key), value, "must be a finite number")
-    return float(value)
+    return to_float(value)
 
 
 def _int(table: Mapping, key: str, where: str, default: Any, minimum: int) -> int:
     value = table.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+    if not is_integer(value):       # numpy and 0-d torch integers too; not bools
         raise RotorValidationError(_join(where, key), value, "must be an integer")
-    if value < minimum:
+    if to_int(value) < minimum:
         raise RotorValidationError(_join(where, key), value, f"must be at least {minimum}")
-    return int(value)
+    return to_int(value)
 
 
 def _choice(table: Mapping, key: str, where: str, default: str, choices: Sequence[str]) -> str:
@@ -233,6 +236,21 @@ class Sampling:
         return qmc.LatinHypercube(d, rng=self.seed).random(n)
 
 
+def _plain(value: Any) -> Any:
+    """A design-space table with numpy scalars and 0-d torch tensors replaced by Python ints and
+    floats (their float64 values), tables and arrays copied; anything else as it is (refused later)."""
+    if isinstance(value, Mapping):
+        return {key: _plain(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        items = [_plain(item) for item in value]
+        return items if isinstance(value, list) else tuple(items)
+    if is_integer(value):
+        return value if type(value) is int else to_int(value)
+    if is_number(value):
+        return value if type(value) in (int, float) else to_float(value)
+    return value
+
+
 def _concrete_paths(rotor: Rotor, path: str) -> list[str]:
     """'bearings[*].k' -> ['bearings[0].k', ...], to find paths two parameters both set."""
     if "[*]" not in path:
@@ -275,6 +293,7 @@ class DesignSpace:
     def from_dict(cls, table: Mapping[str, Any], base: Rotor | None = None, base_dir: str | os.PathLike = ".",
                   source: str | None = None) -> DesignSpace:
         """Build from a parsed file; `base` (the base rotor) spares reading the `base` file (Dask workers)."""
+        table = _plain(table)   # numpy and torch numbers as Python ones: the table goes into the manifest (JSON)
         _check_keys(table, "", cls.TOP_LEVEL, ("base", "parameters", "speed"))
         for key in ("name", "description", "base"):
             if key in table and not isinstance(table[key], str):
@@ -305,6 +324,39 @@ class DesignSpace:
         override = (self.table or {}).get("basis", {})
         _check_keys(override, "basis", [f.name for f in fields(Basis)])
         return self.base.with_basis(**override) if override else self.base
+
+    @cached_property
+    def solved_rotor(self) -> Rotor:
+        """`rotor` with its mesh fixed for the whole box, if its basis is chosen for a tolerance:
+        per span the most elements any point of the box needs (its corners, see `check`) at the
+        highest frequency ceiling of the base, all-low and all-high rotors.  Every sample is
+        solved on this one basis, so a row does not depend on its shard."""
+        rotor = self.rotor
+        if not rotor.basis.chosen:
+            return rotor
+        lows, highs = (np.array([getattr(p, end) for p in self.parameters]) for end in ("low", "high"))
+        extremes = RotorBatch.stack([rotor, self._at(lows), self._at(highs)])
+        from .basis.local import LocalShaftBasis
+        ceiling = refine.frequency_ceiling(assemble(extremes, shaft_basis=LocalShaftBasis(extremes, 1))).max()
+        corners = RotorBatch.stack([self._at(point) for point in self._box_points()[0]])
+        counts = refine.elements_per_span(corners, ceiling.expand(len(corners)), rotor.basis.tolerance)
+        return rotor.with_basis(elements_per_span=counts)
+
+    def _at(self, values: Sequence[float]) -> Rotor:
+        return self.rotor.with_values({path: float(v) for p, v in zip(self.parameters, values) for path in p.paths})
+
+    def _box_points(self):
+        """The points `check` validates: every corner, or (many parameters) a sparse set; and
+        whether that is every corner."""
+        lows = np.array([p.low for p in self.parameters])
+        highs = np.array([p.high for p in self.parameters])
+        d = len(lows)
+        if d <= FULL_CORNER_CHECK:
+            return [np.where(np.array(bits, dtype=bool), highs, lows) for bits in itertools.product((0, 1), repeat=d)], True
+        eye = np.eye(d, dtype=bool)
+        corners = [lows, highs, *np.where(eye, highs, lows), *np.where(eye, lows, highs)]
+        inner = Sampling("sobol", 0).unit_points(SPARSE_CHECK_POINTS, d)
+        return corners + list(lows + inner * (highs - lows)), False
 
     def _check_parameters(self) -> None:
         rotor, owner = self.rotor, {}
@@ -338,16 +390,18 @@ class DesignSpace:
 
     @property
     def columns(self) -> list[str]:
-        return ["sample", *self.parameter_names, "rpm", "status", *self.outputs.columns()]
+        return ["sample", *self.parameter_names, "rpm", "status", "error_estimate", *self.outputs.columns()]
 
     def sample(self, n: int) -> np.ndarray:
         """The first n samples, (n, parameters), in the parameters' units."""
+        n = integer(n, "n", 0)
         unit = self.sampling.unit_points(n, len(self.parameters))
         return np.column_stack([p.values(unit[:, j]) for j, p in enumerate(self.parameters)])
 
     def rotor_at(self, values: Sequence[float]) -> Rotor:
         """The rotor at one point of the box (one value per parameter, in order)."""
-        return self.rotor.with_values({path: float(v) for p, v in zip(self.parameters, values) for path in p.paths})
+        return self.solved_rotor.with_values({path: float(v) for p, v in zip(self.parameters, values)
+                                              for path in p.paths})
 
     def check(self) -> None:
         """Refuse, before any work, a space whose ranges allow rotors that are not valid.
@@ -360,23 +414,12 @@ class DesignSpace:
         is validated again when it is built; one that fails anyway is recorded, not fatal.
         Then a trial solve of the base rotor checks that the outputs exist.
         """
-        lows = np.array([p.low for p in self.parameters])
-        highs = np.array([p.high for p in self.parameters])
-        d = len(lows)
-        full = d <= FULL_CORNER_CHECK
-        if full:
-            points = (np.where(np.array(bits, dtype=bool), highs, lows)
-                      for bits in itertools.product((0, 1), repeat=d))
-        else:
-            eye = np.eye(d, dtype=bool)
-            corners = [lows, highs, *np.where(eye, highs, lows), *np.where(eye, lows, highs)]
-            inner = Sampling("sobol", 0).unit_points(SPARSE_CHECK_POINTS, d)
-            points = itertools.chain(corners, lows + inner * (highs - lows))
+        points, full = self._box_points()
         omega_high = torch.tensor([[self.speed.rpm_high * RPM]], dtype=torch.float64)
         for point in points:
             at = lambda: ", ".join(f"{p.name} = {v!r}" for p, v in zip(self.parameters, point.tolist()))  # noqa: E731
             try:
-                rotor = self.rotor_at(point)
+                rotor = self._at(point)
             except RotorValidationError as err:
                 raise RotorValidationError("parameters", NO_VALUE,
                                            f"the {'corner' if full else 'point'} ({at()}) is not a valid rotor: {err}",
@@ -387,7 +430,7 @@ class DesignSpace:
                 raise RotorValidationError("speed.rpm_high", self.speed.rpm_high,
                                            f"at the {'corner' if full else 'point'} ({at()}): {err}",
                                            source=self.source) from None
-        modes = solve(self.rotor, rpm=[self.speed.rpm_high], cutoff_hz=self.outputs.cutoff_hz)
+        modes = solve(self.solved_rotor, rpm=[self.speed.rpm_high], cutoff_hz=self.outputs.cutoff_hz)
         if modes.n_modes < self.outputs.modes:
             raise RotorValidationError("outputs.modes", self.outputs.modes,
                                        f"the solve gives only {modes.n_modes} modes with this basis",
@@ -425,7 +468,7 @@ def _solve_geometries(space: DesignSpace, rotors: list[Rotor], samples: list[int
     solved = solve(rotors, rpm=torch.as_tensor(space.speed.rpm), cutoff_hz=out.cutoff_hz)
     modes = solved.lowest(out.modes)
     result = {"f{k}_hz": modes.shaft_view_hz, "whirl{k}": modes.whirl, "zeta{k}": modes.damping_ratio,
-              "type{k}": _mode_types(modes)}
+              "type{k}": _mode_types(modes), "error_estimate": modes.error_estimate().amax(-1)}
     if "rotating" in out.views:
         result["f{k}_rot_hz"] = modes.rotating_hz
     if "disk" in out.views:
@@ -467,7 +510,7 @@ def shard_table(space: DesignSpace, samples: Sequence[int], values: np.ndarray,
         part, reasons = _solve_geometries(space, [rotors[g] for g in members], [int(samples[g]) for g in members],
                                           fail_samples)
         for key, value in part.items():
-            results.setdefault(key, np.full((G, S, n), np.nan))[members] = value
+            results.setdefault(key, np.full((G, S, n)[:value.ndim], np.nan))[members] = value
         for g, reason in zip(members, reasons):
             if reason is not None:
                 status[g] = f"solve failed: {_first_line(reason)}"
@@ -494,6 +537,8 @@ def shard_table(space: DesignSpace, samples: Sequence[int], values: np.ndarray,
         **{p.name: pa.array(np.repeat(values[:, j], S)) for j, p in enumerate(space.parameters)},
         "rpm": pa.array(np.tile(rpm, G)),
         "status": pa.array(status.reshape(-1).tolist(), type=pa.string()),
+        # relative error bound of the row's modes against the continuum (Modes.error_estimate)
+        "error_estimate": pa.array(results.get("error_estimate", np.full((G, S), np.nan)).reshape(-1), mask=failed),
     }
     types = pa.array(MODE_TYPES)
     for pattern in space.outputs.patterns:
@@ -569,8 +614,10 @@ def _remove_temporaries(out: Path) -> None:
 
 def _entry(index: int, file: str, start: int, stop: int, table: pa.Table, data: bytes) -> dict[str, Any]:
     failed = table.num_rows - int(np.count_nonzero(table["status"].to_numpy(zero_copy_only=False) == "ok"))
+    estimates = table["error_estimate"].to_numpy(zero_copy_only=False).astype(float)
+    worst = float(np.nanmax(estimates)) if np.isfinite(estimates).any() else None
     return {"index": index, "file": file, "samples": [start, stop], "rows": table.num_rows, "failed_rows": failed,
-            "sha256": hashlib.sha256(data).hexdigest()}
+            "max_error_estimate": worst, "sha256": hashlib.sha256(data).hexdigest()}
 
 
 def write_shard(job: Mapping[str, Any]) -> dict[str, Any]:
@@ -610,7 +657,7 @@ def _head(space: DesignSpace, n_samples: int, shard_size: int) -> dict[str, Any]
         "n_samples": n_samples,
         "shard_size": shard_size,
         "n_shards": math.ceil(n_samples / shard_size),
-        "basis": asdict(space.rotor.basis),
+        "basis": asdict(space.solved_rotor.basis),
         "speeds_rpm": space.speed.rpm.tolist(),
         "outputs": {"modes": out.modes, "cutoff_hz": out.cutoff_hz, "views": list(out.views)},
         "mode_types": {"values": list(MODE_TYPES),
@@ -623,7 +670,10 @@ def _head(space: DesignSpace, n_samples: int, shard_size: int) -> dict[str, Any]
 
 
 def _write_manifest(out: Path, head: Mapping[str, Any], entries: Mapping[int, dict], complete: bool) -> dict:
-    manifest = {**head, "complete": complete, "shards": [entries[i] for i in sorted(entries)]}
+    worst = [e.get("max_error_estimate") for e in entries.values()]
+    worst = max((w for w in worst if w is not None), default=None)
+    manifest = {**head, "complete": complete, "max_error_estimate": worst,
+                "shards": [entries[i] for i in sorted(entries)]}
     _atomic_write(out / MANIFEST, (json.dumps(manifest, indent=1) + "\n").encode())
     return manifest
 
@@ -632,7 +682,10 @@ def read_manifest(out_dir: str | os.PathLike) -> dict[str, Any]:
     path = Path(out_dir) / MANIFEST
     if not path.is_file():
         raise ValueError(f"{out_dir}: not a dataset directory (no {MANIFEST})")
-    return json.loads(path.read_text(encoding="utf-8"))
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as err:    # a truncated or overwritten manifest
+        raise ValueError(f"{path}: not a readable manifest ({err})") from None
 
 
 def _verified_entry(space: DesignSpace, shard: _Shard, values: np.ndarray, data: bytes) -> dict | None:
@@ -659,7 +712,8 @@ def _finished_shards(out: Path, head: Mapping[str, Any], shards: list[_Shard], s
     if (out / MANIFEST).is_file():
         old = read_manifest(out)
         expected = json.loads(json.dumps(head))
-        differ = sorted(k for k in (set(expected) | set(old)) - {"complete", "shards"} if old.get(k) != expected.get(k))
+        progress = {"complete", "shards", "max_error_estimate"}      # what a run adds, not what defines it
+        differ = sorted(k for k in (set(expected) | set(old)) - progress if old.get(k) != expected.get(k))
         if differ:
             raise ValueError(f"{out} holds another dataset (it differs in: {', '.join(differ)}); "
                              "write to a new directory, or rerun with the settings it was made with")
@@ -684,9 +738,9 @@ def _finished_shards(out: Path, head: Mapping[str, Any], shards: list[_Shard], s
 
 
 def _count(value: Any, name: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
+    if not is_integer(value) or to_int(value) < 1:     # numpy and 0-d torch integers too; not bools
         raise ValueError(f"{name} = {value!r}: must be an integer >= 1")
-    return int(value)
+    return to_int(value)
 
 
 def generate(space: DesignSpace | str | os.PathLike, n_samples: int, out_dir: str | os.PathLike,

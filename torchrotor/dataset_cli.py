@@ -5,11 +5,9 @@ runs them on their own.
 """
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 
-from .cli import positive_int
+from .cli import ArgumentParser, positive_int, print_json
 from .rotor import RotorValidationError
 
 
@@ -21,10 +19,8 @@ def _generate(args) -> int:
     rows = sum(s["rows"] for s in manifest["shards"])
     failed = sum(s["failed_rows"] for s in manifest["shards"])
     if args.json:
-        json.dump({"directory": str(args.out), "rows": rows, "samples": manifest["n_samples"],
-                   "speeds_rpm": manifest["speeds_rpm"], "shards": len(manifest["shards"]), "failed_rows": failed},
-                  sys.stdout, indent=1)
-        print()
+        print_json({"directory": str(args.out), "rows": rows, "samples": manifest["n_samples"],
+                    "speeds_rpm": manifest["speeds_rpm"], "shards": len(manifest["shards"]), "failed_rows": failed})
         return 0
     print(f"{args.out}: {rows} rows ({manifest['n_samples']} geometries x {len(manifest['speeds_rpm'])} speeds)"
           f" in {len(manifest['shards'])} shards, {failed} failed rows")
@@ -65,8 +61,7 @@ def _info(args) -> int:
 
     report = info(args.dir, verify=args.verify)
     if args.json:
-        json.dump(report, sys.stdout, indent=1)
-        print()
+        print_json(report)
     else:
         print(format_info(report))
     return 0
@@ -98,7 +93,7 @@ def register(subparsers) -> None:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="torchrotor", description=__doc__)
+    parser = ArgumentParser(prog="torchrotor", description=__doc__)
     register(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args(argv)
     try:

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from ._inputs import as_float64, is_integer, snap_tensor, to_int
+
 TWO_PI = 2 * np.pi
 ZERO_TOL = 1e-7   # relative to the largest |frequency| of a member at a speed: round-off level
 
@@ -73,6 +75,9 @@ class Modes:
     def select(self, index: torch.Tensor) -> "Modes":
         """Keep the modes index (B, S, k) (or (k,)) in that order."""
         index = torch.as_tensor(index, device=self.eigenvalues.device)
+        if index.is_floating_point() or index.is_complex() or index.dtype == torch.bool:
+            raise ValueError(f"index of dtype {index.dtype}: must be integers (mode numbers)")
+        index = index.to(torch.int64)           # gather takes int64; a list, numpy array or int32 may come in
         if index.dim() == 1:
             index = index.expand(*self.eigenvalues.shape[:2], -1)
         lam = torch.gather(self.eigenvalues, -1, index)
@@ -85,8 +90,9 @@ class Modes:
         Rigid-body modes of a free rotor (zero shaft-view frequency) count as neither.
         whirl='both' is the same as None (every mode, by |frequency|).
         """
-        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+        if not is_integer(n) or to_int(n) < 0:   # Python, numpy or 0-d torch integers; not bools
             raise ValueError(f"n = {n!r}: must be a non-negative integer (how many modes)")
+        n = to_int(n)
         if whirl not in (None, "both", "forward", "backward"):
             raise ValueError(f"whirl = {whirl!r}: must be 'forward', 'backward', 'both' or None")
         if whirl in (None, "both"):
@@ -202,11 +208,12 @@ class Modes:
         part: 'total', 'bending' or 'shear'.  Rotating-frame amplitude of each mode.
         """
         sysm, L = self.system, self.system.layout
-        x = torch.as_tensor(x, dtype=torch.float64, device=self.vectors.device)
+        x = as_float64(x, device=self.vectors.device)
         if x.dim() == 1:
             x = x.expand(len(sysm.batch), -1)
         length = sysm.batch.length
-        outside = ~((x >= 0) & (x <= length[:, None]))          # NaN counts as outside
+        # a float32 x (torch.linspace(0, rotor.length, P)) ends just past the shaft: moved onto it
+        x, outside = snap_tensor(x, 0.0, length[:, None])       # NaN counts as outside
         if outside.any():
             raise ValueError(f"x = {x[outside].unique().tolist()[:4]}: must lie on the shaft,"
                              f" [0, {float(length.max()):g}] m")
@@ -225,13 +232,16 @@ class Modes:
         radii r (P,) in metres, relative to the disk frame: u_D = Re(conj(.) e^{j theta}) ...
         returned as Phi_D(r) Z_D, shape (B, S, m, P).  Zero for rigid disks (ND = 0)."""
         sysm, L = self.system, self.system.layout
-        if not 0 <= disk < L.n_disks:
+        if not is_integer(disk) or not 0 <= to_int(disk) < L.n_disks:
             raise ValueError(f"disk = {disk!r}: this rotor has disks 0..{L.n_disks - 1}")
-        r = np.asarray(r, dtype=np.float64)
+        disk = to_int(disk)
+        r = as_float64(r, device="cpu")
         hub, rim = (sysm.batch.disk_hub[:, disk].cpu().numpy(), sysm.batch.disk_rim[:, disk].cpu().numpy())
-        tol = 1e-9 * rim.max()
-        if not np.isfinite(r).all() or r.min() < hub.min() - tol or r.max() > rim.max() + tol:
-            raise ValueError(f"r from {r.min()!r} to {r.max()!r} m: must lie on disk {disk},"
+        # a float32 r (torch.linspace(hub, rim, P)) starts just inside the hub: moved onto it
+        r, outside = snap_tensor(r, float(hub.min()), float(rim.max()))
+        r = r.numpy()
+        if bool(outside.any()):
+            raise ValueError(f"r from {float(np.min(r))!r} to {float(np.max(r))!r} m: must lie on disk {disk},"
                              f" from its hub {hub.min():g} to its rim {rim.max():g} m")
         B, S, _, m = self.vectors.shape
         if L.n_disk_modes == 0:
@@ -243,9 +253,14 @@ class Modes:
     # -- reporting -----------------------------------------------------------------------------
     def table(self, member: int = 0, speed: int = 0, n: int = 15, whirl: str | None = "forward") -> list[dict]:
         """Rows for the n lowest modes of one rotor at one speed (plain Python numbers)."""
+        for name, value in (("member", member), ("speed", speed), ("n", n)):
+            if not is_integer(value):
+                raise ValueError(f"{name} = {value!r}: must be an integer")
+        member, speed, n = to_int(member), to_int(speed), to_int(n)
         sel = self.lowest(n, whirl) if (whirl or n < self.n_modes) else self
         idx = (member, speed)
         fr = sel.strain_energy_fractions()[idx]
+        est = sel.error_estimate()
         rows = []
         for k in range(sel.n_modes):
             w = int(sel.whirl[idx][k])
@@ -258,8 +273,45 @@ class Modes:
                 "damping_ratio": float(sel.damping_ratio[idx][k]),
                 "log_decrement": float(sel.log_decrement[idx][k]),
                 "strain_energy": {name: float(v) for name, v in zip(self.part_names, fr[k])},
+                "error_estimate": float(est[idx][k]),
             })
         return rows
+
+    def basis_dict(self) -> dict:
+        """The basis these modes were solved on, as plain numbers (for JSON and manifests)."""
+        sysm, L = self.system, self.system.layout
+        b = sysm.batch.basis
+        out = {"family": b.family, "n_bending": L.n_bending, "n_shear": L.n_shear, "disk": L.n_disk_modes,
+               "complex_dof": L.n}
+        if b.family == "local":
+            out.update(elements_per_span=list(sysm.basis.elements_per_span), chosen=b.chosen,
+                       tolerance=b.tolerance, modes=b.modes, max_frequency_hz=b.max_frequency_hz)
+        return out
+
+    def basis_summary(self, error_estimate: float | None = None) -> str:
+        """One line for a report header: the basis, its size and (if given) the error estimate."""
+        sysm, L = self.system, self.system.layout
+        b = sysm.batch.basis
+        disks = "" if not L.n_disks else (", rigid disks" if L.n_disk_modes == 0 else f", ND = {L.n_disk_modes}")
+        if b.family == "paper":
+            head = f"paper basis NS1/NS2 = {L.n_bending}/{L.n_shear}{disks}"
+        else:
+            counts = sysm.basis.elements_per_span
+            mesh = f"{min(counts)}-{max(counts)}" if min(counts) != max(counts) else f"{counts[0]}"
+            how = f", chosen for {b.tolerance:g}" if b.chosen else ""
+            head = f"local basis, {mesh} elements per span{how}{disks}"
+        line = f"basis: {head}, {L.n} complex DOF"
+        if error_estimate is not None:
+            line += f"; error estimate of these modes <= {error_estimate:.1e} (relative)"
+        return line
+
+    def error_estimate(self) -> torch.Tensor:
+        """Relative error of each mode's frequency against the continuum model (B, S, m): an
+        a-posteriori bound from one hierarchical refinement of the basis (error_estimate.py).
+        It covers the basis (shaft functions and plate modes); for a reduced solve
+        (`cutoff_hz`) see also `residual()`."""
+        from .error_estimate import mode_errors
+        return mode_errors(self.eigenvalues, self.vectors, self.omega, self.system)
 
     def residual(self) -> torch.Tensor:
         """Backward error of each mode in the full eq. (17), (B, S, m):

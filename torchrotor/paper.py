@@ -5,6 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._inputs import integer
 from .rotor import Rotor
 from .solve import solve
 
@@ -50,10 +51,13 @@ class TableRow:
 
 def convergence_table(rotor: Rotor, table: int, paper_shear_scaling: bool = False, n: int = 15) -> list[TableRow]:
     """Our frequencies for every row of the paper's Table `table` (1, 2 or 3), at rest."""
+    table, n = integer(table, "table"), integer(n, "n", 1)
+    if table not in TABLES:
+        raise ValueError(f"table = {table}: the paper has Tables 1, 2 and 3")
     rows = []
     base = rotor.replace(paper_shear_scaling=paper_shear_scaling)
     for sizes, paper in TABLES[table].items():
-        r = base.with_basis(bending=sizes[0], shear=sizes[1], disk=sizes[2])
+        r = base.with_basis(family="paper", bending=sizes[0], shear=sizes[1], disk=sizes[2])
         f = solve(r, rpm=[0.0]).lowest(n, "forward").shaft_view_hz[0, 0].cpu().numpy()
         dof = 2 * (sizes[0] + sizes[1] + len(r.disks) * sizes[2])
         rows.append(TableRow(sizes, dof, f, np.array(paper[:n])))

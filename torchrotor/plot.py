@@ -11,6 +11,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
+from ._inputs import floats, integer, real  # noqa: E402
+
 TYPE_COLORS = {0: "tab:blue", 1: "tab:orange", 2: "tab:green"}
 TYPE_NAMES = {0: "shaft-dominating", 1: "shaft-disk coupled", 2: "disk-dominating"}
 
@@ -49,6 +51,7 @@ def plot_campbell(c, view: str = "shaft", orders: Sequence[float] = (1.0,), wind
                   path=None, ax=None):
     """Shaft view (Fig. 6: forward above zero, backward below) or disk view (Fig. 7: forward
     and backward panels of eq. 21)."""
+    orders, window_hz = floats(orders, "orders"), real(window_hz, "window_hz")
     rpm = c.rpm
     if view == "shaft":
         fig, ax = (ax.figure, ax) if ax is not None else plt.subplots(figsize=(7, 6))
@@ -105,11 +108,12 @@ def _disk_lines(ax, modes, k, member, speed, scale, scale_x):
 
 def plot_mode_shapes(models: Sequence[tuple[str, object]], n: int = 10, path=None, speed: int = 0, member: int = 0):
     """The n lowest forward mode shapes of each (title, Modes) side by side (Fig. 8)."""
+    n, speed, member = integer(n, "n", 1), integer(speed, "speed"), integer(member, "member")
     fig, axes = plt.subplots(n, len(models), figsize=(5.5 * len(models), 1.45 * n), squeeze=False, sharex=True)
     for col, (title, modes) in enumerate(models):
         sel = modes.lowest(n, "forward")
         L = sel.system.batch.length[member].item()
-        x = torch.linspace(0, L, 300)
+        x = torch.linspace(0, L, 300, dtype=torch.float64)   # float32 (the default dtype) ends past L
         u = sel.shaft_deflection(x)[member, speed].cpu()
         for k in range(n):
             ax = axes[k, col]

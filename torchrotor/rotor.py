@@ -19,6 +19,8 @@ from typing import Any, NamedTuple
 
 import tomli_w
 
+from ._inputs import FLOAT32_ROUNDING, is_integer, is_number, snap, to_float, to_int
+
 __all__ = [
     "Basis",
     "Bearing",
@@ -107,10 +109,10 @@ def _within(prefix: str) -> Iterator[None]:
 
 def _number(obj: Any, name: str) -> float:
     value = getattr(obj, name)
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    if not is_number(value):   # Python, numpy and 0-d torch reals of any dtype; not bools
         raise RotorValidationError(name, value, "must be a number")
     try:
-        number = float(value)
+        number = to_float(value)
     except OverflowError:  # an int beyond float64 (TOML and Python ints are unbounded here)
         raise RotorValidationError(name, value, "must be finite (too large for a float64)") from None
     if not math.isfinite(number):
@@ -135,9 +137,9 @@ def _non_negative(obj: Any, name: str) -> float:
 
 def _integer(obj: Any, name: str, minimum: int, maximum: int | None = None) -> int:
     value = getattr(obj, name)
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+    if not is_integer(value):  # Python, numpy and 0-d torch integers; not bools
         raise RotorValidationError(name, value, "must be an integer")
-    value = int(value)
+    value = to_int(value)
     if value < minimum:
         raise RotorValidationError(name, value, f"must be at least {minimum}")
     if maximum is not None and value > maximum:
@@ -294,22 +296,85 @@ MAX_ELEMENTS_PER_SPAN = 64
 
 @dataclass(frozen=True)
 class Basis:
-    """Sizes of the admissible-function sets (paper section 4.1)."""
+    """The shaft and disk admissible functions, and how converged they must be.
 
-    bending: int = 26  #: NS1 >= 1, shaft bending functions
-    shear: int = 10  #: NS2 >= 0, shaft shearing functions
-    disk: int = 2  #: ND >= 0, transverse functions per disk (0 = rigid disks)
-    family: str = "paper"  #: "paper" (free-free beam + cosines) or "local" (piecewise polynomials)
-    elements_per_span: int = 2  #: >= 1, refinement between knots for the "local" family (2: ~3e-6 on the paper rotor)
+    family = "local" (default): piecewise polynomials on a mesh with knots at every section
+    change, disk and bearing (docs/local-basis.md).  With `elements_per_span` and `disk` unset
+    (None) both are chosen for the rotor so that its `modes` lowest modes (or every mode up to
+    `max_frequency_hz`) are within `tolerance` (relative) of the continuum model; each mode's
+    error estimate is `Modes.error_estimate()`.  family = "paper": the paper's free-free beam
+    functions and cosines (section 4.1), NS1 = `bending`, NS2 = `shear`, ND = `disk` (2 if unset),
+    for reproducing its tables; it converges only like 1/NS1 on a stepped shaft.
+    """
+
+    bending: int = 26  #: NS1 >= 1, shaft bending functions (paper family)
+    shear: int = 10  #: NS2 >= 0, shaft shearing functions (paper family)
+    disk: int | None = None  #: ND >= 0 transverse functions per disk (0 = rigid disks); None: chosen
+    family: str = "local"  #: "local" (piecewise polynomials, converged) or "paper" (free-free beam + cosines)
+    #: local family: elements between knots, one number for every span or one per span; None: chosen
+    elements_per_span: int | tuple[int, ...] | None = None
+    tolerance: float = 1e-4  #: relative error the chosen local basis aims at, in (0, 1)
+    modes: int = 20  #: how many of the lowest modes the chosen basis converges
+    max_frequency_hz: float | None = None  #: converge every mode up to this frequency instead
 
     def __post_init__(self) -> None:
         # upper bounds: far past convergence, well inside memory and the plate-mode root scan
         _integer(self, "bending", 1, MAX_SHAFT_FUNCTIONS)
         _integer(self, "shear", 0, MAX_SHAFT_FUNCTIONS)
-        _integer(self, "disk", 0, MAX_DISK_FUNCTIONS)
+        if self.disk is not None:
+            _integer(self, "disk", 0, MAX_DISK_FUNCTIONS)
         if not isinstance(self.family, str) or self.family not in FAMILIES:
             raise RotorValidationError("family", self.family, f"must be one of: {', '.join(FAMILIES)}")
-        _integer(self, "elements_per_span", 1, MAX_ELEMENTS_PER_SPAN)
+        counts = self.elements_per_span
+        if isinstance(counts, (list, tuple)):
+            if not counts:
+                raise RotorValidationError("elements_per_span", counts, "must name at least one span")
+            for i, n in enumerate(counts):
+                if isinstance(n, bool) or not isinstance(n, numbers.Integral) or not 1 <= n <= MAX_ELEMENTS_PER_SPAN:
+                    raise RotorValidationError(f"elements_per_span[{i}]", n,
+                                               f"must be an integer from 1 to {MAX_ELEMENTS_PER_SPAN}")
+            object.__setattr__(self, "elements_per_span", tuple(int(n) for n in counts))
+        elif counts is not None:
+            _integer(self, "elements_per_span", 1, MAX_ELEMENTS_PER_SPAN)
+        tol = _number(self, "tolerance")
+        if not 0 < tol < 1:
+            raise RotorValidationError("tolerance", tol, "must lie in (0, 1) (a relative error, e.g. 1e-4)")
+        if tol < MIN_TOLERANCE:
+            raise RotorValidationError("tolerance", tol, f"must be at least {MIN_TOLERANCE:g} (float64 round-off)")
+        _integer(self, "modes", 1, MAX_CONVERGED_MODES)
+        if self.max_frequency_hz is not None:
+            _positive(self, "max_frequency_hz")
+
+    @property
+    def n_disk_modes(self) -> int:
+        """ND: `disk`, or the count chosen for the tolerance (2, the paper's, for the paper family)."""
+        if self.disk is not None:
+            return self.disk
+        if self.family == "paper":
+            return 2
+        # the clamped-free modes converge like ND^-4 against the coupling moment: 5 for 1e-4
+        return min(MAX_DISK_FUNCTIONS, math.ceil(2 + 3 * (1e-4 / self.tolerance) ** 0.25))
+
+    @property
+    def chosen(self) -> bool:
+        """True if the mesh is chosen for the tolerance (local family, elements_per_span unset)."""
+        return self.family == "local" and self.elements_per_span is None
+
+    def describe(self) -> str:
+        """One line: which basis, for headers."""
+        nd = self.n_disk_modes
+        disks = "rigid disks" if nd == 0 else f"ND = {nd}"
+        if self.family == "paper":
+            return f"paper basis NS1/NS2 = {self.bending}/{self.shear}, {disks}"
+        mesh = (f"elements per span chosen for tolerance {self.tolerance:g}" if self.elements_per_span is None
+                else f"elements per span {self.elements_per_span}")
+        return f"local basis, {mesh}, {disks}"
+
+
+#: The paper's basis (section 4.1, Tables 1-3): what `torchrotor tables` and the paper tests use.
+PAPER_BASIS = {"family": "paper", "bending": 26, "shear": 10, "disk": 2}
+MIN_TOLERANCE = 1e-10
+MAX_CONVERGED_MODES = 400
 
 
 class Layout(NamedTuple):
@@ -372,8 +437,7 @@ class Rotor:
                     name, text, f"must be valid Unicode text (a rotor file is UTF-8: {err.reason})") from None
         self._check_sections()
         self._check_disks()
-        for i, bearing in enumerate(self.bearings):
-            self._check_on_shaft(f"bearings[{i}].position", bearing.position)
+        self._place_on_shaft("bearings")
         self._check_representable()
 
     def _check_sections(self) -> None:
@@ -388,13 +452,20 @@ class Rotor:
                     f"sections[{i}].start", sections[i].start,
                     f"sections must be listed in axial order (sections[{i - 1}] starts at {sections[i - 1].start!r})")
         tol = self._tolerance
+        touching = list(sections)
         for i in range(1, len(sections)):
             previous_end, start = sections[i - 1].end, sections[i].start
-            if abs(start - previous_end) > tol:
+            # a boundary given once in float32 and once in float64 differs by float32's rounding
+            if (abs(start - previous_end) > max(tol, FLOAT32_ROUNDING * abs(previous_end))
+                    or sections[i].end <= previous_end):
                 problem = "overlaps" if start < previous_end else "leaves a gap after"
                 raise RotorValidationError(
                     f"sections[{i}].start", start,
                     f"{problem} sections[{i - 1}], which ends at {previous_end!r}; sections must touch")
+            if start != previous_end:                 # made to touch
+                touching[i] = dataclasses.replace(sections[i], start=previous_end)
+        sections = tuple(touching)
+        object.__setattr__(self, "sections", sections)
         for i, section in enumerate(sections):
             # positions are matched to sections within tol: a shorter section could not be told from a boundary
             if section.length <= tol:
@@ -404,20 +475,25 @@ class Rotor:
                     f"({AXIAL_TOLERANCE:g} x the shaft length {self.length!r})")
 
     def _check_disks(self) -> None:
-        for i, disk in enumerate(self.disks):
-            self._check_on_shaft(f"disks[{i}].position", disk.position)
+        self._place_on_shaft("disks")
         for j, later in enumerate(self.disks):
             for i, earlier in enumerate(self.disks[:j]):
                 if abs(later.position - earlier.position) < (later.thickness + earlier.thickness) / 2:
                     raise RotorValidationError(
                         f"disks[{j}].position", later.position,
                         f"overlaps disks[{i}] (at {earlier.position!r}, thickness {earlier.thickness!r})")
+        disks = list(self.disks)
         for i, disk in enumerate(self.disks):
             shaft = self.outer_radius_at(disk.position)
-            if disk.hub_radius < shaft * (1.0 - RADIUS_TOLERANCE):
+            # a float32 hub (or shaft radius) may be rounded below the other by float32's rounding
+            if disk.hub_radius < shaft * (1.0 - max(RADIUS_TOLERANCE, FLOAT32_ROUNDING)):
                 raise RotorValidationError(
                     f"disks[{i}].hub_radius", disk.hub_radius,
                     f"must not be smaller than the shaft's outer radius at the disk ({shaft!r})")
+            if disk.hub_radius < shaft:                               # by round-off: onto the shaft
+                with _within(f"disks[{i}]"):
+                    disks[i] = dataclasses.replace(disk, hub_radius=shaft)
+        object.__setattr__(self, "disks", tuple(disks))
 
     def _check_representable(self) -> None:
         """Every derived property the model uses must be a finite, positive float64.
@@ -464,9 +540,21 @@ class Rotor:
                   lambda: m.youngs_modulus * d.thickness**3 / (12.0 * (1.0 - m.poisson_ratio**2)),
                   f"the flexural rigidity E h^3 / 12 (1 - nu^2) of {where}")
 
-    def _check_on_shaft(self, field: str, x: float) -> None:
-        if not 0.0 <= x <= self.length:
+    def _check_on_shaft(self, field: str, x: float) -> float:
+        """x, moved onto [0, length] if it lies just off it by the round-off of the ends (a float32
+        length: see torchrotor._inputs.snap); refused further out."""
+        on = snap(x, 0.0, self.length)
+        if on is None:
             raise RotorValidationError(field, x, f"must lie on the shaft [0, {self.length!r}]")
+        return on
+
+    def _place_on_shaft(self, name: str) -> None:
+        """Check the positions of the disks or bearings (`name`), moving each onto the shaft."""
+        placed = []
+        for i, item in enumerate(getattr(self, name)):
+            x = self._check_on_shaft(f"{name}[{i}].position", item.position)
+            placed.append(item if x == item.position else dataclasses.replace(item, position=x))
+        object.__setattr__(self, name, tuple(placed))
 
     @property
     def _tolerance(self) -> float:
@@ -481,7 +569,8 @@ class Rotor:
 
     def _touching(self, x: float) -> list[int]:
         tol = self._tolerance
-        hits = [i for i, s in enumerate(self.sections) if s.start - tol <= x <= s.end + tol]
+        on = snap(to_float(x), 0.0, self.length) if is_number(x) else None    # a float32 x at an end is on it
+        hits = [] if on is None else [i for i, s in enumerate(self.sections) if s.start - tol <= on <= s.end + tol]
         if not hits:
             raise ValueError(f"x = {x!r} is not on the shaft [0, {self.length!r}]")
         return hits
@@ -657,7 +746,7 @@ def _to_dict(obj: Any) -> dict[str, Any]:
         if dataclasses.is_dataclass(value):
             value = _to_dict(value)
         elif isinstance(value, tuple):
-            value = [_to_dict(item) for item in value]
+            value = [_to_dict(item) if dataclasses.is_dataclass(item) else item for item in value]
         out[f.name] = value
     return out
 

@@ -207,6 +207,16 @@ def _generalized_eigh(K: torch.Tensor, M: torch.Tensor):
     return w2.clamp_min(0).sqrt() / (2 * torch.pi), psi
 
 
+def undamped_frequencies_hz(system: SystemMatrices) -> torch.Tensor:
+    """Natural frequencies (B, N) in Hz, ascending, of the undamped rotor at rest with the
+    direct bearing stiffness (the real part of K0): the reference problem of the reduction."""
+    (M, _, _, K0, _, _), reasons = _screen(system)       # a failing member gets M = I, K = 0: NaN here
+    Kr = K0.real
+    hz = _generalized_eigh(0.5 * (Kr + Kr.transpose(-1, -2)), M)[0]
+    bad = torch.tensor([r is not None for r in reasons], device=hz.device)
+    return torch.where(bad[:, None], torch.full_like(hz, float("nan")), hz)
+
+
 def _m_orthonormal(Q: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
     """An M-orthonormal basis of span(Q) (B, n, k'), k' <= k: eigen-decomposition of the Gram
     matrix, dropping directions that are (numerically) dependent in any member, done twice."""

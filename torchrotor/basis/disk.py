@@ -141,7 +141,18 @@ def _cached_unit_modes(radius_ratio: float, poisson_ratio: float, n_modes: int):
     if n_modes < 0:
         raise ValueError(f"n_modes must be >= 0, got {n_modes}")
     _check_ratio_nu(radius_ratio, poisson_ratio)
-    return _unit_modes(radius_ratio, poisson_ratio, n_modes)
+    # The first k roots do not depend on how many are found, so a request is served from the
+    # largest set found so far, and a new set gets one spare mode: the error estimate's richer
+    # basis (Modes.error_estimate) then costs no second root scan.
+    key = (radius_ratio, poisson_ratio)
+    largest = _LARGEST.get(key, -1)
+    if largest < n_modes:
+        largest = _LARGEST[key] = n_modes + 1
+    betas, coefficients = _unit_modes(radius_ratio, poisson_ratio, largest)
+    return betas[:n_modes], coefficients[:n_modes]
+
+
+_LARGEST: dict[tuple[float, float], int] = {}
 
 
 def clamped_free_betas(radius_ratio: float, poisson_ratio: float, n_modes: int) -> np.ndarray:

@@ -1,7 +1,8 @@
 """Local shaft admissible functions: piecewise polynomials on a mesh of the shaft.
 
 Knots sit at every section boundary, disk and bearing; each span between knots is split into
-`elements_per_span` equal elements.  On an element of length h, t = (x - x_e)/h in [0, 1]:
+equal elements, as many as `elements_per_span` says for that span (basis/refine.py chooses them
+for a tolerance when the rotor file does not).  On an element of length h, t = (x - x_e)/h in [0, 1]:
 
   bending v1 (degree p1, C1): the Hermite cubics (dofs v1 and h_n v1' at each node) plus
       p1 - 3 bubbles whose t-curvature is the Legendre polynomial P_j(2t - 1), j = 2..p1 - 2
@@ -113,17 +114,27 @@ class LocalShaftBasis:
 
     family = "local"
 
-    def __init__(self, batch, bending_degree: int = BENDING_DEGREE, shear_degree: int = SHEAR_DEGREE):
-        self.elements_per_span = n = batch.basis.elements_per_span
+    def __init__(self, batch, elements_per_span=None, bending_degree: int = BENDING_DEGREE,
+                 shear_degree: int = SHEAR_DEGREE):
+        knots = shaft_knots(batch)
+        spans = knots.shape[1] - 1
+        counts = batch.basis.elements_per_span if elements_per_span is None else elements_per_span
+        if counts is None:
+            raise ValueError("LocalShaftBasis needs elements per span (basis.refine chooses them)")
+        if isinstance(counts, int):
+            counts = (counts,) * spans
+        if len(counts) != spans:
+            raise ValueError(f"basis.elements_per_span = {list(counts)}: names {len(counts)} spans, "
+                             f"the rotor has {spans} (between section boundaries, disks and bearings)")
+        self.elements_per_span = tuple(int(n) for n in counts)
         self.bending_degree, self.shear_degree = bending_degree, shear_degree
         self._bending_shapes = bending_shapes(bending_degree)
         self._shear_shapes = shear_shapes(shear_degree)
-        knots = shaft_knots(batch)
         span = knots[:, 1:] - knots[:, :-1]
-        frac = torch.arange(n, dtype=torch.float64, device=knots.device) / n
-        inner = knots[:, :-1, None] + span[:, :, None] * frac                  # (B, K - 1, n)
+        inner = [knots[:, k, None] + span[:, k, None] * torch.arange(n, dtype=torch.float64, device=knots.device) / n
+                 for k, n in enumerate(self.elements_per_span)]
         self.knots = knots
-        self.nodes = torch.cat([inner.flatten(1), knots[:, -1:]], dim=1)      # (B, E + 1)
+        self.nodes = torch.cat(inner + [knots[:, -1:]], dim=1)                 # (B, E + 1)
         h = self.element_length = self.nodes[:, 1:] - self.nodes[:, :-1]      # (B, E)
         self.n_elements = E = h.shape[1]
         self.slope_scale = torch.cat([h[:, :1], (h[:, 1:] + h[:, :-1]) / 2, h[:, -1:]], dim=1)

@@ -1,0 +1,225 @@
+"""The `torchrotor` console script as a user runs it: real subprocesses of the installed script.
+
+The other CLI tests call `main()` inside the pytest process, which shares that process' state
+(torch's default dtype and thread settings, matplotlib, imported modules) with every other test.
+Here each command is a fresh process of `.venv/bin/torchrotor` (the script next to
+sys.executable), started in tmp_path, on the shipped rotor `data/turbine_generator.toml` and
+design space, with small parameters:
+
+* every subcommand (modes, tables, campbell, shapes, converge, compare, generate, dataset info)
+  exits 0, writes its files where `--out` says, and its `--json` output is strict JSON
+  (`json.loads` that refuses NaN and Infinity, which are not JSON);
+* for each subcommand a bad flag and a bad file exit with status 2 and a one-line message on
+  stderr, no traceback.
+
+The cases (`_cases`) are independent processes, so one fixture runs them a few at a time; each
+test then checks one of them.
+"""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+ROTOR = ROOT / "data" / "turbine_generator.toml"
+SPACE = ROOT / "data" / "design_spaces" / "turbine_generator.toml"
+BIN = Path(sys.executable).parent          # the venv's bin (not resolved: the venv's python is a link)
+TORCHROTOR = BIN / "torchrotor"
+TIMEOUT_S = 600
+
+
+def strict_json(text: str):
+    """json.loads that refuses NaN, Infinity and -Infinity (Python's json accepts them by default)."""
+    def refuse(constant):
+        raise ValueError(f"{constant} is not JSON")
+    return json.loads(text, parse_constant=refuse)
+
+
+def _environment() -> dict:
+    env = dict(os.environ)
+    env["PATH"] = f"{BIN}{os.pathsep}{env.get('PATH', '')}"
+    env.pop("PYTHONPATH", None)
+    return env
+
+
+def _bad_files(tmp: Path) -> dict[str, str]:
+    """Paths of a rotor file with a misspelt key, a design space with low > high and a dataset
+    folder whose manifest is cut short (written by _write_bad_files)."""
+    return {k: str(tmp / v) for k, v in (("rotor", "bad_rotor.toml"), ("space", "bad_space.toml"),
+                                         ("garbled", "garbled_dataset"))}
+
+
+def _write_bad_files(tmp: Path) -> None:
+    bad = {k: Path(v) for k, v in _bad_files(tmp).items()}
+    text = ROTOR.read_text()
+    assert "outer_radius = " in text
+    bad["rotor"].write_text(text.replace("outer_radius = ", "outer_raduis = ", 1))
+    space_text = SPACE.read_text().replace('base = "../turbine_generator.toml"', f"base = {json.dumps(str(ROTOR))}")
+    assert "high = 1.925" in space_text and str(ROTOR) in space_text
+    bad["space"].write_text(space_text.replace("high = 1.925", "high = 1.0", 1))
+    bad["garbled"].mkdir()
+    (bad["garbled"] / "_manifest.json").write_text('{"format": ')
+
+
+def _cases(tmp: Path) -> dict[str, dict]:
+    """name -> argv (after `torchrotor`), the expected exit status and what stderr must say."""
+    r = str(ROTOR)
+    bad = _bad_files(tmp)
+    ok = lambda *argv: {"argv": list(argv), "rc": 0}                       # noqa: E731
+    fail = lambda says, *argv: {"argv": list(argv), "rc": 2, "says": says}  # noqa: E731
+    return {
+        # what works
+        "modes --json": ok("modes", r, "--rpm", "3000", "-n", "5", "--whirl", "both", "--json"),
+        "tables --json": ok("tables", r, "--json"),
+        "campbell --json": ok("campbell", r, "--rpm", "0:1000:2", "--operating", "2850:3150", "--format", "svg",
+                              "--out", str(tmp / "campbell"), "--no-progress", "--json"),
+        "shapes --json": ok("shapes", r, "-n", "3", "--out", str(tmp / "shapes"), "--json"),
+        "converge --json": ok("converge", r, "--bending", "10,12", "--shear", "4", "--disk", "1", "-n", "5", "--json"),
+        "compare --json": ok("compare", r, "-n", "5", "--json"),
+        "generate --json": ok("generate", str(SPACE), "--samples", "2", "--shard-size", "1",
+                              "--out", str(tmp / "dataset"), "--no-progress", "--json"),
+        # a bad flag or value: argparse's message, one line
+        "modes bad flag": fail("'-5': expected a spin speed in rpm", "modes", r, "--rpm", "-5"),
+        "tables bad flag": fail("unrecognized arguments: -n 3", "tables", r, "-n", "3"),
+        "campbell bad flag": fail("--rpm '0:3000:1': expected START:STOP:COUNT (COUNT >= 2)",
+                                  "campbell", r, "--rpm", "0:3000:1", "--out", str(tmp / "never")),
+        "shapes bad flag": fail("invalid choice: 'jpg'", "shapes", r, "--format", "jpg", "--out", str(tmp / "never")),
+        "converge bad flag": fail("'10,x': expected a comma list of integers", "converge", r, "--bending", "10,x"),
+        "compare bad flag": fail("'0': expected a positive integer", "compare", r, "-n", "0"),
+        "generate bad flag": fail("the following arguments are required: --samples",
+                                  "generate", str(SPACE), "--out", str(tmp / "never")),
+        "dataset info bad flag": fail("unrecognized arguments: --fast", "dataset", "info", str(tmp), "--fast"),
+        # a bad file: the validation message naming the file and the field
+        "modes bad file": fail("sections[0].outer_raduis: unknown key", "modes", bad["rotor"]),
+        "tables bad file": fail("sections[0].outer_raduis: unknown key", "tables", bad["rotor"]),
+        "campbell bad file": fail("sections[0].outer_raduis: unknown key", "campbell", bad["rotor"],
+                                  "--out", str(tmp / "never")),
+        "shapes bad file": fail("sections[0].outer_raduis: unknown key", "shapes", bad["rotor"],
+                                "--out", str(tmp / "never")),
+        "converge bad file": fail("sections[0].outer_raduis: unknown key", "converge", bad["rotor"]),
+        "compare bad file": fail("sections[0].outer_raduis: unknown key", "compare", bad["rotor"]),
+        "generate bad file": fail("parameters[0].high = 1.0: must be > low (1.575)", "generate", bad["space"],
+                                  "--samples", "2", "--out", str(tmp / "never")),
+        "dataset info bad file": fail("_manifest.json: not a readable manifest", "dataset", "info", bad["garbled"]),
+    }
+
+
+def _run(argv: list[str], cwd: Path) -> subprocess.CompletedProcess:
+    try:
+        return subprocess.run([str(TORCHROTOR), *argv], cwd=cwd, env=_environment(), capture_output=True,
+                              text=True, timeout=TIMEOUT_S)
+    except subprocess.TimeoutExpired as err:     # one case's failure, not the fixture's
+        out = err.stdout.decode() if isinstance(err.stdout, bytes) else (err.stdout or "")
+        return subprocess.CompletedProcess(err.cmd, -9, out, f"(the test killed it after {TIMEOUT_S} s)")
+
+
+@pytest.fixture(scope="module")
+def work(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("cli")
+
+
+@pytest.fixture(scope="module")
+def results(work) -> dict[str, tuple[dict, subprocess.CompletedProcess]]:
+    """Every case of `_cases`, a few processes at a time; `dataset info` after `generate`."""
+    assert TORCHROTOR.exists(), f"{TORCHROTOR}: the console script is not installed next to {sys.executable}"
+    _write_bad_files(work)
+    cases = _cases(work)
+    data = str(work / "dataset")
+    after_generate = {"dataset info --json": {"argv": ["dataset", "info", data, "--verify", "--json"], "rc": 0}}
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        futures = {name: pool.submit(_run, case["argv"], work) for name, case in cases.items()}
+        futures["generate --json"].result()
+        futures.update({name: pool.submit(_run, case["argv"], work) for name, case in after_generate.items()})
+        cases.update(after_generate)
+        return {name: (cases[name], f.result()) for name, f in futures.items()}
+
+
+CASE_NAMES = [*_cases(Path("tmp")), "dataset info --json"]
+
+
+def _report(name: str, proc: subprocess.CompletedProcess) -> str:
+    return (f"torchrotor {name}: exit {proc.returncode}\n--- stdout ---\n{proc.stdout[-3000:]}"
+            f"\n--- stderr ---\n{proc.stderr[-3000:]}")
+
+
+@pytest.mark.parametrize("name", CASE_NAMES)
+def test_exit_status_and_stderr(results, name):
+    case, proc = results[name]
+    assert proc.returncode == case["rc"], _report(name, proc)
+    assert "Traceback" not in proc.stderr, _report(name, proc)
+    if case["rc"] == 2:
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1, _report(name, proc)
+        assert lines[0].startswith("torchrotor"), _report(name, proc)
+        assert case["says"] in lines[0], _report(name, proc)
+        assert proc.stdout == "", _report(name, proc)
+
+
+@pytest.mark.parametrize("name", [n for n in CASE_NAMES if n.endswith("--json")])
+def test_json_output_is_strict_json(results, name):
+    _, proc = results[name]
+    assert proc.returncode == 0, _report(name, proc)
+    strict_json(proc.stdout)
+
+
+def test_modes_json(results):
+    data = strict_json(results["modes --json"][1].stdout)
+    assert data["rpm"] == 3000 and len(data["modes"]) == 5
+    assert {m["whirl"] for m in data["modes"]} <= {"forward", "backward"}
+    f = [abs(m["shaft_view_hz"]) for m in data["modes"]]
+    assert f == sorted(f) and f[0] > 1.0
+
+
+def test_tables_json(results):
+    data = strict_json(results["tables --json"][1].stdout)
+    for t in (1, 2, 3):
+        rows = data[f"table_{t}"]
+        assert rows and all(len(r["ours_hz"]) == len(r["paper_hz"]) == 15 for r in rows)
+
+
+def test_campbell_writes_its_files(results, work):
+    data = strict_json(results["campbell --json"][1].stdout)
+    out = work / "campbell"
+    names = ["campbell.csv", "campbell_shaft.svg", "campbell_disk.svg", "critical_speeds.csv"]
+    assert [Path(f).name for f in data["files"]] == names
+    for name in names:
+        assert (out / name).stat().st_size > 0, name
+    for row in data["critical_speeds"]:
+        assert {"margin_percent", "required_percent", "ok"} <= set(row)
+    assert (out / "critical_speeds.csv").read_text().startswith("rpm,order,branch,whirl")
+
+
+def test_shapes_writes_its_figure(results, work):
+    data = strict_json(results["shapes --json"][1].stdout)
+    path = work / "shapes" / "shapes.png"
+    assert Path(data["file"]) == path and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_converge_json(results):
+    data = strict_json(results["converge --json"][1].stdout)
+    assert [len(rows) for rows in data.values()] == [2, 1, 1]
+    assert all(len(r["frequencies_hz"]) == 5 for rows in data.values() for r in rows)
+
+
+def test_compare_json(results):
+    rows = strict_json(results["compare --json"][1].stdout)["modes"]
+    assert len(rows) == 5 and all(r["elastic_hz"] > 0 for r in rows)
+
+
+def test_generate_writes_the_dataset(results, work):
+    data = strict_json(results["generate --json"][1].stdout)
+    speeds = len(data["speeds_rpm"])
+    assert (data["samples"], data["shards"], data["rows"], data["failed_rows"]) == (2, 2, 2 * speeds, 0)
+    out = work / "dataset"
+    assert sorted(p.name for p in out.iterdir()) == ["_manifest.json", "shard-0-00000.parquet", "shard-0-00001.parquet"]
+
+
+def test_dataset_info(results):
+    report = strict_json(results["dataset info --json"][1].stdout)
+    assert report["complete"] and report["samples"] == 2 and report["corrupt_shards"] == []

@@ -1,0 +1,128 @@
+"""A-posteriori error estimate of each mode: one hierarchical refinement step, at its own speed.
+
+The basis V a rotor is solved on is a coordinate subset of a richer one V+: the local family
+with one more polynomial degree on the same mesh (bending 6, shear 5: the bubbles are
+hierarchical, so V's functions are V+'s) and one more plate mode per disk (the first ND are the
+same modes); the paper family with twice NS1 and NS2 (it converges like 1/NS1, so doubling
+halves its error) and one more plate mode.  Split V+'s coordinates into V's (a) and the new ones
+(b).  With T(lambda) = lambda^2 M + lambda C(Omega) + K(Omega) of eq. (17) on V+, an eigenvalue
+of V+ solves det(T_aa - T_ab T_bb^-1 T_ba) = 0.  Every block of eq. (17) is complex symmetric
+(T^T = T), so a mode's left eigenvector is its right one, z^T, and to first order the step from
+V's eigenpair (lambda, z) to V+'s eigenvalue is
+
+    delta = (z^T T_ab T_bb(lambda)^-1 T_ba z - z^T T_aa(lambda) z) / (z^T (2 lambda M_aa + C_aa) z).
+
+(z^T T_aa z is zero for an exact eigenpair of V and measures a reduced solve's own error.)  If V+
+is at least twice as accurate as V, V's relative error is below
+
+    SAFETY |delta| / |lambda + j Omega|,   SAFETY = 2,
+
+the estimate `Modes.error_estimate()` returns: gyroscopics, damping, spin stiffening and the
+disk coupling all enter, at the mode's own speed.  tests/test_error_estimate.py checks that it
+bounds the true error against much finer solves.
+"""
+from __future__ import annotations
+
+import torch
+
+from .assembly import SystemMatrices, assemble
+from .basis.local import LocalShaftBasis
+from .basis.paper import PaperShaftBasis
+
+SAFETY = 2.0
+ROUND_OFF = 1e-12     # below this, differences of two eigensolutions are noise
+
+
+def richer_system(system: SystemMatrices) -> SystemMatrices:
+    """V+: the same rotors on the next basis of the hierarchy (module docstring)."""
+    batch, basis = system.batch, system.basis
+    nd = system.layout.n_disk_modes
+    if isinstance(basis, LocalShaftBasis):
+        richer = LocalShaftBasis(batch, basis.elements_per_span, basis.bending_degree + 1, basis.shear_degree + 1)
+    else:
+        richer = PaperShaftBasis(2 * basis.n_bending, 2 * basis.n_shear, batch.length)
+    # rigid disks (ND = 0) are a model, not a truncation: they stay rigid
+    return assemble(batch, shaft_basis=richer, n_disk_modes=nd + 1 if nd else 0)
+
+
+def _selection(small: torch.Tensor, big: torch.Tensor, what: str) -> torch.Tensor:
+    """Indices i with big[:, i] == small[:, k] for every function k (values at sample points,
+    rows: functions (n, P) of member 0)."""
+    coef = torch.linalg.lstsq(big.T, small.T).solution                  # (n_big, n_small)
+    index = coef.abs().argmax(0)
+    onehot = torch.zeros_like(coef)
+    onehot[index, torch.arange(coef.shape[1])] = 1.0
+    if not torch.allclose(coef, onehot, atol=1e-7):
+        raise RuntimeError(f"the richer basis does not contain the {what} functions as coordinates")
+    return index
+
+
+def embedding(system: SystemMatrices, richer: SystemMatrices) -> tuple[torch.Tensor, torch.Tensor]:
+    """V's coordinates within V+ (n,), and the new ones (n+ - n,), in V+'s numbering."""
+    L, Lp = system.layout, richer.layout
+    length = float(system.batch.length[0])
+    x = torch.linspace(0, length, 8 * Lp.n_shaft + 16, dtype=torch.float64, device=system.mass.device)
+    x = x[None].expand(len(system.batch), -1) * (system.batch.length[:, None] / length)
+    bend = _selection(system.basis.bending(x)[0], richer.basis.bending(x)[0], "bending")
+    shear = _selection(system.basis.shear(x)[0], richer.basis.shear(x)[0], "shear") + Lp.n_bending
+    disks = [Lp.n_shaft + i * Lp.n_disk_modes + torch.arange(L.n_disk_modes) for i in range(L.n_disks)]
+    keep = torch.cat([bend, shear.to(bend.dtype)] + [d.to(bend.device) for d in disks])
+    new = torch.ones(Lp.n, dtype=torch.bool, device=keep.device)
+    new[keep] = False
+    return keep, torch.nonzero(new).flatten()
+
+
+def _hierarchy(system: SystemMatrices):
+    cache = system.__dict__.setdefault("_hierarchy", [])
+    if not cache:
+        richer = richer_system(system)
+        cache.extend([richer, *embedding(system, richer)])
+    return cache
+
+
+def _blocks(richer: SystemMatrices, rows: torch.Tensor, cols: torch.Tensor):
+    """The (rows, cols) blocks of V+'s speed-split matrices, for combining at each speed."""
+    pick = lambda X: X[:, rows][:, :, cols].to(torch.complex128)  # noqa: E731
+    return [pick(X) for X in (richer.mass, richer.damping, richer.gyroscopic,
+                              richer.stiffness, richer.stiffness_1, richer.stiffness_2)]
+
+
+def _at(blocks, om: torch.Tensor):
+    """M, C(Omega), K(Omega) of one block at speeds om (B,)."""
+    M, C0, C1, K0, K1, K2 = blocks
+    om = om.to(torch.complex128)[:, None, None]
+    return M, C0 + om * C1, K0 + om * K1 + om**2 * K2
+
+
+def mode_errors(eigenvalues: torch.Tensor, vectors: torch.Tensor, omega: torch.Tensor,
+                system: SystemMatrices) -> torch.Tensor:
+    """Relative error estimate (B, S, m) of modes (eigenvalues (B, S, m), coordinates (B, S, N, m))."""
+    richer, a, b = _hierarchy(system)
+    cache = system.__dict__.setdefault("_hierarchy_blocks", [])
+    if not cache:
+        cache.extend(_blocks(richer, r, c) for r, c in ((b, a), (b, b), (a, a)))
+    ba, bb, aa = cache
+    B, S, N, m = vectors.shape
+    out = torch.empty(B, S, m, dtype=torch.float64, device=vectors.device)
+    Z = vectors / vectors.abs().amax(-2, keepdim=True).clamp_min(1e-300)
+    for s in range(S):                        # one speed at a time keeps memory at one speed's
+        om = omega[:, s]
+        (Mba, Cba, Kba), (Mbb, Cbb, Kbb), (Maa, Caa, Kaa) = (_at(X, om) for X in (ba, bb, aa))
+        lam = eigenvalues[:, s, None, :]                                 # (B, 1, m)
+        z = Z[:, s]                                                      # (B, N, m)
+        Tba_z = lam**2 * (Mba @ z) + lam * (Cba @ z) + Kba @ z          # (B, nb, m)
+        lam_t = eigenvalues[:, s, :, None, None]                         # (B, m, 1, 1)
+        Tbb = lam_t**2 * Mbb[:, None] + lam_t * Cbb[:, None] + Kbb[:, None]
+        x = torch.linalg.solve(Tbb, Tba_z.transpose(1, 2).unsqueeze(-1)).squeeze(-1)   # (B, m, nb)
+        coupled = (Tba_z.transpose(1, 2) * x).sum(-1)
+        Mz = Maa @ z
+        Caz = Caa @ z
+        own = (z * (lam**2 * Mz + lam * Caz + Kaa @ z)).sum(-2)
+        slope = (z * (2 * lam * Mz + Caz)).sum(-2)
+        delta = (coupled - own) / slope
+        stationary = (eigenvalues[:, s] + 1j * om[:, None]).abs()
+        rel = SAFETY * delta.abs() / stationary.clamp_min(1e-300)
+        # a free rotor's rigid-body modes (zero frequency) are exact in both bases
+        rigid = stationary <= 1e-7 * stationary.nan_to_num(0.0).amax(-1, keepdim=True)
+        out[:, s] = torch.where(rigid, torch.zeros_like(rel), rel)
+    return out.clamp_min(ROUND_OFF)
