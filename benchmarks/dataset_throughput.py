@@ -89,8 +89,8 @@ def main() -> None:
     rows = args.samples * space.speed.count
     b = space.solved_rotor.basis
     print(f"{Path(args.space).name}: {len(space.parameters)} parameters, {args.samples} geometries x "
-          f"{space.speed.count} speeds = {rows} rows, shards of {args.shard_size}, basis {b.describe()}"
-          f" {b.elements_per_span or ''}, {space.outputs.modes} modes; torch threads {torch.get_num_threads()}, "
+          f"{space.speed.count} speeds = {rows} rows, shards of {args.shard_size}, basis {b.family}, elements per span"
+          f" {b.elements_per_span}, ND = {b.n_disk_modes}, {space.outputs.modes} modes; torch threads {torch.get_num_threads()}, "
           f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}")
     bare(space, rotors[:2], args.shard_size)  # warm-up: first-call costs of torch and the thread pool
     runs = []

@@ -342,8 +342,10 @@ class DesignSpace:
         counts = refine.elements_per_span(corners, ceiling.expand(len(corners)), rotor.basis.tolerance)
         return rotor.with_basis(elements_per_span=counts)
 
-    def _at(self, values: Sequence[float]) -> Rotor:
-        return self.rotor.with_values({path: float(v) for p, v in zip(self.parameters, values) for path in p.paths})
+    def _at(self, values: Sequence[float], rotor: Rotor | None = None) -> Rotor:
+        """`rotor` (default: the base with [basis] applied) with the parameters set to `values`."""
+        rotor = self.rotor if rotor is None else rotor
+        return rotor.with_values({path: float(v) for p, v in zip(self.parameters, values) for path in p.paths})
 
     def _box_points(self):
         """The points `check` validates: every corner, or (many parameters) a sparse set; and
@@ -400,8 +402,7 @@ class DesignSpace:
 
     def rotor_at(self, values: Sequence[float]) -> Rotor:
         """The rotor at one point of the box (one value per parameter, in order)."""
-        return self.solved_rotor.with_values({path: float(v) for p, v in zip(self.parameters, values)
-                                              for path in p.paths})
+        return self._at(values, self.solved_rotor)
 
     def check(self) -> None:
         """Refuse, before any work, a space whose ranges allow rotors that are not valid.

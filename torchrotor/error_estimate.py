@@ -72,14 +72,6 @@ def embedding(system: SystemMatrices, richer: SystemMatrices) -> tuple[torch.Ten
     return keep, torch.nonzero(new).flatten()
 
 
-def _hierarchy(system: SystemMatrices):
-    cache = system.__dict__.setdefault("_hierarchy", [])
-    if not cache:
-        richer = richer_system(system)
-        cache.extend([richer, *embedding(system, richer)])
-    return cache
-
-
 def _blocks(richer: SystemMatrices, rows: torch.Tensor, cols: torch.Tensor):
     """The (rows, cols) blocks of V+'s speed-split matrices, for combining at each speed."""
     pick = lambda X: X[:, rows][:, :, cols].to(torch.complex128)  # noqa: E731
@@ -94,14 +86,20 @@ def _at(blocks, om: torch.Tensor):
     return M, C0 + om * C1, K0 + om * K1 + om**2 * K2
 
 
+def _hierarchy_blocks(system: SystemMatrices):
+    """V+'s (new, V), (new, new) and (V, V) blocks, built once per system (cached on it)."""
+    cache = system.__dict__.setdefault("_hierarchy_blocks", [])
+    if not cache:
+        richer = richer_system(system)
+        a, b = embedding(system, richer)
+        cache.extend(_blocks(richer, r, c) for r, c in ((b, a), (b, b), (a, a)))
+    return cache
+
+
 def mode_errors(eigenvalues: torch.Tensor, vectors: torch.Tensor, omega: torch.Tensor,
                 system: SystemMatrices) -> torch.Tensor:
     """Relative error estimate (B, S, m) of modes (eigenvalues (B, S, m), coordinates (B, S, N, m))."""
-    richer, a, b = _hierarchy(system)
-    cache = system.__dict__.setdefault("_hierarchy_blocks", [])
-    if not cache:
-        cache.extend(_blocks(richer, r, c) for r, c in ((b, a), (b, b), (a, a)))
-    ba, bb, aa = cache
+    ba, bb, aa = _hierarchy_blocks(system)
     B, S, N, m = vectors.shape
     out = torch.empty(B, S, m, dtype=torch.float64, device=vectors.device)
     Z = vectors / vectors.abs().amax(-2, keepdim=True).clamp_min(1e-300)

@@ -360,16 +360,6 @@ class Basis:
         """True if the mesh is chosen for the tolerance (local family, elements_per_span unset)."""
         return self.family == "local" and self.elements_per_span is None
 
-    def describe(self) -> str:
-        """One line: which basis, for headers."""
-        nd = self.n_disk_modes
-        disks = "rigid disks" if nd == 0 else f"ND = {nd}"
-        if self.family == "paper":
-            return f"paper basis NS1/NS2 = {self.bending}/{self.shear}, {disks}"
-        mesh = (f"elements per span chosen for tolerance {self.tolerance:g}" if self.elements_per_span is None
-                else f"elements per span {self.elements_per_span}")
-        return f"local basis, {mesh}, {disks}"
-
 
 #: The paper's basis (section 4.1, Tables 1-3): what `torchrotor tables` and the paper tests use.
 PAPER_BASIS = {"family": "paper", "bending": 26, "shear": 10, "disk": 2}

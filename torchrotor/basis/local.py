@@ -75,6 +75,13 @@ def _polynomials(coef: torch.Tensor, t: torch.Tensor, derivative: int) -> torch.
     return out
 
 
+def section_under(batch, points: torch.Tensor) -> torch.Tensor:
+    """Index of the section under the middle of each interval between sorted points (B, P - 1)."""
+    middle = (points[:, 1:] + points[:, :-1]) / 2
+    sec = torch.searchsorted(batch.section_start.contiguous(), middle.contiguous(), right=True) - 1
+    return sec.clamp(0, batch.section_start.shape[1] - 1)
+
+
 def shaft_knots(batch) -> torch.Tensor:
     """Section boundaries, disk and bearing positions of every member, sorted (B, K).
 
@@ -205,7 +212,5 @@ class LocalShaftBasis:
         h = self.element_length
         x = (self.nodes[:, :-1, None] + h[..., None] * t).flatten(1)
         w = (h[..., None] * wt).flatten(1)
-        middle = (self.nodes[:, :-1] + self.nodes[:, 1:]) / 2
-        sec = torch.searchsorted(batch.section_start.contiguous(), middle.contiguous(), right=True) - 1
-        sec = sec.clamp(0, batch.section_start.shape[1] - 1)
+        sec = section_under(batch, self.nodes)
         return x, w, sec.repeat_interleave(order, dim=1)

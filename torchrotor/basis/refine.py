@@ -24,7 +24,7 @@ import math
 import torch
 
 from ..rotor import MAX_ELEMENTS_PER_SPAN
-from .local import shaft_knots
+from .local import section_under, shaft_knots
 
 ERROR_CONSTANT = 5e-8     # upper envelope of the measured error / (k h)^8 is 2.5e-8: a factor 2 spare
 CEILING_MARGIN = 1.5
@@ -40,17 +40,10 @@ def timoshenko_wavenumber(f_hz, density, youngs, shear_modulus, shear_coefficien
     return ((b + (b**2 + 4 * ei * c).clamp_min(0).sqrt()) / (2 * ei)).sqrt()
 
 
-def span_sections(batch, knots: torch.Tensor) -> torch.Tensor:
-    """Index of the section under the middle of each span (B, K - 1)."""
-    middle = (knots[:, 1:] + knots[:, :-1]) / 2
-    sec = torch.searchsorted(batch.section_start.contiguous(), middle.contiguous(), right=True) - 1
-    return sec.clamp(0, batch.section_start.shape[1] - 1)
-
-
 def elements_per_span(batch, ceiling_hz: torch.Tensor, tolerance: float) -> tuple[int, ...]:
     """Elements per span that resolve every mode up to ceiling_hz (B,) to `tolerance`."""
     knots = shaft_knots(batch)
-    sec = span_sections(batch, knots)
+    sec = section_under(batch, knots)
     pick = lambda t: torch.gather(t, 1, sec)  # noqa: E731
     k = timoshenko_wavenumber(ceiling_hz[:, None], pick(batch.section_density), pick(batch.section_youngs),
                               pick(batch.section_shear_modulus), pick(batch.section_shear_coefficient),
