@@ -48,16 +48,20 @@ class Clock:
 
 def bare(space: dataset.DesignSpace, rotors, shard_size: int) -> Clock:
     disk_basis._unit_modes.cache_clear()
+    disk_basis._LARGEST.clear()
+    disk_basis._BLOCKS.clear()
     rpm = torch.as_tensor(space.speed.rpm)
     with Clock() as clock:
         for i in range(0, len(rotors), shard_size):
-            solve(rotors[i:i + shard_size], rpm=rpm, cutoff_hz=space.outputs.cutoff_hz)
+            solve(rotors[i:i + shard_size], rpm=rpm, cutoff_hz=space.cutoff_hz)
     return clock
 
 
 def generation(space: dataset.DesignSpace, n: int, shard_size: int) -> tuple[Clock, float]:
     """The whole run, and the wall time spent inside solve() during it."""
     disk_basis._unit_modes.cache_clear()
+    disk_basis._LARGEST.clear()
+    disk_basis._BLOCKS.clear()
     inside = [0.0]
 
     def timed_solve(*args, **kwargs):

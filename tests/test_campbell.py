@@ -165,7 +165,7 @@ def test_cli_campbell_writes_its_files(tmp_path, capsys):
     for name in ("campbell.csv", "campbell_shaft.png", "campbell_disk.png", "critical_speeds.csv"):
         assert (out / name).stat().st_size > 100
     rows = list(csv.DictReader(open(out / "campbell.csv")))
-    n_branches = 2 * tr.assemble(tr.RotorBatch.stack(Rotor.from_toml(PAPER_ROTOR))).layout.n
+    n_branches = tr.solve(Rotor.from_toml(PAPER_ROTOR), rpm=[0.0]).n_modes      # the reduced default: its modes
     assert len(rows) == 4 * n_branches and {"branch", "rpm", "shaft_view_hz", "mode_type", "whirl"} <= set(rows[0])
     assert all("margin_percent" in r for r in data["critical_speeds"])
 

@@ -52,7 +52,7 @@ def _bad_files(tmp: Path) -> dict[str, str]:
     """Paths of a rotor file with a misspelt key, a design space with low > high and a dataset
     folder whose manifest is cut short (written by _write_bad_files)."""
     return {k: str(tmp / v) for k, v in (("rotor", "bad_rotor.toml"), ("space", "bad_space.toml"),
-                                         ("garbled", "garbled_dataset"))}
+                                         ("garbled", "garbled_dataset"), ("gpa", "gpa_rotor.toml"))}
 
 
 def _write_bad_files(tmp: Path) -> None:
@@ -65,6 +65,9 @@ def _write_bad_files(tmp: Path) -> None:
     bad["space"].write_text(space_text.replace("high = 1.925", "high = 1.0", 1))
     bad["garbled"].mkdir()
     (bad["garbled"] / "_manifest.json").write_text('{"format": ')
+    # Young's modulus in GPa: a valid rotor that warns (issue 12, item 5)
+    assert "youngs_modulus = 19.0e10" in text
+    bad["gpa"].write_text(text.replace("youngs_modulus = 19.0e10", "youngs_modulus = 190.0", 1))
 
 
 def _cases(tmp: Path) -> dict[str, dict]:
@@ -84,6 +87,8 @@ def _cases(tmp: Path) -> dict[str, dict]:
         "compare --json": ok("compare", r, "-n", "5", "--json"),
         "generate --json": ok("generate", str(SPACE), "--samples", "2", "--shard-size", "1",
                               "--out", str(tmp / "dataset"), "--no-progress", "--json"),
+        "--version": ok("--version"),
+        "modes warns on GPa": ok("modes", bad["gpa"], "--rpm", "0", "-n", "2"),
         # a bad flag or value: argparse's message, one line
         "modes bad flag": fail("'-5': expected a spin speed in rpm", "modes", r, "--rpm", "-5"),
         "tables bad flag": fail("unrecognized arguments: -n 3", "tables", r, "-n", "3"),
@@ -159,6 +164,20 @@ def test_exit_status_and_stderr(results, name):
         assert lines[0].startswith("torchrotor"), _report(name, proc)
         assert case["says"] in lines[0], _report(name, proc)
         assert proc.stdout == "", _report(name, proc)
+
+
+def test_version(results):
+    from torchrotor import __version__
+    _, proc = results["--version"]
+    assert proc.stdout.strip() == f"torchrotor {__version__}", _report("--version", proc)
+
+
+def test_a_rotor_in_the_wrong_units_warns_on_one_line(results):
+    """It still solves (exit 0); each warning is one line naming the file and the field."""
+    _, proc = results["modes warns on GPa"]
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("torchrotor: warning: "), _report("GPa", proc)
+    assert "gpa_rotor.toml: material.youngs_modulus = 190 Pa" in lines[0] and "GPa" in lines[0]
 
 
 @pytest.mark.parametrize("name", [n for n in CASE_NAMES if n.endswith("--json")])

@@ -93,7 +93,7 @@ def test_elements_per_span_may_be_given_per_span(paper_rotor):
     counts = tr.assemble(tr.RotorBatch.stack(paper_rotor)).basis.elements_per_span
     explicit = paper_rotor.with_basis(elements_per_span=list(counts))
     assert explicit.basis.elements_per_span == tuple(counts)
-    a = tr.solve(paper_rotor, rpm=[0.0]).eigenvalues
+    a = tr.solve(paper_rotor, rpm=[0.0], cutoff_hz=None).eigenvalues      # the same mesh, in full
     b = tr.solve(explicit, rpm=[0.0]).eigenvalues
     torch.testing.assert_close(a, b, rtol=1e-12, atol=0.0)
     with pytest.raises(ValueError, match="names 2 spans"):

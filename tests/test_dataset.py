@@ -125,7 +125,7 @@ def test_rows_equal_a_direct_solve_of_the_same_rotor(space_file, reference):
     for i in np.random.default_rng(0).choice(len(df), 4, replace=False):
         row = df.iloc[i]
         rotor = space.rotor_at([row[name] for name in space.parameter_names])
-        modes = tr.solve(rotor, rpm=[row["rpm"]]).lowest(6)
+        modes = tr.solve(rotor, rpm=[row["rpm"]], cutoff_hz=space.cutoff_hz).lowest(6)   # solved as the rows are
         expected = {
             "f{}_hz": modes.shaft_view_hz, "f{}_rot_hz": modes.rotating_hz, "zeta{}": modes.damping_ratio,
             "f{}_disk_plus_hz": modes.disk_view_hz[..., 0], "f{}_disk_minus_hz": modes.disk_view_hz[..., 1],

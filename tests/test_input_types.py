@@ -367,7 +367,9 @@ def surrogate():
     space = DesignSpace.from_dict(table, base_dir=PAPER_ROTOR.parent)
     meta = {"design_space": {**table, "base": PAPER_ROTOR.as_posix()}, "base_rotor": space.base.to_dict(),
             "features": ["rim_radius_inner", "bearing_k", "rpm"], "n_modes": 4}
-    model = FrequencySurrogate(3, 4, hidden=8, layers=1, log_features=[False, True, False])
+    with torch.random.fork_rng():           # its own weights, whatever ran before in this process
+        torch.manual_seed(0)
+        model = FrequencySurrogate(3, 4, hidden=8, layers=1, log_features=[False, True, False])
     return Surrogate(model, meta)
 
 

@@ -48,7 +48,7 @@ def test_disk_dominated_mode_on_a_rigid_shaft_has_the_plate_shape():
 
 
 def test_views_follow_eqs_18_and_21(paper_rotor):
-    rotor = paper_rotor.with_basis(bending=12, shear=4)
+    rotor = paper_rotor.with_basis(family="paper", bending=12, shear=4)
     m = tr.solve(rotor, rpm=[3000.0])
     spin = 50.0
     assert torch.allclose(m.shaft_view_hz, m.rotating_hz + spin, atol=1e-12)
@@ -64,7 +64,7 @@ def test_views_follow_eqs_18_and_21(paper_rotor):
 
 
 def test_damping_ratio_and_log_decrement_agree(paper_rotor):
-    m = tr.solve(paper_rotor.with_basis(bending=12, shear=4), rpm=[0.0]).lowest(10, "forward")
+    m = tr.solve(paper_rotor.with_basis(family="paper", bending=12, shear=4), rpm=[0.0]).lowest(10, "forward")
     zeta, delta = m.damping_ratio, m.log_decrement
     # delta = 2 pi zeta / sqrt(1 - zeta^2) for an underdamped mode
     assert torch.allclose(delta, 2 * torch.pi * zeta / torch.sqrt(1 - zeta**2), rtol=1e-10)
@@ -72,7 +72,7 @@ def test_damping_ratio_and_log_decrement_agree(paper_rotor):
 
 
 def test_strain_energy_fractions_sum_to_one(paper_rotor):
-    m = tr.solve(paper_rotor.with_basis(bending=12, shear=4), rpm=[0.0, 3000.0]).lowest(10, "forward")
+    m = tr.solve(paper_rotor.with_basis(family="paper", bending=12, shear=4), rpm=[0.0, 3000.0]).lowest(10, "forward")
     E = m.strain_energy_fractions()
     assert torch.allclose(E.sum(-1), torch.ones((), dtype=torch.float64), atol=1e-12) and (E >= -1e-12).all()
     assert E.shape[-1] == len(m.part_names) == 3 + 4

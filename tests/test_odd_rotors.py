@@ -383,7 +383,7 @@ def test_a_rotor_too_disparate_for_float64_is_reported(paper_rotor, radius):
     """A last section 1e4 (1e22) m in radius on the paper rotor: legal, every property finite,
     but cond(M) >= 5e18 (4e90) > 1/eps.  (At rest: spun, such a section is refused before any
     work, outside the small-strain model.)"""
-    rotor = paper_rotor.with_basis(bending=8, shear=2, disk=1).with_value("sections[5].outer_radius", radius)
+    rotor = paper_rotor.with_basis(family="paper", bending=8, shear=2, disk=1).with_value("sections[5].outer_radius", radius)
     modes = tr.solve(rotor, rpm=[0.0])
     assert modes.failed.tolist() == [True]
     with pytest.raises(ValueError, match="small-strain"):

@@ -21,14 +21,13 @@ def test_reduced_solve_reproduces_the_full_one_below_the_cutoff(paper_rotor, fam
              else paper_rotor.with_basis(family="local", elements_per_span=2, disk=2))
     system = tr.assemble(tr.RotorBatch.stack(rotor))
     rpm = torch.linspace(0, 3000, 7)
-    full = tr.solve(system, rpm=rpm)
-    reduced = tr.solve(system, rpm=rpm, cutoff_hz=150.0)           # default margin: modes < 8 x cutoff
+    full = tr.solve(system, rpm=rpm, cutoff_hz=None)
+    reduced = tr.solve(system, rpm=rpm, cutoff_hz=150.0)           # default margin: modes < 2 x cutoff
     k = _modes_below(full, 150.0)
     a, b = full.lowest(k), reduced.lowest(k)
     rel = (a.eigenvalues - b.eigenvalues).abs() / a.stationary_eigenvalues.abs()
-    # damped, 0-3000 rpm: measured 4.0e-5 for the local basis with 53 of its 234 coordinates
-    # (the spin-dependent gyroscopic and disk terms need modes well above the cutoff); the
-    # paper basis has only 44, and 8 x 150 Hz with the enrichment spans them all (exact)
+    # damped, 0-3000 rpm: the enrichment (static shapes and each mode's first-order change
+    # with speed) leaves ~1e-6; without the Krylov vectors it was 4.0e-5 at 8 x 150 Hz
     assert rel.max() < 1e-4
     if family == "local":
         assert reduced.n_modes < full.n_modes / 4
@@ -36,16 +35,33 @@ def test_reduced_solve_reproduces_the_full_one_below_the_cutoff(paper_rotor, fam
 
 def test_residual_is_round_off_for_the_full_solve_and_flags_the_reduced_error(paper_system):
     rpm = torch.tensor([0.0, 3000.0])
-    full = tr.solve(paper_system, rpm=rpm)
+    full = tr.solve(paper_system, rpm=rpm, cutoff_hz=None)
     assert full.residual().max() < 1e-13
-    coarse = tr.solve(paper_system, rpm=rpm, cutoff_hz=60.0, margin=1.5)
+    coarse = tr.solve(paper_system, rpm=rpm, cutoff_hz=60.0, margin=1.0)     # too few modes on purpose
     k = _modes_below(full, 60.0)
     err = ((full.lowest(k).eigenvalues - coarse.lowest(k).eigenvalues).abs()
            / full.lowest(k).stationary_eigenvalues.abs())
     res = coarse.lowest(k).residual()
     # a truncated basis is seen by its residual: where the error is large, so is the residual
-    assert res.max() > 1e-6 and err.max() > 1e-6
+    assert res.max() > 1e-6 and err.max() > 1e-3
     assert res[err > 10 * err.median()].min() > 10 * full.residual().max()
+
+
+@pytest.mark.parametrize("cutoff_hz, margin", [(60.0, 1.0), (30.0, 1.0), (60.0, 1.5)])
+def test_reduction_error_estimate_bounds_the_projection_error(paper_system, cutoff_hz, margin):
+    """error_estimate.reduction_errors bounds |lambda_reduced - lambda_full| / |lambda + j Omega|
+    for every mode below the cutoff (measured 2.3-3.3x the true error here, errors 8e-6 to 5e-2);
+    modes past the lowest left-out frequency get no bound (inf), never a small number."""
+    from torchrotor.error_estimate import reduction_errors
+    rpm = torch.tensor([0.0, 3000.0])
+    full = tr.solve(paper_system, rpm=rpm, cutoff_hz=None)
+    red = tr.solve(paper_system, rpm=rpm, cutoff_hz=cutoff_hz, margin=margin)
+    k = _modes_below(full, cutoff_hz)
+    a, b = full.lowest(k), red.lowest(k)
+    err = (a.eigenvalues - b.eigenvalues).abs() / a.stationary_eigenvalues.abs()
+    est = reduction_errors(b.eigenvalues, b._reduced[1], b.omega, b.system, b.reduction)
+    assert (est >= err).all()
+    assert torch.isinf(reduction_errors(red.eigenvalues, red._reduced[1], red.omega, red.system, red.reduction)).any()
 
 
 def test_reduction_is_mass_orthonormal_and_sized_by_the_cutoff(paper_system):

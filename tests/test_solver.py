@@ -60,7 +60,7 @@ def test_near_pinned_timoshenko_beam_converges_slowly_from_above():
 
 @pytest.mark.parametrize("damped", [True, False])
 def test_real_and_complex_forms_agree(paper_rotor, damped):
-    rotor = paper_rotor.with_basis(bending=12, shear=4, disk=2)
+    rotor = paper_rotor.with_basis(family="paper", bending=12, shear=4, disk=2)
     if not damped:
         rotor = rotor.replace(bearings=tuple(b.__class__(b.position, b.k, 0.3 * b.k, 0.0, 0.0) for b in rotor.bearings))
     else:
@@ -83,7 +83,7 @@ def test_real_and_complex_forms_agree(paper_rotor, damped):
 # --- item 4: conservative and damped rotors ---------------------------------------------------
 
 def test_undamped_rotor_has_purely_imaginary_eigenvalues(paper_rotor):
-    rotor = paper_rotor.with_basis(bending=16, shear=6).replace(
+    rotor = paper_rotor.with_basis(family="paper", bending=16, shear=6).replace(
         bearings=tuple(b.__class__(b.position, b.k) for b in paper_rotor.bearings))
     lam = tr.solve(rotor, rpm=torch.linspace(0, 3000, 4)).eigenvalues
     assert (lam.real.abs() <= 1e-9 * lam.abs()).all()
@@ -121,7 +121,7 @@ def test_rigid_rotor_whirl_with_gyroscopics_and_damping(rpm):
 
 @pytest.mark.parametrize("rpm", [500.0, 3000.0])
 def test_free_rotor_keeps_its_tilted_spin_axis_mode(paper_rotor, rpm):
-    rotor = paper_rotor.with_basis(bending=14, shear=5).replace(bearings=())
+    rotor = paper_rotor.with_basis(family="paper", bending=14, shear=5).replace(bearings=())
     omega = rpm * RPM
     lam = tr.solve(rotor, rpm=[rpm]).eigenvalues[0, 0]
     # a rotor spinning about a tilted, displaced fixed axis: lambda = -j Omega in rotating
@@ -155,7 +155,7 @@ def test_disk_on_rigid_shaft_stiffens_like_a_spinning_plate():
 # --- item 8: batches and sweeps equal single solves -----------------------------------------------
 
 def test_batch_and_speed_sweep_equal_one_at_a_time(paper_rotor):
-    base = paper_rotor.with_basis(bending=12, shear=4, disk=2)
+    base = paper_rotor.with_basis(family="paper", bending=12, shear=4, disk=2)
     rotors = [base, base.with_value("disks[0].rim_radius", 1.6), base.with_value("bearings[*].k", 1e9)]
     rpm = torch.tensor([0.0, 1200.0, 3000.0])
     batched = tr.solve(rotors, rpm=rpm)
@@ -169,7 +169,7 @@ def test_batch_and_speed_sweep_equal_one_at_a_time(paper_rotor):
 
 
 def test_a_failing_batch_member_is_reported_and_the_others_still_solve(paper_rotor):
-    rotor = paper_rotor.with_basis(bending=10, shear=3, disk=1)
+    rotor = paper_rotor.with_basis(family="paper", bending=10, shear=3, disk=1)
     system = assemble(tr.RotorBatch.stack([rotor] * 3))
     system.stiffness[1, 0, 0] = float("nan")          # member 1 breaks numerically
     for cutoff in (None, 100.0):
@@ -186,7 +186,7 @@ def test_a_failing_batch_member_is_reported_and_the_others_still_solve(paper_rot
 def test_an_eigensolver_failure_is_isolated_to_its_member(paper_rotor, monkeypatch):
     import importlib
     solve_module = importlib.import_module("torchrotor.solve")
-    rotor = paper_rotor.with_basis(bending=8, shear=2, disk=1)
+    rotor = paper_rotor.with_basis(family="paper", bending=8, shear=2, disk=1)
     system = assemble(tr.RotorBatch.stack([rotor, rotor.with_value("bearings[*].k", 1e9), rotor]))
     bad = solve_module.StateSpace.of(system).member(1).matrix(torch.zeros(1, 1))
     real_eig = solve_module.eig

@@ -13,7 +13,6 @@ moments on the shaft, m_i = g_i . Z_Di (g = pi rho h int Phi_D r^2 dr):
 from __future__ import annotations
 
 import csv
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -27,7 +26,7 @@ from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
 from .modes import Modes
 from .rotor import Rotor
-from .solve import RPM, solve
+from .solve import solve
 
 SHAFT, COUPLED, DISK = 0, 1, 2
 MODE_TYPES = {SHAFT: "shaft-dominating", COUPLED: "shaft-disk coupled", DISK: "disk-dominating"}
@@ -207,10 +206,12 @@ class Campbell:
 
     def _brent(self, k: int, s: int, order: float) -> float:
         ref = self.modes.vectors[0, s, :, self.perm[s, k]]
+        red = self.modes.reduction           # re-solved as the sweep was (the same reduction, cached)
+        solved_as = {"cutoff_hz": None} if red is None else {"cutoff_hz": red.cutoff_hz, "margin": red.margin}
         M = self.system.mass[0]
 
         def branch_hz(rpm: float) -> float:
-            m = solve(self.system, rpm=[rpm])
+            m = solve(self.system, rpm=[rpm], **solved_as)
             f0 = m.shaft_view_hz[0, 0].cpu().numpy()
             t = (rpm - self.rpm[s]) / (self.rpm[s + 1] - self.rpm[s])
             pred = (1 - t) * self.shaft_view_hz[s, k] + t * self.shaft_view_hz[s + 1, k]
@@ -284,7 +285,7 @@ class Campbell:
         return plot_campbell(self, view=view, orders=orders, window_hz=window_hz, path=path, ax=ax)
 
 
-def campbell(rotor: Rotor, rpm, cutoff_hz: float | None = None, chunk: int = 8, progress: bool = False) -> Campbell:
+def campbell(rotor: Rotor, rpm, cutoff_hz: float | str | None = "auto", chunk: int = 8, progress: bool = False) -> Campbell:
     """Sweep `rotor` over `rpm` (rev/min), track the branches and classify the modes.
 
     The speed-independent matrices are built once; speeds are solved in chunks (progress bar
@@ -292,7 +293,8 @@ def campbell(rotor: Rotor, rpm, cutoff_hz: float | None = None, chunk: int = 8, 
     """
     rpm = as_float64_numpy(rpm)
     chunk = integer(chunk, "chunk", 1)
-    cutoff_hz = None if cutoff_hz is None else real(cutoff_hz, "cutoff_hz")
+    cutoff_hz = cutoff_hz if cutoff_hz is None or isinstance(cutoff_hz, str) and cutoff_hz in ("auto", "ceiling") \
+        else real(cutoff_hz, "cutoff_hz")
     if rpm.ndim != 1 or rpm.size < 2 or not np.all(np.isfinite(rpm)) or np.any(np.diff(rpm) <= 0):
         raise ValueError(f"rpm = {rpm.tolist()[:6]}...: need at least two finite, increasing speeds")
     system = assemble(RotorBatch.stack(rotor))
@@ -304,8 +306,12 @@ def campbell(rotor: Rotor, rpm, cutoff_hz: float | None = None, chunk: int = 8, 
         it = tqdm(chunks, desc="campbell", unit="chunk", leave=False)
     for c in it:
         parts.append(solve(system, rpm=torch.as_tensor(c), cutoff_hz=cutoff_hz))
-    modes = Modes(torch.cat([p.eigenvalues for p in parts], 1), torch.cat([p.vectors for p in parts], 1),
-                  torch.cat([p.omega for p in parts], 1), system)
+    lam, om = torch.cat([p.eigenvalues for p in parts], 1), torch.cat([p.omega for p in parts], 1)
+    if parts[0].reduction is not None:      # the same reduction for every chunk: kept unexpanded
+        q = torch.cat([p._reduced[1] for p in parts], 1)
+        modes = Modes(lam, None, om, system, reduction=parts[0].reduction, _reduced=(parts[0]._reduced[0], q))
+    else:
+        modes = Modes(lam, torch.cat([p.vectors for p in parts], 1), om, system)
     perm = track(modes)
     take = lambda a: np.take_along_axis(a[0].cpu().numpy(), perm, axis=1)  # noqa: E731
     f0 = take(modes.shaft_view_hz)

@@ -49,6 +49,10 @@ def _modes(args) -> int:
 
     rotor = _load(args)
     whirl = None if args.whirl == "both" else args.whirl
+    # a chosen basis converges the modes listed: n of one whirl are about 2 n of both
+    shown = args.n if whirl is None else 2 * args.n
+    if rotor.basis.chosen and rotor.basis.max_frequency_hz is None and rotor.basis.modes < shown:
+        rotor = rotor.with_basis(modes=shown)
     modes = solve(rotor, rpm=[args.rpm])
     rows = modes.table(0, 0, n=args.n, whirl=whirl)
     if args.json:
@@ -171,7 +175,7 @@ def _campbell(args) -> int:
     from .campbell import campbell
 
     rotor = _load(args)
-    c = campbell(rotor, args.rpm, cutoff_hz=args.cutoff_hz, progress=not args.no_progress and sys.stderr.isatty())
+    c = campbell(rotor, args.rpm, cutoff_hz="auto" if args.cutoff_hz is None else args.cutoff_hz, progress=not args.no_progress and sys.stderr.isatty())
     out = _outdir(args)
     files = [out / "campbell.csv", out / f"campbell_shaft.{args.format}", out / f"campbell_disk.{args.format}",
              out / "critical_speeds.csv"]
@@ -311,7 +315,10 @@ def _rotor_command(sub, name: str, help: str, run, *, one_speed: bool = True, n:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
     p = ArgumentParser(prog="torchrotor", description=__doc__)
+    p.add_argument("--version", action="version", version=f"torchrotor {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     m = _rotor_command(sub, "modes", "lowest natural frequencies of a rotor at one speed (as the paper's Table 3)",
                        _modes, n=15, shear_scaling=True)
@@ -327,7 +334,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--orders", type=_orders, default=[1.0], help="excitation orders, e.g. 1,2 (default 1)")
     c.add_argument("--window", type=_positive, default=300.0, help="frequency window, Hz (default 300)")
     c.add_argument("--operating", type=_range, default=None, help="operating range MIN:MAX rpm: API 684 margins")
-    c.add_argument("--cutoff-hz", type=_positive, default=None, help="reduced solve on the modes below this, Hz")
+    c.add_argument("--cutoff-hz", type=_positive, default=None,
+                   help="reduced solve on the modes below this, Hz (default: the basis's own ceiling for the"
+                        " default basis, the full problem for a basis named in the rotor file)")
     c.add_argument("--out", default="campbell_out", help="output folder (default campbell_out)")
     c.add_argument("--format", choices=["png", "pdf", "svg"], default="png")
     c.add_argument("--rigid-disks", action="store_true", help="ND = 0")
@@ -352,10 +361,19 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as the CLI's other messages are: one line, no source location."""
+    print(f"torchrotor: warning: {message}", file=sys.stderr)
+
+
 def main(argv=None) -> int:
+    import warnings
+
     args = build_parser().parse_args(argv)
     try:
-        return args.run(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _one_line_warning
+            return args.run(args)
     except BrokenPipeError:            # `torchrotor ... | head`: the reader left, not an error
         import os
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -342,6 +342,15 @@ class DesignSpace:
         counts = refine.elements_per_span(corners, ceiling.expand(len(corners)), rotor.basis.tolerance)
         return rotor.with_basis(elements_per_span=counts)
 
+    @property
+    def cutoff_hz(self) -> float | str | None:
+        """What the rows are solved with (solve's cutoff_hz): [outputs] cutoff_hz if given, else
+        each rotor's reduction at its frequency ceiling if the basis is chosen for a tolerance
+        (the mesh `solved_rotor` fixes is still that choice), else the full problem."""
+        if self.outputs.cutoff_hz is not None:
+            return self.outputs.cutoff_hz
+        return "ceiling" if self.rotor.basis.chosen else None
+
     def _at(self, values: Sequence[float], rotor: Rotor | None = None) -> Rotor:
         """`rotor` (default: the base with [basis] applied) with the parameters set to `values`."""
         rotor = self.rotor if rotor is None else rotor
@@ -431,7 +440,7 @@ class DesignSpace:
                 raise RotorValidationError("speed.rpm_high", self.speed.rpm_high,
                                            f"at the {'corner' if full else 'point'} ({at()}): {err}",
                                            source=self.source) from None
-        modes = solve(self.solved_rotor, rpm=[self.speed.rpm_high], cutoff_hz=self.outputs.cutoff_hz)
+        modes = solve(self.solved_rotor, rpm=[self.speed.rpm_high], cutoff_hz=self.cutoff_hz)
         if modes.n_modes < self.outputs.modes:
             raise RotorValidationError("outputs.modes", self.outputs.modes,
                                        f"the solve gives only {modes.n_modes} modes with this basis",
@@ -441,11 +450,17 @@ class DesignSpace:
         """What a worker needs to rebuild this space (plain JSON types)."""
         table = dict(self.table or {})
         table["sampling"] = asdict(self.sampling)
-        return {"design_space": table, "base_rotor": self.base.to_dict()}
+        # the mesh the whole box is solved on, chosen once here (it builds every corner)
+        counts = self.solved_rotor.basis.elements_per_span
+        return {"design_space": table, "base_rotor": self.base.to_dict(),
+                "elements_per_span": list(counts) if isinstance(counts, tuple) else counts}
 
     @classmethod
     def from_worker_dict(cls, data: Mapping[str, Any]) -> DesignSpace:
-        return cls.from_dict(data["design_space"], base=Rotor.from_dict(data["base_rotor"]))
+        space = cls.from_dict(data["design_space"], base=Rotor.from_dict(data["base_rotor"]))
+        if space.rotor.basis.chosen and data.get("elements_per_span") is not None:
+            space.__dict__["solved_rotor"] = space.rotor.with_basis(elements_per_span=data["elements_per_span"])
+        return space
 
 
 # --- solving one shard ---------------------------------------------------------------------------
@@ -466,7 +481,7 @@ def _solve_geometries(space: DesignSpace, rotors: list[Rotor], samples: list[int
     if injected:
         raise RuntimeError(f"injected failure of sample {min(injected)} (test hook)")
     out = space.outputs
-    solved = solve(rotors, rpm=torch.as_tensor(space.speed.rpm), cutoff_hz=out.cutoff_hz)
+    solved = solve(rotors, rpm=torch.as_tensor(space.speed.rpm), cutoff_hz=space.cutoff_hz)
     modes = solved.lowest(out.modes)
     result = {"f{k}_hz": modes.shaft_view_hz, "whirl{k}": modes.whirl, "zeta{k}": modes.damping_ratio,
               "type{k}": _mode_types(modes), "error_estimate": modes.error_estimate().amax(-1)}
@@ -660,7 +675,7 @@ def _head(space: DesignSpace, n_samples: int, shard_size: int) -> dict[str, Any]
         "n_shards": math.ceil(n_samples / shard_size),
         "basis": asdict(space.solved_rotor.basis),
         "speeds_rpm": space.speed.rpm.tolist(),
-        "outputs": {"modes": out.modes, "cutoff_hz": out.cutoff_hz, "views": list(out.views)},
+        "outputs": {"modes": out.modes, "cutoff_hz": space.cutoff_hz, "views": list(out.views)},
         "mode_types": {"values": list(MODE_TYPES),
                        "rule": f"shaft if the disks hold < {DISK_SHARE_SHAFT} of the strain energy; disk if they "
                                f"hold >= {DISK_SHARE_DISK} or their moments on the shaft cancel "

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from .basis.disk import disk_modes
+from .basis.disk import disk_blocks
 from .batch import RotorBatch
 
 
@@ -54,8 +54,7 @@ def disk_matrices(batch: RotorBatch, basis, n_disk_modes: int) -> DiskMatrices:
         for b in range(B):
             row = []
             for m in range(M):
-                dm = disk_modes(*(float(c[b, m]) for c in cols), nd)
-                mats = dm.matrices()
+                dm, mats = disk_blocks(*(float(c[b, m]) for c in cols), nd)
                 mass[b, m], elastic[b, m], centrifugal[b, m], moment[b, m] = (
                     mats.mass, mats.elastic, mats.centrifugal, mats.moment)
                 row.append(dm)

@@ -124,3 +124,53 @@ def mode_errors(eigenvalues: torch.Tensor, vectors: torch.Tensor, omega: torch.T
         rigid = stationary <= 1e-7 * stationary.nan_to_num(0.0).amax(-1, keepdim=True)
         out[:, s] = torch.where(rigid, torch.zeros_like(rel), rel)
     return out.clamp_min(ROUND_OFF)
+
+
+def reduction_errors(eigenvalues: torch.Tensor, coordinates: torch.Tensor, omega: torch.Tensor,
+                     system: SystemMatrices, reduction) -> torch.Tensor:
+    """Relative error (B, S, m) of modes solved on a ModalReduction P, against the full V;
+    coordinates: the modes' reduced coordinates y (B, S, r, m) on `reduction.basis` (any scale).
+
+    The projected eigenpair (lambda, z = P y) leaves the residual r = T(lambda) z, with
+    P^T r = 0: r lies on the undamped modes psi_k (k > m) the reduction left out, r = sum_k
+    c_k M psi_k.  The first-order step to V's eigenvalue is delta = r^T T_cc^-1 r / (z^T
+    T'(lambda) z) with T_cc ~ diag(w_k^2 + lambda^2) on those modes, so
+
+        |delta| <= sum_k |c_k|^2 / (w_k^2 - |lambda|^2) / |z^T T' z|
+                <= F r^H (K_r + s^2 M)^-1 r / |z^T T' z|,   F = (w_x^2 + s^2) / (w_x^2 - |lambda|^2)
+
+    with s the reduction's shift and w_x the lowest undamped frequency left out (F is largest
+    there).  A mode at or past w_x is not resolved: its estimate is infinite.
+    """
+    M = system.mass
+    Kr = system.stiffness.real
+    s2 = ((2 * torch.pi * reduction.shift_hz.to(M.device)) ** 2)[:, None, None]
+    L, info = torch.linalg.cholesky_ex(0.5 * (Kr + Kr.transpose(-1, -2)) + s2 * M)
+    wx2 = ((2 * torch.pi * reduction.excluded_hz.to(M.device)) ** 2)[:, None]         # (B, 1)
+    P = reduction.basis.to(torch.complex128)
+    # the speed-split matrices applied to the basis once: (B, N, r) each
+    MP, C0P, C1P, K0P, K1P, K2P = (X.to(torch.complex128) @ P for X in (
+        M, system.damping, system.gyroscopic, system.stiffness, system.stiffness_1, system.stiffness_2))
+    B, S, _, m = coordinates.shape
+    out = torch.empty(B, S, m, dtype=torch.float64, device=coordinates.device)
+    for s in range(S):
+        om = omega[:, s].to(torch.complex128)[:, None, None]
+        y = coordinates[:, s]                                                # (B, r, m)
+        lam = eigenvalues[:, s, None, :]
+        Mz, Cz = MP @ y, C0P @ y + om * (C1P @ y)
+        r = lam**2 * Mz + lam * Cz + (K0P @ y + om * (K1P @ y) + om**2 * (K2P @ y))
+        x = torch.complex(torch.cholesky_solve(r.real, L), torch.cholesky_solve(r.imag, L))
+        energy = (r.conj() * x).sum(-2).real                                 # (B, m), >= 0
+        slope = ((P @ y) * (2 * lam * Mz + Cz)).sum(-2).abs()
+        lam2 = eigenvalues[:, s].abs() ** 2
+        factor = torch.where(lam2 < wx2, (wx2 + s2[:, 0]) / (wx2 - lam2).clamp_min(1e-300),
+                             torch.full_like(lam2, float("inf")))
+        factor = torch.where(torch.isinf(wx2), torch.ones_like(factor), factor)   # nothing left out
+        stationary = (eigenvalues[:, s] + 1j * omega[:, s, None]).abs()
+        rel = SAFETY * factor * energy / slope.clamp_min(1e-300) / stationary.clamp_min(1e-300)
+        rigid = stationary <= 1e-7 * stationary.nan_to_num(0.0).amax(-1, keepdim=True)
+        out[:, s] = torch.where(rigid, torch.zeros_like(rel), rel)
+    bad = info != 0
+    if bool(bad.any()):       # no positive definite shifted stiffness: no bound
+        out[bad] = float("inf")
+    return out

@@ -28,6 +28,13 @@ def _whirl(f0: torch.Tensor) -> torch.Tensor:
     return torch.sign(torch.where(f0.abs() <= ZERO_TOL * scale, 0.0, f0))
 
 
+def _unit_phase_fixed(Z: torch.Tensor) -> torch.Tensor:
+    """Each column of Z (..., N, m) at unit norm, its largest coordinate real and positive."""
+    Z = Z / torch.linalg.vector_norm(Z, dim=-2, keepdim=True)
+    big = torch.gather(Z, -2, Z.abs().argmax(dim=-2, keepdim=True))
+    return Z * (big.conj() / big.abs())
+
+
 def sort_order(lam: torch.Tensor, omega: torch.Tensor) -> torch.Tensor:
     """The order of the modes (B, S, m): by |shaft-view frequency|, backward before forward."""
     f0 = (lam.imag + omega[..., None]) / TWO_PI
@@ -42,10 +49,23 @@ class Modes:
     module docstring); every per-mode property has shape (B, S, n_modes)."""
 
     eigenvalues: torch.Tensor   # (B, S, m) complex, rotating frame, 1/s
-    vectors: torch.Tensor       # (B, S, N, m) complex generalised coordinates Z of each mode
+    _vectors: torch.Tensor | None  # (B, S, N, m) generalised coordinates Z (None: not expanded yet)
     omega: torch.Tensor         # (B, S) spin speed, rad/s
     system: object              # SystemMatrices they came from
     failure_reasons: tuple = ()  # per member: None, or why its solve failed (its results are NaN)
+    reduction: object = None     # the ModalReduction they were solved on (None: the full problem)
+    #: a reduced solve's (P (B, N, r), q (B, S, r, m)): Z = P q, expanded on first use of `vectors`
+    #: (a dataset keeps 20 of ~90 modes: only those are expanded)
+    _reduced: tuple | None = None
+
+    @property
+    def vectors(self) -> torch.Tensor:
+        """(B, S, N, m) complex generalised coordinates Z of each mode: unit norm, the largest
+        coordinate real and positive (a reproducible phase)."""
+        if self._vectors is None:
+            P, q = self._reduced
+            self._vectors = _unit_phase_fixed(torch.einsum("bnr,bsrm->bsnm", P.to(q.dtype), q))
+        return self._vectors
 
     @property
     def failed(self) -> torch.Tensor:
@@ -55,16 +75,16 @@ class Modes:
         return torch.tensor([r is not None for r in reasons], device=self.eigenvalues.device)
 
     @classmethod
-    def from_eig(cls, lam, Z, omega, system) -> "Modes":
-        """From eigenvalues (B, S, m) and coordinates (B, S, N, m): normalised, phase-fixed, sorted."""
-        # unit norm, largest coordinate real and positive: a reproducible phase
-        Z = Z / torch.linalg.vector_norm(Z, dim=-2, keepdim=True)
-        big = torch.gather(Z, -2, Z.abs().argmax(dim=-2, keepdim=True))
-        Z = Z * (big.conj() / big.abs())
+    def from_eig(cls, lam, Z, omega, system, reduced_basis: torch.Tensor | None = None) -> "Modes":
+        """From eigenvalues (B, S, m) and coordinates (B, S, N, m): normalised, phase-fixed,
+        sorted.  With reduced_basis P (B, N, r), Z holds reduced coordinates q (B, S, r, m) and
+        the full ones, P q, are made only when asked for."""
         order = sort_order(lam, omega)
         lam = torch.gather(lam, -1, order)
         Z = torch.gather(Z, -1, order[..., None, :].expand_as(Z))
-        return cls(lam, Z, omega, system)
+        if reduced_basis is not None:
+            return cls(lam, None, omega, system, _reduced=(reduced_basis, Z))
+        return cls(lam, _unit_phase_fixed(Z), omega, system)
 
     # -- selection -------------------------------------------------------------------------
     @property
@@ -81,8 +101,11 @@ class Modes:
         if index.dim() == 1:
             index = index.expand(*self.eigenvalues.shape[:2], -1)
         lam = torch.gather(self.eigenvalues, -1, index)
-        Z = torch.gather(self.vectors, -1, index[..., None, :].expand(*self.vectors.shape[:-1], -1))
-        return Modes(lam, Z, self.omega, self.system, self.failure_reasons)
+        take = lambda V: torch.gather(V, -1, index[..., None, :].expand(*V.shape[:-1], -1))  # noqa: E731
+        if self._vectors is None:
+            P, q = self._reduced
+            return Modes(lam, None, self.omega, self.system, self.failure_reasons, self.reduction, (P, take(q)))
+        return Modes(lam, take(self._vectors), self.omega, self.system, self.failure_reasons, self.reduction)
 
     def lowest(self, n: int, whirl: str | None = None) -> "Modes":
         """The n lowest modes by |shaft-view frequency|; whirl='forward'/'backward' keeps one kind.
@@ -286,6 +309,7 @@ class Modes:
         if b.family == "local":
             out.update(elements_per_span=list(sysm.basis.elements_per_span), chosen=b.chosen,
                        tolerance=b.tolerance, modes=b.modes, max_frequency_hz=b.max_frequency_hz)
+        out["reduced_to"] = None if self.reduction is None else self.reduction.sizes.tolist()
         return out
 
     def basis_summary(self, error_estimate: float | None = None) -> str:
@@ -301,17 +325,24 @@ class Modes:
             how = f", chosen for {b.tolerance:g}" if b.chosen else ""
             head = f"local basis, {mesh} elements per span{how}{disks}"
         line = f"basis: {head}, {L.n} complex DOF"
+        if self.reduction is not None:
+            sizes = self.reduction.sizes
+            lo, hi = int(sizes.min()), int(sizes.max())
+            line += f", solved on its reduction to {lo if lo == hi else f'{lo}-{hi}'} functions"
         if error_estimate is not None:
             line += f"; error estimate of these modes <= {error_estimate:.1e} (relative)"
         return line
 
     def error_estimate(self) -> torch.Tensor:
-        """Relative error of each mode's frequency against the continuum model (B, S, m): an
-        a-posteriori bound from one hierarchical refinement of the basis (error_estimate.py).
-        It covers the basis (shaft functions and plate modes); for a reduced solve
-        (`cutoff_hz`) see also `residual()`."""
-        from .error_estimate import mode_errors
-        return mode_errors(self.eigenvalues, self.vectors, self.omega, self.system)
+        """Relative error of each mode's eigenvalue against the continuum model (B, S, m): an
+        a-posteriori bound from one hierarchical refinement of the basis (shaft functions and
+        plate modes), plus, for a reduced solve, the projection's own error from its residual
+        (error_estimate.py)."""
+        from .error_estimate import mode_errors, reduction_errors
+        est = mode_errors(self.eigenvalues, self.vectors, self.omega, self.system)
+        if self.reduction is not None:
+            est = est + reduction_errors(self.eigenvalues, self._reduced[1], self.omega, self.system, self.reduction)
+        return est
 
     def residual(self) -> torch.Tensor:
         """Backward error of each mode in the full eq. (17), (B, S, m):

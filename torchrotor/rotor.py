@@ -20,6 +20,7 @@ from typing import Any, NamedTuple
 import tomli_w
 
 from ._inputs import FLOAT32_ROUNDING, is_integer, is_number, snap, to_float, to_int
+from .plausibility import warn_units
 
 __all__ = [
     "Basis",
@@ -693,11 +694,13 @@ class Rotor:
         with open(path, "rb") as file:
             raw = file.read()
         try:
-            return cls.from_toml_string(raw.decode("utf-8-sig"))  # a byte-order mark is tolerated
+            rotor = cls.from_toml_string(raw.decode("utf-8-sig"))  # a byte-order mark is tolerated
         except UnicodeDecodeError as err:
             raise RotorValidationError("", NO_VALUE, f"not valid TOML ({err})", source=os.fspath(path)) from None
         except RotorValidationError as err:
             raise err.in_file(path) from None
+        warn_units(rotor, os.fspath(path))          # numbers that look like mm, GPa or g/cm^3
+        return rotor
 
 
 # --- dict conversion and paths ----------------------------------------------------------------------

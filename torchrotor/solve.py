@@ -4,12 +4,16 @@ Full solve.  With M = L L^T (Cholesky) and Z = L^{-T} y the system becomes
 y'' + C~ y' + K~ y = 0, and d/dt [y; y'] = [[0, I], [-K~, -C~]] [y; y'], whose eigenvalues
 are those of eq. (17) (rotating frame) and whose eigenvectors' upper halves give Z.
 
-Reduced solve (`cutoff_hz=`).  Project eq. (17) onto the lowest m modes Psi of the undamped,
-non-rotating system (K_r Psi = M Psi diag(w^2), real symmetric: batched eigh), m = every mode
-below `margin * cutoff_hz`.  Psi^T M Psi = I, and the small complex problem with
-Psi^T C(Omega) Psi and Psi^T K(Omega) Psi is solved at every speed with the same Psi (it does
-not depend on speed).  Each rotor of a batch gets its own Psi (its own m), so its result does not depend on
-the other rotors.  `Modes.residual()` says how well each mode solves the full problem.
+Reduced solve (`cutoff_hz=`, by default for the local basis).  Project eq. (17) onto the
+lowest m modes Psi of the undamped, non-rotating system (K_r Psi = M Psi diag(w^2), real
+symmetric: batched eigh), m = every mode below `margin * cutoff_hz`, enriched with static
+shapes under bearing forces and disk moments and with each mode's first-order change with
+speed (Krylov vectors of the gyroscopic and spin-stiffening matrices), re-diagonalised.
+Psi^T M Psi = I, and the small complex problem with Psi^T C(Omega) Psi and Psi^T K(Omega) Psi
+is solved at every speed with the same Psi (it does not depend on speed).  Each rotor of a
+batch gets its own Psi (its own m), so its result does not depend on the other rotors.
+`Modes.error_estimate()` bounds the projection's error with the discretisation's, and
+`Modes.residual()` says how well each mode solves the full problem.
 
 Either way the matrices that do not depend on speed are transformed once per geometry.
 """
@@ -17,6 +21,7 @@ from __future__ import annotations
 
 import os
 import threading
+import warnings
 from concurrent.futures import ThreadPoolExecutor
 from typing import Sequence
 
@@ -26,6 +31,7 @@ import torch
 from .assembly import SystemMatrices, _speeds, assemble
 from .batch import RotorBatch
 from .modes import Modes
+from .plausibility import BURST_STRAIN, SpinStrainWarning
 from .rotor import Rotor
 
 RPM = 2 * torch.pi / 60.0
@@ -82,42 +88,49 @@ class StateSpace:
 
 
 class ModalReduction:
-    """The lowest undamped, non-rotating modes of each rotor of a SystemMatrices.
+    """The lowest undamped, non-rotating modes of each rotor of a SystemMatrices, enriched.
 
     The reference problem is M psi w^2 = K_r psi with K_r the real part of K0 (shaft, disks,
     direct bearing stiffness; cross-coupling and damping are left to the projected problem).
-    The modes below margin * cutoff_hz are enriched (enrich=True) with static shapes under
-    bearing forces and disk moments and with the disk coordinates, then re-diagonalised on
-    that subspace (Rayleigh-Ritz).
+    The modes below margin * cutoff_hz are enriched (enrich=True) with what they miss, then
+    re-diagonalised on that subspace (Rayleigh-Ritz); see `_enrichment`.
+
+    cutoff_hz: a frequency, one per member (B,), or "ceiling": each member's own frequency
+    ceiling (`refine.ceiling_from_frequencies`: the basis's `max_frequency_hz`, or 1.5 x the
+    frequency of its (modes / 2)-th undamped mode).
 
     Each member gets its own basis (its own mode count), so its result does not depend on
     which rotors share its batch; members whose bases have the same size are solved together
     (`groups`: (members, shapes (g, N, r) M-orthonormal, natural_hz (g, r))).  Members not in
     `members` (failed ones, whose results are discarded) get the min_modes lowest modes.
+    `shift_hz` (B,) and `excluded_hz` (B,), the lowest undamped frequency left out (inf if
+    none), bound the error of the projection (error_estimate.reduction_errors).
     """
 
-    def __init__(self, system: SystemMatrices, cutoff_hz: float, margin: float = 8.0, min_modes: int = 4,
+    def __init__(self, system: SystemMatrices, cutoff_hz="ceiling", margin: float = 2.0, min_modes: int = 4,
                  enrich: bool = True, members: torch.Tensor | None = None):
-        if not cutoff_hz > 0:
-            raise ValueError(f"cutoff_hz = {cutoff_hz}: must be a positive frequency")
         M = system.mass
         Kr = system.stiffness.real
         Kr = 0.5 * (Kr + Kr.transpose(-1, -2))
         hz, all_shapes = _generalized_eigh(Kr, M)
         B, n = M.shape[0], M.shape[-1]
         counted = torch.ones(B, dtype=torch.bool) if members is None else members.cpu()
-        counts = ((hz < margin * cutoff_hz).sum(-1).cpu().clamp_min(min_modes).clamp_max(n)
+        cutoff = self._cutoffs(system, cutoff_hz, hz, counted)
+        counts = ((hz.cpu() < margin * cutoff[:, None]).sum(-1).clamp_min(min_modes).clamp_max(n)
                   .where(counted, torch.tensor(min(min_modes, n))))
-        extra = self._enrichment(system, Kr, cutoff_hz) if enrich else None
+        static = self._static_shapes(system, Kr, cutoff) if enrich else None
+        shifted = _spd_solver(Kr + ((2 * torch.pi * cutoff.to(M.device)) ** 2)[:, None, None] * M)
         per_member = []
         for b in range(B):
             m = int(counts[b])
             shapes, f = all_shapes[b, :, :m], hz[b, :m]
-            if extra is not None and bool(counted[b]) and m < n:
+            if enrich and bool(counted[b]) and m < n:
+                low = shapes[:, : max(1, int((f < cutoff[b]).sum()))]     # the modes to be trusted
+                extra = torch.cat([static[b], self._krylov(system, low, shifted, b)], dim=-1)
                 if m + extra.shape[-1] >= n:
                     shapes, f = all_shapes[b], hz[b]    # the enriched basis would span everything
                 else:
-                    Q = _m_orthonormal(torch.cat([shapes, extra[b]], dim=-1)[None], M[b:b + 1])
+                    Q = _m_orthonormal(torch.cat([shapes, extra], dim=-1)[None], M[b:b + 1])
                     f, V = _generalized_eigh(Q.transpose(-1, -2) @ Kr[b] @ Q, Q.transpose(-1, -2) @ M[b] @ Q)
                     shapes, f = (Q @ V)[0], f[0]
             per_member.append((shapes, f))
@@ -131,68 +144,120 @@ class ModalReduction:
         self.n_modes = int(sizes[counted].min()) if bool(counted.any()) else int(sizes.min())
         self.sizes = sizes
         self.cutoff_hz, self.margin = cutoff_hz, margin
+        self.shift_hz = cutoff
+        full = sizes >= n
+        left_out = hz.cpu().gather(1, counts.clamp_max(n - 1)[:, None])[:, 0]
+        self.excluded_hz = torch.where(full, torch.full_like(left_out, float("inf")), left_out)
 
     @staticmethod
-    def _enrichment(system: SystemMatrices, Kr: torch.Tensor, cutoff_hz: float) -> torch.Tensor | None:
-        # Three things the truncated modes miss.  (1) Bearing damping acts at points and needs
-        # the local flexibility there: the (shifted) static deflections under unit bearing
-        # forces.  (2) The disks' gyroscopic moments act on the shaft slope: the same under
-        # unit moments at the disks.  (3) Spin stiffens the disks (K_centrifugal couples their
-        # plate modes): every disk coordinate.
+    def _cutoffs(system: SystemMatrices, cutoff_hz, hz: torch.Tensor, counted: torch.Tensor) -> torch.Tensor:
+        """(B,) cutoff frequencies in Hz, checked."""
+        if isinstance(cutoff_hz, str):
+            if cutoff_hz != "ceiling":
+                raise ValueError(f"cutoff_hz = {cutoff_hz!r}: must be a positive frequency or 'ceiling'")
+            from .basis.refine import ceiling_from_frequencies
+            cutoff = ceiling_from_frequencies(system.batch.basis, hz.cpu())
+            return torch.where(counted & (cutoff > 0), cutoff, torch.ones_like(cutoff))
+        cutoff = torch.as_tensor(cutoff_hz, dtype=torch.float64).cpu().expand(hz.shape[0]).clone()
+        if not bool((cutoff > 0).all()):
+            raise ValueError(f"cutoff_hz = {cutoff_hz}: must be a positive frequency")
+        return cutoff
+
+    @staticmethod
+    def _static_shapes(system: SystemMatrices, Kr: torch.Tensor, cutoff: torch.Tensor) -> torch.Tensor:
+        """(B, N, e): the (shifted) static deflections under unit bearing forces and unit disk
+        moments.  Bearing damping acts at points and needs the local flexibility there; the
+        disks' gyroscopic moments act on the shaft slope there."""
         M = system.mass
         n, ns = M.shape[-1], system.layout.n_shaft
-        solve = _spd_solver(Kr + (2 * torch.pi * cutoff_hz) ** 2 * M)
-        extra = []
+        solve = _spd_solver(Kr + ((2 * torch.pi * cutoff.to(M.device)) ** 2)[:, None, None] * M)
+        loads = []
         if system.batch.n_bearings:
             x_b = system.batch.bearing_position
             phi_b = torch.cat([system.basis.bending(x_b), system.basis.shear(x_b)], dim=1)
-            extra.append(solve(torch.nn.functional.pad(phi_b, (0, 0, 0, n - ns))))
+            loads.append(torch.nn.functional.pad(phi_b, (0, 0, 0, n - ns)))
         if system.batch.n_disks:
             slope = system.basis.bending(system.batch.disk_position, 1)
-            extra.append(solve(torch.nn.functional.pad(slope, (0, 0, 0, n - system.layout.n_bending))))
-        if n > ns:
-            extra.append(torch.eye(n, dtype=M.dtype, device=M.device)[:, ns:].expand(M.shape[0], -1, -1))
-        return torch.cat(extra, dim=-1) if extra else None
+            loads.append(torch.nn.functional.pad(slope, (0, 0, 0, n - system.layout.n_bending)))
+        if not loads:
+            return M.new_zeros(M.shape[0], n, 0)
+        return solve(torch.cat(loads, dim=-1))
+
+    @staticmethod
+    def _krylov(system: SystemMatrices, shapes: torch.Tensor, shifted, b: int) -> torch.Tensor:
+        """(N, 2m): the first-order change of each mode below the cutoff with speed, K_s^-1 X psi
+        for the gyroscopic and Coriolis matrix (Im C1) and the spin-stiffening one (K2): without
+        them a truncated basis misses O(Omega^2) of every frequency (3e-4 at 3600 rpm on the
+        paper rotor at 2 x its ceiling, against 1e-6 with them, docs/local-basis.md)."""
+        G = system.gyroscopic[b].imag
+        K2 = system.stiffness_2[b].real
+        return shifted(torch.cat([G @ shapes, K2 @ shapes], dim=-1), b)
+
+    def projected(self, system: SystemMatrices) -> list[StateSpace]:
+        """Each group's projected eq. (17), P^T (.) P (speed-independent: made once)."""
+        if getattr(self, "_projected", None) is None:
+            self._projected = []
+            for idx, P, _ in self.groups:
+                mats = [_real_congruence(P, getattr(system, f)[idx]) for f in _MATRIX_FIELDS[1:]]
+                eye = torch.eye(P.shape[-1], dtype=torch.float64, device=P.device).expand(len(idx), -1, -1)
+                self._projected.append(StateSpace(eye, *mats, chol=eye))
+        return self._projected
+
+    @property
+    def basis(self) -> torch.Tensor:
+        """(B, N, r_max): every member's M-orthonormal basis, zero columns past its own size."""
+        if getattr(self, "_basis", None) is None:
+            (_, first, _), B = self.groups[0], int(sum(len(idx) for idx, _, _ in self.groups))
+            r = int(self.sizes.max())
+            self._basis = first.new_zeros(B, first.shape[1], r)
+            for idx, shapes, _ in self.groups:
+                self._basis[idx, :, : shapes.shape[-1]] = shapes
+        return self._basis
 
     def solve(self, system: SystemMatrices, omega: torch.Tensor, reasons: list):
-        """Eigenvalues (B, S, 2 n_modes) and full coordinates Z (B, S, N, 2 n_modes) of the
-        projected problems at speeds omega (B, S): each group in one call, each member's
-        modes kept by |shaft-view frequency| up to the common count."""
+        """Eigenvalues (B, S, 2 n_modes) and reduced coordinates q (B, S, r_max, 2 n_modes) on
+        `basis` (Z = basis q) of the projected problems at speeds omega (B, S): each group in
+        one call, each member's modes kept by |shaft-view frequency| up to the common count."""
         from .modes import sort_order
         k = 2 * self.n_modes
-        B, S, N = omega.shape[0], omega.shape[1], system.mass.shape[-1]
+        B, S, r = omega.shape[0], omega.shape[1], int(self.sizes.max())
         lam = torch.full((B, S, k), complex("nan+nanj"), dtype=torch.complex128, device=omega.device)
-        Z = torch.full((B, S, N, k), complex("nan+nanj"), dtype=torch.complex128, device=omega.device)
+        q = torch.zeros((B, S, r, k), dtype=torch.complex128, device=omega.device)
         reasons = list(reasons)
-        for idx, shapes, _ in self.groups:
-            P = shapes.to(torch.complex128)
-            proj = lambda X: P.transpose(-1, -2) @ X[idx].to(torch.complex128) @ P  # noqa: E731
-            eye = torch.eye(P.shape[-1], dtype=torch.float64, device=P.device).expand(len(idx), -1, -1)
-            state = StateSpace(eye, proj(system.damping), proj(system.gyroscopic), proj(system.stiffness),
-                               proj(system.stiffness_1), proj(system.stiffness_2), chol=eye)
+        with one_thread():
+            projected = self.projected(system)
+        for (idx, shapes, _), state in zip(self.groups, projected):
             sub = [reasons[i] for i in idx.tolist()]
             lg, qg, sub = _solve_members(state, omega[idx], sub)
-            for i, r in zip(idx.tolist(), sub):
-                reasons[i] = r
-            zg = torch.einsum("gnm,gsmk->gsnk", P, qg)
+            for i, why in zip(idx.tolist(), sub):
+                reasons[i] = why
             keep = min(k, lg.shape[-1])
             order = sort_order(lg, omega[idx])[..., :keep]
             lam[idx, :, :keep] = torch.gather(lg, -1, order)
-            Z[idx, :, :, :keep] = torch.gather(zg, -1, order[..., None, :].expand(-1, -1, N, -1))
-        return lam, Z, reasons
+            q[idx, :, : qg.shape[-2], :keep] = torch.gather(qg, -1, order[..., None, :].expand(-1, -1, qg.shape[-2], -1))
+        return lam, q, reasons
+
+
+def _real_congruence(P: torch.Tensor, X: torch.Tensor) -> torch.Tensor:
+    """P^T X P (complex) for a real P: two real products for a complex X."""
+    part = lambda A: P.transpose(-1, -2) @ A @ P  # noqa: E731
+    return torch.complex(part(X.real), part(X.imag)) if X.is_complex() else part(X).to(torch.complex128)
 
 
 def _spd_solver(A: torch.Tensor):
-    """X -> A^{-1} X for a batch of symmetric positive definite A, by Cholesky.  (Not a batched
-    LU, torch.linalg.solve: on the CPU it can hang once torch.set_num_threads has been called,
-    pytorch/pytorch#141358.)  A member that is not positive definite is solved on its own."""
+    """(X, b=None) -> A^{-1} X for a batch of symmetric positive definite A (X (B, N, k)), or
+    for member b alone (X (N, k)), by Cholesky.  (Not a batched LU, torch.linalg.solve: on the
+    CPU it can hang once torch.set_num_threads has been called, pytorch/pytorch#141358.)  A
+    member that is not positive definite is solved on its own."""
     L, info = torch.linalg.cholesky_ex(A)
     bad = [b for b, i in enumerate(info.tolist()) if i != 0]
 
-    def solve(X: torch.Tensor) -> torch.Tensor:
+    def solve(X: torch.Tensor, b: int | None = None) -> torch.Tensor:
+        if b is not None:
+            return torch.linalg.solve(A[b], X) if b in bad else torch.cholesky_solve(X, L[b])
         out = torch.cholesky_solve(X, L)
-        for b in bad:
-            out[b] = torch.linalg.solve(A[b], X[b])     # one matrix: no batched LU
+        for i in bad:
+            out[i] = torch.linalg.solve(A[i], X[i])     # one matrix: no batched LU
         return out
     return solve
 
@@ -212,7 +277,8 @@ def undamped_frequencies_hz(system: SystemMatrices) -> torch.Tensor:
     direct bearing stiffness (the real part of K0): the reference problem of the reduction."""
     (M, _, _, K0, _, _), reasons = _screen(system)       # a failing member gets M = I, K = 0: NaN here
     Kr = K0.real
-    hz = _generalized_eigh(0.5 * (Kr + Kr.transpose(-1, -2)), M)[0]
+    with one_thread():
+        hz = _generalized_eigh(0.5 * (Kr + Kr.transpose(-1, -2)), M)[0]
     bad = torch.tensor([r is not None for r in reasons], device=hz.device)
     return torch.where(bad[:, None], torch.full_like(hz, float("nan")), hz)
 
@@ -231,6 +297,19 @@ def _m_orthonormal(Q: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
     return Q
 
 
+def one_thread():
+    """A context with one OpenMP thread in this thread, for the small dense factorisations
+    (eigh, Cholesky) of one or a few matrices: on a small or busy machine a multi-threaded
+    LAPACK call there is many times slower than a one-thread one (issue 11: 23 ms against 7 ms
+    for a 234 x 234 eigh beside one busy process; 0.17 s against 2 ms right after an eig sweep,
+    whose spinning OpenMP threads it competes with)."""
+    global _CONTROLLER
+    if _CONTROLLER is None:            # finding the libraries reads /proc/self/maps: once
+        _CONTROLLER = threadpoolctl.ThreadpoolController()
+    return _CONTROLLER.limit(limits=1, user_api="openmp")
+
+
+_CONTROLLER: threadpoolctl.ThreadpoolController | None = None
 _POOL: ThreadPoolExecutor | None = None
 _POOL_LOCK = threading.Lock()
 
@@ -257,8 +336,11 @@ def eig(A: torch.Tensor, workers: int | None = None):
     """
     workers = workers or _workers()
     flat = A.reshape(-1, *A.shape[-2:])
-    if A.device.type != "cpu" or workers == 1 or flat.shape[0] < 2:
+    if A.device.type != "cpu":
         return torch.linalg.eig(A)
+    if workers == 1 or flat.shape[0] < 2:
+        with one_thread():                  # geev is sequential: a thread team only spins
+            return torch.linalg.eig(A)
     global _POOL
     with _POOL_LOCK:
         if _POOL is None or _POOL._max_workers < workers:
@@ -285,52 +367,85 @@ def speeds_rad_s(rpm=None, omega=None) -> torch.Tensor:
 
 
 def solve(rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices, rpm=None, omega=None,
-          cutoff_hz: float | None = None, margin: float = 8.0, device="cpu") -> Modes:
+          cutoff_hz: float | str | None = "auto", margin: float = 2.0, device="cpu") -> Modes:
     """Natural modes of one rotor, a list of rotors of one layout, or a RotorBatch,
     at every speed given (rpm in rev/min, or omega in rad/s; shape (S,) or (B, S)).
 
-    cutoff_hz: solve the reduced problem on the undamped non-rotating modes below
-    margin * cutoff_hz instead of the full one; trust the modes below cutoff_hz
-    (check `Modes.residual()`).
+    cutoff_hz: a frequency: the reduced problem on the undamped non-rotating modes below
+    margin * cutoff_hz, enriched (ModalReduction), trusted below cutoff_hz; "ceiling": the
+    same at each rotor's frequency ceiling (the frequency its basis converges to); None: the
+    full problem; "auto" (default): "ceiling" for a local basis whose mesh is chosen for a
+    tolerance (the default basis), None for a basis named explicitly.
+    `Modes.error_estimate()` includes the reduction's error, `Modes.residual()` its backward error.
     """
     batch = rotors.batch if isinstance(rotors, SystemMatrices) else _as_batch(rotors, device)
     om = _speeds(speeds_rad_s(rpm, omega), len(batch), batch.device)     # checked before any work
     _check_small_strain(batch, om)
-    if cutoff_hz is not None and not cutoff_hz > 0:
-        raise ValueError(f"cutoff_hz = {cutoff_hz}: must be a positive frequency")
+    if isinstance(cutoff_hz, str) and cutoff_hz == "auto":
+        cutoff_hz = "ceiling" if batch.basis.chosen else None
+    elif isinstance(cutoff_hz, str) and cutoff_hz != "ceiling" or (
+            not isinstance(cutoff_hz, str) and cutoff_hz is not None and not cutoff_hz > 0):
+        raise ValueError(f"cutoff_hz = {cutoff_hz!r}: must be a positive frequency, 'auto', 'ceiling' or None")
+    if not margin >= 1:
+        raise ValueError(f"margin = {margin!r}: must be at least 1 (modes below margin x cutoff_hz)")
     system = rotors if isinstance(rotors, SystemMatrices) else assemble(batch)
     matrices, reasons = _screen(system)
+    reduction = None
     if cutoff_hz is None:
         lam, Z, reasons = _solve_members(StateSpace(*matrices), om, reasons)
     else:
         work = system if not any(reasons) else _replace_matrices(system, matrices)
-        ok = torch.tensor([r is None for r in reasons], device=om.device)
-        reduction = ModalReduction(work, cutoff_hz, margin, members=ok)
+        reduction = _reduction(work, cutoff_hz, margin, reasons)
         lam, Z, reasons = reduction.solve(work, om, reasons)
-    modes = Modes.from_eig(lam, Z, om, system)
+    modes = Modes.from_eig(lam, Z, om, system, None if reduction is None else reduction.basis)
     modes.failure_reasons = tuple(reasons)
+    modes.reduction = reduction
     return modes
 
 
-MAX_SPIN_STRAIN = 1.0   # rho (Omega r)^2 / E at the largest radius: real rotors burst near 0.01
+def _reduction(system: SystemMatrices, cutoff_hz, margin: float, reasons: list) -> ModalReduction:
+    """The system's reduction, built once per (cutoff, margin, failing members): a sweep's
+    chunks and a critical speed's re-solves reuse it."""
+    ok = torch.tensor([r is None for r in reasons], device=system.mass.device)
+    def build() -> ModalReduction:
+        # one OpenMP thread: the same bits whatever the caller's thread count (a Dask worker
+        # has one, this process two)
+        with one_thread():
+            return ModalReduction(system, cutoff_hz, margin, members=ok)
+    if not isinstance(cutoff_hz, (str, int, float)):
+        return build()
+    cache = system.__dict__.setdefault("_reductions", {})
+    key = (cutoff_hz, float(margin), tuple(ok.tolist()))
+    if key not in cache:
+        cache[key] = build()
+    return cache[key]
+
+
+MAX_SPIN_STRAIN = 1.0   # rho (Omega r)^2 / E at the largest radius: the small-strain model's hard limit
 
 
 def _check_small_strain(batch: RotorBatch, om: torch.Tensor) -> None:
     """The model is linear elastic with small centrifugal strains, ~ rho (Omega r)^2 / E: refuse
     speeds at which the rim of a disk or of the shaft would strain by more than MAX_SPIN_STRAIN
-    (at 1e30 rpm the solver returned 1e27 Hz with no complaint)."""
+    (at 1e30 rpm the solver returned 1e27 Hz with no complaint), and warn past BURST_STRAIN,
+    where real rotors burst.  Both name the worst part."""
     w2 = om.abs().amax(-1) ** 2                                                    # (B,)
     parts = [("sections", batch.section_density * batch.section_outer**2 / batch.section_youngs)]
     if batch.n_disks:
         parts.append(("disks", batch.disk_density * batch.disk_rim**2 / batch.disk_youngs))
-    for name, per_w2 in parts:
-        strain = w2[:, None] * per_w2
-        if bool((strain > MAX_SPIN_STRAIN).any()):
-            b, i = divmod(int(strain.argmax()), strain.shape[1])
-            rpm = float(om[b].abs().max()) / RPM
-            raise ValueError(f"speed {rpm:.6g} rpm: {name}[{i}] would strain by rho (Omega r)^2 / E = "
-                             f"{float(strain[b, i]):.3g} at its outer radius, outside the small-strain model"
-                             f" (at most {MAX_SPIN_STRAIN:g}; real rotors burst near 0.01)")
+    worst = max(((float(s.max()), name, divmod(int(s.argmax()), s.shape[1]))
+                 for name, s in ((n, w2[:, None] * p) for n, p in parts)), key=lambda t: t[0])
+    strain, name, (b, i) = worst
+    if not strain > BURST_STRAIN:
+        return
+    rpm = float(om[b].abs().max()) / RPM
+    where = f"speed {rpm:.6g} rpm: {name}[{i}]" + (f" of rotor {b}" if len(batch) > 1 else "")
+    what = f"would strain by rho (Omega r)^2 / E = {strain:.3g} at its outer radius"
+    if strain > MAX_SPIN_STRAIN:
+        raise ValueError(f"{where} {what}, outside the small-strain model (at most {MAX_SPIN_STRAIN:g};"
+                         f" real rotors burst near {BURST_STRAIN:g})")
+    warnings.warn(f"{where} {what}: real rotors burst near {BURST_STRAIN:g} (the model allows up to "
+                  f"{MAX_SPIN_STRAIN:g})", SpinStrainWarning, stacklevel=3)
 
 
 MAX_MASS_CONDITION = 1e13   # real rotors measured at 1e6..1e9
@@ -342,6 +457,14 @@ def _screen(system: SystemMatrices):
     """Members whose matrices are not finite or whose mass matrix is not positive definite
     are reported (reason per member, None if fine) and replaced by a harmless placeholder
     (M = I, the rest 0), so that the rest of the batch still solves."""
+    cached = system.__dict__.get("_screened")
+    if cached is None:                      # a sweep's chunks and a root search re-solve one system
+        cached = system.__dict__["_screened"] = _screen_matrices(system)
+    matrices, reasons = cached
+    return matrices, list(reasons)          # the solve adds its own failures to its copy
+
+
+def _screen_matrices(system: SystemMatrices):
     mats = [getattr(system, f) for f in _MATRIX_FIELDS]
     finite = torch.stack([torch.isfinite(m).flatten(1).all(1) for m in mats]).all(0)
     eye = torch.eye(system.mass.shape[-1], dtype=system.mass.dtype, device=system.mass.device)
@@ -349,7 +472,8 @@ def _screen(system: SystemMatrices):
     # Jacobi-scaled (units differ between shaft and disk coordinates; that scaling is
     # harmless), its condition number: past ~1e13 float64 keeps no digits of the eigenvalues
     s = M.diagonal(dim1=-2, dim2=-1).abs().clamp_min(1e-300).rsqrt()
-    w = torch.linalg.eigvalsh(M * s[:, :, None] * s[:, None, :])
+    with one_thread():
+        w = torch.linalg.eigvalsh(M * s[:, :, None] * s[:, None, :])
     info = (w[:, 0] <= 0).to(torch.int64)
     cond_bound = w[:, -1] / w[:, 0].clamp_min(1e-300)
     reasons = []

@@ -16,10 +16,12 @@ the 4x4 boundary-condition system well conditioned for any number of nodal circl
 from __future__ import annotations
 
 import functools
+import math
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
+from scipy.optimize.elementwise import find_root
 from scipy.special import comb, ive, jv, kve, yv
 
 from ..quadrature import gauss_legendre
@@ -29,17 +31,19 @@ __all__ = [
     "DiskModes",
     "centrifugal_stress_resultants",
     "clamped_free_betas",
+    "disk_blocks",
     "disk_modes",
 ]
 
-# Root scan in t = beta (1 - a/b): roots are roughly pi apart in t (beam-like for narrow annuli),
-# so a step of 0.05 cannot jump over a pair.  det ~ beta^8 -> 0 as beta -> 0 without changing sign.
+# Root scan in t = beta (1 - a/b): roots are roughly pi apart in t (beam-like for narrow annuli;
+# at least 2.8 apart for a/b from 0.01 to 0.99 and nu from 0 to 0.49, the first near t = 1.8),
+# so a step of 0.25 cannot jump over a pair.  det ~ beta^8 -> 0 as beta -> 0 without changing sign.
 _SCAN_START = 0.1
-_SCAN_STEP = 0.05
-_SCAN_CHUNK = 128  # 6.4 units of t: the first two roots need one chunk
+_SCAN_STEP = 0.25
+_SCAN_CHUNK = 32  # 8 units of t: two or three roots per chunk
 _SCAN_MAX_T = 1.0e4
 _RTOL = 4 * np.finfo(float).eps  # brentq's tightest allowed relative tolerance
-_NORM_QUAD = 256  # Gauss-Legendre points for the normalisation integrals in x
+_NORM_QUAD = 96  # Gauss-Legendre points per graded part for the normalisation integrals in x
 
 
 def _graded_rule(lo: float, hi: float, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -53,20 +57,44 @@ def _graded_rule(lo: float, hi: float, n: int) -> tuple[np.ndarray, np.ndarray]:
     return x, (0.5 * np.diff(edges)[:, None] * w).ravel()
 
 
+@functools.lru_cache(maxsize=None)
+def _derivative_weights(k_max: int) -> np.ndarray:
+    """(k_max + 1, 4, k_max + 2): row k, function f (J, Y, I, K), the weight of order n in
+    d^k Z_1/dx^k = 2^-k sum_j binom(k, j) (+-1)^j Z_{1-k+2j} (the sign (-1)^j for J and Y,
+    none for I, (-1)^k for K), orders folded onto n = |1-k+2j| by J_-n = (-1)^n J_n (the same for
+    Y), I_-n = I_n, K_-n = K_n."""
+    w = np.zeros((k_max + 1, 4, k_max + 2))
+    for k in range(k_max + 1):
+        for j in range(k + 1):
+            order = 1 - k + 2 * j
+            n, weight = abs(order), comb(k, j) / 2.0**k
+            flip = (-1.0) ** n if order < 0 else 1.0
+            w[k, 0, n] += weight * (-1.0) ** j * flip
+            w[k, 1, n] += weight * (-1.0) ** j * flip
+            w[k, 2, n] += weight
+            w[k, 3, n] += (-1.0) ** k * weight
+    w.setflags(write=False)
+    return w
+
+
+def _basis_derivatives(x, beta, x_a, k_max: int) -> list[np.ndarray]:
+    """The four scaled basis functions and their x-derivatives 0..k_max, each (..., 4): every
+    derivative needs only the orders 0..k_max + 1 (`_derivative_weights`), evaluated once; the
+    scale factors e^{x - beta} (I) and e^{x_a - x} (K) are applied after."""
+    x = np.asarray(x, dtype=float)
+    xe = x[..., None]
+    weights = _derivative_weights(k_max)
+    n = np.arange(k_max + 2)
+    if k_max == 0:                      # the functions themselves: order 1 only
+        n, weights = n[1:], weights[..., 1:]
+    table = np.stack([jv(n, xe), yv(n, xe), ive(n, xe), kve(n, xe)], axis=-2)     # (..., 4, orders)
+    scale = np.stack(np.broadcast_arrays(np.ones_like(x), np.ones_like(x), np.exp(x - beta), np.exp(x_a - x)), axis=-1)
+    return [(table * weights[k]).sum(-1) * scale for k in range(k_max + 1)]
+
+
 def _basis(x, beta, x_a, k: int) -> np.ndarray:
     """k-th x-derivative of the four scaled basis functions, stacked on a new last axis."""
-    x = np.asarray(x, dtype=float)
-    j = np.arange(k + 1)
-    orders = 1 - k + 2 * j
-    # d^k Z_1/dx^k = 2^-k sum_j binom(k, j) (+-1)^j Z_{1-k+2j}, with the scale factors applied after.
-    weights = comb(k, j) / 2.0**k
-    alternating = weights * (-1.0) ** j
-    xe = x[..., None]
-    d_j = (alternating * jv(orders, xe)).sum(-1)
-    d_y = (alternating * yv(orders, xe)).sum(-1)
-    d_i = np.exp(x - beta) * (weights * ive(orders, xe)).sum(-1)
-    d_k = (-1.0) ** k * np.exp(x_a - x) * (weights * kve(orders, xe)).sum(-1)
-    return np.stack([d_j, d_y, d_i, d_k], axis=-1)
+    return _basis_derivatives(x, beta, x_a, k)[k]
 
 
 def _bc_matrix(beta, radius_ratio: float, poisson_ratio: float) -> np.ndarray:
@@ -74,8 +102,8 @@ def _bc_matrix(beta, radius_ratio: float, poisson_ratio: float) -> np.ndarray:
     beta = np.asarray(beta, dtype=float)
     nu = poisson_ratio
     x_a = radius_ratio * beta
-    inner = [_basis(x_a, beta, x_a, k) for k in range(2)]
-    r0, r1, r2, r3 = (_basis(beta, beta, x_a, k) for k in range(4))
+    inner = _basis_derivatives(x_a, beta, x_a, 1)
+    r0, r1, r2, r3 = _basis_derivatives(beta, beta, x_a, 3)
     x = beta[..., None]
     moment = r2 + nu * (r1 / x - r0 / x**2)
     shear = r3 + r2 / x - (3.0 - nu) * r1 / x**2 + (3.0 - nu) * r0 / x**3
@@ -95,6 +123,18 @@ def _check_ratio_nu(radius_ratio: float, poisson_ratio: float) -> None:
         raise ValueError(f"Poisson's ratio must lie in (-1, 0.5], got {poisson_ratio}")
 
 
+def _bracketed_roots(f, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Roots of f in the brackets [lo, hi], all at once (Chandrupatla's method, scipy's
+    elementwise find_root), to 1e-15 + 4 eps |x| as brentq's xtol/rtol.  Each bracket is
+    iterated on its own, so a root is the same whichever others are found with it."""
+    if not len(lo):
+        return np.empty(0)
+    res = find_root(f, (lo, hi), tolerances={"xatol": 1e-15, "xrtol": _RTOL, "fatol": 0.0, "frtol": 0.0})
+    if not np.all(res.success):
+        raise RuntimeError("clamped-free root polishing did not converge")
+    return res.x
+
+
 @functools.lru_cache(maxsize=256)
 def _unit_modes(radius_ratio: float, poisson_ratio: float, n_modes: int):
     """Roots beta_n and scaled coefficients with int_{x_a}^{beta} R^2 x dx = 1 and int R x^2 dx > 0.
@@ -109,14 +149,13 @@ def _unit_modes(radius_ratio: float, poisson_ratio: float, n_modes: int):
     while len(betas) < n_modes:
         if t0 > _SCAN_MAX_T:
             raise RuntimeError("clamped-free root scan did not find enough roots")
-        grid = (t0 + _SCAN_STEP * np.arange(_SCAN_CHUNK + 1)) / width
+        # one chunk for all the roots still missing (about pi apart in t), at least _SCAN_CHUNK steps
+        steps = max(_SCAN_CHUNK, math.ceil((3.2 * (n_modes - len(betas)) + 2.0) / _SCAN_STEP))
+        grid = (t0 + _SCAN_STEP * np.arange(steps + 1)) / width
         det = f(grid)
-        for i in np.nonzero(np.signbit(det[:-1]) != np.signbit(det[1:]))[0]:
-            root = brentq(lambda s: float(f(s)), grid[i], grid[i + 1], xtol=1e-15, rtol=_RTOL, maxiter=200)
-            betas.append(root)
-            if len(betas) == n_modes:
-                break
-        t0 += _SCAN_STEP * _SCAN_CHUNK
+        i = np.nonzero(np.signbit(det[:-1]) != np.signbit(det[1:]))[0][: n_modes - len(betas)]
+        betas.extend(_bracketed_roots(f, grid[i], grid[i + 1]).tolist())
+        t0 += _SCAN_STEP * steps
 
     coefficients = np.empty((n_modes, 4))
     for n, beta in enumerate(betas):
@@ -142,12 +181,11 @@ def _cached_unit_modes(radius_ratio: float, poisson_ratio: float, n_modes: int):
         raise ValueError(f"n_modes must be >= 0, got {n_modes}")
     _check_ratio_nu(radius_ratio, poisson_ratio)
     # The first k roots do not depend on how many are found, so a request is served from the
-    # largest set found so far, and a new set gets one spare mode: the error estimate's richer
-    # basis (Modes.error_estimate) then costs no second root scan.
+    # largest set found so far (disk_blocks asks for the error estimate's spare mode up front).
     key = (radius_ratio, poisson_ratio)
     largest = _LARGEST.get(key, -1)
     if largest < n_modes:
-        largest = _LARGEST[key] = n_modes + 1
+        largest = _LARGEST[key] = n_modes
     betas, coefficients = _unit_modes(radius_ratio, poisson_ratio, largest)
     return betas[:n_modes], coefficients[:n_modes]
 
@@ -229,35 +267,43 @@ class DiskModes:
         """d^k R_n / dr^k (k = ``derivative`` in 0..3, units 1/m^k times R); shape (n,) + shape(r)."""
         if derivative not in (0, 1, 2, 3):
             raise ValueError(f"derivative must be 0, 1, 2 or 3, got {derivative}")
+        return self.radials(r, derivative)[derivative]
+
+    def radials(self, r, k_max: int) -> list[np.ndarray]:
+        """[R_n, dR_n/dr, ..., d^k_max R_n/dr^k_max] at r, each (n,) + shape(r): one Bessel
+        evaluation for all of them."""
         r = np.asarray(r, dtype=float)
         betas = np.asarray(self.betas, dtype=float).reshape((-1,) + (1,) * r.ndim)
         x = betas * r / self.outer_radius
         x_a = betas * (self.inner_radius / self.outer_radius)
-        basis = _basis(x, betas, x_a, derivative)
         coefficients = np.asarray(self.coefficients, dtype=float).reshape((-1,) + (1,) * r.ndim + (4,))
-        return (basis * coefficients).sum(-1) * (betas / self.outer_radius) ** derivative
+        return [(basis * coefficients).sum(-1) * (betas / self.outer_radius) ** k
+                for k, basis in enumerate(_basis_derivatives(x, betas, x_a, k_max))]
 
-    def matrices(self, n_quad: int = 64) -> DiskMatrices:
+    def matrices(self, n_quad: int | None = None) -> DiskMatrices:
         """Modal mass, elastic, centrifugal (per Omega^2) and moment arrays by Gauss-Legendre on [a, b]
-        (n_quad points per geometrically graded part)."""
+        (n_quad points per geometrically graded part; default 48 up to 10 modes, which agrees with
+        64 to 5e-15 for hub ratios 0.15-0.6, else 16 + 4 n).  Every entry is summed on its own
+        (einsum, no BLAS), so the first k modes' blocks are the same bits for any n >= k."""
         a, b, nu = self.inner_radius, self.outer_radius, self.poisson_ratio
         rho_h = self.density * self.thickness
-        r, w = _graded_rule(a, b, int(n_quad))
+        n_quad = (48 if self.n_modes <= 10 else 16 + 4 * self.n_modes) if n_quad is None else int(n_quad)
+        r, w = _graded_rule(a, b, n_quad)
         w = w * r  # includes the polar Jacobian r
-        r0, r1, r2 = (self.radial(r, k) for k in range(3))
+        r0, r1, r2 = self.radials(r, 2)
         p = r1 / r - r0 / r**2
         lap = r2 + p
         n_r, n_theta = centrifugal_stress_resultants(r, a, b, self.density, self.thickness, nu)
 
         def gram(f, g):
-            return np.pi * (f * w) @ g.T
+            return np.pi * np.einsum("iq,jq->ij", f * w, g)
 
         mass = rho_h * gram(r0, r0)
         elastic = self.flexural_rigidity * (
             gram(lap, lap) - (1.0 - nu) * (gram(r2, p) + gram(p, r2)) + 2.0 * (1.0 - nu) * gram(p, p)
         )
         centrifugal = gram(n_r * r1, r1) + gram(n_theta * r0 / r**2, r0)
-        moment = np.pi * rho_h * (r0 * w) @ r
+        moment = np.pi * rho_h * np.einsum("iq,q->i", r0 * w, r)
         return DiskMatrices(mass=mass, elastic=elastic, centrifugal=centrifugal, moment=moment)
 
 
@@ -291,3 +337,29 @@ def disk_modes(
         betas=betas.copy(),
         coefficients=unit * scale[:, None],
     )
+
+
+_BLOCKS: "OrderedDict[tuple, tuple[DiskModes, DiskMatrices]]" = OrderedDict()
+_BLOCKS_KEPT = 4096      # disks; a 1024-sample dataset of four disks fits
+
+
+def disk_blocks(inner_radius: float, outer_radius: float, thickness: float, density: float,
+                youngs_modulus: float, poisson_ratio: float, n_modes: int) -> tuple[DiskModes, DiskMatrices]:
+    """`disk_modes(...)` and its `matrices()`, cached per disk: a disk asked for n modes is
+    computed with n + 1 and later requests for up to that many are sliced from it, so the
+    error estimate's richer basis (one more plate mode, Modes.error_estimate) costs nothing here."""
+    key = tuple(float(v) for v in (inner_radius, outer_radius, thickness, density, youngs_modulus, poisson_ratio))
+    # (the first k modes' blocks are the same bits whatever n they were computed with, so what
+    # was computed before in this process does not change a result)
+    hit = _BLOCKS.get(key)
+    if hit is None or hit[0].n_modes < n_modes:
+        modes = disk_modes(*key, n_modes + 1)
+        hit = _BLOCKS[key] = (modes, modes.matrices())
+        if len(_BLOCKS) > _BLOCKS_KEPT:
+            _BLOCKS.popitem(last=False)
+    _BLOCKS.move_to_end(key)
+    modes, mats = hit
+    n = int(n_modes)
+    part = DiskModes(modes.inner_radius, modes.outer_radius, modes.thickness, modes.density, modes.youngs_modulus,
+                     modes.poisson_ratio, modes.betas[:n], modes.coefficients[:n])
+    return part, DiskMatrices(mats.mass[:n, :n], mats.elastic[:n, :n], mats.centrifugal[:n, :n], mats.moment[:n])

@@ -55,18 +55,24 @@ def elements_per_span(batch, ceiling_hz: torch.Tensor, tolerance: float) -> tupl
     return tuple(int(v) for v in n.clamp(1, MAX_ELEMENTS_PER_SPAN).tolist())
 
 
-def frequency_ceiling(system) -> torch.Tensor:
-    """(B,) Hz: the frequency up to which a chosen basis must converge, from a coarse system."""
-    basis = system.batch.basis
-    B = len(system.batch)
+def ceiling_from_frequencies(basis, hz: torch.Tensor) -> torch.Tensor:
+    """(B,) Hz: `max_frequency_hz`, or CEILING_MARGIN x the (modes / 2)-th of the undamped
+    frequencies at rest hz (B, N), ascending; 0 for members that cannot be solved (NaN)."""
+    B = hz.shape[0]
     if basis.max_frequency_hz is not None:
         return torch.full((B,), float(basis.max_frequency_hz), dtype=torch.float64)
-    from ..solve import undamped_frequencies_hz
-    hz = undamped_frequencies_hz(system)                                 # (B, N) ascending
     index = min(hz.shape[-1] - 1, max(0, math.ceil(basis.modes / 2) - 1))
-    ceiling = CEILING_MARGIN * hz[:, index].cpu()
-    # members that cannot be solved (reported by solve) do not refine the others' mesh
-    return ceiling.nan_to_num(0.0)
+    return (CEILING_MARGIN * hz[:, index].cpu()).nan_to_num(0.0)
+
+
+def frequency_ceiling(system) -> torch.Tensor:
+    """(B,) Hz: the frequency up to which a chosen basis must converge, from a coarse system
+    (members that cannot be solved, reported by solve, do not refine the others' mesh)."""
+    from ..solve import undamped_frequencies_hz
+    basis = system.batch.basis
+    if basis.max_frequency_hz is not None:
+        return ceiling_from_frequencies(basis, torch.zeros(len(system.batch), 1, dtype=torch.float64))
+    return ceiling_from_frequencies(basis, undamped_frequencies_hz(system))
 
 
 def choose(batch):
