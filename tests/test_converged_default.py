@@ -99,3 +99,24 @@ def test_elements_per_span_may_be_given_per_span(paper_rotor):
     with pytest.raises(ValueError, match="names 2 spans"):
         tr.solve(paper_rotor.with_basis(elements_per_span=[1, 1]), rpm=[0.0])
     assert Rotor.from_toml_string(explicit.to_toml_string()).basis == explicit.basis
+
+
+@pytest.mark.parametrize("rpm", [0.0, 3600.0])
+def test_the_default_solve_is_reduced_and_within_its_estimate_of_the_full_one(paper_rotor, rpm):
+    """The default basis is solved on its reduction at its own frequency ceiling: a state matrix
+    the size of the paper basis's (86 states against 88), the 20 lowest modes within 1e-5 of the
+    full solve of the same mesh (measured 1.2e-6 at rest, 1.4e-6 at 3600 rpm), and the error
+    estimate covers that difference too (it bounds mesh and reduction together)."""
+    system = tr.assemble(tr.RotorBatch.stack(paper_rotor))
+    full = tr.solve(system, rpm=[rpm], cutoff_hz=None).lowest(20)
+    red = tr.solve(system, rpm=[rpm])
+    assert red.reduction is not None and 2 * int(red.reduction.sizes.max()) <= 88
+    red = red.lowest(20)
+    err = (full.eigenvalues - red.eigenvalues).abs() / full.stationary_eigenvalues.abs()
+    assert err.max() < 1e-5
+    assert (red.error_estimate() >= err).all()
+    # and the mode shapes are the full solve's (MAC of the mass-weighted shapes)
+    from torchrotor.campbell import mac
+    macs = torch.stack([mac(full.vectors[0, 0, :, k:k + 1], red.vectors[0, 0, :, k:k + 1], system.mass[0])[0, 0]
+                        for k in range(20)])
+    assert macs.min() > 1 - 1e-6

@@ -380,3 +380,12 @@ def test_a_reduced_solve_row_does_not_depend_on_its_shard_mates(tmp_path):
     cols = [f"f{k}_hz" for k in range(1, 7)] + [f"zeta{k}" for k in range(1, 7)]
     a, b = (pd.read_parquet(tmp_path / d)[cols].to_numpy() for d in ("by4", "by1"))
     np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-14)
+
+
+def test_progress_goes_to_a_log_file_as_plain_lines(space_file, tmp_path, capsys):
+    """stderr not a terminal (a log file, CI): no bar, a plain line with the count and the rate
+    (at most every 30 s, and at the end)."""
+    ds.generate(space_file, 2, tmp_path / "d", shard_size=1, progress=True)
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+    assert lines and lines[-1].endswith("s left") and ": 2/2 samples, " in lines[-1], lines
+    assert not any("\r" in ln or "it/s" in ln for ln in lines)

@@ -59,9 +59,10 @@ def mode_types(modes: Modes, energy: torch.Tensor | None = None) -> torch.Tensor
 def mac(a: torch.Tensor, b: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
     """Mass-weighted modal assurance criterion between the columns of a (N, p) and b (N, q)."""
     Mc = M.to(a.dtype)
-    ab = a.conj().T @ Mc @ b
-    aa = torch.einsum("np,nk,kp->p", a.conj(), Mc, a).real
-    bb = torch.einsum("nq,nk,kq->q", b.conj(), Mc, b).real
+    Ma, Mb = Mc @ a, Mc @ b
+    ab = a.conj().T @ Mb
+    aa = (a.conj() * Ma).sum(0).real
+    bb = (b.conj() * Mb).sum(0).real
     return ab.abs() ** 2 / (aa[:, None] * bb[None, :])
 
 
@@ -76,8 +77,7 @@ def track(modes: Modes, member: int = 0, frequency_weight: float = 2.0) -> np.nd
     """
     member, frequency_weight = integer(member, "member"), real(frequency_weight, "frequency_weight")
     f = modes.shaft_view_hz[member].cpu().numpy()
-    Z = modes.vectors[member]
-    M = modes.system.mass[member]
+    Z, M = modes.mass_coordinates(member)
     S, m = f.shape
     perm = np.zeros((S, m), dtype=np.int64)
     perm[0] = np.arange(m)
@@ -205,17 +205,17 @@ class Campbell:
         return self._refined[key]
 
     def _brent(self, k: int, s: int, order: float) -> float:
-        ref = self.modes.vectors[0, s, :, self.perm[s, k]]
+        X, M = self.modes.mass_coordinates(0)
+        ref = X[s, :, self.perm[s, k]]
         red = self.modes.reduction           # re-solved as the sweep was (the same reduction, cached)
         solved_as = {"cutoff_hz": None} if red is None else {"cutoff_hz": red.cutoff_hz, "margin": red.margin}
-        M = self.system.mass[0]
 
         def branch_hz(rpm: float) -> float:
             m = solve(self.system, rpm=[rpm], **solved_as)
             f0 = m.shaft_view_hz[0, 0].cpu().numpy()
             t = (rpm - self.rpm[s]) / (self.rpm[s + 1] - self.rpm[s])
             pred = (1 - t) * self.shaft_view_hz[s, k] + t * self.shaft_view_hz[s + 1, k]
-            score = (1 - mac(ref[:, None], m.vectors[0, 0], M)[0].cpu().numpy()) + 2 * np.abs(f0 - pred) / (abs(pred) + 1)
+            score = (1 - mac(ref[:, None], m.mass_coordinates(0)[0][0], M)[0].cpu().numpy()) + 2 * np.abs(f0 - pred) / (abs(pred) + 1)
             return abs(f0[int(score.argmin())]) - order * rpm / 60.0
 
         lo, hi = float(self.rpm[s]), float(self.rpm[s + 1])

@@ -175,7 +175,12 @@ def _campbell(args) -> int:
     from .campbell import campbell
 
     rotor = _load(args)
-    c = campbell(rotor, args.rpm, cutoff_hz="auto" if args.cutoff_hz is None else args.cutoff_hz, progress=not args.no_progress and sys.stderr.isatty())
+    rpm = args.rpm
+    if rpm is None:     # up to 1.25 x the top of the operating range, or the paper's 0-3000 rpm
+        top = 1.25 * args.operating[1] if args.operating else 3000.0
+        rpm = _speed_list(f"0:{top:g}:31")
+    c = campbell(rotor, rpm, cutoff_hz="auto" if args.cutoff_hz is None else args.cutoff_hz,
+                 progress=not args.no_progress and sys.stderr.isatty())
     out = _outdir(args)
     files = [out / "campbell.csv", out / f"campbell_shaft.{args.format}", out / f"campbell_disk.{args.format}",
              out / "critical_speeds.csv"]
@@ -198,7 +203,7 @@ def _campbell(args) -> int:
         w.writerows(rows)
     onset = c.instability_onset_rpm()
     if args.json:
-        print_json({"rotor": rotor.name, "files": [str(f) for f in files],
+        print_json({"rotor": rotor.name, "files": [str(f) for f in files], "rpm": [float(v) for v in c.rpm],
                     "critical_speeds": rows, "instability_onset_rpm": onset})
         return 0
     n_f = sum(1 for k in range(len(c.labels)) if c.in_window(args.window)[k] and c.whirl[0, k] > 0)
@@ -330,7 +335,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     c = _rotor_command(sub, "campbell", "Campbell diagram (shaft and disk views), critical speeds, margins",
                        _campbell, one_speed=False)
-    c.add_argument("--rpm", type=_speed_list, default=_speed_list("0:3000:31"), help="START:STOP:COUNT or a list (default 0:3000:31)")
+    c.add_argument("--rpm", type=_speed_list, default=None,
+                   help="START:STOP:COUNT or a list (default 31 speeds up to 1.25 x the top of --operating, else 0:3000:31)")
     c.add_argument("--orders", type=_orders, default=[1.0], help="excitation orders, e.g. 1,2 (default 1)")
     c.add_argument("--window", type=_positive, default=300.0, help="frequency window, Hz (default 300)")
     c.add_argument("--operating", type=_range, default=None, help="operating range MIN:MAX rpm: API 684 margins")

@@ -23,6 +23,7 @@ import os
 import platform
 import re
 import sys
+import time
 import tomllib
 import uuid
 import warnings
@@ -793,13 +794,17 @@ def generate(space: DesignSpace | str | os.PathLike, n_samples: int, out_dir: st
              "values": values[s.start:s.stop]} for s in pending]
     from tqdm import tqdm
 
-    bar = tqdm(total=n_samples, initial=n_samples - sum(s.stop - s.start for s in pending), unit="sample",
+    initial = n_samples - sum(s.stop - s.start for s in pending)
+    bar = tqdm(total=n_samples, initial=initial, unit="sample",
                desc=space.name or "generate", file=sys.stderr, disable=not (progress and sys.stderr.isatty()))
+    log = _LogProgress(space.name or "generate", n_samples, initial) if progress and not sys.stderr.isatty() else None
 
     def finished(entry: dict) -> None:
         done[entry["index"]] = entry
         _write_manifest(out, head, done, complete=False)
         bar.update(entry["samples"][1] - entry["samples"][0])
+        if log is not None:
+            log.update(entry["samples"][1] - entry["samples"][0])
 
     try:
         if scheduler is None:
@@ -810,6 +815,27 @@ def generate(space: DesignSpace | str | os.PathLike, n_samples: int, out_dir: st
     finally:
         bar.close()
     return _write_manifest(out, head, done, complete=True)
+
+
+class _LogProgress:
+    """Progress for a log file (stderr not a terminal, where a bar would be one unreadable line):
+    a plain line at most every `every_s` seconds and at the end, with the rate and what is left."""
+
+    def __init__(self, name: str, total: int, done: int, every_s: float = 30.0):
+        self.name, self.total, self.done, self.every_s = name, total, done, every_s
+        self.start = self.last = time.monotonic()
+        self.first = done
+
+    def update(self, n: int) -> None:
+        self.done += n
+        now = time.monotonic()
+        if now - self.last < self.every_s and self.done < self.total:
+            return
+        self.last = now
+        rate = (self.done - self.first) / max(now - self.start, 1e-9)
+        left = (self.total - self.done) / rate if rate > 0 else float("inf")
+        print(f"{self.name}: {self.done}/{self.total} samples, {rate:.2f} samples/s, "
+              f"{now - self.start:.0f} s so far, about {left:.0f} s left", file=sys.stderr, flush=True)
 
 
 def _run_on_dask(scheduler: Any, jobs: list[dict], finished: Callable[[dict], None]) -> None:

@@ -67,6 +67,15 @@ class Modes:
             self._vectors = _unit_phase_fixed(torch.einsum("bnr,bsrm->bsnm", P.to(q.dtype), q))
         return self._vectors
 
+    def mass_coordinates(self, member: int = 0) -> tuple[torch.Tensor, torch.Tensor]:
+        """(X (S, n, m), W (n, n)) with Z^H M Z = X^H W X for member's modes, for mass-weighted
+        comparisons (MAC): the reduced coordinates and the identity for a reduced solve (its
+        basis is M-orthonormal), else Z and M."""
+        if self._reduced is not None:
+            q = self._reduced[1][member]
+            return q, torch.eye(q.shape[-2], dtype=torch.float64, device=q.device)
+        return self.vectors[member], self.system.mass[member]
+
     @property
     def failed(self) -> torch.Tensor:
         """(B,) True for the members whose solve failed (see failure_reasons)."""
@@ -102,10 +111,9 @@ class Modes:
             index = index.expand(*self.eigenvalues.shape[:2], -1)
         lam = torch.gather(self.eigenvalues, -1, index)
         take = lambda V: torch.gather(V, -1, index[..., None, :].expand(*V.shape[:-1], -1))  # noqa: E731
-        if self._vectors is None:
-            P, q = self._reduced
-            return Modes(lam, None, self.omega, self.system, self.failure_reasons, self.reduction, (P, take(q)))
-        return Modes(lam, take(self._vectors), self.omega, self.system, self.failure_reasons, self.reduction)
+        reduced = None if self._reduced is None else (self._reduced[0], take(self._reduced[1]))
+        vectors = None if self._vectors is None else take(self._vectors)
+        return Modes(lam, vectors, self.omega, self.system, self.failure_reasons, self.reduction, reduced)
 
     def lowest(self, n: int, whirl: str | None = None) -> "Modes":
         """The n lowest modes by |shaft-view frequency|; whirl='forward'/'backward' keeps one kind.

@@ -42,7 +42,10 @@ class StateSpace:
 
     def __init__(self, mass, damping, gyroscopic, stiffness, stiffness_1, stiffness_2, chol=None):
         self.chol = (torch.linalg.cholesky(mass) if chol is None else chol).to(torch.complex128)
-        t = self._congruence
+        #: M = I (a reduction's M-orthonormal basis): the congruence and Z = L^-T y are identities
+        self.unit_mass = chol is not None and bool((chol == torch.eye(chol.shape[-1], dtype=chol.dtype,
+                                                                      device=chol.device)).all())
+        t = (lambda X: X.to(torch.complex128)) if self.unit_mass else self._congruence
         self.C0, self.C1 = t(damping), t(gyroscopic)
         self.K0, self.K1, self.K2 = t(stiffness), t(stiffness_1), t(stiffness_2)
 
@@ -74,10 +77,13 @@ class StateSpace:
         one = StateSpace.__new__(StateSpace)
         for name in ("chol", "C0", "C1", "K0", "K1", "K2"):
             setattr(one, name, getattr(self, name)[b:b + 1])
+        one.unit_mass = self.unit_mass
         return one
 
     def coordinates(self, y: torch.Tensor) -> torch.Tensor:
         """Z = L^{-T} y for the upper half y (B, S, N, m)."""
+        if self.unit_mass:
+            return y
         L = self.chol[:, None].expand(y.shape[0], y.shape[1], -1, -1)
         return torch.linalg.solve_triangular(L.transpose(-1, -2), y, upper=True)
 
