@@ -88,8 +88,7 @@ def _cases(tmp: Path) -> dict[str, dict]:
         "generate --json": ok("generate", str(SPACE), "--samples", "2", "--shard-size", "1",
                               "--out", str(tmp / "dataset"), "--no-progress", "--json"),
         "--version": ok("--version"),
-        "campbell follows --operating": ok("campbell", r, "--operating", "400:800", "--format", "svg",
-                                           "--out", str(tmp / "campbell_operating"), "--no-progress", "--json"),
+        "campbell follows --operating": ok("campbell", r, "--operating", "400:800", "--no-progress", "--json"),
         "modes warns on GPa": ok("modes", bad["gpa"], "--rpm", "0", "-n", "2"),
         # a bad flag or value: argparse's message, one line
         "modes bad flag": fail("'-5': expected a spin speed in rpm", "modes", r, "--rpm", "-5"),
@@ -168,10 +167,12 @@ def test_exit_status_and_stderr(results, name):
         assert proc.stdout == "", _report(name, proc)
 
 
-def test_the_default_speed_range_follows_the_operating_range(results):
+def test_the_default_speed_range_follows_the_operating_range(results, work):
     _, proc = results["campbell follows --operating"]
-    rpm = strict_json(proc.stdout)["rpm"]
-    assert len(rpm) == 31 and rpm[0] == 0.0 and rpm[-1] == 1000.0, _report("campbell", proc)
+    out = strict_json(proc.stdout)
+    assert len(out["rpm"]) == 31 and out["rpm"][0] == 0.0 and out["rpm"][-1] == 1000.0, _report("campbell", proc)
+    # --json without --out writes nothing (the process runs in `work`)
+    assert out["files"] == [] and not (work / "campbell_out").exists()
 
 
 def test_version(results):

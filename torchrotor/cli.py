@@ -166,7 +166,7 @@ def _ints(text: str) -> list[int]:
 
 
 def _outdir(args) -> Path:
-    out = Path(args.out)
+    out = Path(args.out if args.out is not None else f"{args.command}_out")
     out.mkdir(parents=True, exist_ok=True)
     return out
 
@@ -181,12 +181,15 @@ def _campbell(args) -> int:
         rpm = _speed_list(f"0:{top:g}:31")
     c = campbell(rotor, rpm, cutoff_hz="auto" if args.cutoff_hz is None else args.cutoff_hz,
                  progress=not args.no_progress and sys.stderr.isatty())
-    out = _outdir(args)
-    files = [out / "campbell.csv", out / f"campbell_shaft.{args.format}", out / f"campbell_disk.{args.format}",
-             out / "critical_speeds.csv"]
-    c.to_csv(files[0])
-    c.plot("shaft", args.orders, args.window, files[1])
-    c.plot("disk", args.orders, args.window, files[2])
+    write = not (args.json and args.out is None)      # --json alone writes no files
+    files = []
+    if write:
+        out = _outdir(args)
+        files = [out / "campbell.csv", out / f"campbell_shaft.{args.format}", out / f"campbell_disk.{args.format}",
+                 out / "critical_speeds.csv"]
+        c.to_csv(files[0])
+        c.plot("shaft", args.orders, args.window, files[1])
+        c.plot("disk", args.orders, args.window, files[2])
     crit = c.critical_speeds(args.orders, window_hz=args.window)
     margins = c.separation_margins(args.operating, args.orders, args.window) if args.operating else None
     rows = [dict(rpm=m.rpm, order=m.order, branch=m.branch, whirl=m.whirl, mode_type=m.mode_type,
@@ -196,11 +199,12 @@ def _campbell(args) -> int:
         for r, m in zip(rows, margins):
             r.update(margin_percent=m.margin_percent, required_percent=m.required_percent,
                      inside_operating_range=m.inside_range, ok=m.ok)
-    import csv
-    with open(files[3], "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["rpm"])
-        w.writeheader()
-        w.writerows(rows)
+    if write:
+        import csv
+        with open(files[3], "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["rpm"])
+            w.writeheader()
+            w.writerows(rows)
     onset = c.instability_onset_rpm()
     if args.json:
         print_json({"rotor": rotor.name, "files": [str(f) for f in files], "rpm": [float(v) for v in c.rpm],
@@ -343,7 +347,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--cutoff-hz", type=_positive, default=None,
                    help="reduced solve on the modes below this, Hz (default: the basis's own ceiling for the"
                         " default basis, the full problem for a basis named in the rotor file)")
-    c.add_argument("--out", default="campbell_out", help="output folder (default campbell_out)")
+    c.add_argument("--out", default=None,
+                   help="output folder (default campbell_out; with --json and no --out nothing is written)")
     c.add_argument("--format", choices=["png", "pdf", "svg"], default="png")
     c.add_argument("--rigid-disks", action="store_true", help="ND = 0")
     c.add_argument("--no-progress", action="store_true", help="no progress bar")
