@@ -33,15 +33,17 @@ def best(fn, repeat=3):
     return min(times)
 
 
-def rotor():
-    return tr.Rotor.from_toml(ROOT / "data" / "turbine_generator.toml")
+def rotor(paper: bool = False):
+    """The paper's rotor: converged default basis, or the paper's 26/10/2 (a small full solve)."""
+    r = tr.Rotor.from_toml(ROOT / "data" / "turbine_generator.toml")
+    return r.with_basis(**tr.PAPER_BASIS) if paper else r
 
 
 def end_to_end_vs_bare_eig(n_geometries=16, n_speeds=8):
-    base = rotor()
+    base = rotor(paper=True)
     rotors = [base.with_value("disks[0].rim_radius", 1.70 + 0.005 * i) for i in range(n_geometries)]
     rpm = torch.linspace(0, 3000, n_speeds)
-    t_full = best(lambda: tr.solve(rotors, rpm=rpm))
+    t_full = best(lambda: tr.solve(rotors, rpm=rpm, cutoff_hz=None))
     system = tr.assemble(tr.RotorBatch.stack(rotors))
     A = StateSpace.of(system).matrix(rpm[None].expand(n_geometries, -1) * RPM)
     t_bare = best(lambda: torch.linalg.eig(A))
@@ -55,7 +57,7 @@ def end_to_end_vs_bare_eig(n_geometries=16, n_speeds=8):
 
 
 def cores(n=128):
-    A = StateSpace.of(tr.assemble(tr.RotorBatch.stack(rotor()))).matrix(torch.linspace(0, 314, n)[None])
+    A = StateSpace.of(tr.assemble(tr.RotorBatch.stack(rotor(paper=True)))).matrix(torch.linspace(0, 314, n)[None])
     w = os.cpu_count() or 1
     with threadpoolctl.threadpool_limits(1, user_api="openmp"):      # one thread (not torch.set_num_threads: see solve.py)
         t1 = best(lambda: torch.linalg.eig(A))
@@ -66,12 +68,12 @@ def cores(n=128):
 
 
 def reduced_vs_full(family="paper", n_speeds=31, cutoff_hz=150.0):
-    r = rotor() if family == "paper" else rotor().with_basis(family="local", elements_per_span=2)
+    r = rotor(paper=True) if family == "paper" else rotor().with_basis(family="local", elements_per_span=2)
     system = tr.assemble(tr.RotorBatch.stack(r))
     rpm = torch.linspace(0, 3000, n_speeds)
-    t_full = best(lambda: tr.solve(system, rpm=rpm))
+    t_full = best(lambda: tr.solve(system, rpm=rpm, cutoff_hz=None))
     t_red = best(lambda: tr.solve(system, rpm=rpm, cutoff_hz=cutoff_hz))
-    full = tr.solve(system, rpm=rpm)
+    full = tr.solve(system, rpm=rpm, cutoff_hz=None)
     red = tr.solve(system, rpm=rpm, cutoff_hz=cutoff_hz)
     k = int((full.shaft_view_hz.abs() < cutoff_hz).sum(-1).min())
     err = ((full.lowest(k).eigenvalues - red.lowest(k).eigenvalues).abs() / full.lowest(k).stationary_eigenvalues.abs()).max()
@@ -102,17 +104,19 @@ def paper_vs_local(tol=1e-3):
 
     rows = []
     for ns1, ns2 in ((26, 10), (40, 20), (60, 30), (80, 40)):
-        r = base.with_basis(bending=ns1, shear=ns2)
+        r = base.with_basis(family="paper", bending=ns1, shear=ns2, disk=2)
         rows.append(("paper", f"{ns1}/{ns2}", r.basis.bending + r.basis.shear + 8, err(r), best(lambda: tr.solve(r, rpm=[0.0]), 1)))
     for e in (1, 2, 3, 4):
         r = base.with_basis(family="local", elements_per_span=e)
         n = tr.assemble(tr.RotorBatch.stack(r)).layout.n
         rows.append(("local", f"{e}/span", n, err(r), best(lambda: tr.solve(r, rpm=[0.0]), 1)))
+    n = tr.assemble(tr.RotorBatch.stack(base)).layout.n
+    rows.append(("default", "chosen", n, err(base), best(lambda: tr.solve(base, rpm=[0.0]), 1)))   # reduced
     print(f"[bases] 15 lowest forward at rest vs local 8/span; complex DOF, max rel. error, time:")
     for fam, size, n, e, t in rows:
-        print(f"   {fam:5} {size:>7}  N = {n:4d}  error {e:.1e}  {1e3 * t:7.1f} ms")
+        print(f"   {fam:7} {size:>7}  N = {n:4d}  error {e:.1e}  {1e3 * t:7.1f} ms")
     paper_best = min((r for r in rows if r[0] == "paper"), key=lambda r: r[3])
-    local_ok = [r for r in rows if r[0] == "local" and r[3] <= max(tol, paper_best[3])]
+    local_ok = [r for r in rows if r[0] != "paper" and r[3] <= max(tol, paper_best[3])]
     if local_ok:
         lr = local_ok[0]
         print(f"   at the paper basis' best accuracy ({paper_best[3]:.1e}, {paper_best[1]}): local {lr[1]} is"

@@ -1,6 +1,6 @@
 # python train.py fit --config data/surrogate.yaml
 # (after: torchrotor generate data/design_spaces/turbine_generator.toml --samples 4096 --out runs/tg)
-# 900 epochs on 4096 geometries: about 7 minutes on 2 CPU cores
+# 900 epochs on 4096 geometries: 7-25 minutes on 2 CPU cores (docs/surrogate.md)
 seed_everything: 0
 trainer:
   accelerator: cpu

@@ -30,7 +30,7 @@ def exact_frequencies(space, values: np.ndarray, rpm: np.ndarray, n: int, chunk:
     out = []
     for i in range(0, len(values), chunk):
         rotors = [space.rotor_at(v) for v in values[i:i + chunk]]
-        m = tr.solve(rotors, rpm=torch.as_tensor(rpm), cutoff_hz=space.outputs.cutoff_hz)
+        m = tr.solve(rotors, rpm=torch.as_tensor(rpm), cutoff_hz=space.cutoff_hz)      # as the rows are solved
         out.append(m.lowest(n).shaft_view_hz.abs().cpu().numpy())
     return np.concatenate(out)
 

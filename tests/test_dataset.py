@@ -234,6 +234,26 @@ def test_the_shipped_design_space_is_valid():
     assert space.rotor.basis == tr.Rotor.from_toml(PAPER_ROTOR).basis
 
 
+def test_shipped_rows_agree_with_a_refined_solve_to_1e_3():
+    """Issue 11: rows of the shipped space (converged default, reduced at each rotor's ceiling)
+    against the same geometries on twice the elements per span and ND = 8, solved in full:
+    the 20 lowest modes within 1e-3 (measured 3e-8 to 3e-5), and within each row's error estimate
+    (1.2e-7 to 4.2e-5)."""
+    space = ds.DesignSpace.from_toml(ROOT / "data" / "design_spaces" / "turbine_generator.toml")
+    values = space.sample(2)
+    table = ds.shard_table(space, [0, 1], values).to_pandas()
+    rows = table[table["rpm"].isin([0.0, 3600.0])]
+    counts = space.solved_rotor.basis.elements_per_span
+    for g, point in enumerate(values):
+        rotor = space.rotor_at(point).with_basis(elements_per_span=[2 * n for n in counts], disk=8)
+        fine = tr.solve(rotor, rpm=[0.0, 3600.0], cutoff_hz=None).lowest(20).shaft_view_hz[0].numpy()
+        mine = rows[rows["sample"] == g]
+        got = mine[[f"f{k}_hz" for k in range(1, 21)]].to_numpy(float)
+        rel = np.abs(got - fine) / np.abs(fine)
+        assert rel.max() < 1e-3
+        assert (rel.max(axis=1) <= mine["error_estimate"].to_numpy(float)).all()
+
+
 # --- resumption ----------------------------------------------------------------------------------
 
 # generate with every shard after the first slowed down, so the test can kill it in between

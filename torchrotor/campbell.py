@@ -210,7 +210,14 @@ class Campbell:
         red = self.modes.reduction           # re-solved as the sweep was (the same reduction, cached)
         solved_as = {"cutoff_hz": None} if red is None else {"cutoff_hz": red.cutoff_hz, "margin": red.margin}
 
+        lo, hi = float(self.rpm[s]), float(self.rpm[s + 1])
+        # the bracket's ends are sweep points: their tracked values, not two more solves
+        known = {lo: abs(self.shaft_view_hz[s, k]) - order * lo / 60.0,
+                 hi: abs(self.shaft_view_hz[s + 1, k]) - order * hi / 60.0}
+
         def branch_hz(rpm: float) -> float:
+            if rpm in known:
+                return float(known[rpm])
             m = solve(self.system, rpm=[rpm], **solved_as)
             f0 = m.shaft_view_hz[0, 0].cpu().numpy()
             t = (rpm - self.rpm[s]) / (self.rpm[s + 1] - self.rpm[s])
@@ -218,7 +225,6 @@ class Campbell:
             score = (1 - mac(ref[:, None], m.mass_coordinates(0)[0][0], M)[0].cpu().numpy()) + 2 * np.abs(f0 - pred) / (abs(pred) + 1)
             return abs(f0[int(score.argmin())]) - order * rpm / 60.0
 
-        lo, hi = float(self.rpm[s]), float(self.rpm[s + 1])
         try:
             return float(brentq(branch_hz, lo, hi, xtol=1e-6, rtol=1e-10))
         except ValueError:      # the re-solved branch did not bracket: keep the linear estimate
