@@ -89,6 +89,7 @@ def _cases(tmp: Path) -> dict[str, dict]:
                               "--out", str(tmp / "dataset"), "--no-progress", "--json"),
         "--version": ok("--version"),
         "campbell follows --operating": ok("campbell", r, "--operating", "400:800", "--no-progress", "--json"),
+        "shapes --json alone": ok("shapes", r, "-n", "3", "--json"),
         "modes warns on GPa": ok("modes", bad["gpa"], "--rpm", "0", "-n", "2"),
         # a bad flag or value: argparse's message, one line
         "modes bad flag": fail("'-5': expected a spin speed in rpm", "modes", r, "--rpm", "-5"),
@@ -173,6 +174,13 @@ def test_the_default_speed_range_follows_the_operating_range(results, work):
     assert len(out["rpm"]) == 31 and out["rpm"][0] == 0.0 and out["rpm"][-1] == 1000.0, _report("campbell", proc)
     # --json without --out writes nothing (the process runs in `work`)
     assert out["files"] == [] and not (work / "campbell_out").exists()
+
+
+def test_shapes_json_without_out_writes_nothing(results, work):
+    _, proc = results["shapes --json alone"]
+    out = strict_json(proc.stdout)
+    assert out["file"] is None and not (work / "shapes_out").exists(), _report("shapes", proc)
+    assert [len(m["forward_hz"]) for m in out["models"]] == [3, 3]
 
 
 def test_version(results):

@@ -235,6 +235,11 @@ def _shapes(args) -> int:
     models = [("flexible shaft, rigid disks", solve(rotor.rigid_disks(), rpm=[args.rpm]))]
     if rotor.disks and rotor.basis.n_disk_modes > 0:
         models.append(("flexible shaft, elastic disks", solve(rotor, rpm=[args.rpm])))
+    if args.json and args.out is None:      # --json alone writes no files: the modes drawn, as numbers
+        print_json({"file": None, "models": [
+            {"model": name, "forward_hz": m.lowest(args.n, "forward").shaft_view_hz[0, 0].tolist()}
+            for name, m in models]}, indent=None)
+        return 0
     path = _outdir(args) / f"shapes.{args.format}"
     plot_mode_shapes(models, n=args.n, path=path)
     if args.json:
@@ -355,7 +360,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = _rotor_command(sub, "shapes", "mode shapes, rigid-disk and elastic-disk models side by side (Fig. 8)",
                        _shapes, n=10, n_what="forward modes")
-    s.add_argument("--out", default="shapes_out", help="output folder (default shapes_out)")
+    s.add_argument("--out", default=None,
+                   help="output folder (default shapes_out; with --json and no --out nothing is written)")
     s.add_argument("--format", choices=["png", "pdf", "svg"], default="png")
 
     v = _rotor_command(sub, "converge", "convergence study in NS1, NS2, ND (as the paper's Tables 1-3)",
