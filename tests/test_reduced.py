@@ -59,9 +59,9 @@ def test_reduction_error_estimate_bounds_the_projection_error(paper_system, cuto
     k = _modes_below(full, cutoff_hz)
     a, b = full.lowest(k), red.lowest(k)
     err = (a.eigenvalues - b.eigenvalues).abs() / a.stationary_eigenvalues.abs()
-    est = reduction_errors(b.eigenvalues, b._reduced[1], b.omega, b.system, b.reduction)
+    est = reduction_errors(b.eigenvalues, b._coordinates, b.omega, b.system, b.reduction)
     assert (est >= err).all()
-    assert torch.isinf(reduction_errors(red.eigenvalues, red._reduced[1], red.omega, red.system, red.reduction)).any()
+    assert torch.isinf(reduction_errors(red.eigenvalues, red._coordinates, red.omega, red.system, red.reduction)).any()
 
 
 def test_reduction_is_mass_orthonormal_and_sized_by_the_cutoff(paper_system):

@@ -314,8 +314,8 @@ def campbell(rotor: Rotor, rpm, cutoff_hz: float | str | None = "auto", chunk: i
         parts.append(solve(system, rpm=torch.as_tensor(c), cutoff_hz=cutoff_hz))
     lam, om = torch.cat([p.eigenvalues for p in parts], 1), torch.cat([p.omega for p in parts], 1)
     if parts[0].reduction is not None:      # the same reduction for every chunk: kept unexpanded
-        q = torch.cat([p._reduced[1] for p in parts], 1)
-        modes = Modes(lam, None, om, system, reduction=parts[0].reduction, _reduced=(parts[0]._reduced[0], q))
+        q = torch.cat([p._coordinates for p in parts], 1)
+        modes = Modes(lam, None, om, system, reduction=parts[0].reduction, _coordinates=q)
     else:
         modes = Modes(lam, torch.cat([p.vectors for p in parts], 1), om, system)
     perm = track(modes)

@@ -181,15 +181,6 @@ def _campbell(args) -> int:
         rpm = _speed_list(f"0:{top:g}:31")
     c = campbell(rotor, rpm, cutoff_hz="auto" if args.cutoff_hz is None else args.cutoff_hz,
                  progress=not args.no_progress and sys.stderr.isatty())
-    write = not (args.json and args.out is None)      # --json alone writes no files
-    files = []
-    if write:
-        out = _outdir(args)
-        files = [out / "campbell.csv", out / f"campbell_shaft.{args.format}", out / f"campbell_disk.{args.format}",
-                 out / "critical_speeds.csv"]
-        c.to_csv(files[0])
-        c.plot("shaft", args.orders, args.window, files[1])
-        c.plot("disk", args.orders, args.window, files[2])
     crit = c.critical_speeds(args.orders, window_hz=args.window)
     margins = c.separation_margins(args.operating, args.orders, args.window) if args.operating else None
     rows = [dict(rpm=m.rpm, order=m.order, branch=m.branch, whirl=m.whirl, mode_type=m.mode_type,
@@ -199,8 +190,15 @@ def _campbell(args) -> int:
         for r, m in zip(rows, margins):
             r.update(margin_percent=m.margin_percent, required_percent=m.required_percent,
                      inside_operating_range=m.inside_range, ok=m.ok)
-    if write:
+    files = []
+    if not (args.json and args.out is None):      # --json alone writes no files
         import csv
+        out = _outdir(args)
+        files = [out / "campbell.csv", out / f"campbell_shaft.{args.format}", out / f"campbell_disk.{args.format}",
+                 out / "critical_speeds.csv"]
+        c.to_csv(files[0])
+        c.plot("shaft", args.orders, args.window, files[1])
+        c.plot("disk", args.orders, args.window, files[2])
         with open(files[3], "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["rpm"])
             w.writeheader()

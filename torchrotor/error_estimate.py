@@ -143,9 +143,8 @@ def reduction_errors(eigenvalues: torch.Tensor, coordinates: torch.Tensor, omega
     there).  A mode at or past w_x is not resolved: its estimate is infinite.
     """
     M = system.mass
-    Kr = system.stiffness.real
     s2 = ((2 * torch.pi * reduction.shift_hz.to(M.device)) ** 2)[:, None, None]
-    L, info = torch.linalg.cholesky_ex(0.5 * (Kr + Kr.transpose(-1, -2)) + s2 * M)
+    shifted = reduction.shifted                                   # (K_r + s^2 M)^-1, factorised once
     wx2 = ((2 * torch.pi * reduction.excluded_hz.to(M.device)) ** 2)[:, None]         # (B, 1)
     P = reduction.basis.to(torch.complex128)
     # the speed-split matrices applied to the basis once: (B, N, r) each
@@ -159,7 +158,7 @@ def reduction_errors(eigenvalues: torch.Tensor, coordinates: torch.Tensor, omega
         lam = eigenvalues[:, s, None, :]
         Mz, Cz = MP @ y, C0P @ y + om * (C1P @ y)
         r = lam**2 * Mz + lam * Cz + (K0P @ y + om * (K1P @ y) + om**2 * (K2P @ y))
-        x = torch.complex(torch.cholesky_solve(r.real, L), torch.cholesky_solve(r.imag, L))
+        x = torch.complex(shifted(r.real), shifted(r.imag))
         energy = (r.conj() * x).sum(-2).real                                 # (B, m), >= 0
         slope = ((P @ y) * (2 * lam * Mz + Cz)).sum(-2).abs()
         lam2 = eigenvalues[:, s].abs() ** 2
@@ -170,7 +169,7 @@ def reduction_errors(eigenvalues: torch.Tensor, coordinates: torch.Tensor, omega
         rel = SAFETY * factor * energy / slope.clamp_min(1e-300) / stationary.clamp_min(1e-300)
         rigid = stationary <= 1e-7 * stationary.nan_to_num(0.0).amax(-1, keepdim=True)
         out[:, s] = torch.where(rigid, torch.zeros_like(rel), rel)
-    bad = info != 0
+    bad = shifted.not_positive_definite
     if bool(bad.any()):       # no positive definite shifted stiffness: no bound
         out[bad] = float("inf")
     return out

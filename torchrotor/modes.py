@@ -54,25 +54,26 @@ class Modes:
     system: object              # SystemMatrices they came from
     failure_reasons: tuple = ()  # per member: None, or why its solve failed (its results are NaN)
     reduction: object = None     # the ModalReduction they were solved on (None: the full problem)
-    #: a reduced solve's (P (B, N, r), q (B, S, r, m)): Z = P q, expanded on first use of `vectors`
-    #: (a dataset keeps 20 of ~90 modes: only those are expanded)
-    _reduced: tuple | None = None
+    #: a reduced solve's coordinates q (B, S, r, m) on reduction.basis P: Z = P q, expanded on
+    #: first use of `vectors` (a dataset keeps 20 of ~90 modes: only those are expanded)
+    _coordinates: torch.Tensor | None = None
 
     @property
     def vectors(self) -> torch.Tensor:
         """(B, S, N, m) complex generalised coordinates Z of each mode: unit norm, the largest
         coordinate real and positive (a reproducible phase)."""
         if self._vectors is None:
-            P, q = self._reduced
-            self._vectors = _unit_phase_fixed(torch.einsum("bnr,bsrm->bsnm", P.to(q.dtype), q))
+            q = self._coordinates
+            P = self.reduction.basis.to(q.dtype)
+            self._vectors = _unit_phase_fixed(torch.einsum("bnr,bsrm->bsnm", P, q))
         return self._vectors
 
     def mass_coordinates(self, member: int = 0) -> tuple[torch.Tensor, torch.Tensor]:
         """(X (S, n, m), W (n, n)) with Z^H M Z = X^H W X for member's modes, for mass-weighted
         comparisons (MAC): the reduced coordinates and the identity for a reduced solve (its
         basis is M-orthonormal), else Z and M."""
-        if self._reduced is not None:
-            q = self._reduced[1][member]
+        if self._coordinates is not None:
+            q = self._coordinates[member]
             return q, torch.eye(q.shape[-2], dtype=torch.float64, device=q.device)
         return self.vectors[member], self.system.mass[member]
 
@@ -84,15 +85,15 @@ class Modes:
         return torch.tensor([r is not None for r in reasons], device=self.eigenvalues.device)
 
     @classmethod
-    def from_eig(cls, lam, Z, omega, system, reduced_basis: torch.Tensor | None = None) -> "Modes":
+    def from_eig(cls, lam, Z, omega, system, reduction=None) -> "Modes":
         """From eigenvalues (B, S, m) and coordinates (B, S, N, m): normalised, phase-fixed,
-        sorted.  With reduced_basis P (B, N, r), Z holds reduced coordinates q (B, S, r, m) and
-        the full ones, P q, are made only when asked for."""
+        sorted.  With the ModalReduction they were solved on, Z holds reduced coordinates q
+        (B, S, r, m) on reduction.basis and the full ones are made only when asked for."""
         order = sort_order(lam, omega)
         lam = torch.gather(lam, -1, order)
         Z = torch.gather(Z, -1, order[..., None, :].expand_as(Z))
-        if reduced_basis is not None:
-            return cls(lam, None, omega, system, _reduced=(reduced_basis, Z))
+        if reduction is not None:
+            return cls(lam, None, omega, system, reduction=reduction, _coordinates=Z)
         return cls(lam, _unit_phase_fixed(Z), omega, system)
 
     # -- selection -------------------------------------------------------------------------
@@ -111,9 +112,9 @@ class Modes:
             index = index.expand(*self.eigenvalues.shape[:2], -1)
         lam = torch.gather(self.eigenvalues, -1, index)
         take = lambda V: torch.gather(V, -1, index[..., None, :].expand(*V.shape[:-1], -1))  # noqa: E731
-        reduced = None if self._reduced is None else (self._reduced[0], take(self._reduced[1]))
+        coordinates = None if self._coordinates is None else take(self._coordinates)
         vectors = None if self._vectors is None else take(self._vectors)
-        return Modes(lam, vectors, self.omega, self.system, self.failure_reasons, self.reduction, reduced)
+        return Modes(lam, vectors, self.omega, self.system, self.failure_reasons, self.reduction, coordinates)
 
     def lowest(self, n: int, whirl: str | None = None) -> "Modes":
         """The n lowest modes by |shaft-view frequency|; whirl='forward'/'backward' keeps one kind.
@@ -349,7 +350,7 @@ class Modes:
         from .error_estimate import mode_errors, reduction_errors
         est = mode_errors(self.eigenvalues, self.vectors, self.omega, self.system)
         if self.reduction is not None:
-            est = est + reduction_errors(self.eigenvalues, self._reduced[1], self.omega, self.system, self.reduction)
+            est = est + reduction_errors(self.eigenvalues, self._coordinates, self.omega, self.system, self.reduction)
         return est
 
     def residual(self) -> torch.Tensor:

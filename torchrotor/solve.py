@@ -40,14 +40,18 @@ RPM = 2 * torch.pi / 60.0
 class StateSpace:
     """Speed-independent pieces of the state matrix of M Z'' + C(Omega) Z' + K(Omega) Z = 0."""
 
-    def __init__(self, mass, damping, gyroscopic, stiffness, stiffness_1, stiffness_2, chol=None):
-        self.chol = (torch.linalg.cholesky(mass) if chol is None else chol).to(torch.complex128)
-        #: M = I (a reduction's M-orthonormal basis): the congruence and Z = L^-T y are identities
-        self.unit_mass = chol is not None and bool((chol == torch.eye(chol.shape[-1], dtype=chol.dtype,
-                                                                      device=chol.device)).all())
-        t = (lambda X: X.to(torch.complex128)) if self.unit_mass else self._congruence
+    def __init__(self, mass, damping, gyroscopic, stiffness, stiffness_1, stiffness_2):
+        """mass None: M = I (a reduction's M-orthonormal coordinates), so the congruence and
+        Z = L^-T y are identities."""
+        self.chol = None if mass is None else torch.linalg.cholesky(mass).to(torch.complex128)
+        t = (lambda X: X.to(torch.complex128)) if mass is None else self._congruence
         self.C0, self.C1 = t(damping), t(gyroscopic)
         self.K0, self.K1, self.K2 = t(stiffness), t(stiffness_1), t(stiffness_2)
+
+    @property
+    def n(self) -> int:
+        """Coordinates N (the state has 2N)."""
+        return self.C0.shape[-1]
 
     @classmethod
     def of(cls, system: SystemMatrices) -> "StateSpace":
@@ -76,13 +80,13 @@ class StateSpace:
         """The same state space for batch member b alone (a batch of one)."""
         one = StateSpace.__new__(StateSpace)
         for name in ("chol", "C0", "C1", "K0", "K1", "K2"):
-            setattr(one, name, getattr(self, name)[b:b + 1])
-        one.unit_mass = self.unit_mass
+            value = getattr(self, name)
+            setattr(one, name, None if value is None else value[b:b + 1])
         return one
 
     def coordinates(self, y: torch.Tensor) -> torch.Tensor:
         """Z = L^{-T} y for the upper half y (B, S, N, m)."""
-        if self.unit_mass:
+        if self.chol is None:
             return y
         L = self.chol[:, None].expand(y.shape[0], y.shape[1], -1, -1)
         return torch.linalg.solve_triangular(L.transpose(-1, -2), y, upper=True)
@@ -90,7 +94,7 @@ class StateSpace:
     def solve(self, omega: torch.Tensor):
         """Eigenvalues (B, S, 2N) and coordinates Z (B, S, N, 2N) at speeds omega (B, S), rad/s."""
         lam, vec = eig(self.matrix(omega))
-        return lam, self.coordinates(vec[..., : self.chol.shape[-1], :])
+        return lam, self.coordinates(vec[..., : self.n, :])
 
 
 class ModalReduction:
@@ -124,15 +128,16 @@ class ModalReduction:
         cutoff = self._cutoffs(system, cutoff_hz, hz, counted)
         counts = ((hz.cpu() < margin * cutoff[:, None]).sum(-1).clamp_min(min_modes).clamp_max(n)
                   .where(counted, torch.tensor(min(min_modes, n))))
-        static = self._static_shapes(system, Kr, cutoff) if enrich else None
-        shifted = _spd_solver(Kr + ((2 * torch.pi * cutoff.to(M.device)) ** 2)[:, None, None] * M)
+        # K_r + s^2 M, s the cutoff: factorised once for the enrichment and the error bound
+        self.shifted = _SPDSolver(Kr + ((2 * torch.pi * cutoff.to(M.device)) ** 2)[:, None, None] * M)
+        static = self._static_shapes(system, self.shifted) if enrich else None
         per_member = []
         for b in range(B):
             m = int(counts[b])
             shapes, f = all_shapes[b, :, :m], hz[b, :m]
             if enrich and bool(counted[b]) and m < n:
                 low = shapes[:, : max(1, int((f < cutoff[b]).sum()))]     # the modes to be trusted
-                extra = torch.cat([static[b], self._krylov(system, low, shifted, b)], dim=-1)
+                extra = torch.cat([static[b], self._krylov(system, low, self.shifted, b)], dim=-1)
                 if m + extra.shape[-1] >= n:
                     shapes, f = all_shapes[b], hz[b]    # the enriched basis would span everything
                 else:
@@ -170,13 +175,12 @@ class ModalReduction:
         return cutoff
 
     @staticmethod
-    def _static_shapes(system: SystemMatrices, Kr: torch.Tensor, cutoff: torch.Tensor) -> torch.Tensor:
+    def _static_shapes(system: SystemMatrices, shifted: "_SPDSolver") -> torch.Tensor:
         """(B, N, e): the (shifted) static deflections under unit bearing forces and unit disk
         moments.  Bearing damping acts at points and needs the local flexibility there; the
         disks' gyroscopic moments act on the shaft slope there."""
         M = system.mass
         n, ns = M.shape[-1], system.layout.n_shaft
-        solve = _spd_solver(Kr + ((2 * torch.pi * cutoff.to(M.device)) ** 2)[:, None, None] * M)
         loads = []
         if system.batch.n_bearings:
             x_b = system.batch.bearing_position
@@ -187,10 +191,10 @@ class ModalReduction:
             loads.append(torch.nn.functional.pad(slope, (0, 0, 0, n - system.layout.n_bending)))
         if not loads:
             return M.new_zeros(M.shape[0], n, 0)
-        return solve(torch.cat(loads, dim=-1))
+        return shifted(torch.cat(loads, dim=-1))
 
     @staticmethod
-    def _krylov(system: SystemMatrices, shapes: torch.Tensor, shifted, b: int) -> torch.Tensor:
+    def _krylov(system: SystemMatrices, shapes: torch.Tensor, shifted: "_SPDSolver", b: int) -> torch.Tensor:
         """(N, 2m): the first-order change of each mode below the cutoff with speed, K_s^-1 X psi
         for the gyroscopic and Coriolis matrix (Im C1) and the spin-stiffening one (K2): without
         them a truncated basis misses O(Omega^2) of every frequency (3e-4 at 3600 rpm on the
@@ -205,8 +209,7 @@ class ModalReduction:
             self._projected = []
             for idx, P, _ in self.groups:
                 mats = [_real_congruence(P, getattr(system, f)[idx]) for f in _MATRIX_FIELDS[1:]]
-                eye = torch.eye(P.shape[-1], dtype=torch.float64, device=P.device).expand(len(idx), -1, -1)
-                self._projected.append(StateSpace(eye, *mats, chol=eye))
+                self._projected.append(StateSpace(None, *mats))        # P^T M P = I
         return self._projected
 
     @property
@@ -250,22 +253,25 @@ def _real_congruence(P: torch.Tensor, X: torch.Tensor) -> torch.Tensor:
     return torch.complex(part(X.real), part(X.imag)) if X.is_complex() else part(X).to(torch.complex128)
 
 
-def _spd_solver(A: torch.Tensor):
-    """(X, b=None) -> A^{-1} X for a batch of symmetric positive definite A (X (B, N, k)), or
-    for member b alone (X (N, k)), by Cholesky.  (Not a batched LU, torch.linalg.solve: on the
-    CPU it can hang once torch.set_num_threads has been called, pytorch/pytorch#141358.)  A
-    member that is not positive definite is solved on its own."""
-    L, info = torch.linalg.cholesky_ex(A)
-    bad = [b for b, i in enumerate(info.tolist()) if i != 0]
+class _SPDSolver:
+    """X -> A^{-1} X for a batch of symmetric positive definite A (X (B, N, k)), or for member b
+    alone (X (N, k)), by one Cholesky factorisation.  (Not a batched LU, torch.linalg.solve: on
+    the CPU it can hang once torch.set_num_threads has been called, pytorch/pytorch#141358.)  A
+    member that is not positive definite (`not_positive_definite`, (B,) bool) is solved on its own."""
 
-    def solve(X: torch.Tensor, b: int | None = None) -> torch.Tensor:
+    def __init__(self, A: torch.Tensor):
+        self.A = A
+        self.L, info = torch.linalg.cholesky_ex(A)
+        self.not_positive_definite = info != 0
+        self._bad = torch.nonzero(self.not_positive_definite).flatten().tolist()
+
+    def __call__(self, X: torch.Tensor, b: int | None = None) -> torch.Tensor:
         if b is not None:
-            return torch.linalg.solve(A[b], X) if b in bad else torch.cholesky_solve(X, L[b])
-        out = torch.cholesky_solve(X, L)
-        for i in bad:
-            out[i] = torch.linalg.solve(A[i], X[i])     # one matrix: no batched LU
+            return torch.linalg.solve(self.A[b], X) if b in self._bad else torch.cholesky_solve(X, self.L[b])
+        out = torch.cholesky_solve(X, self.L)
+        for i in self._bad:
+            out[i] = torch.linalg.solve(self.A[i], X[i])     # one matrix: no batched LU
         return out
-    return solve
 
 
 def _generalized_eigh(K: torch.Tensor, M: torch.Tensor):
@@ -403,9 +409,8 @@ def solve(rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices, rpm=Non
         work = system if not any(reasons) else _replace_matrices(system, matrices)
         reduction = _reduction(work, cutoff_hz, margin, reasons)
         lam, Z, reasons = reduction.solve(work, om, reasons)
-    modes = Modes.from_eig(lam, Z, om, system, None if reduction is None else reduction.basis)
+    modes = Modes.from_eig(lam, Z, om, system, reduction)
     modes.failure_reasons = tuple(reasons)
-    modes.reduction = reduction
     return modes
 
 
@@ -517,7 +522,7 @@ def _solve_members(state: StateSpace, om: torch.Tensor, reasons: list):
                 lb, zb = state.member(b).solve(om[b:b + 1])
             except (RuntimeError, torch.linalg.LinAlgError) as e:
                 reasons[b] = reasons[b] or f"eigensolver failed: {e}"
-                n = state.chol.shape[-1]
+                n = state.n
                 lb = torch.full((1, om.shape[1], 2 * n), complex("nan+nanj"), dtype=torch.complex128, device=om.device)
                 zb = torch.full((1, om.shape[1], n, 2 * n), complex("nan+nanj"), dtype=torch.complex128, device=om.device)
             lams.append(lb)
