@@ -20,18 +20,22 @@ import numpy as np
 import torch
 
 import torchrotor as tr
-from torchrotor.cli import positive_int
+from torchrotor.cli_common import json_safe, positive_int, print_json
+from torchrotor.progress import Progress
 
 from .query import Surrogate
 
 
-def exact_frequencies(space, values: np.ndarray, rpm: np.ndarray, n: int, chunk: int = 64) -> np.ndarray:
+def exact_frequencies(space, values: np.ndarray, rpm: np.ndarray, n: int, chunk: int = 64,
+                      progress: bool = False) -> np.ndarray:
     """|shaft-view| frequencies of the n lowest modes, (G, S, n), by the exact solver."""
     out = []
-    for i in range(0, len(values), chunk):
-        rotors = [space.rotor_at(v) for v in values[i:i + chunk]]
-        m = tr.solve(rotors, rpm=torch.as_tensor(rpm), cutoff_hz=space.cutoff_hz)      # as the rows are solved
-        out.append(m.lowest(n).shaft_view_hz.abs().cpu().numpy())
+    with Progress(len(values), "exact solves", "sample", enabled=progress) as bar:
+        for i in range(0, len(values), chunk):
+            rotors = [space.rotor_at(v) for v in values[i:i + chunk]]
+            m = tr.solve(rotors, rpm=torch.as_tensor(rpm), cutoff_hz=space.cutoff_hz)      # as the rows are solved
+            out.append(m.lowest(n).shaft_view_hz.abs().cpu().numpy())
+            bar.update(len(rotors))
     return np.concatenate(out)
 
 
@@ -46,7 +50,7 @@ def check(ckpt, samples: int = 200, seed: int | None = None, out_dir=None, progr
     rpm = fresh.speed.rpm
     n = s.n_modes
     t0 = time.perf_counter()
-    exact = exact_frequencies(space, values, rpm, n)
+    exact = exact_frequencies(space, values, rpm, n, progress=progress)
     t_exact = time.perf_counter() - t0
     x = s.inputs(torch.as_tensor(values), rpm=torch.as_tensor(rpm))
     s.predict(x)                                            # warm-up
@@ -69,7 +73,7 @@ def check(ckpt, samples: int = 200, seed: int | None = None, out_dir=None, progr
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         _figures(s, rel, exact, out)
-        (out / "check.json").write_text(json.dumps(report, indent=1) + "\n")
+        (out / "check.json").write_text(json.dumps(json_safe(report), indent=1, allow_nan=False) + "\n")
         report["files"] = [str(out / f) for f in ("check.json", "error_histogram.png", "campbell_overlay.png")]
     return report
 
@@ -135,15 +139,17 @@ def main(argv=None) -> int:
     p.add_argument("--samples", type=positive_int, default=200, help="fresh geometries to check (default 200)")
     p.add_argument("--seed", type=int, default=None, help="fresh sampling seed (default: dataset seed + 7919)")
     p.add_argument("--out", default=None, help="folder for check.json and the figures")
-    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress (otherwise a bar on a terminal, plain lines in a log file)")
+    p.add_argument("--json", action="store_true", help="machine-readable output (strict JSON on stdout)")
     args = p.parse_args(argv)
     try:
-        r = check(args.checkpoint, args.samples, args.seed, args.out)
+        r = check(args.checkpoint, args.samples, args.seed, args.out, progress=not args.no_progress)
     except (ValueError, OSError) as e:
         print(f"surrogate.check: {e}", file=sys.stderr)
         return 2
     if args.json:
-        print(json.dumps(r, indent=1))
+        print_json(r)
         return 0
     print(f"{r['samples']} fresh samples (seed {r['fresh_seed']}) x {r['speeds']} speeds = {r['queries']} queries")
     print(f"{'mode':>6} {'median':>10} {'p95':>10} {'max':>10}   (relative error, %)")

@@ -52,7 +52,8 @@ def _bad_files(tmp: Path) -> dict[str, str]:
     """Paths of a rotor file with a misspelt key, a design space with low > high and a dataset
     folder whose manifest is cut short (written by _write_bad_files)."""
     return {k: str(tmp / v) for k, v in (("rotor", "bad_rotor.toml"), ("space", "bad_space.toml"),
-                                         ("garbled", "garbled_dataset"), ("gpa", "gpa_rotor.toml"))}
+                                         ("garbled", "garbled_dataset"), ("gpa", "gpa_rotor.toml"),
+                                         ("other", "other_rotor.toml"))}
 
 
 def _write_bad_files(tmp: Path) -> None:
@@ -68,6 +69,9 @@ def _write_bad_files(tmp: Path) -> None:
     # Young's modulus in GPa: a valid rotor that warns (issue 12, item 5)
     assert "youngs_modulus = 19.0e10" in text
     bad["gpa"].write_text(text.replace("youngs_modulus = 19.0e10", "youngs_modulus = 190.0", 1))
+    # a valid rotor that is not the paper's (softer bearings): `tables` has no paper numbers for it
+    assert "k = 2.0e9" in text
+    bad["other"].write_text(text.replace("k = 2.0e9", "k = 1.0e9"))
 
 
 def _cases(tmp: Path) -> dict[str, dict]:
@@ -91,6 +95,12 @@ def _cases(tmp: Path) -> dict[str, dict]:
         "campbell follows --operating": ok("campbell", r, "--operating", "400:800", "--no-progress", "--json"),
         "shapes --json alone": ok("shapes", r, "-n", "3", "--json"),
         "modes warns on GPa": ok("modes", bad["gpa"], "--rpm", "0", "-n", "2"),
+        "modes --cutoff-hz full": ok("modes", r, "--modes", "3", "--cutoff-hz", "full", "--json"),
+        "tables on another rotor --json": ok("tables", bad["other"], "--no-progress", "--json"),
+        # progress goes to stderr as plain lines when it is not a terminal (a log file, this pipe)
+        "campbell progress in a log": ok("campbell", r, "--rpm", "0:1000:3", "--json"),
+        "converge progress in a log": ok("converge", r, "--bending", "10", "--shear", "4", "--disk", "1",
+                                         "-n", "3"),
         # a bad flag or value: argparse's message, one line
         "modes bad flag": fail("'-5': expected a spin speed in rpm", "modes", r, "--rpm", "-5"),
         "tables bad flag": fail("unrecognized arguments: -n 3", "tables", r, "-n", "3"),
@@ -114,6 +124,10 @@ def _cases(tmp: Path) -> dict[str, dict]:
         "generate bad file": fail("parameters[0].high = 1.0: must be > low (1.575)", "generate", bad["space"],
                                   "--samples", "2", "--out", str(tmp / "never")),
         "dataset info bad file": fail("_manifest.json: not a readable manifest", "dataset", "info", bad["garbled"]),
+        "modes on a design-space file": fail("this is a design-space file", "modes", str(SPACE)),
+        # refused before any solve, naming the flag
+        "shapes unwritable --out": fail(f"--out {str(Path(bad['rotor']) / 'x')!r}: cannot make this folder",
+                                        "shapes", r, "--out", str(Path(bad["rotor"]) / "x")),
     }
 
 
@@ -217,6 +231,29 @@ def test_tables_json(results):
     for t in (1, 2, 3):
         rows = data[f"table_{t}"]
         assert rows and all(len(r["ours_hz"]) == len(r["paper_hz"]) == 15 for r in rows)
+
+
+def test_tables_on_another_rotor_leave_the_paper_out(results):
+    """The paper's numbers are for the paper's rotor: on another one they are null, and a note says why."""
+    case, proc = results["tables on another rotor --json"]
+    data = strict_json(proc.stdout)
+    assert data["paper_rotor"] is False and strict_json(results["tables --json"][1].stdout)["paper_rotor"] is True
+    assert all(r["paper_hz"] is None and len(r["ours_hz"]) == 15 for t in (1, 2, 3) for r in data[f"table_{t}"])
+    assert "is not the paper's rotor" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_cutoff_full_solves_the_whole_basis(results):
+    data = strict_json(results["modes --cutoff-hz full"][1].stdout)
+    assert len(data["modes"]) == 3 and data["basis"]["reduced_to"] is None
+
+
+@pytest.mark.parametrize("name, line", [("campbell progress in a log", "campbell: 3/3 speeds, "),
+                                        ("converge progress in a log", "converge: 3/3 solves, ")])
+def test_progress_in_a_log_is_plain_lines(results, name, line):
+    _, proc = results[name]
+    lines = proc.stderr.strip().splitlines()
+    assert lines and lines[-1].startswith(line) and lines[-1].endswith("s left"), _report(name, proc)
+    assert not any("\r" in ln or "it/s" in ln for ln in lines), _report(name, proc)
 
 
 def test_campbell_writes_its_files(results, work):

@@ -132,7 +132,10 @@ def test_rows_equal_a_direct_solve_of_the_same_rotor(space_file, reference):
         }
         for pattern, value in expected.items():
             got = row[[pattern.format(j) for j in range(1, 7)]].to_numpy(float)
-            np.testing.assert_allclose(got, value[0, 0].numpy(), rtol=1e-12, atol=0, err_msg=pattern)
+            # zeta = -Re(lambda) / |lambda|: its round-off is relative to |lambda| (a shard is solved as a
+            # padded batch, this rotor alone), so 1e-12 absolute is the frequencies' 1e-12 of the eigenvalue
+            rtol, atol = (0, 1e-12) if pattern == "zeta{}" else (1e-12, 0)
+            np.testing.assert_allclose(got, value[0, 0].numpy(), rtol=rtol, atol=atol, err_msg=pattern)
         assert list(row[[f"whirl{j}" for j in range(1, 7)]]) == modes.whirl[0, 0].tolist()
         types = [ds.MODE_TYPES[int(c)] for c in mode_types(modes)[0, 0]]      # the Campbell rule
         assert list(row[[f"type{j}" for j in range(1, 7)]]) == types
@@ -168,6 +171,15 @@ def test_sobol_samples_do_not_depend_on_the_count_and_stay_in_range(space_file):
 # --- failures and validation ---------------------------------------------------------------------
 
 
+def assert_rows_close(got: pd.DataFrame, expected: pd.DataFrame) -> None:
+    """Frequencies to 1e-12 relative; damping ratios to 1e-12 absolute: zeta = -Re(lambda) / |lambda|,
+    whose round-off is relative to |lambda| (a batch and one geometry differ by that much)."""
+    for column in expected.columns:
+        zeta = column.startswith("zeta")
+        np.testing.assert_allclose(got[column].to_numpy(float), expected[column].to_numpy(float),
+                                   rtol=0 if zeta else 1e-12, atol=1e-12 if zeta else 0, err_msg=column)
+
+
 def test_a_failed_geometry_is_recorded_not_dropped(space_file, reference, tmp_path):
     manifest = ds.generate(space_file, N_SAMPLES, tmp_path, shard_size=SHARD_SIZE, progress=False, _fail_samples=[5])
     df, ref = pd.read_parquet(tmp_path), pd.read_parquet(reference)
@@ -178,8 +190,7 @@ def test_a_failed_geometry_is_recorded_not_dropped(space_file, reference, tmp_pa
     assert df.loc[bad, "bearing_k"].equals(ref.loc[bad, "bearing_k"])   # the inputs are kept
     # the rest of that shard was solved one geometry at a time: the same numbers
     assert (df.loc[~bad, "status"] == "ok").all()
-    np.testing.assert_allclose(df.loc[~bad, "f1_hz":"zeta6"].to_numpy(float),
-                               ref.loc[~bad, "f1_hz":"zeta6"].to_numpy(float), rtol=1e-12)
+    assert_rows_close(df.loc[~bad, "f1_hz":"zeta6"], ref.loc[~bad, "f1_hz":"zeta6"])
     assert [s["failed_rows"] for s in manifest["shards"]] == [0, 3, 0]
     report = ds.info(tmp_path)
     assert report["failed_rows"] == 3 and report["failures"][0]["samples"] == [5]
@@ -196,6 +207,8 @@ INVALID = {
                               r"parameters\[0\]\.paths\[0\] = 'disks\[9\]\.thickness': not a path of the base rotor"
                               r".*no such entry \(there are 4 disks\)"),
     "misspelt field": (SPACE.replace('"disks[*].thickness"', '"disks[*].thicknes"'), r"paths\[0\].*unknown key"),
+    "one path as a bare string": (SPACE.replace('["disks[*].thickness"]', '"disks[*].thickness"'),
+                                  r"parameters\[0\]\.paths = 'disks\[\*\]\.thickness': must be a non-empty list"),
     "range upside down": (SPACE.replace("low = 0.18", "low = 0.25"), r"parameters\[0\]\.high = 0\.22: must be > low"),
     "log-uniform through zero": (SPACE.replace("low = 1.0e9", "low = 0.0"),
                                  r"parameters\[1\]\.low = 0\.0: must be > 0"),

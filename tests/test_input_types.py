@@ -255,6 +255,21 @@ def test_basis_sizes_take_any_integer(rotor, kind):
     assert got == rotor.with_basis(bending=8, shear=2) and type(got.basis.bending) is int
 
 
+@pytest.mark.parametrize("counts", [
+    *[[INTEGERS[k](2), INTEGERS[k](3)] for k in INTEGERS], (2, 3), np.array([2, 3]), np.array([2, 3], dtype=np.int32),
+    torch.tensor([2, 3]), torch.tensor([2, 3], dtype=torch.int32)], ids=repr)
+def test_elements_per_span_take_integers_of_any_type(counts):
+    basis = tr.Basis(family="local", elements_per_span=counts)
+    assert basis.elements_per_span == (2, 3) and all(type(n) is int for n in basis.elements_per_span)
+
+
+@pytest.mark.parametrize("counts", [[2.0, 3], torch.tensor([2.0, 3.0]), np.array([2.0, 3.0]), [True, 3], [0, 3]],
+                         ids=repr)
+def test_elements_per_span_still_refuse_what_is_not_a_count(counts):
+    with pytest.raises(RotorValidationError, match=r"elements_per_span\[0\] = .*: must be an integer from 1 to"):
+        tr.Basis(family="local", elements_per_span=counts)
+
+
 @pytest.mark.parametrize("value, rule", [
     (True, "must be a number"), (np.bool_(False), "must be a number"), (torch.tensor(True), "must be a number"),
     ("1.6", "must be a number"), (torch.tensor([1.6]), "must be a number"), (np.array([1.6]), "must be a number"),

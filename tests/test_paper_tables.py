@@ -6,7 +6,7 @@ the paper's printed ones with the tolerances measured for this reading (docs/pap
 import numpy as np
 import pytest
 
-from torchrotor.paper import TABLES, convergence_table, format_table
+from torchrotor.paper import TABLES, convergence_table, format_table, is_paper_rotor
 
 OURS = {
     # (table, paper_shear_scaling, (NS1, NS2, ND)) -> 15 lowest forward frequencies at rest, Hz
@@ -59,3 +59,18 @@ def test_first_disk_modes_add_the_modes_near_79_and_110_hz(tables):
     # disk flexibility lowers the frequencies (more freedom, Rayleigh) and adds coupled modes
     assert np.all(flexible <= rigid + 1e-9)
     assert np.sum((flexible > 70) & (flexible < 130)) > np.sum((rigid > 70) & (rigid < 130))
+
+
+def test_the_shipped_rotor_is_the_paper_rotor_and_a_changed_one_is_not(paper_rotor):
+    """The tables speak only for the paper's rotor; its name, basis and shear switch do not count."""
+    assert is_paper_rotor(paper_rotor)
+    assert is_paper_rotor(paper_rotor.replace(name="mine", paper_shear_scaling=True).with_basis(family="paper"))
+    for path, value in (("bearings[0].k", 2.1e9), ("disks[2].thickness", 0.2 + 1e-9), ("material.density", 7800.0)):
+        assert not is_paper_rotor(paper_rotor.with_value(path, value)), path
+
+
+def test_another_rotor_gets_our_numbers_and_no_paper_column(paper_rotor):
+    rows = convergence_table(paper_rotor.with_value("bearings[*].k", 1e9), 3)
+    assert all(np.isnan(r.paper_hz).all() and np.isfinite(r.ours_hz).all() for r in rows)
+    text = format_table(rows)
+    assert "paper" not in text and "rms" not in text and len(text.splitlines()) == len(rows)

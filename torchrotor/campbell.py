@@ -25,6 +25,7 @@ from ._inputs import as_float64_numpy, floats, integer, real
 from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
 from .modes import Modes
+from .progress import Progress
 from .rotor import Rotor
 from .solve import solve
 
@@ -294,8 +295,8 @@ class Campbell:
 def campbell(rotor: Rotor, rpm, cutoff_hz: float | str | None = "auto", chunk: int = 8, progress: bool = False) -> Campbell:
     """Sweep `rotor` over `rpm` (rev/min), track the branches and classify the modes.
 
-    The speed-independent matrices are built once; speeds are solved in chunks (progress bar
-    with progress=True).
+    The speed-independent matrices are built once; speeds are solved in chunks (progress=True: a bar on a terminal,
+    plain lines in a log file).
     """
     rpm = as_float64_numpy(rpm)
     chunk = integer(chunk, "chunk", 1)
@@ -306,12 +307,10 @@ def campbell(rotor: Rotor, rpm, cutoff_hz: float | str | None = "auto", chunk: i
     system = assemble(RotorBatch.stack(rotor))
     parts = []
     chunks = [rpm[i:i + chunk] for i in range(0, rpm.size, chunk)]
-    it = chunks
-    if progress:
-        from tqdm.auto import tqdm
-        it = tqdm(chunks, desc="campbell", unit="chunk", leave=False)
-    for c in it:
-        parts.append(solve(system, rpm=torch.as_tensor(c), cutoff_hz=cutoff_hz))
+    with Progress(rpm.size, "campbell", "speed", enabled=progress) as bar:
+        for c in chunks:
+            parts.append(solve(system, rpm=torch.as_tensor(c), cutoff_hz=cutoff_hz))
+            bar.update(c.size)
     lam, om = torch.cat([p.eigenvalues for p in parts], 1), torch.cat([p.omega for p in parts], 1)
     if parts[0].reduction is not None:      # the same reduction for every chunk: kept unexpanded
         q = torch.cat([p._coordinates for p in parts], 1)

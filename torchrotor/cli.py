@@ -2,37 +2,15 @@
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import sys
 from pathlib import Path
 
+from .cli_common import (ArgumentParser, cutoff, int_list, orders, positive, positive_int, print_json, speed,
+                         speed_list, speed_range)
+from .modes import DAMPING_ROUND_OFF
 from .rotor import Rotor, RotorValidationError
 
 WHIRL = {"forward": "F", "backward": "B", "none": "-"}
-
-
-def _json_safe(obj):
-    """obj with every non-finite float (NaN, +-inf) replaced by None: bare NaN is not JSON."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: _json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_json_safe(v) for v in obj]
-    return obj
-
-
-def print_json(obj, indent: int | None = 1) -> None:
-    """`--json` output: strict JSON on stdout (a NaN, e.g. the damping ratio of a rigid-body mode, is null)."""
-    print(json.dumps(_json_safe(obj), indent=indent, allow_nan=False))
-
-
-class ArgumentParser(argparse.ArgumentParser):
-    """argparse with a one-line error: 'torchrotor modes: error: ... (see torchrotor modes --help)', status 2."""
-
-    def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def _load(args) -> Rotor:
@@ -53,7 +31,7 @@ def _modes(args) -> int:
     shown = args.n if whirl is None else 2 * args.n
     if rotor.basis.chosen and rotor.basis.max_frequency_hz is None and rotor.basis.modes < shown:
         rotor = rotor.with_basis(modes=shown)
-    modes = solve(rotor, rpm=[args.rpm])
+    modes = solve(rotor, rpm=[args.rpm], cutoff_hz=args.cutoff_hz)
     rows = modes.table(0, 0, n=args.n, whirl=whirl)
     if args.json:
         print_json({"rotor": rotor.name, "rpm": args.rpm, "basis": modes.basis_dict(),
@@ -68,106 +46,53 @@ def _modes(args) -> int:
         part, share = max(r["strain_energy"].items(), key=lambda kv: kv[1] if kv[1] == kv[1] else -1)
         largest = f"{part} {100 * share:.0f} %" if share == share else "- (no strain energy: a rigid-body mode)"
         print(f"{r['mode']:4d} {r['shaft_view_hz']:10.4f} {WHIRL[r['whirl']]:>5} {r['rotating_hz']:10.4f}"
-              f" {r['disk_view_hz'][0]:10.4f} {r['disk_view_hz'][1]:10.4f} {r['damping_ratio']:9.2e}"
-              f" {r['log_decrement']:9.2e}  {largest}")
+              f" {r['disk_view_hz'][0]:10.4f} {r['disk_view_hz'][1]:10.4f} {_damping(r['damping_ratio'], r)}"
+              f" {_damping(r['log_decrement'], r)}  {largest}")
     return 0
 
 
+def _damping(value: float, row: dict) -> str:
+    """A damping ratio or log decrement, 9 wide; 0 where the damping ratio is round-off (an
+    undamped rotor's +-1e-15, which would read as stable and unstable modes)."""
+    if abs(row["damping_ratio"]) < DAMPING_ROUND_OFF:
+        return f"{0:9d}"
+    return f"{value:9.2e}"
+
+
 def _tables(args) -> int:
-    from .paper import TABLES, convergence_table, format_table
+    from .paper import format_table, convergence_tables, is_paper_rotor
 
     rotor = _load(args)
+    theirs = is_paper_rotor(rotor)
+    if not theirs:
+        print(f"torchrotor: note: {rotor.name or args.rotor} is not the paper's rotor (data/turbine_generator.toml):"
+              " the paper's numbers are left out", file=sys.stderr)
+    tables = convergence_tables(rotor, args.paper_shear_scaling, progress=_progress(args))
     if args.json:
         out = {f"table_{t}": [{"bending": r.sizes[0], "shear": r.sizes[1], "disk": r.sizes[2], "dof": r.dof,
-                               "ours_hz": r.ours_hz.tolist(), "paper_hz": r.paper_hz.tolist()}
-                              for r in convergence_table(rotor, t, args.paper_shear_scaling)] for t in TABLES}
-        print_json({"rotor": rotor.name, "paper_shear_scaling": args.paper_shear_scaling, **out})
+                               "ours_hz": r.ours_hz.tolist(), "paper_hz": r.paper_hz.tolist() if theirs else None}
+                              for r in rows] for t, rows in tables.items()}
+        print_json({"rotor": rotor.name, "paper_rotor": theirs, "paper_shear_scaling": args.paper_shear_scaling, **out})
         return 0
-    for t in TABLES:
-        rows = convergence_table(rotor, t, args.paper_shear_scaling)
-        print(f"Table {t} (DOF NS1 NS2 ND), ours above the paper's, Hz, at rest"
+    what = "ours above the paper's" if theirs else "ours"
+    for t, rows in tables.items():
+        print(f"Table {t} (DOF NS1 NS2 ND), {what}, Hz, at rest"
               f"{' [paper shear scaling kGA*S^2]' if args.paper_shear_scaling else ''}")
         print(format_table(rows))
         print()
     return 0
 
 
-def _number(text: str, minimum: float = 0.0, strict: bool = False) -> float:
-    value = float(text)
-    if not math.isfinite(value) or value < minimum or (strict and value == minimum):
-        raise ValueError
-    return value
-
-
-def _speed(text: str) -> float:
-    """A spin speed in rev/min: finite, >= 0."""
-    try:
-        return _number(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a spin speed in rpm, finite and >= 0") from None
-
-
-def _positive(text: str) -> float:
-    try:
-        return _number(text, strict=True)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a positive number") from None
-
-
-def positive_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a positive integer")
-    return value
-
-
-def _speed_list(text: str) -> list[float]:
-    """'0:3000:31' (start:stop:count, inclusive) or '0,1500,3000' (rev/min)."""
-    try:
-        if ":" in text:
-            a, b, n = text.split(":")
-            import numpy as np
-            n = int(n)
-            if n < 2:
-                raise ValueError
-            return np.linspace(_number(a), _number(b), n).tolist()
-        return [_number(v) for v in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"--rpm {text!r}: expected START:STOP:COUNT (COUNT >= 2) or a comma list, speeds finite and >= 0") from None
-
-
-def _range(text: str) -> tuple[float, float]:
-    try:
-        lo, hi = (_number(v) for v in text.split(":"))
-        if hi < lo:
-            raise ValueError
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--operating {text!r}: expected MIN:MAX in rpm, 0 <= MIN <= MAX") from None
-    return lo, hi
-
-
-def _orders(text: str) -> list[float]:
-    try:
-        return [_number(v, strict=True) for v in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a comma list of positive excitation orders") from None
-
-
-def _ints(text: str) -> list[int]:
-    try:
-        return [int(v) for v in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a comma list of integers") from None
-
-
-def _outdir(args) -> Path:
+def _outdir(args) -> Path | None:
+    """The output folder, made before any work so that a bad --out costs nothing; None with --json
+    and no --out (nothing is written)."""
+    if args.json and args.out is None:
+        return None
     out = Path(args.out if args.out is not None else f"{args.command}_out")
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ValueError(f"--out {str(out)!r}: cannot make this folder ({e.strerror or e})") from None
     return out
 
 
@@ -175,12 +100,12 @@ def _campbell(args) -> int:
     from .campbell import campbell
 
     rotor = _load(args)
+    out = _outdir(args)
     rpm = args.rpm
     if rpm is None:     # up to 1.25 x the top of the operating range, or the paper's 0-3000 rpm
         top = 1.25 * args.operating[1] if args.operating else 3000.0
-        rpm = _speed_list(f"0:{top:g}:31")
-    c = campbell(rotor, rpm, cutoff_hz="auto" if args.cutoff_hz is None else args.cutoff_hz,
-                 progress=not args.no_progress and sys.stderr.isatty())
+        rpm = speed_list(f"0:{top:g}:31")
+    c = campbell(rotor, rpm, cutoff_hz=args.cutoff_hz, progress=_progress(args))
     crit = c.critical_speeds(args.orders, window_hz=args.window)
     margins = c.separation_margins(args.operating, args.orders, args.window) if args.operating else None
     rows = [dict(rpm=m.rpm, order=m.order, branch=m.branch, whirl=m.whirl, mode_type=m.mode_type,
@@ -191,9 +116,8 @@ def _campbell(args) -> int:
             r.update(margin_percent=m.margin_percent, required_percent=m.required_percent,
                      inside_operating_range=m.inside_range, ok=m.ok)
     files = []
-    if not (args.json and args.out is None):      # --json alone writes no files
+    if out is not None:
         import csv
-        out = _outdir(args)
         files = [out / "campbell.csv", out / f"campbell_shaft.{args.format}", out / f"campbell_disk.{args.format}",
                  out / "critical_speeds.csv"]
         c.to_csv(files[0])
@@ -230,15 +154,16 @@ def _shapes(args) -> int:
     from .solve import solve
 
     rotor = _load(args)
-    models = [("flexible shaft, rigid disks", solve(rotor.rigid_disks(), rpm=[args.rpm]))]
+    out = _outdir(args)
+    models = [("flexible shaft, rigid disks", solve(rotor.rigid_disks(), rpm=[args.rpm], cutoff_hz=args.cutoff_hz))]
     if rotor.disks and rotor.basis.n_disk_modes > 0:
-        models.append(("flexible shaft, elastic disks", solve(rotor, rpm=[args.rpm])))
-    if args.json and args.out is None:      # --json alone writes no files: the modes drawn, as numbers
+        models.append(("flexible shaft, elastic disks", solve(rotor, rpm=[args.rpm], cutoff_hz=args.cutoff_hz)))
+    if out is None:      # --json alone writes no files: the modes drawn, as numbers
         print_json({"file": None, "models": [
             {"model": name, "forward_hz": m.lowest(args.n, "forward").shaft_view_hz[0, 0].tolist()}
             for name, m in models]}, indent=None)
         return 0
-    path = _outdir(args) / f"shapes.{args.format}"
+    path = out / f"shapes.{args.format}"
     plot_mode_shapes(models, n=args.n, path=path)
     if args.json:
         print_json({"file": str(path)}, indent=None)
@@ -247,48 +172,21 @@ def _shapes(args) -> int:
     return 0
 
 
-def _digits_table(title: str, rows: list[tuple[tuple, list[float]]], digits: int) -> str:
-    """The paper's convergence layout: a '*' marks a value unchanged (to `digits`) from the row above."""
-    lines = [title, f"{'DOF':>4} {'NS1':>4} {'NS2':>4} {'ND':>3}  frequencies (Hz), * = unchanged"]
-    prev = None
-    for (dof, ns1, ns2, nd), f in rows:
-        cells = []
-        for k, v in enumerate(f):
-            txt = f"{v:.{digits}f}"
-            same = prev is not None and k < len(prev) and f"{prev[k]:.{digits}f}" == txt
-            cells.append(f"{txt + ('*' if same else ' '):>{digits + 6}}")
-        lines.append(f"{dof:4d} {ns1:4d} {ns2:4d} {nd:3d}  " + "".join(cells))
-        prev = f
-    return "\n".join(lines)
-
-
 def _converge(args) -> int:
-    from .solve import solve
+    from .paper import convergence_study, format_study
 
     rotor = _load(args)
     b = rotor.basis
-    # NS1 and NS2 size the paper's basis: those studies use it, whatever the file's family
-    studies = [("bending functions NS1 (paper basis)", [dict(family="paper", bending=v) for v in args.bending]),
-               ("shear functions NS2 (paper basis)", [dict(family="paper", shear=v) for v in args.shear]),
-               ("disk functions ND", [dict(disk=v) for v in args.disk] if rotor.disks else [])]
-    # every variant is built (validated) before the first solve
-    studies = [(title, [rotor.with_basis(**kw) for kw in variants]) for title, variants in studies]
-    result = {}
-    for title, variants in studies:
-        rows = []
-        for r in variants:
-            f = solve(r, rpm=[args.rpm]).lowest(args.n, "forward").shaft_view_hz[0, 0].tolist()
-            rb = r.basis
-            nd = rb.n_disk_modes
-            rows.append(((2 * (rb.bending + rb.shear + len(r.disks) * nd), rb.bending, rb.shear, nd), f))
-        result[title] = rows
-        if not args.json and rows:
-            print(_digits_table(f"Convergence in {title} (others as in the file: {b.bending}/{b.shear}/{b.n_disk_modes})",
-                                rows, args.digits))
-            print()
+    study = convergence_study(rotor, args.rpm, args.n, args.bending, args.shear, args.disk, progress=_progress(args))
     if args.json:
-        print_json({t: [{"dof": s[0], "bending": s[1], "shear": s[2], "disk": s[3], "frequencies_hz": f}
-                        for s, f in rows] for t, rows in result.items()})
+        print_json({t: [{"dof": r.dof, "bending": r.sizes[0], "shear": r.sizes[1], "disk": r.sizes[2],
+                         "frequencies_hz": r.frequencies_hz} for r in rows] for t, rows in study.items()})
+        return 0
+    for title, rows in study.items():
+        if rows:
+            print(format_study(f"Convergence in {title} (others as in the file: {b.bending}/{b.shear}/{b.n_disk_modes})",
+                               rows, args.digits))
+            print()
     return 0
 
 
@@ -296,7 +194,7 @@ def _compare(args) -> int:
     from .compare import compare_rigid_flexible
 
     rotor = _load(args)
-    rows = compare_rigid_flexible(rotor, rpm=args.rpm, n=args.n)
+    rows = compare_rigid_flexible(rotor, rpm=args.rpm, n=args.n, cutoff_hz=args.cutoff_hz)
     if args.json:
         print_json({"rotor": rotor.name, "rpm": args.rpm, "modes": rows})
         return 0
@@ -309,19 +207,37 @@ def _compare(args) -> int:
     return 0
 
 
+def _progress(args) -> bool:
+    return not args.no_progress
+
+
 def _rotor_command(sub, name: str, help: str, run, *, one_speed: bool = True, n: int | None = None,
-                   n_what: str = "modes", shear_scaling: bool = False) -> argparse.ArgumentParser:
-    """A subcommand on one rotor file with the arguments they share: --rpm (one speed), -n,
-    --paper-shear-scaling where asked, and --json."""
+                   n_what: str = "modes", reduces: bool = False, rigid: bool = False, progress: bool = False,
+                   files: bool = False) -> argparse.ArgumentParser:
+    """A subcommand on one rotor file, with each shared idea spelled one way on every command
+    where it applies: --rpm (one speed), -n/--modes, --paper-shear-scaling, --rigid-disks,
+    --cutoff-hz, --no-progress, --out/--format and --json."""
     p = sub.add_parser(name, help=help)
     p.add_argument("rotor", help="rotor file (TOML)")
     if one_speed:
-        p.add_argument("--rpm", type=_speed, default=0.0, help="spin speed, rev/min (default 0)")
+        p.add_argument("--rpm", type=speed, default=0.0, help="spin speed, rev/min (default 0)")
     if n is not None:
-        p.add_argument("-n", type=positive_int, default=n, help=f"how many {n_what} (default {n})")
-    if shear_scaling:
-        p.add_argument("--paper-shear-scaling", action="store_true", help="kGA * S^2, as the paper's Table 2 behaves")
-    p.add_argument("--json", action="store_true", help="machine-readable output")
+        p.add_argument("-n", "--modes", dest="n", type=positive_int, default=n, help=f"how many {n_what} (default {n})")
+    p.add_argument("--paper-shear-scaling", action="store_true", help="kGA * S^2, as the paper's Table 2 behaves")
+    if rigid:
+        p.add_argument("--rigid-disks", action="store_true", help="ND = 0: the flexible-shaft/rigid-disk model")
+    if reduces:
+        p.add_argument("--cutoff-hz", type=cutoff, default="auto",
+                       help="reduced solve on the modes below this, Hz; 'full' for none (default auto: the"
+                            " basis's own ceiling for the default basis, none for a basis named in the rotor file)")
+    if progress:
+        p.add_argument("--no-progress", action="store_true",
+                       help="no progress (otherwise a bar on a terminal, plain lines in a log file)")
+    if files:
+        p.add_argument("--out", default=None,
+                       help=f"output folder (default {name}_out; with --json and no --out nothing is written)")
+        p.add_argument("--format", choices=["png", "pdf", "svg"], default="png", help="figure format (default png)")
+    p.add_argument("--json", action="store_true", help="machine-readable output (strict JSON on stdout)")
     p.set_defaults(run=run)
     return p
 
@@ -333,43 +249,32 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"torchrotor {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     m = _rotor_command(sub, "modes", "lowest natural frequencies of a rotor at one speed (as the paper's Table 3)",
-                       _modes, n=15, shear_scaling=True)
-    m.add_argument("--rigid-disks", action="store_true", help="ND = 0: the flexible-shaft/rigid-disk model")
+                       _modes, n=15, reduces=True, rigid=True)
     m.add_argument("--whirl", choices=["forward", "backward", "both"], default="forward",
                    help="which modes to list (default forward; 'both' lists by |frequency|)")
     _rotor_command(sub, "tables", "the paper's Tables 1-3 (convergence study) beside ours", _tables,
-                   one_speed=False, shear_scaling=True)
+                   one_speed=False, progress=True)
 
     c = _rotor_command(sub, "campbell", "Campbell diagram (shaft and disk views), critical speeds, margins",
-                       _campbell, one_speed=False)
-    c.add_argument("--rpm", type=_speed_list, default=None,
+                       _campbell, one_speed=False, reduces=True, rigid=True, progress=True, files=True)
+    c.add_argument("--rpm", type=speed_list, default=None,
                    help="START:STOP:COUNT or a list (default 31 speeds up to 1.25 x the top of --operating, else 0:3000:31)")
-    c.add_argument("--orders", type=_orders, default=[1.0], help="excitation orders, e.g. 1,2 (default 1)")
-    c.add_argument("--window", type=_positive, default=300.0, help="frequency window, Hz (default 300)")
-    c.add_argument("--operating", type=_range, default=None, help="operating range MIN:MAX rpm: API 684 margins")
-    c.add_argument("--cutoff-hz", type=_positive, default=None,
-                   help="reduced solve on the modes below this, Hz (default: the basis's own ceiling for the"
-                        " default basis, the full problem for a basis named in the rotor file)")
-    c.add_argument("--out", default=None,
-                   help="output folder (default campbell_out; with --json and no --out nothing is written)")
-    c.add_argument("--format", choices=["png", "pdf", "svg"], default="png")
-    c.add_argument("--rigid-disks", action="store_true", help="ND = 0")
-    c.add_argument("--no-progress", action="store_true", help="no progress bar")
+    c.add_argument("--orders", type=orders, default=[1.0], help="excitation orders, e.g. 1,2 (default 1)")
+    c.add_argument("--window", type=positive, default=300.0, help="frequency window, Hz (default 300)")
+    c.add_argument("--operating", type=speed_range, default=None, help="operating range MIN:MAX rpm: API 684 margins")
 
-    s = _rotor_command(sub, "shapes", "mode shapes, rigid-disk and elastic-disk models side by side (Fig. 8)",
-                       _shapes, n=10, n_what="forward modes")
-    s.add_argument("--out", default=None,
-                   help="output folder (default shapes_out; with --json and no --out nothing is written)")
-    s.add_argument("--format", choices=["png", "pdf", "svg"], default="png")
+    _rotor_command(sub, "shapes", "mode shapes, rigid-disk and elastic-disk models side by side (Fig. 8)",
+                   _shapes, n=10, n_what="forward modes", reduces=True, files=True)
 
     v = _rotor_command(sub, "converge", "convergence study in NS1, NS2, ND (as the paper's Tables 1-3)",
-                       _converge, n=15, n_what="forward modes", shear_scaling=True)
-    v.add_argument("--bending", type=_ints, default=[10, 15, 20, 22, 24, 26], help="NS1 values (default 10,...,26)")
-    v.add_argument("--shear", type=_ints, default=[0, 5, 10, 15], help="NS2 values (default 0,5,10,15)")
-    v.add_argument("--disk", type=_ints, default=[0, 1, 2, 5], help="ND values (default 0,1,2,5)")
+                       _converge, n=15, n_what="forward modes", progress=True)
+    v.add_argument("--bending", type=int_list, default=[10, 15, 20, 22, 24, 26], help="NS1 values (default 10,...,26)")
+    v.add_argument("--shear", type=int_list, default=[0, 5, 10, 15], help="NS2 values (default 0,5,10,15)")
+    v.add_argument("--disk", type=int_list, default=[0, 1, 2, 5], help="ND values (default 0,1,2,5)")
     v.add_argument("--digits", type=int, default=3, help="decimals compared for the '*' marks")
 
-    _rotor_command(sub, "compare", "rigid-disk vs elastic-disk model side by side (Fig. 6a vs 6b)", _compare, n=15)
+    _rotor_command(sub, "compare", "rigid-disk vs elastic-disk model side by side (Fig. 6a vs 6b)", _compare,
+                   n=15, reduces=True)
 
     from . import dataset_cli
     dataset_cli.register(sub)

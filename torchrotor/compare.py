@@ -9,15 +9,17 @@ from .solve import solve
 PRESENT_IN_BOTH = 0.8   # shaft-shape MAC above which a mode is the rigid model's mode too
 
 
-def compare_rigid_flexible(rotor: Rotor, rpm: float = 0.0, n: int = 15) -> list[dict]:
+def compare_rigid_flexible(rotor: Rotor, rpm: float = 0.0, n: int = 15,
+                           cutoff_hz: float | str | None = "auto") -> list[dict]:
     """The n lowest forward elastic-disk modes, each matched to the rigid-disk mode of the most
-    similar shaft shape (mass-weighted MAC on the shaft coordinates, which both models share)."""
+    similar shaft shape (mass-weighted MAC on the shaft coordinates, which both models share).
+    cutoff_hz: as in `solve`, for both models."""
     rpm, n = real(rpm, "rpm"), integer(n, "n", 1)
-    elastic = solve(rotor, rpm=[rpm]).lowest(n, "forward")
+    elastic = solve(rotor, rpm=[rpm], cutoff_hz=cutoff_hz).lowest(n, "forward")
     rigid_rotor = rotor.rigid_disks()
     if rotor.basis.family == "local":      # the same shaft mesh, not one chosen anew for the rigid model
         rigid_rotor = rigid_rotor.with_basis(elements_per_span=tuple(elastic.system.basis.elements_per_span))
-    rigid_all = solve(rigid_rotor, rpm=[rpm])
+    rigid_all = solve(rigid_rotor, rpm=[rpm], cutoff_hz=cutoff_hz)
     available = int((rigid_all.whirl > 0).sum(-1).min())
     rigid = rigid_all.lowest(min(2 * n, available), "forward")
     ns = elastic.system.layout.n_shaft

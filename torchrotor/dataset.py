@@ -22,8 +22,6 @@ import numbers
 import os
 import platform
 import re
-import sys
-import time
 import tomllib
 import uuid
 import warnings
@@ -44,6 +42,7 @@ from scipy.stats import qmc
 from ._inputs import integer, is_integer, is_number, to_float, to_int
 from .campbell import DISK_SHARE_DISK, DISK_SHARE_SHAFT, MOMENT_CANCEL, mode_types
 from .modes import Modes
+from .progress import Progress
 from .rotor import NO_VALUE, Basis, Rotor, RotorValidationError, _join
 from .assembly import assemble
 from .basis import refine
@@ -135,10 +134,10 @@ class Parameter:
         if _RESERVED.match(name):
             raise RotorValidationError(f"{where}.name", name, "is the name of an output column")
         paths = table["paths"]
-        paths = [paths] if isinstance(paths, str) else paths
         if not isinstance(paths, list) or not paths or not all(isinstance(p, str) and p for p in paths):
+            # a bare string is refused too: the schema says a list, even for one path
             raise RotorValidationError(f"{where}.paths", table["paths"],
-                                       "must be a non-empty list of rotor paths such as 'disks[0].rim_radius'")
+                                       "must be a non-empty list of rotor paths such as [\"disks[0].rim_radius\"]")
         low, high = _real(table, "low", where), _real(table, "high", where)
         if not low < high:
             raise RotorValidationError(f"{where}.high", high, f"must be > low ({low!r})")
@@ -792,50 +791,21 @@ def generate(space: DesignSpace | str | os.PathLike, n_samples: int, out_dir: st
     common = {**space.to_dict(), "out_dir": os.fspath(out), "fail_samples": sorted(set(_fail_samples))}
     jobs = [{**common, "index": s.index, "file": s.file, "samples": [s.start, s.stop],
              "values": values[s.start:s.stop]} for s in pending]
-    from tqdm import tqdm
-
     initial = n_samples - sum(s.stop - s.start for s in pending)
-    bar = tqdm(total=n_samples, initial=initial, unit="sample",
-               desc=space.name or "generate", file=sys.stderr, disable=not (progress and sys.stderr.isatty()))
-    log = _LogProgress(space.name or "generate", n_samples, initial) if progress and not sys.stderr.isatty() else None
+    bar = Progress(n_samples, space.name or "generate", "sample", enabled=progress, initial=initial)
 
     def finished(entry: dict) -> None:
         done[entry["index"]] = entry
         _write_manifest(out, head, done, complete=False)
         bar.update(entry["samples"][1] - entry["samples"][0])
-        if log is not None:
-            log.update(entry["samples"][1] - entry["samples"][0])
 
-    try:
+    with bar:
         if scheduler is None:
             for job in jobs:
                 finished(write_shard(job))
         else:
             _run_on_dask(scheduler, jobs, finished)
-    finally:
-        bar.close()
     return _write_manifest(out, head, done, complete=True)
-
-
-class _LogProgress:
-    """Progress for a log file (stderr not a terminal, where a bar would be one unreadable line):
-    a plain line at most every `every_s` seconds and at the end, with the rate and what is left."""
-
-    def __init__(self, name: str, total: int, done: int, every_s: float = 30.0):
-        self.name, self.total, self.done, self.every_s = name, total, done, every_s
-        self.start = self.last = time.monotonic()
-        self.first = done
-
-    def update(self, n: int) -> None:
-        self.done += n
-        now = time.monotonic()
-        if now - self.last < self.every_s and self.done < self.total:
-            return
-        self.last = now
-        rate = (self.done - self.first) / max(now - self.start, 1e-9)
-        left = (self.total - self.done) / rate if rate > 0 else float("inf")
-        print(f"{self.name}: {self.done}/{self.total} samples, {rate:.2f} samples/s, "
-              f"{now - self.start:.0f} s so far, about {left:.0f} s left", file=sys.stderr, flush=True)
 
 
 def _run_on_dask(scheduler: Any, jobs: list[dict], finished: Callable[[dict], None]) -> None:

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import sys
 
-from .cli import ArgumentParser, positive_int, print_json
+from .cli_common import ArgumentParser, positive_int, print_json
 from .rotor import RotorValidationError
 
 

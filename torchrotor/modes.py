@@ -21,6 +21,8 @@ from ._inputs import as_float64, is_integer, snap_tensor, to_int
 
 TWO_PI = 2 * np.pi
 ZERO_TOL = 1e-7   # relative to the largest |frequency| of a member at a speed: round-off level
+#: |Re lambda| / |lambda| (a damping ratio) below this is round-off: an undamped rotor shows +-1e-15
+DAMPING_ROUND_OFF = 1e-9
 
 
 def _whirl(f0: torch.Tensor) -> torch.Tensor:
@@ -195,7 +197,7 @@ class Modes:
 
     @property
     def unstable(self) -> torch.Tensor:
-        """Re(lambda) > 0 beyond round-off: 1e-9 |lambda| for a whirling mode.  A mode at zero
+        """Re(lambda) > 0 beyond round-off: DAMPING_ROUND_OFF |lambda| for a whirling mode.  A mode at zero
         stationary frequency (a free rotor's rigid-body double root, which round-off splits by
         ~sqrt(eps)) must exceed ZERO_TOL of the largest |lambda| instead.  (Bearing stiffness
         and damping are capped, rotor.MAX_BEARING_*, where this stops telling round-off from
@@ -203,7 +205,7 @@ class Modes:
         lam = self.stationary_eigenvalues
         scale = lam.abs().nan_to_num(0.0).amax(-1, keepdim=True)
         near_zero = lam.abs() <= ZERO_TOL * scale
-        tol = torch.where(near_zero, ZERO_TOL * scale, 1e-9 * lam.abs())
+        tol = torch.where(near_zero, ZERO_TOL * scale, DAMPING_ROUND_OFF * lam.abs())
         return self.eigenvalues.real > tol
 
     # -- energies ---------------------------------------------------------------------------

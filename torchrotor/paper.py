@@ -1,11 +1,14 @@
-"""The paper's convergence study (Tables 1-3) and a side-by-side comparison with ours."""
+"""The paper's convergence study (Tables 1-3) beside ours, and the same study on any rotor."""
 from __future__ import annotations
 
+import hashlib
+import json
 from dataclasses import dataclass
 
 import numpy as np
 
-from ._inputs import integer
+from ._inputs import integer, real
+from .progress import Progress
 from .rotor import Rotor
 from .solve import solve
 
@@ -31,6 +34,20 @@ TABLE_3 = {
     (26, 10, 5): [15.102, 22.989, 39.574, 51.711, 58.444, 63.204, 67.625, 76.108, 79.641, 97.483, 111.32, 127.47, 167.39, 187.22, 262.28],
 }
 TABLES = {1: TABLE_1, 2: TABLE_2, 3: TABLE_3}
+#: sha256 of the rotor the tables are for (the paper's section 4, data/turbine_generator.toml):
+#: its material, sections, disks and bearings; name, description, basis and shear scaling aside
+PAPER_ROTOR_SHA256 = "2f2e20670d8c28acfdfa0949932ae95e3d35b8ec417d349a49aa137af8e459e9"
+
+
+def rotor_fingerprint(rotor: Rotor) -> str:
+    """sha256 of what makes a rotor physically the one it is (see PAPER_ROTOR_SHA256)."""
+    data = {k: v for k, v in rotor.to_dict().items() if k in ("material", "sections", "disks", "bearings")}
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
+def is_paper_rotor(rotor: Rotor) -> bool:
+    """True if `rotor` is the paper's rotor, so that the paper's tables speak for it."""
+    return rotor_fingerprint(rotor) == PAPER_ROTOR_SHA256
 
 
 @dataclass
@@ -49,28 +66,88 @@ class TableRow:
         return float(np.sqrt(np.mean(self.relative_error**2)))
 
 
-def convergence_table(rotor: Rotor, table: int, paper_shear_scaling: bool = False, n: int = 15) -> list[TableRow]:
-    """Our frequencies for every row of the paper's Table `table` (1, 2 or 3), at rest."""
+def convergence_table(rotor: Rotor, table: int, paper_shear_scaling: bool = False, n: int = 15,
+                      progress: Progress | None = None) -> list[TableRow]:
+    """Our frequencies for every row of the paper's Table `table` (1, 2 or 3), at rest.
+    paper_hz is NaN where `rotor` is not the paper's rotor (its numbers are not for this one)."""
     table, n = integer(table, "table"), integer(n, "n", 1)
     if table not in TABLES:
         raise ValueError(f"table = {table}: the paper has Tables 1, 2 and 3")
     rows = []
     base = rotor.replace(paper_shear_scaling=paper_shear_scaling)
+    theirs = is_paper_rotor(rotor)
     for sizes, paper in TABLES[table].items():
         r = base.with_basis(family="paper", bending=sizes[0], shear=sizes[1], disk=sizes[2])
         f = solve(r, rpm=[0.0]).lowest(n, "forward").shaft_view_hz[0, 0].cpu().numpy()
         dof = 2 * (sizes[0] + sizes[1] + len(r.disks) * sizes[2])
-        rows.append(TableRow(sizes, dof, f, np.array(paper[:n])))
+        rows.append(TableRow(sizes, dof, f, np.array(paper[:n]) if theirs else np.full(n, np.nan)))
+        if progress is not None:
+            progress.update()
     return rows
 
 
+def convergence_tables(rotor: Rotor, paper_shear_scaling: bool = False, n: int = 15,
+                       progress: bool = False) -> dict[int, list[TableRow]]:
+    """All three of the paper's tables (see convergence_table), with one progress report."""
+    with Progress(sum(map(len, TABLES.values())), "tables", "solve", enabled=progress) as bar:
+        return {t: convergence_table(rotor, t, paper_shear_scaling, n, bar) for t in TABLES}
+
+
 def format_table(rows: list[TableRow], digits: int = 3) -> str:
-    """Ours above the paper's, row by row, with the rms relative difference."""
+    """Ours above the paper's (where it is the paper's rotor), row by row, with the rms relative difference."""
     lines = []
     for row in rows:
         ns1, ns2, nd = row.sizes
         head = f"{row.dof:4d} {ns1:3d} {ns2:3d} {nd:2d}"
         lines.append(f"{head}  ours  " + " ".join(f"{v:8.{digits}f}" for v in row.ours_hz))
-        lines.append(f"{'':15}paper " + " ".join(f"{v:8.{digits}f}" for v in row.paper_hz)
-                     + f"   rms {100 * row.rms_error:.2f} %")
+        if not np.isnan(row.paper_hz).all():
+            lines.append(f"{'':15}paper " + " ".join(f"{v:8.{digits}f}" for v in row.paper_hz)
+                         + f"   rms {100 * row.rms_error:.2f} %")
+    return "\n".join(lines)
+
+
+@dataclass
+class StudyRow:
+    sizes: tuple[int, int, int]     # (NS1, NS2, ND) of the basis solved
+    dof: int                        # real degrees of freedom of that basis
+    frequencies_hz: list[float]     # n lowest forward shaft-view frequencies
+
+
+def convergence_study(rotor: Rotor, rpm: float = 0.0, n: int = 15, bending=(10, 15, 20, 22, 24, 26),
+                      shear=(0, 5, 10, 15), disk=(0, 1, 2, 5), progress: bool = False) -> dict[str, list[StudyRow]]:
+    """The paper's study (Tables 1-3) on any rotor and speed: the n lowest forward frequencies as
+    NS1, NS2 and ND vary one at a time, the others as in the rotor file.  NS1 and NS2 size the
+    paper's basis, so those two studies use it whatever the file's family."""
+    rpm, n = real(rpm, "rpm"), integer(n, "n", 1)
+    studies = {"bending functions NS1 (paper basis)": [dict(family="paper", bending=v) for v in bending],
+               "shear functions NS2 (paper basis)": [dict(family="paper", shear=v) for v in shear],
+               "disk functions ND": [dict(disk=v) for v in disk] if rotor.disks else []}
+    # every variant is built (validated) before the first solve
+    studies = {title: [rotor.with_basis(**kw) for kw in variants] for title, variants in studies.items()}
+    out = {}
+    with Progress(sum(map(len, studies.values())), "converge", "solve", enabled=progress) as bar:
+        for title, variants in studies.items():
+            rows = []
+            for r in variants:
+                f = solve(r, rpm=[rpm]).lowest(n, "forward").shaft_view_hz[0, 0].tolist()
+                b = r.basis
+                nd = b.n_disk_modes
+                rows.append(StudyRow((b.bending, b.shear, nd), 2 * (b.bending + b.shear + len(r.disks) * nd), f))
+                bar.update()
+            out[title] = rows
+    return out
+
+
+def format_study(title: str, rows: list[StudyRow], digits: int = 3) -> str:
+    """The paper's convergence layout: a '*' marks a value unchanged (to `digits`) from the row above."""
+    lines = [title, f"{'DOF':>4} {'NS1':>4} {'NS2':>4} {'ND':>3}  frequencies (Hz), * = unchanged"]
+    prev = None
+    for row in rows:
+        cells = []
+        for k, v in enumerate(row.frequencies_hz):
+            txt = f"{v:.{digits}f}"
+            same = prev is not None and k < len(prev) and f"{prev[k]:.{digits}f}" == txt
+            cells.append(f"{txt + ('*' if same else ' '):>{digits + 6}}")
+        lines.append(f"{row.dof:4d} {row.sizes[0]:4d} {row.sizes[1]:4d} {row.sizes[2]:3d}  " + "".join(cells))
+        prev = row.frequencies_hz
     return "\n".join(lines)

@@ -8,7 +8,6 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
-import numbers
 import os
 import re
 import tomllib
@@ -327,14 +326,16 @@ class Basis:
         if not isinstance(self.family, str) or self.family not in FAMILIES:
             raise RotorValidationError("family", self.family, f"must be one of: {', '.join(FAMILIES)}")
         counts = self.elements_per_span
+        if getattr(counts, "ndim", None) == 1:      # a numpy array or torch tensor
+            counts = list(counts)
         if isinstance(counts, (list, tuple)):
             if not counts:
                 raise RotorValidationError("elements_per_span", counts, "must name at least one span")
             for i, n in enumerate(counts):
-                if isinstance(n, bool) or not isinstance(n, numbers.Integral) or not 1 <= n <= MAX_ELEMENTS_PER_SPAN:
+                if not is_integer(n) or not 1 <= to_int(n) <= MAX_ELEMENTS_PER_SPAN:
                     raise RotorValidationError(f"elements_per_span[{i}]", n,
                                                f"must be an integer from 1 to {MAX_ELEMENTS_PER_SPAN}")
-            object.__setattr__(self, "elements_per_span", tuple(int(n) for n in counts))
+            object.__setattr__(self, "elements_per_span", tuple(to_int(n) for n in counts))
         elif counts is not None:
             _integer(self, "elements_per_span", 1, MAX_ELEMENTS_PER_SPAN)
         tol = _number(self, "tolerance")
@@ -686,6 +687,9 @@ class Rotor:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as err:
             raise RotorValidationError("", NO_VALUE, f"not valid TOML ({err})") from None
+        if "base" in data and "parameters" in data:     # the file one level up: say what it is
+            raise RotorValidationError("", NO_VALUE, "this is a design-space file ([base] and [[parameters]]), not a"
+                                       " rotor file: `torchrotor generate` reads it; its rotor is the file `base` names")
         return cls.from_dict(data)
 
     @classmethod
