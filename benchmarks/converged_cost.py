@@ -10,6 +10,7 @@ shared).  "modes" is what the command does after loading the file: solve at one 
 table of the 15 lowest forward modes with their error estimates; the plate modes are cached
 per disk, so the cache is emptied before every run.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -52,9 +53,19 @@ def campbell_sweep(rotor: tr.Rotor) -> float:
 def cli_call(rotor_file: Path) -> float:
     """`torchrotor modes ROTOR` in a fresh process, wall clock (import of torch included)."""
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-c", "from torchrotor.cli import main; raise SystemExit(main())", "modes",
-                    str(rotor_file), "--rpm", "3000"],
-                   check=True, capture_output=True)
+    subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "from torchrotor.cli import main; raise SystemExit(main())",
+            "modes",
+            str(rotor_file),
+            "--rpm",
+            "3000",
+        ],
+        check=True,
+        capture_output=True,
+    )
     return time.perf_counter() - start
 
 
@@ -64,23 +75,29 @@ def main() -> None:
     args = p.parse_args()
     default = tr.Rotor.from_toml(ROTOR)
     paper = default.with_basis(**tr.PAPER_BASIS)
-    print(f"{ROTOR.name}: converged default ({tr.solve(default, rpm=[0.0]).basis_summary()}) "
-          f"against the paper basis 26/10/2")
-    modes_call(default), modes_call(paper)          # warm-up: first-call costs of torch and the thread pool
+    print(
+        f"{ROTOR.name}: converged default ({tr.solve(default, rpm=[0.0]).basis_summary()}) "
+        f"against the paper basis 26/10/2"
+    )
+    modes_call(default), modes_call(paper)  # warm-up: first-call costs of torch and the thread pool
     for name, fn in (("modes, one speed", modes_call), ("campbell, 31 speeds", campbell_sweep)):
         runs = []
         for _ in range(args.repeats):
             runs.append((fn(default), fn(paper)))
         t_default, t_paper = min(d for d, _ in runs), min(q for _, q in runs)
-        print(f"{name:20}  converged {t_default:7.3f} s  paper {t_paper:7.3f} s  ratio {t_default / t_paper:5.2f}x"
-              f"  (goal <= 1.0x, limit 1.25x)")
+        print(
+            f"{name:20}  converged {t_default:7.3f} s  paper {t_paper:7.3f} s  ratio {t_default / t_paper:5.2f}x"
+            f"  (goal <= 1.0x, limit 1.25x)"
+        )
     with tempfile.TemporaryDirectory() as tmp:
         paper_file = Path(tmp) / "paper_basis.toml"
         paper.to_toml(paper_file)
         runs = [(cli_call(ROTOR), cli_call(paper_file)) for _ in range(args.repeats)]
     t_default, t_paper = min(d for d, _ in runs), min(q for _, q in runs)
-    print(f"{'torchrotor modes CLI':20}  converged {t_default:7.3f} s  paper {t_paper:7.3f} s  ratio "
-          f"{t_default / t_paper:5.2f}x  (a fresh process each)")
+    print(
+        f"{'torchrotor modes CLI':20}  converged {t_default:7.3f} s  paper {t_paper:7.3f} s  ratio "
+        f"{t_default / t_paper:5.2f}x  (a fresh process each)"
+    )
 
 
 if __name__ == "__main__":

@@ -6,6 +6,7 @@ Prints a Markdown table: basis size, complex dofs, modes 1, 2, 5, 10, 15 of the 
 forward whirl frequencies, the largest relative error of the 15 against the finest local
 solve (elements_per_span = 8), and the wall time of one solve on this machine.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -37,15 +38,20 @@ def main() -> None:
     rotor = tr.Rotor.from_toml(args.rotor)
     if args.rigid_disks:
         rotor = rotor.rigid_disks()
-    rows = [("local", f"elements_per_span = {e}", rotor.with_basis(family="local", elements_per_span=e))
-            for e in LOCAL_SIZES]
-    rows += [("paper", f"NS1/NS2 = {b}/{s}", rotor.with_basis(family="paper", bending=b, shear=s))
-             for b, s in PAPER_SIZES]
+    rows = [
+        ("local", f"elements_per_span = {e}", rotor.with_basis(family="local", elements_per_span=e))
+        for e in LOCAL_SIZES
+    ]
+    rows += [
+        ("paper", f"NS1/NS2 = {b}/{s}", rotor.with_basis(family="paper", bending=b, shear=s)) for b, s in PAPER_SIZES
+    ]
     results = [(family, size, *lowest_forward(r)) for family, size, r in rows]
     reference = results[len(LOCAL_SIZES) - 1][2]
     disks = "rigid disks" if args.rigid_disks else f"flexible disks (ND = {rotor.basis.disk})"
-    print(f"{rotor.name or args.rotor}, {disks}, at rest; reference: local, elements_per_span = "
-          f"{LOCAL_SIZES[-1]}; frequencies in Hz\n")
+    print(
+        f"{rotor.name or args.rotor}, {disks}, at rest; reference: local, elements_per_span = "
+        f"{LOCAL_SIZES[-1]}; frequencies in Hz\n"
+    )
     head = ["family", "size", "complex DOF"] + [f"mode {m}" for m in SHOWN] + ["max error (15)", "solve s"]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
@@ -54,7 +60,7 @@ def main() -> None:
         cells = [family, size, str(dof)] + [f"{f[m - 1]:.3f}" for m in SHOWN] + [f"{err:.1e}", f"{seconds:.2f}"]
         print("| " + " | ".join(cells) + " |")
     print("\nRelative error per mode (%), paper family:\n\n```")
-    for family, size, f, dof, seconds in results[len(LOCAL_SIZES):]:
+    for _family, size, f, _dof, _seconds in results[len(LOCAL_SIZES) :]:
         print(f"{size:>16}: " + " ".join(f"{e:6.2f}" for e in 100 * (f / reference - 1)))
     print("```")
 

@@ -15,22 +15,23 @@ numpy's BLAS serves only small per-disk problems (the Gauss-Legendre rule of the
 threaded OpenBLAS spins badly on a busy small machine, so it runs on one thread here unless
 OPENBLAS_NUM_THREADS is set (the solver's own linear algebra is torch's and keeps every core).
 """
+
 from __future__ import annotations
 
 import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy is imported
 
-import argparse  # noqa: E402
-import tempfile  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
-from unittest import mock  # noqa: E402
+import argparse
+import tempfile
+import time
+from pathlib import Path
+from unittest import mock
 
-import torch  # noqa: E402
+import torch
 
-from torchrotor import PAPER_BASIS, dataset, solve  # noqa: E402
-from torchrotor.basis import disk as disk_basis  # noqa: E402
+from torchrotor import PAPER_BASIS, dataset, solve
+from torchrotor.basis import disk as disk_basis
 
 SPACE = Path(__file__).resolve().parents[1] / "data" / "design_spaces" / "turbine_generator.toml"
 
@@ -53,7 +54,7 @@ def bare(space: dataset.DesignSpace, rotors, shard_size: int) -> Clock:
     rpm = torch.as_tensor(space.speed.rpm)
     with Clock() as clock:
         for i in range(0, len(rotors), shard_size):
-            solve(rotors[i:i + shard_size], rpm=rpm, cutoff_hz=space.cutoff_hz)
+            solve(rotors[i : i + shard_size], rpm=rpm, cutoff_hz=space.cutoff_hz)
     return clock
 
 
@@ -71,8 +72,12 @@ def generation(space: dataset.DesignSpace, n: int, shard_size: int) -> tuple[Clo
         finally:
             inside[0] += time.perf_counter() - start
 
-    with (tempfile.TemporaryDirectory() as out, mock.patch.object(dataset.DesignSpace, "check"),
-          mock.patch.object(dataset, "solve", timed_solve), Clock() as clock):
+    with (
+        tempfile.TemporaryDirectory() as out,
+        mock.patch.object(dataset.DesignSpace, "check"),
+        mock.patch.object(dataset, "solve", timed_solve),
+        Clock() as clock,
+    ):
         dataset.generate(space, n, out, shard_size=shard_size, progress=False)
     return clock, inside[0]
 
@@ -92,10 +97,13 @@ def main() -> None:
     rotors = [space.rotor_at(v) for v in space.sample(args.samples)]
     rows = args.samples * space.speed.count
     b = space.solved_rotor.basis
-    print(f"{Path(args.space).name}: {len(space.parameters)} parameters, {args.samples} geometries x "
-          f"{space.speed.count} speeds = {rows} rows, shards of {args.shard_size}, basis {b.family}, elements per span"
-          f" {b.elements_per_span}, ND = {b.n_disk_modes}, {space.outputs.modes} modes; torch threads {torch.get_num_threads()}, "
-          f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}")
+    print(
+        f"{Path(args.space).name}: {len(space.parameters)} parameters, {args.samples} geometries x "
+        f"{space.speed.count} speeds = {rows} rows, shards of {args.shard_size}, basis {b.family}, elements per span"
+        f" {b.elements_per_span}, ND = {b.n_disk_modes}, {space.outputs.modes} modes;"
+        f" torch threads {torch.get_num_threads()}, "
+        f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}"
+    )
     bare(space, rotors[:2], args.shard_size)  # warm-up: first-call costs of torch and the thread pool
     runs = []
     for _ in range(args.repeats):
@@ -107,8 +115,10 @@ def main() -> None:
     t_gen, t_inside = min((whole.wall, inside) for _, whole, inside in runs)
     for name, t in (("bare solve", t_bare), ("generate", t_gen)):
         print(f"{name:10}  {t:7.2f} s  {rows / t:8.1f} rows/s  {args.samples / t:7.2f} geometries/s")
-    print(f"generation overhead (goal <= 10 %): {100 * (t_gen / t_inside - 1):+.1f} % outside solve() in the run, "
-          f"{100 * (t_gen / t_bare - 1):+.1f} % against the bare run")
+    print(
+        f"generation overhead (goal <= 10 %): {100 * (t_gen / t_inside - 1):+.1f} % outside solve() in the run, "
+        f"{100 * (t_gen / t_bare - 1):+.1f} % against the bare run"
+    )
     # converged by default (issue 11): the same samples on the paper's 26/10/2, generated side by side
     paper = dataset.DesignSpace.from_dict({**space.table, "basis": dict(PAPER_BASIS)}, base=space.base)
     pairs = []
@@ -118,8 +128,10 @@ def main() -> None:
         pairs.append((default_run.wall, paper_run.wall))
         print(f"  run: converged default {default_run.wall:.2f} s, paper 26/10/2 {paper_run.wall:.2f} s", flush=True)
     t_default, t_paper = min(d for d, _ in pairs), min(p for _, p in pairs)
-    print(f"converged default {rows / t_default:8.1f} rows/s, paper 26/10/2 {rows / t_paper:8.1f} rows/s: "
-          f"time ratio {t_default / t_paper:.2f}x (goal <= 1.0x, limit 1.25x)")
+    print(
+        f"converged default {rows / t_default:8.1f} rows/s, paper 26/10/2 {rows / t_paper:8.1f} rows/s: "
+        f"time ratio {t_default / t_paper:.2f}x (goal <= 1.0x, limit 1.25x)"
+    )
     print(f"up-front check of the space: {check_time:.2f} s (once per run)")
     minutes = (1e5 / (rows / t_gen) + check_time) / 60
     print(f"100 000 rows ({1e5 / space.speed.count:.0f} geometries): {minutes:.1f} min at this rate")

@@ -5,6 +5,7 @@ state matrices, 2-core vs 1-core eig throughput, reduced vs full solve per speed
 paper basis vs local basis at equal accuracy, and a 31-speed sweep of one geometry vs 31
 separate solves.  Each timing is the best of a few repeats (wall clock, this machine).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -59,11 +60,13 @@ def end_to_end_vs_bare_eig(n_geometries=16, n_speeds=8):
 def cores(n=128):
     A = StateSpace.of(tr.assemble(tr.RotorBatch.stack(rotor(paper=True)))).matrix(torch.linspace(0, 314, n)[None])
     w = os.cpu_count() or 1
-    with threadpoolctl.threadpool_limits(1, user_api="openmp"):      # one thread (not torch.set_num_threads: see solve.py)
+    with threadpoolctl.threadpool_limits(1, user_api="openmp"):  # one thread (not torch.set_num_threads: see solve.py)
         t1 = best(lambda: torch.linalg.eig(A))
     tw = best(lambda: eig(A, workers=w))
-    print(f"[cores] {n} state matrices {tuple(A.shape[-2:])}: 1 core {t1:.3f} s, {w} cores {tw:.3f} s,"
-          f" throughput ratio {t1 / tw:.2f} (goal >= 1.8 on 2 cores)")
+    print(
+        f"[cores] {n} state matrices {tuple(A.shape[-2:])}: 1 core {t1:.3f} s, {w} cores {tw:.3f} s,"
+        f" throughput ratio {t1 / tw:.2f} (goal >= 1.8 on 2 cores)"
+    )
     return t1 / tw
 
 
@@ -76,10 +79,15 @@ def reduced_vs_full(family="paper", n_speeds=31, cutoff_hz=150.0):
     full = tr.solve(system, rpm=rpm, cutoff_hz=None)
     red = tr.solve(system, rpm=rpm, cutoff_hz=cutoff_hz)
     k = int((full.shaft_view_hz.abs() < cutoff_hz).sum(-1).min())
-    err = ((full.lowest(k).eigenvalues - red.lowest(k).eigenvalues).abs() / full.lowest(k).stationary_eigenvalues.abs()).max()
-    print(f"[reduced] {family} basis, N = {system.layout.n}, m = {red.n_modes // 2}, {n_speeds} speeds, cutoff {cutoff_hz:g} Hz:"
-          f" full {1e3 * t_full / n_speeds:.2f} ms/speed, reduced {1e3 * t_red / n_speeds:.2f} ms/speed,"
-          f" speed-up {t_full / t_red:.1f}x, max rel. error below cutoff {err:.1e}")
+    err = (
+        (full.lowest(k).eigenvalues - red.lowest(k).eigenvalues).abs() / full.lowest(k).stationary_eigenvalues.abs()
+    ).max()
+    print(
+        f"[reduced] {family} basis, N = {system.layout.n}, m = {red.n_modes // 2}, {n_speeds} speeds,"
+        f" cutoff {cutoff_hz:g} Hz:"
+        f" full {1e3 * t_full / n_speeds:.2f} ms/speed, reduced {1e3 * t_red / n_speeds:.2f} ms/speed,"
+        f" speed-up {t_full / t_red:.1f}x, max rel. error below cutoff {err:.1e}"
+    )
     return t_full / t_red
 
 
@@ -88,15 +96,21 @@ def sweep_vs_separate(n_speeds=31):
     rpm = torch.linspace(0, 3000, n_speeds)
     t_sweep = best(lambda: tr.solve(r, rpm=rpm), repeat=2)
     t_sep = best(lambda: [tr.solve(r, rpm=[float(v)]) for v in rpm], repeat=1)
-    print(f"[sweep] one geometry, {n_speeds} speeds: one sweep {t_sweep:.3f} s, {n_speeds} separate solves"
-          f" {t_sep:.3f} s, ratio {t_sep / t_sweep:.1f}x")
+    print(
+        f"[sweep] one geometry, {n_speeds} speeds: one sweep {t_sweep:.3f} s, {n_speeds} separate solves"
+        f" {t_sep:.3f} s, ratio {t_sep / t_sweep:.1f}x"
+    )
     return t_sep / t_sweep
 
 
 def paper_vs_local(tol=1e-3):
     """Time to the 15 lowest forward frequencies at rest within tol of the converged answer."""
     base = rotor()
-    ref = tr.solve(base.with_basis(family="local", elements_per_span=8), rpm=[0.0]).lowest(15, "forward").shaft_view_hz[0, 0]
+    ref = (
+        tr.solve(base.with_basis(family="local", elements_per_span=8), rpm=[0.0])
+        .lowest(15, "forward")
+        .shaft_view_hz[0, 0]
+    )
 
     def err(r):
         f = tr.solve(r, rpm=[0.0]).lowest(15, "forward").shaft_view_hz[0, 0]
@@ -105,22 +119,32 @@ def paper_vs_local(tol=1e-3):
     rows = []
     for ns1, ns2 in ((26, 10), (40, 20), (60, 30), (80, 40)):
         r = base.with_basis(family="paper", bending=ns1, shear=ns2, disk=2)
-        rows.append(("paper", f"{ns1}/{ns2}", r.basis.bending + r.basis.shear + 8, err(r), best(lambda: tr.solve(r, rpm=[0.0]), 1)))
+        rows.append(
+            (
+                "paper",
+                f"{ns1}/{ns2}",
+                r.basis.bending + r.basis.shear + 8,
+                err(r),
+                best(lambda: tr.solve(r, rpm=[0.0]), 1),
+            )
+        )
     for e in (1, 2, 3, 4):
         r = base.with_basis(family="local", elements_per_span=e)
         n = tr.assemble(tr.RotorBatch.stack(r)).layout.n
         rows.append(("local", f"{e}/span", n, err(r), best(lambda: tr.solve(r, rpm=[0.0]), 1)))
     n = tr.assemble(tr.RotorBatch.stack(base)).layout.n
-    rows.append(("default", "chosen", n, err(base), best(lambda: tr.solve(base, rpm=[0.0]), 1)))   # reduced
-    print(f"[bases] 15 lowest forward at rest vs local 8/span; complex DOF, max rel. error, time:")
+    rows.append(("default", "chosen", n, err(base), best(lambda: tr.solve(base, rpm=[0.0]), 1)))  # reduced
+    print("[bases] 15 lowest forward at rest vs local 8/span; complex DOF, max rel. error, time:")
     for fam, size, n, e, t in rows:
         print(f"   {fam:7} {size:>7}  N = {n:4d}  error {e:.1e}  {1e3 * t:7.1f} ms")
     paper_best = min((r for r in rows if r[0] == "paper"), key=lambda r: r[3])
     local_ok = [r for r in rows if r[0] != "paper" and r[3] <= max(tol, paper_best[3])]
     if local_ok:
         lr = local_ok[0]
-        print(f"   at the paper basis' best accuracy ({paper_best[3]:.1e}, {paper_best[1]}): local {lr[1]} is"
-              f" {paper_best[4] / lr[4]:.1f}x faster with error {lr[3]:.1e}")
+        print(
+            f"   at the paper basis' best accuracy ({paper_best[3]:.1e}, {paper_best[1]}): local {lr[1]} is"
+            f" {paper_best[4] / lr[4]:.1f}x faster with error {lr[3]:.1e}"
+        )
 
 
 def main(argv=None):

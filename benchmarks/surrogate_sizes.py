@@ -6,6 +6,7 @@ Trains the same network on nested subsets of the training geometries (the valida
 test geometries stay the same) and prints the median / p95 / max relative error on the test
 geometries for the 10 lowest |shaft-view frequencies|.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -15,19 +16,26 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import lightning as L  # noqa: E402
-import torch  # noqa: E402
+import lightning as L
+import torch
 
-from surrogate.data import FrequencyData  # noqa: E402
-from surrogate.model import FrequencySurrogate  # noqa: E402
+from surrogate.data import FrequencyData
+from surrogate.model import FrequencySurrogate
 
 
 def run(data_dir, n_geometries, epochs, hidden=192, layers=4):
     L.seed_everything(0, workers=True)
     dm = FrequencyData(data_dir, n_modes=10, batch_size=1024, max_train_geometries=n_geometries)
     model = FrequencySurrogate(dm.n_inputs, 10, hidden=hidden, layers=layers, lr=3e-3, log_features=dm.log_features)
-    trainer = L.Trainer(max_epochs=epochs, accelerator="cpu", deterministic=True, logger=False, enable_checkpointing=False,
-                        enable_progress_bar=False, enable_model_summary=False)
+    trainer = L.Trainer(
+        max_epochs=epochs,
+        accelerator="cpu",
+        deterministic=True,
+        logger=False,
+        enable_checkpointing=False,
+        enable_progress_bar=False,
+        enable_model_summary=False,
+    )
     t0 = time.perf_counter()
     trainer.fit(model, dm)
     X, Y, _ = dm.parts["test"]
@@ -42,7 +50,10 @@ def main(argv=None):
     p.add_argument("--sizes", default="256,512,1024,1632")
     p.add_argument("--epochs", type=int, default=150)
     args = p.parse_args(argv)
-    print(f"{'train geometries':>16} {'median':>9} {'p95':>9} {'max':>9} {'time':>7}   (test geometries, 10 modes, {args.epochs} epochs)")
+    print(
+        f"{'train geometries':>16} {'median':>9} {'p95':>9} {'max':>9} {'time':>7}"
+        f"   (test geometries, 10 modes, {args.epochs} epochs)"
+    )
     for n in (int(v) for v in args.sizes.split(",")):
         g, rel, t = run(args.data_dir, n, args.epochs)
         q = torch.quantile(rel, torch.tensor([0.5, 0.95], dtype=rel.dtype))

@@ -7,6 +7,7 @@ docs quote them; check.json and --json hold plain fractions), the error against 
 queries per second of the surrogate and of the exact solver (same run), and writes an error
 histogram and a Campbell overlay (surrogate vs exact) for the base rotor.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -26,14 +27,15 @@ from torchrotor.progress import Progress
 from .query import Surrogate
 
 
-def exact_frequencies(space, values: np.ndarray, rpm: np.ndarray, n: int, chunk: int = 64,
-                      progress: bool = False) -> np.ndarray:
+def exact_frequencies(
+    space, values: np.ndarray, rpm: np.ndarray, n: int, chunk: int = 64, progress: bool = False
+) -> np.ndarray:
     """|shaft-view| frequencies of the n lowest modes, (G, S, n), by the exact solver."""
     out = []
     with Progress(len(values), "exact solves", "sample", enabled=progress) as bar:
         for i in range(0, len(values), chunk):
-            rotors = [space.rotor_at(v) for v in values[i:i + chunk]]
-            m = tr.solve(rotors, rpm=torch.as_tensor(rpm), cutoff_hz=space.cutoff_hz)      # as the rows are solved
+            rotors = [space.rotor_at(v) for v in values[i : i + chunk]]
+            m = tr.solve(rotors, rpm=torch.as_tensor(rpm), cutoff_hz=space.cutoff_hz)  # as the rows are solved
             out.append(m.lowest(n).shaft_view_hz.abs().cpu().numpy())
             bar.update(len(rotors))
     return np.concatenate(out)
@@ -53,18 +55,29 @@ def check(ckpt, samples: int = 200, seed: int | None = None, out_dir=None, progr
     exact = exact_frequencies(space, values, rpm, n, progress=progress)
     t_exact = time.perf_counter() - t0
     x = s.inputs(torch.as_tensor(values), rpm=torch.as_tensor(rpm))
-    s.predict(x)                                            # warm-up
+    s.predict(x)  # warm-up
     reps = 5
     t0 = time.perf_counter()
     for _ in range(reps):
         pred = s.predict(x).frequencies_hz.cpu().numpy()
     t_sur = (time.perf_counter() - t0) / reps
-    rel = np.abs(pred - exact) / exact                      # (G, S, n)
+    rel = np.abs(pred - exact) / exact  # (G, S, n)
     rows = values.shape[0] * len(rpm)
     report = {
-        "checkpoint": str(ckpt), "fresh_seed": seed, "samples": samples, "speeds": len(rpm), "queries": rows,
-        "per_mode": [{"mode": k + 1, "median": float(np.median(rel[..., k])), "p95": float(np.percentile(rel[..., k], 95)),
-                      "max": float(rel[..., k].max())} for k in range(n)],
+        "checkpoint": str(ckpt),
+        "fresh_seed": seed,
+        "samples": samples,
+        "speeds": len(rpm),
+        "queries": rows,
+        "per_mode": [
+            {
+                "mode": k + 1,
+                "median": float(np.median(rel[..., k])),
+                "p95": float(np.percentile(rel[..., k], 95)),
+                "max": float(rel[..., k].max()),
+            }
+            for k in range(n)
+        ],
         "all_modes": {"median": float(np.median(rel)), "p95": float(np.percentile(rel, 95)), "max": float(rel.max())},
         "p95_by_rpm": {f"{r:g}": float(np.percentile(rel[:, j], 95)) for j, r in enumerate(rpm)},
         "queries_per_s": {"surrogate": rows / t_sur, "exact": rows / t_exact, "ratio": t_exact / t_sur},
@@ -80,6 +93,7 @@ def check(ckpt, samples: int = 200, seed: int | None = None, out_dir=None, progr
 
 def _figures(s: Surrogate, rel: np.ndarray, exact: np.ndarray, out: Path) -> None:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -127,20 +141,24 @@ def percent(fraction: float) -> str:
         return f"{value} %"
     if value == 0:
         return "0 %"
-    value = float(f"{value:.2g}")                       # round first: 0.99999 -> 1.0, not 1.00
+    value = float(f"{value:.2g}")  # round first: 0.99999 -> 1.0, not 1.00
     decimals = max(0, 1 - math.floor(math.log10(abs(value))))
     return f"{value:.{decimals}f} %"
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m surrogate.check", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog="python -m surrogate.check", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("checkpoint", help="a checkpoint written by train.py (e.g. runs/surrogate/best.ckpt)")
     p.add_argument("--samples", type=positive_int, default=200, help="fresh geometries to check (default 200)")
     p.add_argument("--seed", type=int, default=None, help="fresh sampling seed (default: dataset seed + 7919)")
     p.add_argument("--out", default=None, help="folder for check.json and the figures")
-    p.add_argument("--no-progress", action="store_true",
-                   help="no progress (otherwise a bar on a terminal, plain lines in a log file)")
+    p.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="no progress (otherwise a bar on a terminal, plain lines in a log file)",
+    )
     p.add_argument("--json", action="store_true", help="machine-readable output (strict JSON on stdout)")
     args = p.parse_args(argv)
     try:
@@ -156,8 +174,10 @@ def main(argv=None) -> int:
     for m in r["per_mode"]:
         print(f"{m['mode']:6d} {percent(m['median']):>10} {percent(m['p95']):>10} {percent(m['max']):>10}")
     a, q = r["all_modes"], r["queries_per_s"]
-    print(f"{'all 10' if len(r['per_mode']) == 10 else 'all':>6} {percent(a['median']):>10} {percent(a['p95']):>10}"
-          f" {percent(a['max']):>10}")
+    print(
+        f"{'all 10' if len(r['per_mode']) == 10 else 'all':>6} {percent(a['median']):>10} {percent(a['p95']):>10}"
+        f" {percent(a['max']):>10}"
+    )
     print(f"queries/s: surrogate {q['surrogate']:.3g}, exact solver {q['exact']:.3g}, ratio {q['ratio']:.3g}x")
     if "files" in r:
         print("wrote", ", ".join(r["files"]))

@@ -7,6 +7,7 @@ a squared error in log f is a squared RELATIVE error, the metric that matters.  
 |f| makes each target continuous across mode crossings (only its slope jumps there); a
 prediction is sorted again, so the n outputs are always ascending.
 """
+
 from __future__ import annotations
 
 import lightning as L
@@ -15,8 +16,16 @@ from torch import nn
 
 
 class FrequencySurrogate(L.LightningModule):
-    def __init__(self, n_inputs: int = 10, n_modes: int = 10, hidden: int = 256, layers: int = 4,
-                 lr: float = 3e-3, weight_decay: float = 1e-6, log_features: list[bool] | None = None):
+    def __init__(
+        self,
+        n_inputs: int = 10,
+        n_modes: int = 10,
+        hidden: int = 256,
+        layers: int = 4,
+        lr: float = 3e-3,
+        weight_decay: float = 1e-6,
+        log_features: list[bool] | None = None,
+    ):
         super().__init__()
         self.save_hyperparameters()
         dims = [n_inputs] + [hidden] * layers
@@ -94,12 +103,20 @@ class FrequencySurrogate(L.LightningModule):
 
     # -- what a checkpoint carries ------------------------------------------------------------
     def on_save_checkpoint(self, checkpoint: dict) -> None:
-        import numpy, torch as _torch, lightning as _lightning
+        import lightning as _lightning
+        import numpy
+        import torch as _torch
+
         import torchrotor
+
         checkpoint["torchrotor_surrogate"] = {
             **self.meta,
-            "versions": {"torchrotor": torchrotor.__version__, "torch": _torch.__version__,
-                         "lightning": _lightning.__version__, "numpy": numpy.__version__},
+            "versions": {
+                "torchrotor": torchrotor.__version__,
+                "torch": _torch.__version__,
+                "lightning": _lightning.__version__,
+                "numpy": numpy.__version__,
+            },
         }
 
     def on_load_checkpoint(self, checkpoint: dict) -> None:

@@ -1,9 +1,10 @@
 """Fast what-if queries: `Surrogate.load(ckpt).predict(...)`, with a domain check."""
+
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
 
 import numpy as np
 import torch
@@ -22,8 +23,8 @@ class DomainError(ValueError):
 class Prediction:
     """What Surrogate.predict answers."""
 
-    frequencies_hz: torch.Tensor   # (..., n_modes) the n lowest |shaft-view frequencies|, ascending
-    in_domain: torch.Tensor        # (...) False where some input is outside the training ranges
+    frequencies_hz: torch.Tensor  # (..., n_modes) the n lowest |shaft-view frequencies|, ascending
+    in_domain: torch.Tensor  # (...) False where some input is outside the training ranges
 
 
 class Surrogate:
@@ -40,16 +41,19 @@ class Surrogate:
         self.low = torch.tensor(lows, dtype=torch.float64, device=self.device)
         self.high = torch.tensor(highs, dtype=torch.float64, device=self.device)
         rotor = self.space.rotor
-        self.defaults = {p.name: float(rotor.get(p.paths[0]) if "[*]" not in p.paths[0] else rotor.get(p.paths[0])[0])
-                         for p in self.space.parameters}
+        self.defaults = {
+            p.name: float(rotor.get(p.paths[0]) if "[*]" not in p.paths[0] else rotor.get(p.paths[0])[0])
+            for p in self.space.parameters
+        }
 
     @classmethod
-    def load(cls, path: str | Path, device="cpu") -> "Surrogate":
+    def load(cls, path: str | Path, device="cpu") -> Surrogate:
         """Read a checkpoint written by train.py (it carries its design space and normalisation)."""
         ckpt = torch.load(path, map_location=device, weights_only=False)
         if "torchrotor_surrogate" not in ckpt:
             raise ValueError(f"{path}: not a torchrotor surrogate checkpoint (no design space inside)")
         import inspect
+
         allowed = inspect.signature(FrequencySurrogate.__init__).parameters
         model = FrequencySurrogate(**{k: v for k, v in ckpt["hyper_parameters"].items() if k in allowed})
         model.load_state_dict(ckpt["state_dict"])
@@ -69,11 +73,17 @@ class Surrogate:
             if x.shape[-1] == len(self.features) - 1 and rpm is not None:
                 # designs (..., F-1) times speeds (S,) -> (..., S, F)
                 r = as_float64(rpm, device=self.device).reshape(-1)
-                x = torch.cat([x[..., None, :].expand(*x.shape[:-1], r.numel(), x.shape[-1]),
-                               r.expand(*x.shape[:-1], r.numel())[..., None]], dim=-1)
+                x = torch.cat(
+                    [
+                        x[..., None, :].expand(*x.shape[:-1], r.numel(), x.shape[-1]),
+                        r.expand(*x.shape[:-1], r.numel())[..., None],
+                    ],
+                    dim=-1,
+                )
             if x.shape[-1] != len(self.features):
-                raise ValueError(f"a tensor query needs {len(self.features)} columns "
-                                 f"({', '.join(self.features)}), got {x.shape[-1]}")
+                raise ValueError(
+                    f"a tensor query needs {len(self.features)} columns ({', '.join(self.features)}), got {x.shape[-1]}"
+                )
             return x
         unknown = set(design) - set(self.features)
         if unknown:
@@ -87,7 +97,7 @@ class Surrogate:
         r = as_float64(rpm, device=self.device)
         shape = torch.broadcast_shapes(*(c.shape for c in cols))
         cols = [c.expand(shape) for c in cols]
-        if r.dim() and shape:                       # designs x speeds
+        if r.dim() and shape:  # designs x speeds
             cols = [c[..., None].expand(*shape, r.shape[-1]) for c in cols]
             r = r.expand(*shape, r.shape[-1])
         else:
@@ -114,21 +124,28 @@ class Surrogate:
             bad = ~((x >= self.low) & (x <= self.high))
             j = int(bad.reshape(-1, x.shape[-1]).any(0).nonzero()[0])
             v = x.reshape(-1, x.shape[-1])[bad.reshape(-1, x.shape[-1])[:, j], j][0].item()
-            raise DomainError(f"{self.features[j]} = {v:g} is outside the training range "
-                              f"[{self.low[j].item():g}, {self.high[j].item():g}]; pass outside='flag' to answer anyway")
+            raise DomainError(
+                f"{self.features[j]} = {v:g} is outside the training range "
+                f"[{self.low[j].item():g}, {self.high[j].item():g}]; pass outside='flag' to answer anyway"
+            )
         if outside not in ("raise", "flag"):
             raise ValueError(f"outside = {outside!r}: must be 'raise' or 'flag'")
         return Prediction(self.model(x), ok)
 
     def campbell(self, design: Mapping[str, object] | None = None, rpm=None, path=None):
         """(rpm, frequencies (S, n)) of one design over a speed range; a figure with path=."""
-        rpm = (np.linspace(self.space.speed.rpm_low, self.space.speed.rpm_high, 61) if rpm is None
-               else as_float64_numpy(rpm))
+        rpm = (
+            np.linspace(self.space.speed.rpm_low, self.space.speed.rpm_high, 61)
+            if rpm is None
+            else as_float64_numpy(rpm)
+        )
         f = self.predict(dict(design or {}), rpm=torch.as_tensor(rpm)).frequencies_hz.cpu().numpy()
         if path is not None:
             import matplotlib
+
             matplotlib.use("Agg")
             import matplotlib.pyplot as plt
+
             fig, ax = plt.subplots(figsize=(6.5, 5))
             ax.plot(rpm, f, color="tab:blue", lw=1.2)
             ax.plot(rpm, rpm / 60, "k--", lw=0.8, label="1X")

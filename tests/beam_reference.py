@@ -5,6 +5,7 @@ E I psi'' + k G A (w' - psi) + rho I om^2 psi = 0.  The state y = [w, w', psi, p
 y' = A(om) y, so y(L) = expm(A L) y(0) exactly; the boundary conditions give a 2x2
 determinant whose roots in om are the natural frequencies.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -13,18 +14,16 @@ from scipy.optimize import brentq
 
 
 def _system(om, EI, kGA, rhoA, rhoI):
-    return np.array([
-        [0, 1, 0, 0],
-        [-rhoA * om**2 / kGA, 0, 0, 1],
-        [0, 0, 0, 1],
-        [0, -kGA / EI, (kGA - rhoI * om**2) / EI, 0],
-    ], dtype=float)
+    return np.array(
+        [[0, 1, 0, 0], [-rhoA * om**2 / kGA, 0, 0, 1], [0, 0, 0, 1], [0, -kGA / EI, (kGA - rhoI * om**2) / EI, 0]],
+        dtype=float,
+    )
 
 
 def free_free_determinant(om, L, EI, kGA, rhoA, rhoI):
     # free end: shear force w' - psi = 0 and moment psi' = 0
     T = expm(_system(om, EI, kGA, rhoA, rhoI) * L)
-    y0 = np.array([[1, 0], [0, 1], [0, 1], [0, 0]], dtype=float)   # w, w' = psi, psi' = 0
+    y0 = np.array([[1, 0], [0, 1], [0, 1], [0, 0]], dtype=float)  # w, w' = psi, psi' = 0
     yL = T @ y0
     return np.linalg.det(np.array([yL[1] - yL[2], yL[3]]))
 
@@ -62,5 +61,9 @@ def solid_beam_properties(R, material):
     nu = material.poisson_ratio
     A, I = np.pi * R**2, np.pi * R**4 / 4
     kappa = 6 * (1 + nu) / (7 + 6 * nu)
-    return dict(EI=material.youngs_modulus * I, kGA=kappa * material.shear_modulus * A,
-                rhoA=material.density * A, rhoI=material.density * I)
+    return dict(
+        EI=material.youngs_modulus * I,
+        kGA=kappa * material.shear_modulus * A,
+        rhoA=material.density * A,
+        rhoI=material.density * I,
+    )

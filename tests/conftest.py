@@ -10,6 +10,7 @@ PAPER_ROTOR = ROOT / "data" / "turbine_generator.toml"
 @pytest.fixture(scope="session")
 def paper_rotor():
     from torchrotor import Rotor
+
     return Rotor.from_toml(PAPER_ROTOR)
 
 

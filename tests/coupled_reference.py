@@ -14,6 +14,7 @@ s = (r - a)/(b - a), P_j Legendre (clamped at the hub).  The result is the real 
 system in the rotating frame; its eigenvalues with positive imaginary part are the rotating-frame
 frequencies |omega| the package reports (for the same model: rigid shaft, elastic disk).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -38,8 +39,23 @@ def _rot(axis: int, angle: torch.Tensor) -> torch.Tensor:
     return torch.stack([torch.stack(r) for r in rows])
 
 
-def rigid_shaft_plate_hz(omega: float, *, length, shaft_radius, shaft_density, disk_x, hub, rim, thickness,
-                         density, youngs, poisson, springs, n_radial: int = 10, n_theta: int = 48) -> np.ndarray:
+def rigid_shaft_plate_hz(
+    omega: float,
+    *,
+    length,
+    shaft_radius,
+    shaft_density,
+    disk_x,
+    hub,
+    rim,
+    thickness,
+    density,
+    youngs,
+    poisson,
+    springs,
+    n_radial: int = 10,
+    n_theta: int = 48,
+) -> np.ndarray:
     """Rotating-frame natural frequencies |omega_k| / 2 pi (Hz), ascending, at spin omega (rad/s).
 
     springs: ((x, k), ...) isotropic translational springs (N/m) on the rigid shaft at x (m).
@@ -49,13 +65,14 @@ def rigid_shaft_plate_hz(omega: float, *, length, shaft_radius, shaft_density, d
     r, wr = _gauss(80, a, b)
     s = (r - a) / (b - a)
     P = np.polynomial
-    polys = [P.Polynomial([0, 0, 1]) * P.Legendre.basis(j, domain=[0, 1]).convert(kind=P.Polynomial)
-             for j in range(n_radial)]
+    polys = [
+        P.Polynomial([0, 0, 1]) * P.Legendre.basis(j, domain=[0, 1]).convert(kind=P.Polynomial) for j in range(n_radial)
+    ]
     R0 = np.array([p(s) for p in polys])
     R1 = np.array([p.deriv(1)(s) / (b - a) for p in polys])
     R2 = np.array([p.deriv(2)(s) / (b - a) ** 2 for p in polys])
 
-    def gram(f, g, weight=1.0):                      # pi int f g weight r dr (the theta integral: pi)
+    def gram(f, g, weight=1.0):  # pi int f g weight r dr (the theta integral: pi)
         return np.pi * (f * (wr * r * weight)) @ g.T
 
     # Kirchhoff plate, cos/sin(theta) modes: curvatures u_rr and (u_r/r - u/r^2)
@@ -86,20 +103,22 @@ def rigid_shaft_plate_hz(omega: float, *, length, shaft_radius, shaft_density, d
     def kinetic(state):
         q, qdot = state[:n], state[n:]
 
-        def positions(tau):                          # inertial positions at time tau along q + tau q'
+        def positions(tau):  # inertial positions at time tau along q + tau q'
             qq = q + tau * qdot
             v, w, tilt_v, tilt_w = qq[:4]
-            Qx, Qe = qq[4:4 + n_radial], qq[4 + n_radial:]
+            Qx, Qe = qq[4 : 4 + n_radial], qq[4 + n_radial :]
             body = _rot(1, -tilt_w) @ _rot(2, tilt_v)
             centre = torch.stack([torch.zeros((), dtype=torch.float64), v, w])
-            u = (torch.cos(tt) * torch.einsum("j,jab->ab", Qx, radial)
-                 + torch.sin(tt) * torch.einsum("j,jab->ab", Qe, radial))
+            u = torch.cos(tt) * torch.einsum("j,jab->ab", Qx, radial) + torch.sin(tt) * torch.einsum(
+                "j,jab->ab", Qe, radial
+            )
             plate = torch.stack([u, rr * torch.cos(tt), rr * torch.sin(tt)])
             shaft = torch.stack([X - disk_x, RR * torch.cos(TT), RR * torch.sin(TT)])
             spin = _rot(0, omega * tau)
             p = torch.einsum("ij,jab->iab", spin, centre[:, None, None] + torch.einsum("ij,jab->iab", body, plate))
-            c = torch.einsum("ij,jabc->iabc", spin,
-                             centre[:, None, None, None] + torch.einsum("ij,jabc->iabc", body, shaft))
+            c = torch.einsum(
+                "ij,jabc->iabc", spin, centre[:, None, None, None] + torch.einsum("ij,jabc->iabc", body, shaft)
+            )
             return p, c
 
         t0, dt = torch.zeros((), dtype=torch.float64), torch.ones((), dtype=torch.float64)
@@ -107,15 +126,15 @@ def rigid_shaft_plate_hz(omega: float, *, length, shaft_radius, shaft_density, d
         return 0.5 * (m_plate * (vp**2).sum(0)).sum() + 0.5 * (m_shaft * (vc**2).sum(0)).sum()
 
     H = hessian(kinetic)(torch.zeros(2 * n, dtype=torch.float64)).numpy()
-    M, N, Pc = H[n:, n:], H[n:, :n], H[:n, :n]       # T = q'M q'/2 + q'N q + q P q / 2
+    M, N, Pc = H[n:, n:], H[n:, :n], H[:n, :n]  # T = q'M q'/2 + q'N q + q P q / 2
     K = np.zeros((n, n))
-    for x, k in springs:                             # translation of the shaft at x: v + (x - d) tilt_v
+    for x, k in springs:  # translation of the shaft at x: v + (x - d) tilt_v
         e = np.array([1.0, x - disk_x])
         K[np.ix_([0, 2], [0, 2])] += k * np.outer(e, e)
         K[np.ix_([1, 3], [1, 3])] += k * np.outer(e, e)
     for block in (slice(4, 4 + n_radial), slice(4 + n_radial, n)):
         K[block, block] += K_plate + omega**2 * K_membrane
-    G, K_eff = N - N.T, K - Pc                       # Lagrange: M q'' + (N - N^T) q' + (K - P) q = 0
+    G, K_eff = N - N.T, K - Pc  # Lagrange: M q'' + (N - N^T) q' + (K - P) q = 0
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K_eff), -np.linalg.solve(M, G)]])
     lam = np.linalg.eigvals(A)
     return np.sort(lam.imag[lam.imag > 0]) / (2 * np.pi)

@@ -17,6 +17,7 @@ Rigid disks add m to U and J_y to S in M and J_x to S in G; a bearing's force
 the sign for which a spinning disk's forward tilt whirl stiffens with speed (J_d w^2 - Omega J_p w
 = k_tilt for q ~ e^{j w t}).  Eigenvalues lambda of q ~ e^{lambda t}: Im > 0 forward whirl.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -29,22 +30,30 @@ def shape_functions(xi: np.ndarray, L: float, phi: float):
     """Nw, Nw', Npsi, Npsi' (4, n) at xi = x / L in [0, 1], dofs [w1, psi1, w2, psi2]."""
     c = 1.0 / (1.0 + phi)
     x2, x3 = xi**2, xi**3
-    Nw = c * np.array([2 * x3 - 3 * x2 - phi * xi + 1 + phi,
-                       L * (x3 - (2 + phi / 2) * x2 + (1 + phi / 2) * xi),
-                       -(2 * x3 - 3 * x2 - phi * xi),
-                       L * (x3 - (1 - phi / 2) * x2 - phi / 2 * xi)])
-    dNw = c / L * np.array([6 * x2 - 6 * xi - phi,
-                            L * (3 * x2 - (4 + phi) * xi + 1 + phi / 2),
-                            -(6 * x2 - 6 * xi - phi),
-                            L * (3 * x2 - (2 - phi) * xi - phi / 2)])
-    Np = c * np.array([6 / L * (x2 - xi),
-                       3 * x2 - (4 + phi) * xi + 1 + phi,
-                       -6 / L * (x2 - xi),
-                       3 * x2 - (2 - phi) * xi])
-    dNp = c / L * np.array([6 / L * (2 * xi - 1),
-                            6 * xi - 4 - phi,
-                            -6 / L * (2 * xi - 1),
-                            6 * xi - 2 + phi])
+    Nw = c * np.array(
+        [
+            2 * x3 - 3 * x2 - phi * xi + 1 + phi,
+            L * (x3 - (2 + phi / 2) * x2 + (1 + phi / 2) * xi),
+            -(2 * x3 - 3 * x2 - phi * xi),
+            L * (x3 - (1 - phi / 2) * x2 - phi / 2 * xi),
+        ]
+    )
+    dNw = (
+        c
+        / L
+        * np.array(
+            [
+                6 * x2 - 6 * xi - phi,
+                L * (3 * x2 - (4 + phi) * xi + 1 + phi / 2),
+                -(6 * x2 - 6 * xi - phi),
+                L * (3 * x2 - (2 - phi) * xi - phi / 2),
+            ]
+        )
+    )
+    Np = c * np.array(
+        [6 / L * (x2 - xi), 3 * x2 - (4 + phi) * xi + 1 + phi, -6 / L * (x2 - xi), 3 * x2 - (2 - phi) * xi]
+    )
+    dNp = c / L * np.array([6 / L * (2 * xi - 1), 6 * xi - 4 - phi, -6 / L * (2 * xi - 1), 6 * xi - 2 + phi])
     return Nw, dNw, Np, dNp
 
 
@@ -72,8 +81,11 @@ class FERotor:
 
     def mesh(self, max_element_length: float) -> np.ndarray:
         """Nodes at every section end, disk and bearing, elements no longer than asked."""
-        knots = sorted({round(p, 12) for s in self.sections for p in s[:2]}
-                       | {round(d[0], 12) for d in self.disks} | {round(b[0], 12) for b in self.bearings})
+        knots = sorted(
+            {round(p, 12) for s in self.sections for p in s[:2]}
+            | {round(d[0], 12) for d in self.disks}
+            | {round(b[0], 12) for b in self.bearings}
+        )
         nodes = [knots[0]]
         for a, b in zip(knots[:-1], knots[1:]):
             n = max(1, int(np.ceil((b - a) / max_element_length)))

@@ -5,6 +5,7 @@ stationary frame: M q'' + (C - j Omega G) q' + K q = 0, with every section and d
 body (mass, diametral inertia about its centre, polar inertia G on the slope) and the bearings'
 -(k - j k_x) U - (c - j c_x) U' at their positions.
 """
+
 import numpy as np
 
 
@@ -28,6 +29,5 @@ def rigid_rotor_eigenvalues(rotor, omega):
         e = np.array([1.0, b.position])
         K += (b.k - 1j * b.k_cross) * np.outer(e, e)
         C += (b.c - 1j * b.c_cross) * np.outer(e, e)
-    A = np.block([[np.zeros((2, 2)), np.eye(2)],
-                  [-np.linalg.solve(M, K), -np.linalg.solve(M, C - 1j * omega * G)]])
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C - 1j * omega * G)]])
     return np.linalg.eigvals(A)

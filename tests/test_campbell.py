@@ -1,17 +1,17 @@
 """Campbell diagrams: tracking, critical speeds, margins, mode types (issue 4)."""
+
 import csv
 import json
 
 import numpy as np
 import pytest
+from conftest import PAPER_ROTOR
 
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
 from torchrotor.basis.disk import disk_modes
-from torchrotor.campbell import COUPLED, DISK, SHAFT, campbell, mode_types
+from torchrotor.campbell import DISK, SHAFT, campbell, mode_types
 from torchrotor.cli import main
-
-from conftest import PAPER_ROTOR
 
 STEEL = Material(7800.0, 2.1e11, 0.3)
 STIFF = Material(7800.0, 2.1e17, 0.3)
@@ -20,14 +20,18 @@ STIFF = Material(7800.0, 2.1e17, 0.3)
 def _rigid_symmetric_rotor(L=0.4, b=0.5, k=1e7):
     """A big thin disk at mid-span of a very stiff short shaft on two equal bearings: its
     cylindrical and conical modes decouple by symmetry, and both are known in closed form."""
-    return Rotor(material=STIFF, sections=(Section(0.0, L, 0.03),),
-                 disks=(Disk(L / 2, 0.03, b, 0.02, material=STEEL),),
-                 bearings=(Bearing(0.0, k), Bearing(L, k)), basis=Basis(8, 3, 0, "paper"))
+    return Rotor(
+        material=STIFF,
+        sections=(Section(0.0, L, 0.03),),
+        disks=(Disk(L / 2, 0.03, b, 0.02, material=STEEL),),
+        bearings=(Bearing(0.0, k), Bearing(L, k)),
+        basis=Basis(8, 3, 0, "paper"),
+    )
 
 
 def _closed_form(rotor):
     """Total mass m, diametral J_d (about mid-span) and polar J_p of shaft + disk; bearing k."""
-    s, d = rotor.sections[0], rotor.disks[0]
+    s = rotor.sections[0]
     L = s.length
     m = STIFF.density * s.area * L + rotor.disk_mass(0)
     Jd = STIFF.density * (s.area * L**3 / 12 + s.second_moment * L) + rotor.disk_diametral_inertia(0)
@@ -41,8 +45,8 @@ def test_critical_speeds_of_a_rigid_rotor_match_the_closed_form_whirl_lines():
     m, Jd, Jp, kt, kr = _closed_form(rotor)
     c = campbell(rotor, np.linspace(0, 6000, 31))
     crit = c.critical_speeds((1.0,))
-    cylindrical = 60 * np.sqrt(kt / m) / (2 * np.pi)          # speed-independent whirl
-    conical_backward = 60 * np.sqrt(kr / (Jd + Jp)) / (2 * np.pi)   # J_d w^2 + J_p Omega w = k_r at w = Omega
+    cylindrical = 60 * np.sqrt(kt / m) / (2 * np.pi)  # speed-independent whirl
+    conical_backward = 60 * np.sqrt(kr / (Jd + Jp)) / (2 * np.pi)  # J_d w^2 + J_p Omega w = k_r at w = Omega
     got = sorted(x.rpm for x in crit)
     # forward conical: (J_d - J_p) Omega^2 = k_r has no root for J_p > J_d (thin disk): three crossings
     assert Jp > Jd and len(got) == 3
@@ -60,7 +64,7 @@ def test_branches_stay_continuous_through_a_crossing():
     om = rpm * 2 * np.pi / 60
     cyl = np.sqrt(kt / m) / (2 * np.pi)
     conical_fwd = (Jp * om + np.sqrt((Jp * om) ** 2 + 4 * Jd * kr)) / (2 * Jd) / (2 * np.pi)
-    assert conical_fwd[0] < cyl < conical_fwd[-1]               # the forward conical branch crosses
+    assert conical_fwd[0] < cyl < conical_fwd[-1]  # the forward conical branch crosses
     c = campbell(rotor, rpm)
     f = c.shaft_view_hz
     k_cyl = int(np.argmin(np.abs(f[0] - cyl)))
@@ -79,19 +83,26 @@ def test_forward_whirl_stiffens_and_backward_softens_with_gyroscopics():
     k_f = int(np.argmin(np.abs(c.shaft_view_hz[0] - f0)))
     k_b = int(np.argmin(np.abs(c.shaft_view_hz[0] + f0)))
     assert c.whirl[0, k_f] > 0 and c.whirl[0, k_b] < 0
-    assert np.all(np.diff(c.shaft_view_hz[:, k_f]) > 0)             # forward rises
-    assert np.all(np.diff(np.abs(c.shaft_view_hz[:, k_b])) < 0)     # backward falls
+    assert np.all(np.diff(c.shaft_view_hz[:, k_f]) > 0)  # forward rises
+    assert np.all(np.diff(np.abs(c.shaft_view_hz[:, k_b])) < 0)  # backward falls
 
 
 def _one_disk_rotor(h, E_disk):
     disk_mat = Material(7800.0, E_disk, 0.3)
-    return Rotor(material=STEEL, sections=(Section(0.0, 1.2, 0.05),), disks=(Disk(0.6, 0.05, 0.4, h, material=disk_mat),),
-                 bearings=(Bearing(0.0, 1e9), Bearing(1.2, 1e9)), basis=Basis(14, 4, 3, "paper"))
+    return Rotor(
+        material=STEEL,
+        sections=(Section(0.0, 1.2, 0.05),),
+        disks=(Disk(0.6, 0.05, 0.4, h, material=disk_mat),),
+        bearings=(Bearing(0.0, 1e9), Bearing(1.2, 1e9)),
+        basis=Basis(14, 4, 3, "paper"),
+    )
 
 
 def _plate_hz(rotor):
     d, mat = rotor.disks[0], rotor.disk_material(0)
-    return disk_modes(d.hub_radius, d.rim_radius, d.thickness, mat.density, mat.youngs_modulus, mat.poisson_ratio, 1).frequencies_hz[0]
+    return disk_modes(
+        d.hub_radius, d.rim_radius, d.thickness, mat.density, mat.youngs_modulus, mat.poisson_ratio, 1
+    ).frequencies_hz[0]
 
 
 def test_thin_soft_disk_gives_a_disk_dominating_mode_near_its_plate_frequency():
@@ -131,7 +142,7 @@ def test_paper_rotor_window_counts_and_the_disk_dominated_first_large_disk_mode(
     # disk-dominated branches stiffen with speed faster than the rest (centrifugal stiffening)
     rise = c.shaft_view_hz[-1] - c.shaft_view_hz[0]
     shaft_fwd = win & (c.whirl[0] > 0) & (c.mode_type[0] == SHAFT)
-    assert rise[k] > 40.0 and np.median(rise[shaft_fwd]) < 5.0     # 62.9 Hz vs ~2-6 Hz
+    assert rise[k] > 40.0 and np.median(rise[shaft_fwd]) < 5.0  # 62.9 Hz vs ~2-6 Hz
 
 
 def test_separation_margins_follow_api_684():
@@ -157,15 +168,31 @@ def test_unstable_cross_coupled_rotor_is_flagged():
 
 # --- CLI -------------------------------------------------------------------------------------------
 
+
 def test_cli_campbell_writes_its_files(tmp_path, capsys):
     out = tmp_path / "c"
-    assert main(["campbell", str(PAPER_ROTOR), "--rpm", "0:3000:4", "--out", str(out), "--operating", "2850:3150",
-                 "--no-progress", "--json"]) == 0
+    assert (
+        main(
+            [
+                "campbell",
+                str(PAPER_ROTOR),
+                "--rpm",
+                "0:3000:4",
+                "--out",
+                str(out),
+                "--operating",
+                "2850:3150",
+                "--no-progress",
+                "--json",
+            ]
+        )
+        == 0
+    )
     data = json.loads(capsys.readouterr().out)
     for name in ("campbell.csv", "campbell_shaft.png", "campbell_disk.png", "critical_speeds.csv"):
         assert (out / name).stat().st_size > 100
     rows = list(csv.DictReader(open(out / "campbell.csv")))
-    n_branches = tr.solve(Rotor.from_toml(PAPER_ROTOR), rpm=[0.0]).n_modes      # the reduced default: its modes
+    n_branches = tr.solve(Rotor.from_toml(PAPER_ROTOR), rpm=[0.0]).n_modes  # the reduced default: its modes
     assert len(rows) == 4 * n_branches and {"branch", "rpm", "shaft_view_hz", "mode_type", "whirl"} <= set(rows[0])
     assert all("margin_percent" in r for r in data["critical_speeds"])
 
@@ -175,35 +202,46 @@ def test_cli_shapes_converge_compare(tmp_path, capsys):
     assert (tmp_path / "shapes.svg").stat().st_size > 1000
     assert main(["converge", str(PAPER_ROTOR), "--bending", "10,12", "--shear", "4", "--disk", "1,2", "-n", "4"]) == 0
     out = capsys.readouterr().out
-    assert "NS1" in out and "*" in out          # ND 1 -> 2 leaves digits unchanged
+    assert "NS1" in out and "*" in out  # ND 1 -> 2 leaves digits unchanged
     assert main(["compare", str(PAPER_ROTOR), "-n", "10", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)["modes"]
     notes = [r["note"] for r in rows]
     assert notes[:5] == ["present in both models"] * 5 and "only with elastic disks" in notes
 
 
-@pytest.mark.parametrize("argv", [["campbell", str(PAPER_ROTOR), "--rpm", "0:3000"],
-                                  ["campbell", str(PAPER_ROTOR), "--operating", "fast"],
-                                  ["shapes", str(PAPER_ROTOR), "--format", "bmp"],
-                                  ["modes", str(PAPER_ROTOR), "--rpm", "lots"]])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["campbell", str(PAPER_ROTOR), "--rpm", "0:3000"],
+        ["campbell", str(PAPER_ROTOR), "--operating", "fast"],
+        ["shapes", str(PAPER_ROTOR), "--format", "bmp"],
+        ["modes", str(PAPER_ROTOR), "--rpm", "lots"],
+    ],
+)
 def test_cli_bad_flags_exit_nonzero_with_a_message(argv, capsys):
     with pytest.raises(SystemExit) as e:
         main(argv)
     assert e.value.code == 2 and "error" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("argv, says", [
-    (["modes", str(PAPER_ROTOR), "--rpm", "-3000"], "'-3000': expected a spin speed in rpm, finite and >= 0"),
-    (["modes", str(PAPER_ROTOR), "--rpm", "inf"], "'inf': expected a spin speed in rpm"),
-    (["modes", str(PAPER_ROTOR), "-n", "-3"], "'-3': expected a positive integer"),
-    (["compare", str(PAPER_ROTOR), "-n", "0"], "'0': expected a positive integer"),
-    (["shapes", str(PAPER_ROTOR), "-n", "0"], "'0': expected a positive integer"),
-    (["campbell", str(PAPER_ROTOR), "--orders", "1,0"], "'1,0': expected a comma list of positive excitation orders"),
-    (["campbell", str(PAPER_ROTOR), "--window", "-5"], "'-5': expected a positive number"),
-    (["campbell", str(PAPER_ROTOR), "--rpm", "0:-3000:4"], "speeds finite and >= 0"),
-    (["campbell", str(PAPER_ROTOR), "--operating", "3150:2850"], "0 <= MIN <= MAX"),
-    (["generate", "space.toml", "--samples", "0", "--out", "x"], "'0': expected a positive integer"),
-])
+@pytest.mark.parametrize(
+    "argv, says",
+    [
+        (["modes", str(PAPER_ROTOR), "--rpm", "-3000"], "'-3000': expected a spin speed in rpm, finite and >= 0"),
+        (["modes", str(PAPER_ROTOR), "--rpm", "inf"], "'inf': expected a spin speed in rpm"),
+        (["modes", str(PAPER_ROTOR), "-n", "-3"], "'-3': expected a positive integer"),
+        (["compare", str(PAPER_ROTOR), "-n", "0"], "'0': expected a positive integer"),
+        (["shapes", str(PAPER_ROTOR), "-n", "0"], "'0': expected a positive integer"),
+        (
+            ["campbell", str(PAPER_ROTOR), "--orders", "1,0"],
+            "'1,0': expected a comma list of positive excitation orders",
+        ),
+        (["campbell", str(PAPER_ROTOR), "--window", "-5"], "'-5': expected a positive number"),
+        (["campbell", str(PAPER_ROTOR), "--rpm", "0:-3000:4"], "speeds finite and >= 0"),
+        (["campbell", str(PAPER_ROTOR), "--operating", "3150:2850"], "0 <= MIN <= MAX"),
+        (["generate", "space.toml", "--samples", "0", "--out", "x"], "'0': expected a positive integer"),
+    ],
+)
 def test_cli_refuses_out_of_range_flags_naming_them(argv, says, capsys):
     with pytest.raises(SystemExit) as e:
         main(argv)
@@ -220,7 +258,8 @@ def test_cli_unwritable_output_is_a_message_not_a_traceback(tmp_path, capsys):
 
 def test_cli_converge_checks_every_basis_before_solving(monkeypatch, capsys):
     import importlib
-    solve_module = importlib.import_module("torchrotor.solve")   # (torchrotor.solve is also the function)
+
+    solve_module = importlib.import_module("torchrotor.solve")  # (torchrotor.solve is also the function)
     monkeypatch.setattr(solve_module, "solve", lambda *a, **k: pytest.fail("solved before checking"))
     assert main(["converge", str(PAPER_ROTOR), "--shear", "4,-1"]) == 2
     assert "shear = -1: must be at least 0" in capsys.readouterr().err

@@ -1,6 +1,7 @@
 """The command line speaks one language: the same flag for the same idea on every subcommand
 where it applies, a long form for every flag (issue 12, item 4).  The parser is inspected in
 this process (building it changes no state); the subprocess tests run the commands."""
+
 from __future__ import annotations
 
 import argparse
@@ -44,7 +45,7 @@ def test_one_idea_one_flag_everywhere_it_applies(idea):
     options = {name: _options(p) for name, p in _subcommands().items()}
     for name in where:
         assert options[name].get(idea) == flags, (name, idea, options[name].get(idea))
-    for name, opts in options.items():         # and nowhere under another spelling
+    for name, opts in options.items():  # and nowhere under another spelling
         if idea in opts:
             assert opts[idea] == flags, (name, idea, opts[idea])
 

@@ -15,6 +15,7 @@ design space, with small parameters:
 The cases (`_cases`) are independent processes, so one fixture runs them a few at a time; each
 test then checks one of them.
 """
+
 from __future__ import annotations
 
 import json
@@ -29,15 +30,17 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 ROTOR = ROOT / "data" / "turbine_generator.toml"
 SPACE = ROOT / "data" / "design_spaces" / "turbine_generator.toml"
-BIN = Path(sys.executable).parent          # the venv's bin (not resolved: the venv's python is a link)
+BIN = Path(sys.executable).parent  # the venv's bin (not resolved: the venv's python is a link)
 TORCHROTOR = BIN / "torchrotor"
 TIMEOUT_S = 600
 
 
 def strict_json(text: str):
     """json.loads that refuses NaN, Infinity and -Infinity (Python's json accepts them by default)."""
+
     def refuse(constant):
         raise ValueError(f"{constant} is not JSON")
+
     return json.loads(text, parse_constant=refuse)
 
 
@@ -51,9 +54,16 @@ def _environment() -> dict:
 def _bad_files(tmp: Path) -> dict[str, str]:
     """Paths of a rotor file with a misspelt key, a design space with low > high and a dataset
     folder whose manifest is cut short (written by _write_bad_files)."""
-    return {k: str(tmp / v) for k, v in (("rotor", "bad_rotor.toml"), ("space", "bad_space.toml"),
-                                         ("garbled", "garbled_dataset"), ("gpa", "gpa_rotor.toml"),
-                                         ("other", "other_rotor.toml"))}
+    return {
+        k: str(tmp / v)
+        for k, v in (
+            ("rotor", "bad_rotor.toml"),
+            ("space", "bad_space.toml"),
+            ("garbled", "garbled_dataset"),
+            ("gpa", "gpa_rotor.toml"),
+            ("other", "other_rotor.toml"),
+        )
+    }
 
 
 def _write_bad_files(tmp: Path) -> None:
@@ -78,19 +88,41 @@ def _cases(tmp: Path) -> dict[str, dict]:
     """name -> argv (after `torchrotor`), the expected exit status and what stderr must say."""
     r = str(ROTOR)
     bad = _bad_files(tmp)
-    ok = lambda *argv: {"argv": list(argv), "rc": 0}                       # noqa: E731
+    ok = lambda *argv: {"argv": list(argv), "rc": 0}  # noqa: E731
     fail = lambda says, *argv: {"argv": list(argv), "rc": 2, "says": says}  # noqa: E731
     return {
         # what works
         "modes --json": ok("modes", r, "--rpm", "3000", "-n", "5", "--whirl", "both", "--json"),
         "tables --json": ok("tables", r, "--json"),
-        "campbell --json": ok("campbell", r, "--rpm", "0:1000:2", "--operating", "2850:3150", "--format", "svg",
-                              "--out", str(tmp / "campbell"), "--no-progress", "--json"),
+        "campbell --json": ok(
+            "campbell",
+            r,
+            "--rpm",
+            "0:1000:2",
+            "--operating",
+            "2850:3150",
+            "--format",
+            "svg",
+            "--out",
+            str(tmp / "campbell"),
+            "--no-progress",
+            "--json",
+        ),
         "shapes --json": ok("shapes", r, "-n", "3", "--out", str(tmp / "shapes"), "--json"),
         "converge --json": ok("converge", r, "--bending", "10,12", "--shear", "4", "--disk", "1", "-n", "5", "--json"),
         "compare --json": ok("compare", r, "-n", "5", "--json"),
-        "generate --json": ok("generate", str(SPACE), "--samples", "2", "--shard-size", "1",
-                              "--out", str(tmp / "dataset"), "--no-progress", "--json"),
+        "generate --json": ok(
+            "generate",
+            str(SPACE),
+            "--samples",
+            "2",
+            "--shard-size",
+            "1",
+            "--out",
+            str(tmp / "dataset"),
+            "--no-progress",
+            "--json",
+        ),
         "--version": ok("--version"),
         "campbell follows --operating": ok("campbell", r, "--operating", "400:800", "--no-progress", "--json"),
         "shapes --json alone": ok("shapes", r, "-n", "3", "--json"),
@@ -99,43 +131,65 @@ def _cases(tmp: Path) -> dict[str, dict]:
         "tables on another rotor --json": ok("tables", bad["other"], "--no-progress", "--json"),
         # progress goes to stderr as plain lines when it is not a terminal (a log file, this pipe)
         "campbell progress in a log": ok("campbell", r, "--rpm", "0:1000:3", "--json"),
-        "converge progress in a log": ok("converge", r, "--bending", "10", "--shear", "4", "--disk", "1",
-                                         "-n", "3"),
+        "converge progress in a log": ok("converge", r, "--bending", "10", "--shear", "4", "--disk", "1", "-n", "3"),
         # a bad flag or value: argparse's message, one line
         "modes bad flag": fail("'-5': expected a spin speed in rpm", "modes", r, "--rpm", "-5"),
         "tables bad flag": fail("unrecognized arguments: -n 3", "tables", r, "-n", "3"),
-        "campbell bad flag": fail("--rpm '0:3000:1': expected START:STOP:COUNT (COUNT >= 2)",
-                                  "campbell", r, "--rpm", "0:3000:1", "--out", str(tmp / "never")),
+        "campbell bad flag": fail(
+            "--rpm '0:3000:1': expected START:STOP:COUNT (COUNT >= 2)",
+            "campbell",
+            r,
+            "--rpm",
+            "0:3000:1",
+            "--out",
+            str(tmp / "never"),
+        ),
         "shapes bad flag": fail("invalid choice: 'jpg'", "shapes", r, "--format", "jpg", "--out", str(tmp / "never")),
         "converge bad flag": fail("'10,x': expected a comma list of integers", "converge", r, "--bending", "10,x"),
         "compare bad flag": fail("'0': expected a positive integer", "compare", r, "-n", "0"),
-        "generate bad flag": fail("the following arguments are required: --samples",
-                                  "generate", str(SPACE), "--out", str(tmp / "never")),
+        "generate bad flag": fail(
+            "the following arguments are required: --samples", "generate", str(SPACE), "--out", str(tmp / "never")
+        ),
         "dataset info bad flag": fail("unrecognized arguments: --fast", "dataset", "info", str(tmp), "--fast"),
         # a bad file: the validation message naming the file and the field
         "modes bad file": fail("sections[0].outer_raduis: unknown key", "modes", bad["rotor"]),
         "tables bad file": fail("sections[0].outer_raduis: unknown key", "tables", bad["rotor"]),
-        "campbell bad file": fail("sections[0].outer_raduis: unknown key", "campbell", bad["rotor"],
-                                  "--out", str(tmp / "never")),
-        "shapes bad file": fail("sections[0].outer_raduis: unknown key", "shapes", bad["rotor"],
-                                "--out", str(tmp / "never")),
+        "campbell bad file": fail(
+            "sections[0].outer_raduis: unknown key", "campbell", bad["rotor"], "--out", str(tmp / "never")
+        ),
+        "shapes bad file": fail(
+            "sections[0].outer_raduis: unknown key", "shapes", bad["rotor"], "--out", str(tmp / "never")
+        ),
         "converge bad file": fail("sections[0].outer_raduis: unknown key", "converge", bad["rotor"]),
         "compare bad file": fail("sections[0].outer_raduis: unknown key", "compare", bad["rotor"]),
-        "generate bad file": fail("parameters[0].high = 1.0: must be > low (1.575)", "generate", bad["space"],
-                                  "--samples", "2", "--out", str(tmp / "never")),
+        "generate bad file": fail(
+            "parameters[0].high = 1.0: must be > low (1.575)",
+            "generate",
+            bad["space"],
+            "--samples",
+            "2",
+            "--out",
+            str(tmp / "never"),
+        ),
         "dataset info bad file": fail("_manifest.json: not a readable manifest", "dataset", "info", bad["garbled"]),
         "modes on a design-space file": fail("this is a design-space file", "modes", str(SPACE)),
         # refused before any solve, naming the flag
-        "shapes unwritable --out": fail(f"--out {str(Path(bad['rotor']) / 'x')!r}: cannot make this folder",
-                                        "shapes", r, "--out", str(Path(bad["rotor"]) / "x")),
+        "shapes unwritable --out": fail(
+            f"--out {str(Path(bad['rotor']) / 'x')!r}: cannot make this folder",
+            "shapes",
+            r,
+            "--out",
+            str(Path(bad["rotor"]) / "x"),
+        ),
     }
 
 
 def _run(argv: list[str], cwd: Path) -> subprocess.CompletedProcess:
     try:
-        return subprocess.run([str(TORCHROTOR), *argv], cwd=cwd, env=_environment(), capture_output=True,
-                              text=True, timeout=TIMEOUT_S)
-    except subprocess.TimeoutExpired as err:     # one case's failure, not the fixture's
+        return subprocess.run(
+            [str(TORCHROTOR), *argv], cwd=cwd, env=_environment(), capture_output=True, text=True, timeout=TIMEOUT_S
+        )
+    except subprocess.TimeoutExpired as err:  # one case's failure, not the fixture's
         out = err.stdout.decode() if isinstance(err.stdout, bytes) else (err.stdout or "")
         return subprocess.CompletedProcess(err.cmd, -9, out, f"(the test killed it after {TIMEOUT_S} s)")
 
@@ -165,8 +219,10 @@ CASE_NAMES = [*_cases(Path("tmp")), "dataset info --json"]
 
 
 def _report(name: str, proc: subprocess.CompletedProcess) -> str:
-    return (f"torchrotor {name}: exit {proc.returncode}\n--- stdout ---\n{proc.stdout[-3000:]}"
-            f"\n--- stderr ---\n{proc.stderr[-3000:]}")
+    return (
+        f"torchrotor {name}: exit {proc.returncode}\n--- stdout ---\n{proc.stdout[-3000:]}"
+        f"\n--- stderr ---\n{proc.stderr[-3000:]}"
+    )
 
 
 @pytest.mark.parametrize("name", CASE_NAMES)
@@ -199,6 +255,7 @@ def test_shapes_json_without_out_writes_nothing(results, work):
 
 def test_version(results):
     from torchrotor import __version__
+
     _, proc = results["--version"]
     assert proc.stdout.strip() == f"torchrotor {__version__}", _report("--version", proc)
 
@@ -247,8 +304,13 @@ def test_cutoff_full_solves_the_whole_basis(results):
     assert len(data["modes"]) == 3 and data["basis"]["reduced_to"] is None
 
 
-@pytest.mark.parametrize("name, line", [("campbell progress in a log", "campbell: 3/3 speeds, "),
-                                        ("converge progress in a log", "converge: 3/3 solves, ")])
+@pytest.mark.parametrize(
+    "name, line",
+    [
+        ("campbell progress in a log", "campbell: 3/3 speeds, "),
+        ("converge progress in a log", "converge: 3/3 solves, "),
+    ],
+)
 def test_progress_in_a_log_is_plain_lines(results, name, line):
     _, proc = results[name]
     lines = proc.stderr.strip().splitlines()

@@ -3,15 +3,16 @@
 References: the independent finite-element Timoshenko rotor of tests/fe_reference.py (rigid
 disks; Richardson-extrapolated, about 1e-6 of its own) and much finer solves of our own.
 """
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
 import torch
-
-import torchrotor as tr
 from fe_reference import extrapolated_whirl_hz
 from test_local_basis import _fe_rotor
+
+import torchrotor as tr
 from torchrotor.rotor import Basis, Bearing, Disk, Material, Rotor, RotorValidationError, Section
 
 RPM = 2 * np.pi / 60
@@ -37,11 +38,11 @@ def _ours(modes: tr.Modes, n: int) -> np.ndarray:
 
 @pytest.mark.parametrize("rpm", [0.0, 3000.0])
 def test_default_matches_the_fe_rotor_on_the_20_lowest_modes_of_the_paper_rotor(paper_rotor, rpm):
-    rotor = paper_rotor.rigid_disks()                 # the FE model has rigid disks
+    rotor = paper_rotor.rigid_disks()  # the FE model has rigid disks
     assert rotor.basis.family == "local" and rotor.basis.elements_per_span is None
     fe = _lowest_by_magnitude(extrapolated_whirl_hz(_fe_rotor(rotor), rpm * RPM, 20, h=0.2), 20)
     err = np.abs(_ours(tr.solve(rotor, rpm=[rpm]), 20) / fe - 1).max()
-    assert err < 1e-4           # the issue's tolerance (measured ~2e-6, the FE model's own error)
+    assert err < 1e-4  # the issue's tolerance (measured ~2e-6, the FE model's own error)
 
 
 @pytest.mark.parametrize("rpm", [0.0, 6000.0])
@@ -80,10 +81,19 @@ def test_paper_basis_by_name_is_the_papers(paper_rotor):
     assert abs(float(f_paper) - 21.11) < 0.01 and abs(float(f_default) - 19.03) < 0.01
 
 
-@pytest.mark.parametrize("field,value", [("tolerance", 0.0), ("tolerance", 1.0), ("tolerance", -1e-3),
-                                         ("max_frequency_hz", 0.0), ("max_frequency_hz", -5.0),
-                                         ("family", "spectral"), ("elements_per_span", [1, 0]),
-                                         ("modes", 0)])
+@pytest.mark.parametrize(
+    "field,value",
+    [
+        ("tolerance", 0.0),
+        ("tolerance", 1.0),
+        ("tolerance", -1e-3),
+        ("max_frequency_hz", 0.0),
+        ("max_frequency_hz", -5.0),
+        ("family", "spectral"),
+        ("elements_per_span", [1, 0]),
+        ("modes", 0),
+    ],
+)
 def test_bad_convergence_settings_are_refused_by_name(field, value):
     with pytest.raises(RotorValidationError, match=field):
         Basis(**{field: value})
@@ -93,7 +103,7 @@ def test_elements_per_span_may_be_given_per_span(paper_rotor):
     counts = tr.assemble(tr.RotorBatch.stack(paper_rotor)).basis.elements_per_span
     explicit = paper_rotor.with_basis(elements_per_span=list(counts))
     assert explicit.basis.elements_per_span == tuple(counts)
-    a = tr.solve(paper_rotor, rpm=[0.0], cutoff_hz=None).eigenvalues      # the same mesh, in full
+    a = tr.solve(paper_rotor, rpm=[0.0], cutoff_hz=None).eigenvalues  # the same mesh, in full
     b = tr.solve(explicit, rpm=[0.0]).eigenvalues
     torch.testing.assert_close(a, b, rtol=1e-12, atol=0.0)
     with pytest.raises(ValueError, match="names 2 spans"):
@@ -117,6 +127,11 @@ def test_the_default_solve_is_reduced_and_within_its_estimate_of_the_full_one(pa
     assert (red.error_estimate() >= err).all()
     # and the mode shapes are the full solve's (MAC of the mass-weighted shapes)
     from torchrotor.campbell import mac
-    macs = torch.stack([mac(full.vectors[0, 0, :, k:k + 1], red.vectors[0, 0, :, k:k + 1], system.mass[0])[0, 0]
-                        for k in range(20)])
+
+    macs = torch.stack(
+        [
+            mac(full.vectors[0, 0, :, k : k + 1], red.vectors[0, 0, :, k : k + 1], system.mass[0])[0, 0]
+            for k in range(20)
+        ]
+    )
     assert macs.min() > 1 - 1e-6

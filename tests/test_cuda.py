@@ -1,5 +1,6 @@
 """device="cuda": the same answers as the CPU.  Skipped where no CUDA device is present (this
 project's development machine has none; benchmarks/gpu.py measures speed on one)."""
+
 import matplotlib
 import pytest
 import torch
@@ -22,7 +23,7 @@ def test_cuda_gives_the_cpu_answer(paper_rotor, family, cutoff_hz):
     gpu = tr.solve(rotors, rpm=rpm, cutoff_hz=cutoff_hz, device="cuda").lowest(10, "forward")
     assert gpu.eigenvalues.device.type == "cuda"
     rel = (gpu.eigenvalues.cpu() - cpu.eigenvalues).abs() / cpu.eigenvalues.abs()
-    assert rel.max() < 1e-9      # float64 on both: round-off, not a different answer
+    assert rel.max() < 1e-9  # float64 on both: round-off, not a different answer
     assert (gpu.damping_ratio.cpu() - cpu.damping_ratio).abs().max() < 1e-9
     assert torch.equal(mode_types(gpu).cpu(), mode_types(cpu))
     assert (gpu.strain_energy_fractions().cpu() - cpu.strain_energy_fractions()).abs().max() < 1e-8

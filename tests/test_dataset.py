@@ -1,4 +1,5 @@
 """Dataset generation: determinism, resumption after SIGKILL, failures kept, validation, Dask, values."""
+
 import hashlib
 import json
 import os
@@ -13,14 +14,13 @@ import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
+from conftest import PAPER_ROTOR, ROOT
 
 import torchrotor as tr
-from torchrotor.campbell import mode_types
 from torchrotor import dataset as ds
 from torchrotor import dataset_cli
+from torchrotor.campbell import mode_types
 from torchrotor.rotor import RotorValidationError
-
-from conftest import PAPER_ROTOR, ROOT
 
 # A small basis and speed grid keep every run well under a second.  Disk radii do not vary here:
 # each new hub/rim ratio costs a root scan of the plate's characteristic equation.
@@ -64,7 +64,7 @@ views = ["shaft", "rotating", "disk"]
 [sampling]
 seed = 3
 """
-N_SAMPLES, SHARD_SIZE = 10, 4     # three shards, the last one short
+N_SAMPLES, SHARD_SIZE = 10, 4  # three shards, the last one short
 N_ROWS = N_SAMPLES * 3
 
 
@@ -96,8 +96,12 @@ def reference(space_file, tmp_path_factory) -> Path:
 def test_the_same_space_and_seed_give_the_same_bytes(space_file, reference, tmp_path):
     ds.generate(space_file, N_SAMPLES, tmp_path, shard_size=SHARD_SIZE, progress=False)
     assert files(tmp_path) == files(reference)
-    assert sorted(files(reference)) == [ds.MANIFEST, "shard-3-00000.parquet", "shard-3-00001.parquet",
-                                        "shard-3-00002.parquet"]
+    assert sorted(files(reference)) == [
+        ds.MANIFEST,
+        "shard-3-00000.parquet",
+        "shard-3-00001.parquet",
+        "shard-3-00002.parquet",
+    ]
     other = tmp_path / "other_seed"
     ds.generate(space_file, N_SAMPLES, other, shard_size=SHARD_SIZE, progress=False, seed=4)
     assert sorted(files(other))[1] == "shard-4-00000.parquet"
@@ -125,10 +129,13 @@ def test_rows_equal_a_direct_solve_of_the_same_rotor(space_file, reference):
     for i in np.random.default_rng(0).choice(len(df), 4, replace=False):
         row = df.iloc[i]
         rotor = space.rotor_at([row[name] for name in space.parameter_names])
-        modes = tr.solve(rotor, rpm=[row["rpm"]], cutoff_hz=space.cutoff_hz).lowest(6)   # solved as the rows are
+        modes = tr.solve(rotor, rpm=[row["rpm"]], cutoff_hz=space.cutoff_hz).lowest(6)  # solved as the rows are
         expected = {
-            "f{}_hz": modes.shaft_view_hz, "f{}_rot_hz": modes.rotating_hz, "zeta{}": modes.damping_ratio,
-            "f{}_disk_plus_hz": modes.disk_view_hz[..., 0], "f{}_disk_minus_hz": modes.disk_view_hz[..., 1],
+            "f{}_hz": modes.shaft_view_hz,
+            "f{}_rot_hz": modes.rotating_hz,
+            "zeta{}": modes.damping_ratio,
+            "f{}_disk_plus_hz": modes.disk_view_hz[..., 0],
+            "f{}_disk_minus_hz": modes.disk_view_hz[..., 1],
         }
         for pattern, value in expected.items():
             got = row[[pattern.format(j) for j in range(1, 7)]].to_numpy(float)
@@ -137,7 +144,7 @@ def test_rows_equal_a_direct_solve_of_the_same_rotor(space_file, reference):
             rtol, atol = (0, 1e-12) if pattern == "zeta{}" else (1e-12, 0)
             np.testing.assert_allclose(got, value[0, 0].numpy(), rtol=rtol, atol=atol, err_msg=pattern)
         assert list(row[[f"whirl{j}" for j in range(1, 7)]]) == modes.whirl[0, 0].tolist()
-        types = [ds.MODE_TYPES[int(c)] for c in mode_types(modes)[0, 0]]      # the Campbell rule
+        types = [ds.MODE_TYPES[int(c)] for c in mode_types(modes)[0, 0]]  # the Campbell rule
         assert list(row[[f"type{j}" for j in range(1, 7)]]) == types
 
 
@@ -152,7 +159,7 @@ def test_manifest_lists_every_shard_with_its_checksum(reference):
         assert shard["sha256"] == hashlib.sha256(data).hexdigest()
         assert shard["rows"] == pq.read_metadata(reference / shard["file"]).num_rows
     text = (reference / ds.MANIFEST).read_text()
-    assert str(reference) not in text       # nothing machine-specific in the bytes compared
+    assert str(reference) not in text  # nothing machine-specific in the bytes compared
 
 
 def test_sobol_samples_do_not_depend_on_the_count_and_stay_in_range(space_file):
@@ -164,7 +171,7 @@ def test_sobol_samples_do_not_depend_on_the_count_and_stay_in_range(space_file):
     assert abs(np.mean(many[:, 1] < np.sqrt(1e9 * 5e9)) - 0.5) < 0.1
     lhs = write_space(space_file.parent, SPACE.replace("seed = 3", 'method = "lhs"\nseed = 3'), "lhs.toml")
     points = ds.DesignSpace.from_toml(lhs).sample(8)
-    unit = (points[:, 0] - 0.18) / 0.04              # one sample in each eighth of the range
+    unit = (points[:, 0] - 0.18) / 0.04  # one sample in each eighth of the range
     assert sorted(np.floor(unit * 8).astype(int)) == list(range(8))
 
 
@@ -176,8 +183,13 @@ def assert_rows_close(got: pd.DataFrame, expected: pd.DataFrame) -> None:
     whose round-off is relative to |lambda| (a batch and one geometry differ by that much)."""
     for column in expected.columns:
         zeta = column.startswith("zeta")
-        np.testing.assert_allclose(got[column].to_numpy(float), expected[column].to_numpy(float),
-                                   rtol=0 if zeta else 1e-12, atol=1e-12 if zeta else 0, err_msg=column)
+        np.testing.assert_allclose(
+            got[column].to_numpy(float),
+            expected[column].to_numpy(float),
+            rtol=0 if zeta else 1e-12,
+            atol=1e-12 if zeta else 0,
+            err_msg=column,
+        )
 
 
 def test_a_failed_geometry_is_recorded_not_dropped(space_file, reference, tmp_path):
@@ -187,7 +199,7 @@ def test_a_failed_geometry_is_recorded_not_dropped(space_file, reference, tmp_pa
     bad = df["sample"] == 5
     assert df.loc[bad, "status"].str.startswith("solve failed: RuntimeError: injected failure").all()
     assert df.loc[bad, ["f1_hz", "zeta1", "whirl1", "type1"]].isna().all().all()
-    assert df.loc[bad, "bearing_k"].equals(ref.loc[bad, "bearing_k"])   # the inputs are kept
+    assert df.loc[bad, "bearing_k"].equals(ref.loc[bad, "bearing_k"])  # the inputs are kept
     # the rest of that shard was solved one geometry at a time: the same numbers
     assert (df.loc[~bad, "status"] == "ok").all()
     assert_rows_close(df.loc[~bad, "f1_hz":"zeta6"], ref.loc[~bad, "f1_hz":"zeta6"])
@@ -203,32 +215,49 @@ def _invalid(tmp_path, text):
 INVALID = {
     "unknown top-level key": ("sampels = 3\n" + SPACE, r"bad\.toml: sampels: unknown key"),
     "unknown parameter key": (SPACE.replace("high = 0.22", "hihg = 0.22"), r"parameters\[0\]\.hihg: unknown key"),
-    "path not in the rotor": (SPACE.replace('"disks[*].thickness"', '"disks[9].thickness"'),
-                              r"parameters\[0\]\.paths\[0\] = 'disks\[9\]\.thickness': not a path of the base rotor"
-                              r".*no such entry \(there are 4 disks\)"),
+    "path not in the rotor": (
+        SPACE.replace('"disks[*].thickness"', '"disks[9].thickness"'),
+        r"parameters\[0\]\.paths\[0\] = 'disks\[9\]\.thickness': not a path of the base rotor"
+        r".*no such entry \(there are 4 disks\)",
+    ),
     "misspelt field": (SPACE.replace('"disks[*].thickness"', '"disks[*].thicknes"'), r"paths\[0\].*unknown key"),
-    "one path as a bare string": (SPACE.replace('["disks[*].thickness"]', '"disks[*].thickness"'),
-                                  r"parameters\[0\]\.paths = 'disks\[\*\]\.thickness': must be a non-empty list"),
+    "one path as a bare string": (
+        SPACE.replace('["disks[*].thickness"]', '"disks[*].thickness"'),
+        r"parameters\[0\]\.paths = 'disks\[\*\]\.thickness': must be a non-empty list",
+    ),
     "range upside down": (SPACE.replace("low = 0.18", "low = 0.25"), r"parameters\[0\]\.high = 0\.22: must be > low"),
-    "log-uniform through zero": (SPACE.replace("low = 1.0e9", "low = 0.0"),
-                                 r"parameters\[1\]\.low = 0\.0: must be > 0"),
+    "log-uniform through zero": (
+        SPACE.replace("low = 1.0e9", "low = 0.0"),
+        r"parameters\[1\]\.low = 0\.0: must be > 0",
+    ),
     "negative speed": (SPACE.replace("rpm_low = 0.0", "rpm_low = -1.0"), r"speed\.rpm_low = -1\.0: must be >= 0"),
     "no speeds": (SPACE.replace("count = 3", "count = 0"), r"speed\.count = 0: must be at least 1"),
-    "a corner leaves the small-strain model": (SPACE.replace("rpm_high = 3600.0", "rpm_high = 36000.0"),
+    "a corner leaves the small-strain model": (
+        SPACE.replace("rpm_high = 3600.0", "rpm_high = 36000.0"),
         r"speed\.rpm_high = 36000\.0: at the corner \(.*generator_radius = 0\.78\): speed 36000 rpm: disks\[0\] would"
-        r" strain by rho \(Omega r\)\^2 / E = .* outside the small-strain model"),
-    "one path, two parameters": (SPACE.replace('"sections[4].outer_radius"', '"bearings[2].k"').replace(
-        "low = 0.78", "low = 1e9").replace("high = 0.86", "high = 2e9"),
-        r"parameters\[2\]\.paths\[0\] = 'bearings\[2\]\.k': sets bearings\[2\]\.k, which parameters\[1\]"),
+        r" strain by rho \(Omega r\)\^2 / E = .* outside the small-strain model",
+    ),
+    "one path, two parameters": (
+        SPACE.replace('"sections[4].outer_radius"', '"bearings[2].k"')
+        .replace("low = 0.78", "low = 1e9")
+        .replace("high = 0.86", "high = 2e9"),
+        r"parameters\[2\]\.paths\[0\] = 'bearings\[2\]\.k': sets bearings\[2\]\.k, which parameters\[1\]",
+    ),
     "basis sampled": (SPACE.replace('"sections[4].outer_radius"', '"basis.bending"'), r"basis is fixed"),
     "too many modes": (SPACE.replace("modes = 6", "modes = 1000"), r"outputs\.modes = 1000: the solve gives only \d+"),
-    "disks collide at a corner": (SPACE.replace('"sections[4].outer_radius"', '"disks[1].position"').replace(
-        "low = 0.78", "low = 2.7").replace("high = 0.86", "high = 4.4"),
+    "disks collide at a corner": (
+        SPACE.replace('"sections[4].outer_radius"', '"disks[1].position"')
+        .replace("low = 0.78", "low = 2.7")
+        .replace("high = 0.86", "high = 4.4"),
         r"the corner \(disk_thickness = 0\.18, bearing_k = 1000000000\.0, generator_radius = 2\.7\) is not a valid "
-        r"rotor: disks\[1\]\.position = 2\.7: overlaps disks\[0\]"),
-    "hub smaller than the shaft": (SPACE.replace('"sections[4].outer_radius"', '"sections[1].outer_radius"').replace(
-        "low = 0.78", "low = 0.34").replace("high = 0.86", "high = 0.42"),
-        r"generator_radius = 0\.42\) is not a valid rotor: disks\[0\]\.hub_radius = 0\.38: must not be smaller than"),
+        r"rotor: disks\[1\]\.position = 2\.7: overlaps disks\[0\]",
+    ),
+    "hub smaller than the shaft": (
+        SPACE.replace('"sections[4].outer_radius"', '"sections[1].outer_radius"')
+        .replace("low = 0.78", "low = 0.34")
+        .replace("high = 0.86", "high = 0.42"),
+        r"generator_radius = 0\.42\) is not a valid rotor: disks\[0\]\.hub_radius = 0\.38: must not be smaller than",
+    ),
 }
 
 
@@ -293,8 +322,9 @@ def _recording(monkeypatch) -> list[int]:
 
 def test_a_run_killed_with_sigkill_resumes_to_the_same_bytes(space_file, reference, tmp_path, monkeypatch):
     out = tmp_path / "killed"
-    proc = subprocess.Popen([sys.executable, "-c", SLOW_RUN, str(space_file), str(N_SAMPLES), str(out),
-                             str(SHARD_SIZE)], cwd=ROOT)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", SLOW_RUN, str(space_file), str(N_SAMPLES), str(out), str(SHARD_SIZE)], cwd=ROOT
+    )
     try:
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline and proc.poll() is None:
@@ -313,19 +343,20 @@ def test_a_run_killed_with_sigkill_resumes_to_the_same_bytes(space_file, referen
 
     written = _recording(monkeypatch)
     ds.generate(space_file, N_SAMPLES, out, shard_size=SHARD_SIZE, progress=False)
-    assert 0 not in written                             # what was done is kept
+    assert 0 not in written  # what was done is kept
     assert files(out) == files(reference)
 
 
 def test_resume_keeps_a_shard_written_before_the_manifest_listed_it_and_redoes_a_corrupt_one(
-        space_file, reference, tmp_path, monkeypatch):
+    space_file, reference, tmp_path, monkeypatch
+):
     out = tmp_path / "partial"
     shutil.copytree(reference, out)
     manifest = ds.read_manifest(out)
-    manifest["complete"], manifest["shards"] = False, manifest["shards"][:1]   # killed after writing shard 1
+    manifest["complete"], manifest["shards"] = False, manifest["shards"][:1]  # killed after writing shard 1
     (out / ds.MANIFEST).write_text(json.dumps(manifest))
-    (out / "shard-3-00002.parquet").write_bytes(b"PAR1 torn")                 # not one of ours
-    (out / ".shard-3-00002.parquet.0123.tmp").write_bytes(b"half")            # a temporary left by a kill
+    (out / "shard-3-00002.parquet").write_bytes(b"PAR1 torn")  # not one of ours
+    (out / ".shard-3-00002.parquet.0123.tmp").write_bytes(b"half")  # a temporary left by a kill
     written = _recording(monkeypatch)
     ds.generate(space_file, N_SAMPLES, out, shard_size=SHARD_SIZE, progress=False)
     assert written == [2]
@@ -359,8 +390,22 @@ def test_info_reports_rows_ranges_and_missing_shards(reference, tmp_path):
 
 def test_cli_generate_and_info(space_file, reference, tmp_path, capsys):
     out = tmp_path / "cli"
-    assert dataset_cli.main(["generate", str(space_file), "--samples", str(N_SAMPLES), "--out", str(out),
-                             "--shard-size", str(SHARD_SIZE), "--no-progress"]) == 0
+    assert (
+        dataset_cli.main(
+            [
+                "generate",
+                str(space_file),
+                "--samples",
+                str(N_SAMPLES),
+                "--out",
+                str(out),
+                "--shard-size",
+                str(SHARD_SIZE),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     assert f"{N_ROWS} rows" in capsys.readouterr().out
     assert files(out) == files(reference)
     assert dataset_cli.main(["dataset", "info", str(out)]) == 0
@@ -379,10 +424,10 @@ def test_cli_generate_and_info(space_file, reference, tmp_path, capsys):
 
 def test_two_dask_workers_write_the_same_dataset(space_file, reference, tmp_path):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster:
-        ds.generate(space_file, N_SAMPLES, tmp_path, shard_size=SHARD_SIZE, progress=False,
-                    scheduler=cluster.scheduler_address)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        ds.generate(
+            space_file, N_SAMPLES, tmp_path, shard_size=SHARD_SIZE, progress=False, scheduler=cluster.scheduler_address
+        )
     assert files(tmp_path) == files(reference)
 
 
@@ -390,11 +435,16 @@ def test_a_rotor_that_fails_numerically_gets_the_solvers_reason(tmp_path):
     # A shaft 1e15 times lighter than its steel disks is a legal rotor whose mass matrix is not
     # positive definite in float64; solve reports it and still solves the rest of the batch.
     base = tr.Rotor.from_toml(PAPER_ROTOR).with_value(
-        "disks[*].material", {"density": 7700.0, "youngs_modulus": 1.9e11, "poisson_ratio": 0.3})
+        "disks[*].material", {"density": 7700.0, "youngs_modulus": 1.9e11, "poisson_ratio": 0.3}
+    )
     base.to_toml(tmp_path / "rotor.toml")
-    text = SPACE.replace(PAPER_ROTOR.as_posix(), "rotor.toml").replace("bending = 8", "bending = 10").replace(
-        '"sections[4].outer_radius"', '"material.density"').replace("low = 0.78", "low = 1e-12").replace(
-        "high = 0.86", "high = 7700.0")
+    text = (
+        SPACE.replace(PAPER_ROTOR.as_posix(), "rotor.toml")
+        .replace("bending = 8", "bending = 10")
+        .replace('"sections[4].outer_radius"', '"material.density"')
+        .replace("low = 0.78", "low = 1e-12")
+        .replace("high = 0.86", "high = 7700.0")
+    )
     space = ds.DesignSpace.from_toml(write_space(tmp_path, text))
     table = ds.shard_table(space, [0, 1, 2], np.array([[0.2, 2e9, 7700.0], [0.2, 2e9, 1e-12], [0.2, 3e9, 7700.0]]))
     status = table["status"].to_pylist()

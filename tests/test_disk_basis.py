@@ -6,14 +6,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
 from plate_reference import spinning_plate_frequencies
-from torchrotor.basis.disk import (
-    DiskModes,
-    centrifugal_stress_resultants,
-    clamped_free_betas,
-    disk_modes,
-)
+
+from torchrotor.basis.disk import DiskModes, centrifugal_stress_resultants, clamped_free_betas, disk_modes
 
 # Paper section 4: hub radius, disk thickness and material of the turbine-generator disks.
 A, H, RHO, E, NU = 0.38, 0.2, 7700.0, 1.9e11, 0.3
@@ -112,9 +107,7 @@ def test_stress_resultants(b):
     def r_n_r(x):
         return x * centrifugal_stress_resultants(x, A, b, RHO, H, NU)[0]
 
-    derivative = (r_n_r(r - 2 * step) - 8 * r_n_r(r - step) + 8 * r_n_r(r + step) - r_n_r(r + 2 * step)) / (
-        12 * step
-    )
+    derivative = (r_n_r(r - 2 * step) - 8 * r_n_r(r - step) + 8 * r_n_r(r + step) - r_n_r(r + 2 * step)) / (12 * step)
     _, n_theta = centrifugal_stress_resultants(r, A, b, RHO, H, NU)
     np.testing.assert_allclose(derivative - n_theta + RHO * H * r**2, 0.0, atol=1e-9 * scale)
 
@@ -194,10 +187,7 @@ def test_invalid_inputs(args):
 
 
 @settings(max_examples=25, deadline=None)
-@given(
-    ratio=st.floats(min_value=0.1, max_value=0.9),
-    nu=st.floats(min_value=0.0, max_value=0.49),
-)
+@given(ratio=st.floats(min_value=0.1, max_value=0.9), nu=st.floats(min_value=0.0, max_value=0.49))
 def test_orthonormal_for_any_geometry(ratio, nu):
     # Scaled Bessel columns keep the BC system well conditioned at every a/b: the basis stays
     # exactly orthonormal with diag(omega^2) stiffness and satisfies its BCs.

@@ -39,6 +39,7 @@ must match somewhere, so a stale one fails.  TORCHROTOR_DOCS_SMALL=0 runs every 
 as documented, with no time limit (hours: the 4096-sample datasets, the 900-epoch trainings),
 and then compares every output block, the Campbell page's critical speeds included.
 """
+
 from __future__ import annotations
 
 import os
@@ -54,13 +55,13 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
-BIN = Path(sys.executable).parent           # the venv's bin (not resolved: the venv's python is a link)
+BIN = Path(sys.executable).parent  # the venv's bin (not resolved: the venv's python is a link)
 PYTHON = BIN / "python"
 RUN_PYTHON = {"python"}
 RUN_SHELL = {"bash", "sh", "shell", "console"}
 COPIED = ["README.md", "docs", "data", "scripts", "tests", "train.py", "benchmarks", "surrogate", "pyproject.toml"]
 SMALL = os.environ.get("TORCHROTOR_DOCS_SMALL", "1") != "0"
-TIMEOUT_S = 900 if SMALL else None      # per block
+TIMEOUT_S = 900 if SMALL else None  # per block
 
 # Always: commands a test cannot run (pattern, replacement).
 NEVER_RUN = [
@@ -82,10 +83,10 @@ SMALL_REWRITES = [
 @dataclass
 class Block:
     path: Path
-    line: int                  # of the opening fence, 1-based
-    info: str                  # the fence's info string, e.g. "python", "text output"
+    line: int  # of the opening fence, 1-based
+    info: str  # the fence's info string, e.g. "python", "text output"
     text: str
-    expected: list[str] = field(default_factory=list)    # lines of a following ```text output block
+    expected: list[str] = field(default_factory=list)  # lines of a following ```text output block
 
     @property
     def lang(self) -> str:
@@ -188,8 +189,8 @@ def make_scratch(root: Path) -> Path:
 @dataclass
 class Ran:
     block: Block
-    text: str                  # what ran
-    rewritten: bool            # by the small mode
+    text: str  # what ran
+    rewritten: bool  # by the small mode
     proc: subprocess.CompletedProcess
 
 
@@ -214,8 +215,11 @@ def run_page(path: Path, root: Path) -> list[Ran]:
 @pytest.fixture(scope="session")
 def pages(request, tmp_path_factory):
     """The runs of the selected pages (futures), two pages at a time, the longest (README) first."""
-    selected = [item.callspec.params["path"] for item in request.session.items
-                if getattr(item, "originalname", None) == "test_doc_blocks_run"]
+    selected = [
+        item.callspec.params["path"]
+        for item in request.session.items
+        if getattr(item, "originalname", None) == "test_doc_blocks_run"
+    ]
     base = tmp_path_factory.mktemp("docs")
     pool = ThreadPoolExecutor(max_workers=2)
     futures = {path: pool.submit(run_page, path, base / path.stem / "torchrotor") for path in selected}
@@ -233,8 +237,10 @@ def test_doc_blocks_run(path, pages):
     expected = sum(b.runs for b in parse(path))
     done = pages[path].result()
     for r in done:
-        report = (f"{r.block} exited {r.proc.returncode}\n--- ran ---\n{r.text}--- stdout ---\n"
-                  f"{r.proc.stdout[-4000:]}\n--- stderr ---\n{r.proc.stderr[-4000:]}")
+        report = (
+            f"{r.block} exited {r.proc.returncode}\n--- ran ---\n{r.text}--- stdout ---\n"
+            f"{r.proc.stdout[-4000:]}\n--- stderr ---\n{r.proc.stderr[-4000:]}"
+        )
         assert r.proc.returncode == 0, report
         if r.block.expected and not r.rewritten:
             want = missing_output(r.block.expected, r.proc.stdout)
@@ -245,8 +251,9 @@ def test_doc_blocks_run(path, pages):
 def _datasets(block: Block) -> list[tuple[str, tuple]]:
     """(directory, (space, samples, shard size)) of each dataset the block generates."""
     out = []
-    for m in re.finditer(r"torchrotor generate (\S+) --samples (\d+)((?:\s+--\S+(?:\s+[^-\s]\S*)?)*)",
-                         block.text.replace("\\\n", " ")):
+    for m in re.finditer(
+        r"torchrotor generate (\S+) --samples (\d+)((?:\s+--\S+(?:\s+[^-\s]\S*)?)*)", block.text.replace("\\\n", " ")
+    ):
         flags = dict(re.findall(r"--(\S+)\s+([^-\s]\S*)", m.group(3)))
         out.append((flags.get("out"), (m.group(1), int(m.group(2)), int(flags.get("shard-size", 64)))))
     space = re.search(r'DesignSpace\.from_toml\("([^"]+)"\)', block.text)
@@ -282,7 +289,13 @@ def test_the_surrogate_check_prints_percentages_as_the_docs_quote_them():
     """docs/surrogate.md and the README quote the check's errors in % ('median 0.025 %')."""
     from surrogate.check import percent
 
-    assert [percent(f) for f in (0.00025, 0.0019, 0.018, 0.0099999, 0.0, 1e-7)] == \
-        ["0.025 %", "0.19 %", "1.8 %", "1.0 %", "0 %", "0.000010 %"]
+    assert [percent(f) for f in (0.00025, 0.0019, 0.018, 0.0099999, 0.0, 1e-7)] == [
+        "0.025 %",
+        "0.19 %",
+        "1.8 %",
+        "1.0 %",
+        "0 %",
+        "0.000010 %",
+    ]
     table = (ROOT / "docs" / "surrogate.md").read_text(encoding="utf-8")
     assert re.search(r"^\| 1 \| [\d.]+ % \| [\d.]+ % \| [\d.]+ % \|$", table, re.MULTILINE), "the per-mode table"

@@ -1,15 +1,16 @@
 """Modes.error_estimate() bounds the true error: against much finer solves, on six rotors, at
 rest and at speed, for the default basis and for coarse ones (where the error is large)."""
+
 from __future__ import annotations
 
 import pytest
 import torch
+from conftest import ROOT
+from test_converged_default import three_metre_rotor
 
 import torchrotor as tr
-from test_converged_default import three_metre_rotor
-from torchrotor.rotor import Bearing, Disk, Material, Rotor, Section
 from torchrotor.dataset import DesignSpace
-from conftest import ROOT
+from torchrotor.rotor import Bearing, Disk, Material, Rotor, Section
 
 STEEL = Material(7850.0, 2.05e11, 0.29)
 N_MODES = 20
@@ -17,10 +18,13 @@ N_MODES = 20
 
 def overhung_rotor(**basis) -> Rotor:
     """A 1.2 m shaft, an elastic disk overhung at its end and one at mid-span."""
-    return Rotor(material=STEEL, sections=(Section(0.0, 0.9, 0.05), Section(0.9, 1.2, 0.04)),
-                 disks=(Disk(0.45, 0.05, 0.3, 0.02), Disk(1.2, 0.04, 0.22, 0.015)),
-                 bearings=(Bearing(0.0, 2e8, c=5e3), Bearing(0.9, 2e8, c=5e3, k_cross=1e7)),
-                 basis=tr.Basis(**basis))
+    return Rotor(
+        material=STEEL,
+        sections=(Section(0.0, 0.9, 0.05), Section(0.9, 1.2, 0.04)),
+        disks=(Disk(0.45, 0.05, 0.3, 0.02), Disk(1.2, 0.04, 0.22, 0.015)),
+        bearings=(Bearing(0.0, 2e8, c=5e3), Bearing(0.9, 2e8, c=5e3, k_cross=1e7)),
+        basis=tr.Basis(**basis),
+    )
 
 
 def design_space_rotors(n: int = 3):
@@ -40,7 +44,7 @@ def _check(rotor: Rotor, rpm, n=N_MODES):
     low = modes.lowest(n)
     est = low.error_estimate()
     ref = tr.solve(_finer(rotor, modes.system), rpm=rpm).lowest(n)
-    true = ((low.eigenvalues - ref.eigenvalues).abs() / ref.stationary_eigenvalues.abs())
+    true = (low.eigenvalues - ref.eigenvalues).abs() / ref.stationary_eigenvalues.abs()
     assert torch.isfinite(est).all()
     # the estimate bounds the error of every mode (round-off below 1e-10 aside) ...
     assert bool((true <= torch.maximum(est, torch.full_like(est, 1e-10))).all()), (true / est).max()
@@ -54,7 +58,7 @@ def _check(rotor: Rotor, rpm, n=N_MODES):
 @pytest.mark.parametrize("rpm", [[0.0], [3000.0]])
 def test_paper_rotor(paper_rotor, rpm):
     est, _ = _check(paper_rotor, rpm)
-    assert float(est.max()) < paper_rotor.basis.tolerance     # the default meets its tolerance
+    assert float(est.max()) < paper_rotor.basis.tolerance  # the default meets its tolerance
 
 
 def test_design_space_rotors_at_the_top_speed():

@@ -8,12 +8,14 @@ ends of the range they are checked against (the shaft's length, a disk's hub, a 
 range), where float32 round-off must be tolerated and moved onto the end: float32(23.599) is
 23.599000930786133, past the shaft.
 """
+
 import json
 
 import matplotlib
 import numpy as np
 import pytest
 import torch
+from conftest import PAPER_ROTOR
 
 import torchrotor as tr
 from torchrotor.campbell import campbell
@@ -21,10 +23,8 @@ from torchrotor.dataset import DesignSpace
 from torchrotor.plot import plot_campbell, plot_mode_shapes
 from torchrotor.rotor import RotorValidationError
 
-from conftest import PAPER_ROTOR
-
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
 RTOL = 1e-12
 SMALL = dict(family="paper", bending=10, shear=4, disk=1)
@@ -120,8 +120,13 @@ def test_lowest_refuses_what_is_not_a_count(modes, n):
 @pytest.mark.parametrize("kind", ["list", "numpy int64", "numpy int32", "torch int64", "torch int32"])
 def test_select_takes_integer_indices_of_any_type(modes, kind):
     index = [0, 2, 5]
-    given = {"list": index, "numpy int64": np.array(index), "numpy int32": np.array(index, dtype=np.int32),
-             "torch int64": torch.tensor(index), "torch int32": torch.tensor(index, dtype=torch.int32)}[kind]
+    given = {
+        "list": index,
+        "numpy int64": np.array(index),
+        "numpy int32": np.array(index, dtype=np.int32),
+        "torch int64": torch.tensor(index),
+        "torch int32": torch.tensor(index, dtype=torch.int32),
+    }[kind]
     assert torch.equal(modes.select(given).eigenvalues, modes.select(torch.tensor(index)).eigenvalues)
 
 
@@ -132,7 +137,7 @@ def test_select_refuses_float_indices(modes):
 
 @pytest.mark.parametrize("kind", ARRAYS)
 def test_shaft_deflection_takes_positions_of_any_type(rotor, modes, kind):
-    L = rotor.length                                      # 23.599: float32 rounds it up, past the shaft
+    L = rotor.length  # 23.599: float32 rounds it up, past the shaft
     x = [0.0, 0.25, 5.5, 11.75, 20.125, L]
     got = modes.shaft_deflection(ARRAYS[kind](x))
     assert close(got, modes.shaft_deflection(torch.tensor(x, dtype=torch.float64)))
@@ -155,14 +160,14 @@ def test_shaft_deflection_still_refuses_positions_off_the_shaft(modes, x):
 
 @pytest.mark.parametrize("kind", ARRAYS)
 def test_disk_deflection_takes_radii_of_any_type(modes, kind):
-    r = [0.38, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75]           # hub 0.38: float32 rounds it into the shaft
+    r = [0.38, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75]  # hub 0.38: float32 rounds it into the shaft
     got = modes.disk_deflection(0, ARRAYS[kind](r))
     assert close(got, modes.disk_deflection(0, np.array(r)))
 
 
 @pytest.mark.parametrize("kind", INTEGERS)
 def test_disk_deflection_takes_the_disk_number_as_any_integer(modes, kind):
-    r = torch.linspace(0.38, 1.75, 50)                       # README's example, float32
+    r = torch.linspace(0.38, 1.75, 50)  # README's example, float32
     got = modes.disk_deflection(INTEGERS[kind](0), r)
     assert close(got, modes.disk_deflection(0, r.double()))
 
@@ -198,8 +203,11 @@ def test_campbell_takes_speeds_of_any_type(rotor, sweep, kind):
 def test_critical_speeds_and_margins_take_numbers_of_any_type(sweep, kind):
     ref = sweep.critical_speeds(orders=[1.0, 2.0], refine=False)
     assert ref and sweep.critical_speeds(orders=ARRAYS[kind]([1.0, 2.0]), refine=False) == ref
-    ref = sweep.separation_margins((2850.0, 3150.0), window_hz=20.0)      # refined: the lowest branches only
-    assert ref and sweep.separation_margins(ARRAYS[kind]([2850.0, 3150.0]), window_hz=SCALARS["numpy float32"](20.0)) == ref
+    ref = sweep.separation_margins((2850.0, 3150.0), window_hz=20.0)  # refined: the lowest branches only
+    assert (
+        ref
+        and sweep.separation_margins(ARRAYS[kind]([2850.0, 3150.0]), window_hz=SCALARS["numpy float32"](20.0)) == ref
+    )
 
 
 def _lines(fig):
@@ -228,7 +236,7 @@ def test_plot_campbell_takes_orders_and_window_of_any_type(sweep, kind, view):
 @pytest.mark.parametrize("kind", ["numpy int64", "torch int64"])
 def test_plot_mode_shapes_takes_counts_of_any_type_and_float32_speeds(rotor, modes, kind):
     ref = plot_mode_shapes([("elastic", modes)], n=3, speed=1)
-    rpm = torch.tensor([0.0, 3000.0])                             # float32, as a user makes it
+    rpm = torch.tensor([0.0, 3000.0])  # float32, as a user makes it
     got = plot_mode_shapes([("elastic", tr.solve(rotor, rpm=rpm))], n=INTEGERS[kind](3), speed=INTEGERS[kind](1))
     assert _same_figure(got, ref)
 
@@ -236,8 +244,14 @@ def test_plot_mode_shapes_takes_counts_of_any_type_and_float32_speeds(rotor, mod
 # --- rotors ---------------------------------------------------------------------------------------
 
 # exact in float32, or the end of the range it is checked against (shaft length, shaft radius)
-CHANGES = {"disks[0].rim_radius": 1.625, "bearings[*].k": 2.5e9, "bearings[3].position": 23.599,
-           "disks[0].hub_radius": 0.38, "disks[1].position": 4.5, "bearings[0].c": 6.5e5}
+CHANGES = {
+    "disks[0].rim_radius": 1.625,
+    "bearings[*].k": 2.5e9,
+    "bearings[3].position": 23.599,
+    "disks[0].hub_radius": 0.38,
+    "disks[1].position": 4.5,
+    "bearings[0].c": 6.5e5,
+}
 
 
 @pytest.mark.parametrize("kind", SCALARS)
@@ -255,28 +269,48 @@ def test_basis_sizes_take_any_integer(rotor, kind):
     assert got == rotor.with_basis(bending=8, shear=2) and type(got.basis.bending) is int
 
 
-@pytest.mark.parametrize("counts", [
-    *[[INTEGERS[k](2), INTEGERS[k](3)] for k in INTEGERS], (2, 3), np.array([2, 3]), np.array([2, 3], dtype=np.int32),
-    torch.tensor([2, 3]), torch.tensor([2, 3], dtype=torch.int32)], ids=repr)
+@pytest.mark.parametrize(
+    "counts",
+    [
+        *[[INTEGERS[k](2), INTEGERS[k](3)] for k in INTEGERS],
+        (2, 3),
+        np.array([2, 3]),
+        np.array([2, 3], dtype=np.int32),
+        torch.tensor([2, 3]),
+        torch.tensor([2, 3], dtype=torch.int32),
+    ],
+    ids=repr,
+)
 def test_elements_per_span_take_integers_of_any_type(counts):
     basis = tr.Basis(family="local", elements_per_span=counts)
     assert basis.elements_per_span == (2, 3) and all(type(n) is int for n in basis.elements_per_span)
 
 
-@pytest.mark.parametrize("counts", [[2.0, 3], torch.tensor([2.0, 3.0]), np.array([2.0, 3.0]), [True, 3], [0, 3]],
-                         ids=repr)
+@pytest.mark.parametrize(
+    "counts", [[2.0, 3], torch.tensor([2.0, 3.0]), np.array([2.0, 3.0]), [True, 3], [0, 3]], ids=repr
+)
 def test_elements_per_span_still_refuse_what_is_not_a_count(counts):
     with pytest.raises(RotorValidationError, match=r"elements_per_span\[0\] = .*: must be an integer from 1 to"):
         tr.Basis(family="local", elements_per_span=counts)
 
 
-@pytest.mark.parametrize("value, rule", [
-    (True, "must be a number"), (np.bool_(False), "must be a number"), (torch.tensor(True), "must be a number"),
-    ("1.6", "must be a number"), (torch.tensor([1.6]), "must be a number"), (np.array([1.6]), "must be a number"),
-    (torch.tensor(1.6 + 0j), "must be a number"),
-    (torch.tensor(float("nan")), "must be finite"), (np.float32("inf"), "must be finite"),
-    (np.float32(-1.6), "must be positive"), (torch.tensor(0.2), "must be larger than hub_radius"),
-], ids=repr)
+@pytest.mark.parametrize(
+    "value, rule",
+    [
+        (True, "must be a number"),
+        (np.bool_(False), "must be a number"),
+        (torch.tensor(True), "must be a number"),
+        ("1.6", "must be a number"),
+        (torch.tensor([1.6]), "must be a number"),
+        (np.array([1.6]), "must be a number"),
+        (torch.tensor(1.6 + 0j), "must be a number"),
+        (torch.tensor(float("nan")), "must be finite"),
+        (np.float32("inf"), "must be finite"),
+        (np.float32(-1.6), "must be positive"),
+        (torch.tensor(0.2), "must be larger than hub_radius"),
+    ],
+    ids=repr,
+)
 def test_with_values_still_refuses_what_is_not_a_valid_number(rotor, value, rule):
     with pytest.raises(RotorValidationError, match=rule):
         rotor.with_values({"disks[0].rim_radius": value})
@@ -288,13 +322,16 @@ def test_basis_sizes_still_refuse_what_is_not_an_integer(rotor, value):
         rotor.with_basis(bending=value)
 
 
-@pytest.mark.parametrize("path, value, rule", [
-    ("bearings[3].position", 23.599 * (1 + 1e-5), "must lie on the shaft"),
-    ("bearings[0].position", -1e-4, "must lie on the shaft"),
-    ("disks[0].position", np.float32(23.7), "must lie on the shaft"),
-    ("disks[0].hub_radius", 0.38 * (1 - 1e-6), "must not be smaller than the shaft's outer radius"),
-    ("sections[1].start", 0.23 * (1 + 1e-6), "leaves a gap after sections\\[0\\]"),
-])
+@pytest.mark.parametrize(
+    "path, value, rule",
+    [
+        ("bearings[3].position", 23.599 * (1 + 1e-5), "must lie on the shaft"),
+        ("bearings[0].position", -1e-4, "must lie on the shaft"),
+        ("disks[0].position", np.float32(23.7), "must lie on the shaft"),
+        ("disks[0].hub_radius", 0.38 * (1 - 1e-6), "must not be smaller than the shaft's outer radius"),
+        ("sections[1].start", 0.23 * (1 + 1e-6), "leaves a gap after sections\\[0\\]"),
+    ],
+)
 def test_rotor_range_checks_still_refuse_values_beyond_round_off(rotor, path, value, rule):
     with pytest.raises(RotorValidationError, match=rule):
         rotor.with_values({path: value})
@@ -311,17 +348,26 @@ SPACE = {
     "base": PAPER_ROTOR.name,
     "basis": {"family": "paper", "bending": 8, "shear": 2, "disk": 1},
     "parameters": [
-        {"name": "rim_radius_inner", "paths": ["disks[1].rim_radius", "disks[2].rim_radius"],
-         "low": 1.375, "high": 1.75},
-        {"name": "bearing_k", "paths": ["bearings[*].k"], "low": 1.0e9, "high": 4.0e9,
-         "distribution": "log-uniform"},
+        {
+            "name": "rim_radius_inner",
+            "paths": ["disks[1].rim_radius", "disks[2].rim_radius"],
+            "low": 1.375,
+            "high": 1.75,
+        },
+        {"name": "bearing_k", "paths": ["bearings[*].k"], "low": 1.0e9, "high": 4.0e9, "distribution": "log-uniform"},
     ],
     "speed": {"rpm_low": 0.0, "rpm_high": 3000.0, "count": 3},
     "outputs": {"modes": 4},
     "sampling": {"seed": 3},
 }
-REALS = [("parameters", 0, "low"), ("parameters", 0, "high"), ("parameters", 1, "low"), ("parameters", 1, "high"),
-         ("speed", None, "rpm_low"), ("speed", None, "rpm_high")]
+REALS = [
+    ("parameters", 0, "low"),
+    ("parameters", 0, "high"),
+    ("parameters", 1, "low"),
+    ("parameters", 1, "high"),
+    ("speed", None, "rpm_low"),
+    ("speed", None, "rpm_high"),
+]
 INTS = [("speed", None, "count"), ("outputs", None, "modes"), ("sampling", None, "seed"), ("basis", None, "bending")]
 
 
@@ -346,18 +392,22 @@ def test_design_space_takes_numbers_of_any_type(kind, tmp_path):
     assert close(got.sample(np.int64(8)), ref.sample(8)) and close(got.speed.rpm, ref.speed.rpm)
     # and the TOML form of the same numbers
     import tomli_w
+
     file = tmp_path / "space.toml"
     file.write_text(tomli_w.dumps({**SPACE, "base": PAPER_ROTOR.as_posix()}))
     assert close(DesignSpace.from_toml(file).sample(8), got.sample(8))
 
 
-@pytest.mark.parametrize("where, value, rule", [
-    (("speed", None, "rpm_high"), torch.tensor(True), "must be a finite number"),
-    (("speed", None, "rpm_high"), np.float32("nan"), "must be a finite number"),
-    (("speed", None, "count"), np.float64(3.0), "must be an integer"),
-    (("speed", None, "count"), np.bool_(True), "must be an integer"),
-    (("outputs", None, "modes"), torch.tensor(0), "must be at least 1"),
-])
+@pytest.mark.parametrize(
+    "where, value, rule",
+    [
+        (("speed", None, "rpm_high"), torch.tensor(True), "must be a finite number"),
+        (("speed", None, "rpm_high"), np.float32("nan"), "must be a finite number"),
+        (("speed", None, "count"), np.float64(3.0), "must be an integer"),
+        (("speed", None, "count"), np.bool_(True), "must be an integer"),
+        (("outputs", None, "modes"), torch.tensor(0), "must be at least 1"),
+    ],
+)
 def test_design_space_still_refuses_bad_numbers(where, value, rule):
     table = json.loads(json.dumps(SPACE))
     top, i, key = where
@@ -380,9 +430,13 @@ def surrogate():
     table = json.loads(json.dumps(SPACE))
     table["parameters"][0].update(low=1.395, high=1.705)
     space = DesignSpace.from_dict(table, base_dir=PAPER_ROTOR.parent)
-    meta = {"design_space": {**table, "base": PAPER_ROTOR.as_posix()}, "base_rotor": space.base.to_dict(),
-            "features": ["rim_radius_inner", "bearing_k", "rpm"], "n_modes": 4}
-    with torch.random.fork_rng():           # its own weights, whatever ran before in this process
+    meta = {
+        "design_space": {**table, "base": PAPER_ROTOR.as_posix()},
+        "base_rotor": space.base.to_dict(),
+        "features": ["rim_radius_inner", "bearing_k", "rpm"],
+        "n_modes": 4,
+    }
+    with torch.random.fork_rng():  # its own weights, whatever ran before in this process
         torch.manual_seed(0)
         model = FrequencySurrogate(3, 4, hidden=8, layers=1, log_features=[False, True, False])
     return Surrogate(model, meta)

@@ -13,8 +13,8 @@
 
 Eigenvalues are compared one by one, each to its nearest partner, relative to its own size.
 """
+
 import copy
-import math
 import tomllib
 from pathlib import Path
 
@@ -29,7 +29,7 @@ from torchrotor.rotor import Rotor, RotorValidationError
 
 TURBINE = Path(__file__).resolve().parents[1] / "data" / "turbine_generator.toml"
 SMALL = dict(family="paper", bending=10, shear=4, disk=1)
-RPM = torch.tensor([0.0, 1500.0, 3000.0], dtype=torch.float64)   # divided by s below: float64
+RPM = torch.tensor([0.0, 1500.0, 3000.0], dtype=torch.float64)  # divided by s below: float64
 
 
 EPS = torch.finfo(torch.float64).eps
@@ -60,11 +60,15 @@ def paper():
     """The paper's rotor with every kind of term switched on: cross-coupled stiffness and
     damping, a section with its own material and shear coefficient."""
     rotor = Rotor.from_toml(TURBINE).with_basis(**SMALL)
-    return rotor.with_values({
-        "bearings[*].k_cross": 3e8, "bearings[0].c_cross": 1e5, "bearings[2].c_cross": -4e4,
-        "sections[2].material": {"density": 7850.0, "youngs_modulus": 2.05e11, "poisson_ratio": 0.29},
-        "sections[4].shear_coefficient": 0.7,
-    })
+    return rotor.with_values(
+        {
+            "bearings[*].k_cross": 3e8,
+            "bearings[0].c_cross": 1e5,
+            "bearings[2].c_cross": -4e4,
+            "sections[2].material": {"density": 7850.0, "youngs_modulus": 2.05e11, "poisson_ratio": 0.29},
+            "sections[4].shear_coefficient": 0.7,
+        }
+    )
 
 
 @pytest.fixture(scope="module")
@@ -155,8 +159,7 @@ def test_mirror_with_two_plate_modes_per_disk(paper):
 
 
 def test_order_of_disks_and_bearings_changes_nothing(paper, paper_modes):
-    shuffled = paper.replace(disks=paper.disks[::-1],
-                             bearings=tuple(paper.bearings[i] for i in (2, 0, 3, 1)))
+    shuffled = paper.replace(disks=paper.disks[::-1], bearings=tuple(paper.bearings[i] for i in (2, 0, 3, 1)))
     modes = tr.solve(shuffled, rpm=RPM)
     for speed in range(len(RPM)):
         assert_same_spectrum(modes.eigenvalues[0, speed], paper_modes.eigenvalues[0, speed], rtol=1e-10)
@@ -176,9 +179,11 @@ DISK_NU = (0.3, 0.25)
 
 
 def _material(draw, wide=False):
-    return {"density": draw(st.floats(500.0 if wide else 2000.0, 20000.0)),
-            "youngs_modulus": draw(st.floats(1e9 if wide else 5e10, 4e11)),
-            "poisson_ratio": draw(st.floats(-0.9, 0.49))}
+    return {
+        "density": draw(st.floats(500.0 if wide else 2000.0, 20000.0)),
+        "youngs_modulus": draw(st.floats(1e9 if wide else 5e10, 4e11)),
+        "poisson_ratio": draw(st.floats(-0.9, 0.49)),
+    }
 
 
 @st.composite
@@ -209,8 +214,12 @@ def rotor_dicts(draw, wide=False, elastic=False):
     for i in draw(st.lists(st.integers(0, n - 1), max_size=2, unique=True)):
         x = bounds[i] + lengths[i] * draw(st.floats(0.25, 0.75))
         hub = sections[i]["outer_radius"] * draw(st.floats(1.0, 1.5))
-        disk = {"position": x, "hub_radius": hub, "rim_radius": hub * draw(st.sampled_from(RIM_FACTORS)),
-                "thickness": min(lengths[i] / 4, draw(st.floats(0.001, 0.1)))}
+        disk = {
+            "position": x,
+            "hub_radius": hub,
+            "rim_radius": hub * draw(st.sampled_from(RIM_FACTORS)),
+            "thickness": min(lengths[i] / 4, draw(st.floats(0.001, 0.1))),
+        }
         if wide and draw(st.booleans()):
             disk["material"] = _material(draw, wide)
         elif elastic:
@@ -220,7 +229,9 @@ def rotor_dicts(draw, wide=False, elastic=False):
     def bearing(lo, hi):
         b = {"position": total * draw(st.floats(lo, hi)), "k": draw(st.floats(1e6, 1e9))}
         if draw(st.booleans()):
-            b.update(k_cross=draw(st.floats(-1e6, 1e6)), c=draw(st.floats(0.0, 1e4)), c_cross=draw(st.floats(-100, 100)))
+            b.update(
+                k_cross=draw(st.floats(-1e6, 1e6)), c=draw(st.floats(0.0, 1e4)), c_cross=draw(st.floats(-100, 100))
+            )
         return b
 
     bearings = [bearing(0.0, 0.3), bearing(0.7, 1.0)] + [bearing(0.0, 1.0) for _ in range(draw(st.integers(0, 1)))]
@@ -229,10 +240,14 @@ def rotor_dicts(draw, wide=False, elastic=False):
         data["name"] = draw(st.text(max_size=20))
         data["description"] = draw(st.text(max_size=40))
         data["paper_shear_scaling"] = draw(st.booleans())
-        data["basis"] = {"family": "paper", "bending": draw(st.integers(1, 40)), "shear": draw(st.integers(0, 20)),
-                         "disk": draw(st.integers(0, 4)), "family": draw(st.sampled_from(["paper", "local"])),
-                         "elements_per_span": draw(st.integers(1, 8))}
-        if draw(st.booleans()):                      # bearings that only damp, or nothing at all
+        data["basis"] = {
+            "bending": draw(st.integers(1, 40)),
+            "shear": draw(st.integers(0, 20)),
+            "disk": draw(st.integers(0, 4)),
+            "family": draw(st.sampled_from(["paper", "local"])),
+            "elements_per_span": draw(st.integers(1, 8)),
+        }
+        if draw(st.booleans()):  # bearings that only damp, or nothing at all
             data["bearings"] = data["bearings"][: draw(st.integers(0, 3))]
             for b in data["bearings"]:
                 b["k"] = draw(st.sampled_from([0.0, b["k"]]))
@@ -251,17 +266,20 @@ def test_rotor_file_round_trip(data, tmp_path_factory):
     text = rotor.to_toml_string()
     again = Rotor.from_toml_string(text)
     assert again == rotor and again.to_dict() == rotor.to_dict()
-    assert again.to_toml_string() == text                  # a fixed point
+    assert again.to_toml_string() == text  # a fixed point
     path = tmp_path_factory.mktemp("rt") / "rotor.toml"
     rotor.to_toml(path)
     assert Rotor.from_toml(path) == rotor
 
 
-ILL_CONDITIONED = {   # found by hypothesis: a soft thin tube beside a thick section, w from 1.2 to 1e5 1/s
+ILL_CONDITIONED = {  # found by hypothesis: a soft thin tube beside a thick section, w from 1.2 to 1e5 1/s
     "material": {"density": 500.0, "youngs_modulus": 1e9, "poisson_ratio": 0.0},
-    "sections": [{"start": 0.0, "end": 2.0, "outer_radius": 0.01171875, "inner_radius": 0.01025390625},
-                 {"start": 2.0, "end": 3.0, "outer_radius": 0.25}],
-    "disks": [], "bearings": [{"position": 0.0, "k": 48310847.0}, {"position": 3.0, "k": 1e6}],
+    "sections": [
+        {"start": 0.0, "end": 2.0, "outer_radius": 0.01171875, "inner_radius": 0.01025390625},
+        {"start": 2.0, "end": 3.0, "outer_radius": 0.25},
+    ],
+    "disks": [],
+    "bearings": [{"position": 0.0, "k": 48310847.0}, {"position": 3.0, "k": 1e6}],
     "basis": {"family": "paper", "bending": 8, "shear": 3, "disk": 0},
 }
 
@@ -332,14 +350,18 @@ def _plausible(old):
     """A value an engineer could type: the old one times 10^+-2, negated, zero, or a small integer."""
     if isinstance(old, bool) or not isinstance(old, (int, float)):
         return st.sampled_from([0.0, 1.0, -1.0, 2, 0])
-    return st.one_of(st.floats(-2.0, 2.0).map(lambda e: old * 10.0**e), st.just(-old), st.just(0),
-                     st.just(0.0), st.integers(-3, 40))
+    return st.one_of(
+        st.floats(-2.0, 2.0).map(lambda e: old * 10.0**e), st.just(-old), st.just(0), st.just(0.0), st.integers(-3, 40)
+    )
 
 
 WILD = st.one_of(
-    st.floats(),                                              # any float: nan, +-inf, 1e308, 5e-324 ...
-    st.integers(-(10**30), 10**30), st.just(10**400),
-    st.text(max_size=8), st.booleans(), st.lists(st.floats(-1, 1), max_size=2),
+    st.floats(),  # any float: nan, +-inf, 1e308, 5e-324 ...
+    st.integers(-(10**30), 10**30),
+    st.just(10**400),
+    st.text(max_size=8),
+    st.booleans(),
+    st.lists(st.floats(-1, 1), max_size=2),
     st.dictionaries(st.sampled_from(["a", "k", "density"]), st.floats(-1, 1), max_size=2),
 )
 
@@ -347,13 +369,16 @@ WILD = st.one_of(
 @st.composite
 def fuzzed_files(draw):
     """(kind, text): the shipped rotor file with one random mutation."""
-    kind = draw(st.sampled_from(["delete", "plausible", "plausible", "plausible", "wild", "wild", "unknown_key",
-                                 "text", "text"]))
-    if kind == "text":                                        # edit the file's characters
+    kind = draw(
+        st.sampled_from(
+            ["delete", "plausible", "plausible", "plausible", "wild", "wild", "unknown_key", "text", "text"]
+        )
+    )
+    if kind == "text":  # edit the file's characters
         i = draw(st.integers(0, len(BASE_TEXT) - 1))
         cut = draw(st.integers(1, 5))
         insert = draw(st.text(alphabet="=[]\"'.,#0123456789e-+ \nabxyz", max_size=4))
-        return kind, BASE_TEXT[:i] + insert + BASE_TEXT[i + cut:]
+        return kind, BASE_TEXT[:i] + insert + BASE_TEXT[i + cut :]
     data = copy.deepcopy(BASE)
     if kind == "unknown_key":
         table = draw(st.sampled_from(TABLES))
@@ -377,7 +402,7 @@ def test_fuzzed_rotor_file_loads_and_solves_or_is_refused(case):
     try:
         rotor = Rotor.from_toml_string(text)
     except RotorValidationError as err:
-        assert str(err)                                       # says something
+        assert str(err)  # says something
         event(f"{kind}: refused")
         return
     event(f"{kind}: loaded")

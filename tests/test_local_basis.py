@@ -1,17 +1,17 @@
 """The local (piecewise-polynomial) shaft basis: the functions, an independent FE rotor,
 convergence on the paper's rotor, free rotors and batches."""
+
 import numpy as np
 import pytest
 import torch
+from beam_reference import solid_beam_properties, timoshenko_free_free_hz
+from fe_reference import FERotor, extrapolated_whirl_hz, whirl_hz
 
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
 from torchrotor.assembly import assemble
 from torchrotor.basis.local import LocalShaftBasis
 from torchrotor.solve import RPM
-
-from beam_reference import solid_beam_properties, timoshenko_free_free_hz
-from fe_reference import FERotor, extrapolated_whirl_hz, whirl_hz
 
 STEEL = Material(7800.0, 2.1e11, 0.3)
 
@@ -31,23 +31,28 @@ def _basis(rotor, elements_per_span=2):
 
 # --- the functions ------------------------------------------------------------------------------
 
+
 def test_knots_and_sizes(paper_rotor):
     basis, _ = _basis(paper_rotor, 2)
     r = paper_rotor
-    expected = sorted({0.0, r.length} | {s.start for s in r.sections}
-                      | {d.position for d in r.disks} | {b.position for b in r.bearings})
-    assert basis.knots[0].tolist() == pytest.approx(expected, abs=1e-12)       # 15 knots, 14 spans
+    expected = sorted(
+        {0.0, r.length}
+        | {s.start for s in r.sections}
+        | {d.position for d in r.disks}
+        | {b.position for b in r.bearings}
+    )
+    assert basis.knots[0].tolist() == pytest.approx(expected, abs=1e-12)  # 15 knots, 14 spans
     E = 14 * 2
     assert basis.n_elements == E
-    assert basis.n_bending == 2 * (E + 1) + 2 * E                               # quintic, C1
-    assert basis.n_shear == 4 * E                                               # quartic, C0, no constant
+    assert basis.n_bending == 2 * (E + 1) + 2 * E  # quintic, C1
+    assert basis.n_shear == 4 * E  # quartic, C0, no constant
     assert torch.allclose(basis.element_length.sum(1), torch.tensor([r.length], dtype=torch.float64))
 
 
 def test_continuity_at_every_node(paper_rotor):
     basis, _ = _basis(paper_rotor, 2)
     x = basis.nodes[:, 1:-1]
-    left = torch.nextafter(x, torch.zeros_like(x))       # one ulp left: the left element's t = 1
+    left = torch.nextafter(x, torch.zeros_like(x))  # one ulp left: the left element's t = 1
     jump = lambda f, k: (f(x, k) - f(left, k)).abs().max() / f(x, k).abs().max()  # noqa: E731
     # C1 bending (value and slope), C0 shear: the two elements agree to round-off
     assert jump(basis.bending, 0) < 1e-12 and jump(basis.bending, 1) < 1e-12
@@ -59,7 +64,7 @@ def test_continuity_at_every_node(paper_rotor):
 @pytest.mark.parametrize("k", [1, 2, 3])
 def test_bending_derivatives_match_finite_differences(paper_rotor, k):
     basis, _ = _basis(paper_rotor, 2)
-    mid = (basis.nodes[:, :-1] + basis.nodes[:, 1:]) / 2          # away from the nodes
+    mid = (basis.nodes[:, :-1] + basis.nodes[:, 1:]) / 2  # away from the nodes
     x = torch.cat([mid, mid + 0.17 * basis.element_length], dim=1)
     h = 1e-6
     fd = (basis.bending(x + h, k - 1) - basis.bending(x - h, k - 1)) / (2 * h)
@@ -82,7 +87,7 @@ def test_rigid_body_functions_come_first_with_zero_curvature(paper_rotor):
     assert torch.allclose(phi[:, 0], torch.ones_like(x))
     assert torch.allclose(phi[:, 1], 2 * x / paper_rotor.length - 1)
     assert basis.bending(x, 2)[:, :2].abs().max() == 0.0
-    assert basis.shear(x[:, :1], 0).abs().max() == 0.0        # v2(0) = 0: no constant shear
+    assert basis.shear(x[:, :1], 0).abs().max() == 0.0  # v2(0) = 0: no constant shear
 
 
 def test_quadrature_is_exact_and_names_the_right_section(paper_rotor):
@@ -111,15 +116,26 @@ def test_mass_matrix_is_well_conditioned(paper_rotor):
 
 # --- the independent FE model ----------------------------------------------------------------------
 
+
 def _fe_rotor(rotor: Rotor) -> FERotor:
     kappa = rotor.shear_coefficients()
     sections = []
     for i, s in enumerate(rotor.sections):
         m = rotor.section_material(i)
-        sections.append((s.start, s.end, m.youngs_modulus * s.second_moment, kappa[i] * m.shear_modulus * s.area,
-                         m.density * s.area, m.density * s.second_moment))
-    disks = [(d.position, rotor.disk_mass(i), rotor.disk_diametral_inertia(i), rotor.disk_polar_inertia(i))
-             for i, d in enumerate(rotor.disks)]
+        sections.append(
+            (
+                s.start,
+                s.end,
+                m.youngs_modulus * s.second_moment,
+                kappa[i] * m.shear_modulus * s.area,
+                m.density * s.area,
+                m.density * s.second_moment,
+            )
+        )
+    disks = [
+        (d.position, rotor.disk_mass(i), rotor.disk_diametral_inertia(i), rotor.disk_polar_inertia(i))
+        for i, d in enumerate(rotor.disks)
+    ]
     bearings = [(b.position, b.k, b.k_cross, b.c, b.c_cross) for b in rotor.bearings]
     return FERotor(sections, disks, bearings)
 
@@ -130,7 +146,7 @@ def test_fe_reference_matches_the_exact_free_free_beam():
     exact = timoshenko_free_free_hz(5, L, **p)
     fe = FERotor([(0.0, L, p["EI"], p["kGA"], p["rhoA"], p["rhoI"])])
     coarse, plain = (whirl_hz(fe.eigenvalues(0.0, h), 5, "forward") for h in (0.04, 0.02))
-    extrapolated = (4 * plain - coarse) / 3                       # as extrapolated_whirl_hz does
+    extrapolated = (4 * plain - coarse) / 3  # as extrapolated_whirl_hz does
     # the element's shear strain is constant: error ~h^2 (mode 5: 3.7e-4 at h = 2 cm),
     # Richardson removes it (2.3e-6)
     assert np.abs(plain / exact - 1).max() < 5e-4
@@ -144,8 +160,9 @@ def test_fe_reference_gyroscopic_sign_on_a_rigid_rotor(rpm):
     L, R, k = 1.0, 0.05, 1e7
     stiff = Material(7800.0, 2.1e17, 0.3)
     disk = Disk(0.5, 0.05, 0.35, 0.04, material=STEEL)
-    rotor = Rotor(material=stiff, sections=(Section(0.0, L, R),), disks=(disk,),
-                  bearings=(Bearing(0.0, k), Bearing(L, k)))
+    rotor = Rotor(
+        material=stiff, sections=(Section(0.0, L, R),), disks=(disk,), bearings=(Bearing(0.0, k), Bearing(L, k))
+    )
     omega = rpm * RPM
     sec = rotor.sections[0]
     rhoA, rhoI = stiff.density * sec.area, stiff.density * sec.second_moment
@@ -165,7 +182,7 @@ def test_local_basis_matches_the_fe_rotor(paper_rotor, rpm):
     frequencies against the FE model, Richardson-extrapolated from 20 cm and 10 cm elements."""
     rotor = paper_rotor.rigid_disks()
     ref = extrapolated_whirl_hz(_fe_rotor(rotor), rpm * RPM, 15, h=0.2)
-    modes = tr.solve(_local(rotor, 2), rpm=[rpm])                          # 226 complex dofs
+    modes = tr.solve(_local(rotor, 2), rpm=[rpm])  # 226 complex dofs
     for whirl in ("forward", "backward"):
         ours = modes.lowest(15, whirl).shaft_view_hz[0, 0].numpy()
         err = np.abs(ours / ref[whirl] - 1).max()
@@ -177,9 +194,10 @@ def test_local_basis_matches_the_fe_rotor(paper_rotor, rpm):
 
 # --- convergence on the paper's rotor with flexible disks ---------------------------------------------
 
+
 def test_paper_rotor_converges_to_a_tenth_of_a_percent_within_150_dofs(paper_rotor):
-    paper_rotor = paper_rotor.with_basis(disk=2)            # flexible disks, the paper's ND
-    fine = _forward(_local(paper_rotor, 3))                # 346 complex dofs, converged to 1.4e-7
+    paper_rotor = paper_rotor.with_basis(disk=2)  # flexible disks, the paper's ND
+    fine = _forward(_local(paper_rotor, 3))  # 346 complex dofs, converged to 1.4e-7
     sizes, errors = [], []
     for eps in (1, 2):
         rotor = _local(paper_rotor, eps)
@@ -193,13 +211,14 @@ def test_paper_rotor_converges_to_a_tenth_of_a_percent_within_150_dofs(paper_rot
 def test_paper_basis_at_26_10_is_far_above_the_continuum(paper_rotor):
     """The issue's numbers: with rigid disks the paper's 26/10 basis is 1 to 33 % high."""
     rotor = paper_rotor.rigid_disks()
-    converged = _forward(_local(rotor, 2))                 # 226 dofs, within 3.2e-6
+    converged = _forward(_local(rotor, 2))  # 226 dofs, within 3.2e-6
     err = _forward(rotor.with_basis(**{**tr.PAPER_BASIS, "disk": 0})) / converged - 1
     assert err.min() > 0.009 and err.max() < 0.34 and abs(err[1] - 0.113) < 0.002
-    assert err.max() > 0.33                                 # mode 15: 33.2 %
+    assert err.max() > 0.33  # mode 15: 33.2 %
 
 
 # --- free rotors ----------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("rpm", [500.0, 3000.0])
 def test_free_rotor_rigid_body_modes(paper_rotor, rpm):
@@ -219,14 +238,15 @@ def test_free_free_beam_agrees_with_the_paper_basis_and_the_exact_solution():
     exact = timoshenko_free_free_hz(5, L, **solid_beam_properties(R, STEEL))
     rotor = Rotor(material=STEEL, sections=(Section(0.0, L, R),), basis=Basis(40, 40, 0, "paper"))
     paper = _forward(rotor, 5)
-    local_modes = tr.solve(_local(rotor, 12), rpm=[0.0])        # 98 complex dofs
+    local_modes = tr.solve(_local(rotor, 12), rpm=[0.0])  # 98 complex dofs
     local = local_modes.lowest(5, "forward").shaft_view_hz[0, 0].numpy()
-    assert np.abs(local / paper - 1).max() < 1e-5                # measured 3.2e-6 (the paper's error)
-    assert np.abs(local / exact - 1).max() < 1e-6                # measured 3.3e-7
+    assert np.abs(local / paper - 1).max() < 1e-5  # measured 3.2e-6 (the paper's error)
+    assert np.abs(local / exact - 1).max() < 1e-6  # measured 3.3e-7
     assert (local_modes.eigenvalues[0, 0].abs() == 0).sum() == 4  # rigid modes exactly zero at rest
 
 
 # --- batches ---------------------------------------------------------------------------------------
+
 
 def test_batch_with_different_disk_positions_equals_one_at_a_time(paper_rotor):
     base = _local(paper_rotor, 1)
@@ -242,7 +262,7 @@ def test_batch_with_different_disk_positions_equals_one_at_a_time(paper_rotor):
 
 def test_batch_members_with_different_knot_counts_are_refused(paper_rotor):
     base = _local(paper_rotor, 1)
-    merged = base.with_value("disks[0].position", paper_rotor.bearings[0].position)   # disk on a bearing
-    tr.solve(merged, rpm=[0.0])                                                         # alone: fine
+    merged = base.with_value("disks[0].position", paper_rotor.bearings[0].position)  # disk on a bearing
+    tr.solve(merged, rpm=[0.0])  # alone: fine
     with pytest.raises(ValueError, match=r"rotors\[1\] has 14 distinct knots .* rotors\[0\] has 15"):
         tr.solve([base, merged], rpm=[0.0])

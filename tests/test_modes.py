@@ -1,30 +1,34 @@
 """Results: mode shapes, energy split, views, and the CLI."""
+
 import json
 
 import numpy as np
 import pytest
 import torch
+from conftest import PAPER_ROTOR
 
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
 from torchrotor.cli import main
-
-from conftest import PAPER_ROTOR
 
 STEEL = Material(7800.0, 2.1e11, 0.3)
 
 
 def test_pinned_beam_first_mode_shape_is_a_half_sine():
     L = 2.0
-    rotor = Rotor(material=STEEL, sections=(Section(0.0, L, 0.05),),
-                  bearings=(Bearing(0.0, 1e13), Bearing(L, 1e13)), basis=Basis(30, 30, 0, "paper"))
+    rotor = Rotor(
+        material=STEEL,
+        sections=(Section(0.0, L, 0.05),),
+        bearings=(Bearing(0.0, 1e13), Bearing(L, 1e13)),
+        basis=Basis(30, 30, 0, "paper"),
+    )
     first = tr.solve(rotor, rpm=[0.0]).lowest(1, "forward")
     x = torch.linspace(0, L, 41)
     u = first.shaft_deflection(x)[0, 0, 0]
-    u = u / u[20]                                  # real-valued, unit at mid-span
+    u = u / u[20]  # real-valued, unit at mid-span
     # exact Timoshenko pinned-pinned mode is sin(pi x / L); the basis converges slowly at
     # supports (about 1/NS1), so 1e-2 is what 30 functions give
-    assert (u.imag.abs().max() < 1e-9)
+    assert u.imag.abs().max() < 1e-9
     assert (u.real - torch.sin(torch.pi * x / L)).abs().max() < 1e-2
     # bending + shear parts add up to the total
     total = first.shaft_deflection(x, "bending") + first.shaft_deflection(x, "shear")
@@ -34,15 +38,20 @@ def test_pinned_beam_first_mode_shape_is_a_half_sine():
 def test_disk_dominated_mode_on_a_rigid_shaft_has_the_plate_shape():
     stiff = Material(7800.0, 2.1e16, 0.3)
     a, b = 0.05, 0.4
-    rotor = Rotor(material=stiff, sections=(Section(0.0, 0.2, a),), disks=(Disk(0.1, a, b, 0.01, material=STEEL),),
-                  bearings=(Bearing(0.0, 1e14), Bearing(0.2, 1e14)), basis=Basis(6, 2, 3, "paper"))
+    rotor = Rotor(
+        material=stiff,
+        sections=(Section(0.0, 0.2, a),),
+        disks=(Disk(0.1, a, b, 0.01, material=STEEL),),
+        bearings=(Bearing(0.0, 1e14), Bearing(0.2, 1e14)),
+        basis=Basis(6, 2, 3, "paper"),
+    )
     modes = tr.solve(rotor, rpm=[0.0])
     first = modes.lowest(1, "forward")
     shares = first.strain_energy_fractions()[0, 0, 0]
-    assert shares[first.part_names.index("disk_1")] > 0.999      # the disk holds the strain energy
+    assert shares[first.part_names.index("disk_1")] > 0.999  # the disk holds the strain energy
     r = np.linspace(a, b, 30)
     w = first.disk_deflection(0, r)[0, 0, 0].numpy()
-    plate = modes.system.disks.modes[0][0].radial(r)[0]          # the first clamped-free mode
+    plate = modes.system.disks.modes[0][0].radial(r)[0]  # the first clamped-free mode
     w = w / w[-1] * plate[-1]
     assert np.abs(w - plate).max() < 1e-6 * np.abs(plate).max()
 
@@ -127,7 +136,7 @@ def test_modes_methods_refuse_bad_arguments_naming_them(paper_rotor):
         modes.disk_deflection(0, [0.1, 1.0])
     with pytest.raises(ValueError, match=r"x = \[30\.0\]: must lie on the shaft, \[0, 23\.599\] m"):
         modes.shaft_deflection([0.0, 30.0])
-    two = tr.solve([paper_rotor] * 2, rpm=[0.0])           # x (P,) against a batch of two
+    two = tr.solve([paper_rotor] * 2, rpm=[0.0])  # x (P,) against a batch of two
     with pytest.raises(ValueError, match=r"x = \[30\.0\]: must lie on the shaft"):
         two.shaft_deflection([0.0, 30.0])
     with pytest.raises(ValueError, match=r"x = \[nan\]: must lie on the shaft"):
@@ -142,4 +151,6 @@ def test_rigid_disks_see_the_shaft_view(paper_rotor):
     assert torch.equal(rigid.disk_view_hz, torch.stack([f, f], dim=-1))
     elastic = tr.solve(paper_rotor, rpm=[3000.0]).lowest(4, "forward")
     w, spin = elastic.rotating_hz.abs(), 50.0
-    assert torch.allclose(elastic.disk_view_hz[..., 0], w + spin) and torch.allclose(elastic.disk_view_hz[..., 1], (w - spin).abs())
+    assert torch.allclose(elastic.disk_view_hz[..., 0], w + spin) and torch.allclose(
+        elastic.disk_view_hz[..., 1], (w - spin).abs()
+    )

@@ -4,32 +4,36 @@ closed form or another configuration, with the tolerance it states.
 A uniform steel shaft (L = 2 m, R = 0.05 m) is the workhorse: its exact pinned-pinned
 Timoshenko frequencies are closed-form (beam_reference), and its rigid-body limits are too.
 """
+
 import math
 
 import numpy as np
 import pytest
 import torch
-
-import torchrotor as tr
-from torchrotor import Basis, Bearing, Disk, Material, Rotor, RotorValidationError, Section
-
 from beam_reference import timoshenko_pinned_hz
 from plate_reference import spinning_plate_frequencies
 from rigid_reference import rigid_rotor_eigenvalues
+
+import torchrotor as tr
+from torchrotor import Basis, Bearing, Disk, Material, Rotor, RotorValidationError, Section
 
 STEEL = Material(7800.0, 2.1e11, 0.3)
 L, R = 2.0, 0.05
 AREA, INERTIA = math.pi * R**2, math.pi * R**4 / 4
 MASS = STEEL.density * AREA * L
-J_T = MASS * L**2 / 12 + STEEL.density * INERTIA * L      # transverse inertia about the centre
-J_P = 2 * STEEL.density * INERTIA * L                      # polar inertia
+J_T = MASS * L**2 / 12 + STEEL.density * INERTIA * L  # transverse inertia about the centre
+J_P = 2 * STEEL.density * INERTIA * L  # polar inertia
 SHAFT = (Section(0.0, L, R),)
 
 
 def _beam(mat=STEEL):
     kappa = 6 * (1 + mat.poisson_ratio) / (7 + 6 * mat.poisson_ratio)
-    return dict(EI=mat.youngs_modulus * INERTIA, kGA=kappa * mat.shear_modulus * AREA,
-                rhoA=mat.density * AREA, rhoI=mat.density * INERTIA)
+    return dict(
+        EI=mat.youngs_modulus * INERTIA,
+        kGA=kappa * mat.shear_modulus * AREA,
+        rhoA=mat.density * AREA,
+        rhoI=mat.density * INERTIA,
+    )
 
 
 def _undamped_omegas(modes, member=0, speed=0):
@@ -49,19 +53,19 @@ def test_free_free_rigid_body_modes_come_first_at_zero_and_do_not_break_sorting(
     # their rows of K are exactly zero, so they come out at 0 (exactly, with this LAPACK)
     assert (f[:4].abs() < 1e-9).all() and (modes.whirl[0, 0, :4] == 0).all()
     assert (f[4:].abs() > 100).all()
-    assert (f.abs()[1:] >= f.abs()[:-1] - 1e-7).all()                  # sorted on a 1e-7 Hz grid
+    assert (f.abs()[1:] >= f.abs()[:-1] - 1e-7).all()  # sorted on a 1e-7 Hz grid
     # forward and backward skip them and start at the first elastic mode
     fwd = modes.lowest(3, "forward").shaft_view_hz[0, 0]
     bwd = modes.lowest(3, "backward").shaft_view_hz[0, 0]
     assert torch.allclose(fwd, -bwd, rtol=1e-12, atol=0)
-    assert 114.0 < fwd[0] < 115.0       # 4.73^2 / (2 pi L^2) sqrt(EI / rho A) = 118.4 Hz without shear
+    assert 114.0 < fwd[0] < 115.0  # 4.73^2 / (2 pi L^2) sqrt(EI / rho A) = 118.4 Hz without shear
 
 
 def test_free_spinning_rotor_has_its_rigid_gyroscopic_nutation():
     rotor = Rotor(STEEL, SHAFT, basis=Basis(10, 4, 0, "paper"))
     rpm = torch.tensor([3000.0, 12000.0])
     modes = tr.solve(rotor, rpm=rpm)
-    nutation = rpm / 60 * J_P / J_T                      # rigid free body: Omega J_p / J_t, forward
+    nutation = rpm / 60 * J_P / J_T  # rigid free body: Omega J_p / J_t, forward
     for s in range(2):
         f = modes.shaft_view_hz[0, s]
         # the shaft's flexibility enters as ~(f / 115 Hz)^2 times a shape factor: 5e-7 at
@@ -80,7 +84,7 @@ def test_free_spinning_rotor_lowest_forward_skips_the_rigid_body_modes():
     modes = tr.solve(rotor, rpm=[3000.0])
     assert (modes.whirl[0, 0, :3] == 0).all()
     first = modes.lowest(1, "forward").shaft_view_hz[0, 0, 0]
-    assert abs(first - 50.0 * J_P / J_T) < 1e-5 * first     # the nutation, not a rounding residue
+    assert abs(first - 50.0 * J_P / J_T) < 1e-5 * first  # the nutation, not a rounding residue
 
 
 def test_free_spinning_undamped_rotor_is_not_reported_unstable():
@@ -104,13 +108,13 @@ def test_single_bearing_interlaces_with_the_free_free_rotor(x, k):
     free, one = _undamped_omegas(both, 0), _undamped_omegas(both, 1)
     scale = free.max()
     tol = 1e-10 * scale
-    assert (free[:2] < tol).all() and (free[2:] > 100).all()         # two rigid motions when free
-    assert one[0] < tol and one[1] > 10                              # one left on a single bearing
+    assert (free[:2] < tol).all() and (free[2:] > 100).all()  # two rigid motions when free
+    assert one[0] < tol and one[1] > 10  # one left on a single bearing
     assert (one >= free - tol).all() and (one[:-1] <= free[1:] + tol).all()
     if x == L / 2:
         # antisymmetric free-free modes have no displacement at the centre: a central pin
         # leaves them alone, exactly (the free-free functions are (anti)symmetric about L/2)
-        for w in free[3::2][:3]:                                    # the 312, 975, 1927 Hz modes
+        for w in free[3::2][:3]:  # the 312, 975, 1927 Hz modes
             assert (one - w).abs().min() < 1e-10 * w
 
 
@@ -123,14 +127,14 @@ K_SWEEP = [1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12]
 def bearing_sweep():
     basis = Basis(20, 20, 0, "paper")
     rotors = [Rotor(STEEL, SHAFT, bearings=(Bearing(0.0, k), Bearing(L, k)), basis=basis) for k in K_SWEEP]
-    rotors.append(Rotor(STEEL, SHAFT, bearings=(Bearing(0.0, 0.0), Bearing(L, 0.0)), basis=basis))   # free
+    rotors.append(Rotor(STEEL, SHAFT, bearings=(Bearing(0.0, 0.0), Bearing(L, 0.0)), basis=basis))  # free
     return tr.solve(rotors, rpm=[0.0])
 
 
 def test_bearing_stiffness_sweep_is_finite_ordered_and_monotone(bearing_sweep):
-    f = bearing_sweep.lowest(12, "forward").shaft_view_hz[:-1, 0]           # (k, mode)
+    f = bearing_sweep.lowest(12, "forward").shaft_view_hz[:-1, 0]  # (k, mode)
     assert torch.isfinite(f).all() and (f > 0).all()
-    assert (f[:, 1:] >= f[:, :-1] - 1e-7).all()                             # ordered per rotor
+    assert (f[:, 1:] >= f[:, :-1] - 1e-7).all()  # ordered per rotor
     # stiffer springs raise every frequency (Courant-Fischer: K grows, M is the same)
     assert (f[1:] >= f[:-1] * (1 - 1e-12)).all()
     assert not bearing_sweep.failed.any() and not bearing_sweep.unstable.any()
@@ -142,10 +146,14 @@ def test_soft_bearings_tend_to_the_free_free_limit(bearing_sweep):
     # the two rigid-body modes on springs: bounce sqrt(2k/m) and rock sqrt(2k (L/2)^2 / J_t)
     errors = []
     for i, k in enumerate(K_SWEEP[:2]):
-        rigid = torch.tensor([math.sqrt(2 * k / MASS), math.sqrt(2 * k * (L / 2) ** 2 / J_T)], dtype=torch.float64) / (2 * math.pi)
+        rigid = torch.tensor([math.sqrt(2 * k / MASS), math.sqrt(2 * k * (L / 2) ** 2 / J_T)], dtype=torch.float64) / (
+            2 * math.pi
+        )
         errors.append(((f[i, :2] - rigid) / rigid).abs())
     # the beam's flexibility lowers them by ~ (f_rigid / f_elastic)^2, so the error is ~ k
-    assert (errors[0] < 1e-4).all() and torch.allclose(errors[1] / errors[0], torch.tensor(10.0, dtype=torch.float64), rtol=0.05)
+    assert (errors[0] < 1e-4).all() and torch.allclose(
+        errors[1] / errors[0], torch.tensor(10.0, dtype=torch.float64), rtol=0.05
+    )
     # and the elastic modes are the free-free ones, moved by first-order perturbation
     # ~ k phi(0)^2 / (m w^2): 6e-5 at 1e3 N/m for the first mode, linear in k
     shift = (f[:2, 2:] - free) / free
@@ -155,21 +163,24 @@ def test_soft_bearings_tend_to_the_free_free_limit(bearing_sweep):
 
 def test_stiff_bearings_tend_to_the_pinned_limit(bearing_sweep):
     f = bearing_sweep.lowest(3, "forward").shaft_view_hz[:, 0]
-    exact = torch.tensor(timoshenko_pinned_hz(3, L, **_beam()))             # 50.79, 201.3, 446.6 Hz
+    exact = torch.tensor(timoshenko_pinned_hz(3, L, **_beam()))  # 50.79, 201.3, 446.6 Hz
     err = (f[K_SWEEP.index(1e12)] - exact) / exact
     # Rayleigh-Ritz from above; the free-free functions bend badly at a support (error ~ 1/NS1,
     # see test_solver), 1.3e-4, 4.9e-4 and 1.1e-3 with NS1 = 20.  1e12 N/m springs are
     # 1e7 stiffer than the beam (EI/L^3 = 1.3e5 N/m): they add < 1e-6.
     assert (err > 0).all() and (err < 2e-3).all()
     # and they converge: the gap to the pinned limit shrinks like 1/k once k >> EI/L^3
-    gap = f[K_SWEEP.index(1e12), 0] - f[K_SWEEP.index(1e10):K_SWEEP.index(1e12), 0]
+    gap = f[K_SWEEP.index(1e12), 0] - f[K_SWEEP.index(1e10) : K_SWEEP.index(1e12), 0]
     assert gap[0] > 5 * gap[1] > 0
 
 
 # --- a bearing exactly at a disk, a disk at a shaft end ---------------------------------------------
 
 
-def _disk_rotor(disk_x, bearings, stiff=False, basis=Basis(12, 4, 0, "paper")):
+SMALL_PAPER_BASIS = Basis(12, 4, 0, "paper")
+
+
+def _disk_rotor(disk_x, bearings, stiff=False, basis=SMALL_PAPER_BASIS):
     shaft = Material(7800.0, 2.1e17, 0.3) if stiff else STEEL
     return Rotor(shaft, SHAFT, disks=(Disk(disk_x, R, 0.3, 0.04, material=STEEL),), bearings=bearings, basis=basis)
 
@@ -213,16 +224,24 @@ def test_disks_at_both_ends_mirror_each_other():
 
 def test_very_thin_disk_keeps_its_plate_frequency_and_stiffens_with_spin():
     a, b = 0.05, 0.40
-    shaft = Material(7800.0, 2.1e13, 0.3)            # 100x steel: the disk is nearly clamped
-    speeds = [0.0, 50.0, 150.0]                      # rad/s
+    shaft = Material(7800.0, 2.1e13, 0.3)  # 100x steel: the disk is nearly clamped
+    speeds = [0.0, 50.0, 150.0]  # rad/s
 
     def disk_hz(h, nd):
-        rotor = Rotor(shaft, (Section(0.0, 0.2, a),), disks=(Disk(0.1, a, b, h, material=STEEL),),
-                      bearings=(Bearing(0.0, 1e11), Bearing(0.2, 1e11)), basis=Basis(6, 2, nd, "paper"))
+        rotor = Rotor(
+            shaft,
+            (Section(0.0, 0.2, a),),
+            disks=(Disk(0.1, a, b, h, material=STEEL),),
+            bearings=(Bearing(0.0, 1e11), Bearing(0.2, 1e11)),
+            basis=Basis(6, 2, nd, "paper"),
+        )
         return tr.solve(rotor, omega=speeds).rotating_hz[0].abs()
 
-    refs = [spinning_plate_frequencies(a, b, 1e-3, STEEL.density, STEEL.youngs_modulus, STEEL.poisson_ratio, om, 1)[0]
-            / (2 * math.pi) for om in speeds]
+    refs = [
+        spinning_plate_frequencies(a, b, 1e-3, STEEL.density, STEEL.youngs_modulus, STEEL.poisson_ratio, om, 1)[0]
+        / (2 * math.pi)
+        for om in speeds
+    ]
     errors = {}
     for nd in (4, 8):
         f = disk_hz(1e-3, nd)
@@ -240,6 +259,7 @@ def test_disk_with_a_small_hub_keeps_its_plate_frequency(ratio):
     """The disk's matrices in its own exact modes must be M = I and K = diag(w^2), whatever a/b:
     a disk of 1 m on a 10 mm shaft (a/b = 0.01) is legal."""
     from torchrotor.basis.disk import disk_modes
+
     modes = disk_modes(ratio, 1.0, 0.01, STEEL.density, STEEL.youngs_modulus, STEEL.poisson_ratio, 2)
     mats = modes.matrices()
     assert np.abs(mats.mass - np.eye(2)).max() < 1e-9
@@ -273,15 +293,18 @@ def test_two_identical_disks_give_two_independent_disk_modes():
     eigenvalues; the solver must return two independent modes, not the same one twice."""
     shaft = Material(7800.0, 2.1e13, 0.3)
     disks = (Disk(0.6, R, 0.4, 0.005, material=STEEL), Disk(L - 0.6, R, 0.4, 0.005, material=STEEL))
-    rotor = Rotor(shaft, SHAFT, disks=disks, bearings=(Bearing(0.0, 1e11), Bearing(L, 1e11)), basis=Basis(10, 4, 2, "paper"))
+    rotor = Rotor(
+        shaft, SHAFT, disks=disks, bearings=(Bearing(0.0, 1e11), Bearing(L, 1e11)), basis=Basis(10, 4, 2, "paper")
+    )
     modes = tr.solve(rotor, rpm=[0.0])
     from torchrotor.basis.disk import disk_modes
+
     plate = disk_modes(R, 0.4, 0.005, STEEL.density, STEEL.youngs_modulus, STEEL.poisson_ratio, 1).frequencies_hz[0]
     f = modes.shaft_view_hz[0, 0]
-    pair = ((f - plate).abs() < 1e-4 * plate).nonzero().flatten()          # forward only: f > 0
+    pair = ((f - plate).abs() < 1e-4 * plate).nonzero().flatten()  # forward only: f > 0
     assert len(pair) == 2, f[:8]
     Z = modes.vectors[0, 0][:, pair]
-    assert torch.linalg.svdvals(Z).min() > 0.5                                # unit vectors, ~orthogonal
+    assert torch.linalg.svdvals(Z).min() > 0.5  # unit vectors, ~orthogonal
     energy = modes.strain_energy_fractions()[0, 0][pair]
     parts = modes.part_names
     # between them the two modes hold all of each disk's strain energy
@@ -298,8 +321,13 @@ def _cylindrical_rotor(k_cross):
     m U'' + 2 c U' + 2 (k - j k_x) U = 0 loses stability at k_x = c sqrt(2 k / m), exactly."""
     shaft = Material(7800.0, 2.1e17, 0.3)
     bearing = lambda x: Bearing(x, 1e7, k_cross, 1e3)  # noqa: E731
-    return Rotor(shaft, SHAFT, disks=(Disk(L / 2, R, 0.3, 0.04, material=STEEL),),
-                 bearings=(bearing(0.0), bearing(L)), basis=Basis(10, 4, 0, "paper"))
+    return Rotor(
+        shaft,
+        SHAFT,
+        disks=(Disk(L / 2, R, 0.3, 0.04, material=STEEL),),
+        bearings=(bearing(0.0), bearing(L)),
+        basis=Basis(10, 4, 0, "paper"),
+    )
 
 
 def test_cross_coupling_destabilises_at_the_closed_form_threshold():
@@ -307,12 +335,12 @@ def test_cross_coupling_destabilises_at_the_closed_form_threshold():
     m = MASS + probe.disk_mass(0)
     w_c = math.sqrt(2 * 1e7 / m)
     w_t = math.sqrt(2 * 1e7 * (L / 2) ** 2 / (J_T + probe.disk_diametral_inertia(0)))
-    assert w_c < w_t                                   # the bounce mode goes first
+    assert w_c < w_t  # the bounce mode goes first
     threshold = 1e3 * w_c
     rotors = [_cylindrical_rotor(f * threshold) for f in (0.0, 0.97, 1.03, 30.0)]
     modes = tr.solve(rotors, rpm=[0.0])
     unstable = modes.unstable[:, 0]
-    assert unstable.sum(-1).tolist()[:3] == [0, 0, 1] and unstable[3].sum() >= 2   # 30x: the tilt mode too
+    assert unstable.sum(-1).tolist()[:3] == [0, 0, 1] and unstable[3].sum() >= 2  # 30x: the tilt mode too
     # reported, not hidden: a positive real part, negative damping ratio and log decrement,
     # forward whirl, and lowest() still lists it
     for i in (2, 3):
@@ -334,9 +362,9 @@ def test_large_cross_coupling_on_the_paper_rotor_is_reported(paper_rotor):
     rotor = paper_rotor.with_basis(family="paper", bending=10, shear=4, disk=1).with_value("bearings[*].k_cross", 2e9)
     modes = tr.solve(rotor, rpm=[0.0, 3000.0])
     unstable = modes.unstable
-    assert unstable.any(-1).all()                      # at both speeds
+    assert unstable.any(-1).all()  # at both speeds
     lam = modes.eigenvalues[unstable]
-    assert (lam.real > 1e-4 * lam.abs()).all()         # clearly, not round-off (the flag needs 1e-9)
+    assert (lam.real > 1e-4 * lam.abs()).all()  # clearly, not round-off (the flag needs 1e-9)
     assert (modes.log_decrement[unstable] < 0).all() and (modes.damping_ratio[unstable] < 0).all()
     rows = modes.table(0, 1, n=modes.n_modes, whirl=None)
     assert sum(r["damping_ratio"] < 0 for r in rows) == int(unstable[0, 1].sum())
@@ -351,7 +379,8 @@ def _batch_with_a_failing_member(paper_rotor, basis=(10, 4, 1)):
     """A shaft 1e15 times lighter than its (steel) disks is a legal rotor whose mass matrix is
     not positive definite in float64 (the disks' rigid-body terms alone have rank 8)."""
     good = paper_rotor.with_basis(family="paper", bending=basis[0], shear=basis[1], disk=basis[2]).with_value(
-        "disks[*].material", STEEL_TABLE)
+        "disks[*].material", STEEL_TABLE
+    )
     return [good, good.with_value("bearings[*].k", 1e9), good.with_value("material.density", 1e-12)]
 
 
@@ -383,7 +412,9 @@ def test_a_rotor_too_disparate_for_float64_is_reported(paper_rotor, radius):
     """A last section 1e4 (1e22) m in radius on the paper rotor: legal, every property finite,
     but cond(M) >= 5e18 (4e90) > 1/eps.  (At rest: spun, such a section is refused before any
     work, outside the small-strain model.)"""
-    rotor = paper_rotor.with_basis(family="paper", bending=8, shear=2, disk=1).with_value("sections[5].outer_radius", radius)
+    rotor = paper_rotor.with_basis(family="paper", bending=8, shear=2, disk=1).with_value(
+        "sections[5].outer_radius", radius
+    )
     modes = tr.solve(rotor, rpm=[0.0])
     assert modes.failed.tolist() == [True]
     with pytest.raises(ValueError, match="small-strain"):

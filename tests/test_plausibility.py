@@ -1,21 +1,25 @@
 """Numbers that look like the wrong units warn, and so do speeds past what real rotors survive
 (issue 12, item 5); nothing here is refused that solved before."""
+
 import warnings
 
 import pytest
+from conftest import PAPER_ROTOR
 
 import torchrotor as tr
 from torchrotor.plausibility import BURST_STRAIN, SpinStrainWarning, UnitsWarning, unit_findings
 
-from conftest import PAPER_ROTOR
-
 
 def _scaled_lengths(rotor: tr.Rotor, f: float) -> tr.Rotor:
     """The rotor with every length multiplied by f (a file written in mm: f = 1000)."""
-    sections = tuple(s.__class__(s.start * f, s.end * f, s.outer_radius * f, s.inner_radius * f,
-                                 s.shear_coefficient, s.material) for s in rotor.sections)
-    disks = tuple(d.__class__(d.position * f, d.hub_radius * f, d.rim_radius * f, d.thickness * f, d.material)
-                  for d in rotor.disks)
+    sections = tuple(
+        s.__class__(s.start * f, s.end * f, s.outer_radius * f, s.inner_radius * f, s.shear_coefficient, s.material)
+        for s in rotor.sections
+    )
+    disks = tuple(
+        d.__class__(d.position * f, d.hub_radius * f, d.rim_radius * f, d.thickness * f, d.material)
+        for d in rotor.disks
+    )
     bearings = tuple(b.__class__(b.position * f, b.k, b.k_cross, b.c, b.c_cross) for b in rotor.bearings)
     return rotor.replace(sections=sections, disks=disks, bearings=bearings)
 
@@ -55,12 +59,14 @@ def test_millimetres_gpa_and_grams_per_cubic_centimetre_are_named(paper, tmp_pat
 def test_spin_strain_warns_past_burst_and_names_the_worst_part(paper):
     rotor = paper.with_basis(**tr.PAPER_BASIS)
     # rho (Omega r)^2 / E of the largest disk rim (1.75 m) sets the speeds of the thresholds
-    per_w2 = max(rotor.disk_material(i).density * d.rim_radius**2 / rotor.disk_material(i).youngs_modulus
-                 for i, d in enumerate(rotor.disks))
+    per_w2 = max(
+        rotor.disk_material(i).density * d.rim_radius**2 / rotor.disk_material(i).youngs_modulus
+        for i, d in enumerate(rotor.disks)
+    )
     rpm_at = lambda strain: (strain / per_w2) ** 0.5 * 60 / (2 * 3.141592653589793)  # noqa: E731
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        tr.solve(rotor, rpm=[0.0, 0.95 * rpm_at(BURST_STRAIN)])      # below: silent
+        tr.solve(rotor, rpm=[0.0, 0.95 * rpm_at(BURST_STRAIN)])  # below: silent
     with pytest.warns(SpinStrainWarning, match=r"disks\[0\] would strain by .* = 0\.0[3-9]"):
         tr.solve(rotor, rpm=[rpm_at(2 * BURST_STRAIN)])
     with pytest.raises(ValueError, match=r"disks\[0\] would strain by .* outside the small-strain model"):

@@ -1,4 +1,5 @@
 """The reduced-order solve: modal projection on the undamped, non-rotating modes."""
+
 import pytest
 import torch
 
@@ -17,12 +18,15 @@ def _modes_below(full, cutoff_hz):
 
 @pytest.mark.parametrize("family", ["paper", "local"])
 def test_reduced_solve_reproduces_the_full_one_below_the_cutoff(paper_rotor, family):
-    rotor = (paper_rotor.with_basis(**tr.PAPER_BASIS) if family == "paper"
-             else paper_rotor.with_basis(family="local", elements_per_span=2, disk=2))
+    rotor = (
+        paper_rotor.with_basis(**tr.PAPER_BASIS)
+        if family == "paper"
+        else paper_rotor.with_basis(family="local", elements_per_span=2, disk=2)
+    )
     system = tr.assemble(tr.RotorBatch.stack(rotor))
     rpm = torch.linspace(0, 3000, 7)
     full = tr.solve(system, rpm=rpm, cutoff_hz=None)
-    reduced = tr.solve(system, rpm=rpm, cutoff_hz=150.0)           # default margin: modes < 2 x cutoff
+    reduced = tr.solve(system, rpm=rpm, cutoff_hz=150.0)  # default margin: modes < 2 x cutoff
     k = _modes_below(full, 150.0)
     a, b = full.lowest(k), reduced.lowest(k)
     rel = (a.eigenvalues - b.eigenvalues).abs() / a.stationary_eigenvalues.abs()
@@ -37,10 +41,11 @@ def test_residual_is_round_off_for_the_full_solve_and_flags_the_reduced_error(pa
     rpm = torch.tensor([0.0, 3000.0])
     full = tr.solve(paper_system, rpm=rpm, cutoff_hz=None)
     assert full.residual().max() < 1e-13
-    coarse = tr.solve(paper_system, rpm=rpm, cutoff_hz=60.0, margin=1.0)     # too few modes on purpose
+    coarse = tr.solve(paper_system, rpm=rpm, cutoff_hz=60.0, margin=1.0)  # too few modes on purpose
     k = _modes_below(full, 60.0)
-    err = ((full.lowest(k).eigenvalues - coarse.lowest(k).eigenvalues).abs()
-           / full.lowest(k).stationary_eigenvalues.abs())
+    err = (full.lowest(k).eigenvalues - coarse.lowest(k).eigenvalues).abs() / full.lowest(
+        k
+    ).stationary_eigenvalues.abs()
     res = coarse.lowest(k).residual()
     # a truncated basis is seen by its residual: where the error is large, so is the residual
     assert res.max() > 1e-6 and err.max() > 1e-3
@@ -53,6 +58,7 @@ def test_reduction_error_estimate_bounds_the_projection_error(paper_system, cuto
     for every mode below the cutoff (measured 2.3-3.3x the true error here, errors 8e-6 to 5e-2);
     modes past the lowest left-out frequency get no bound (inf), never a small number."""
     from torchrotor.error_estimate import reduction_errors
+
     rpm = torch.tensor([0.0, 3000.0])
     full = tr.solve(paper_system, rpm=rpm, cutoff_hz=None)
     red = tr.solve(paper_system, rpm=rpm, cutoff_hz=cutoff_hz, margin=margin)
@@ -66,7 +72,7 @@ def test_reduction_error_estimate_bounds_the_projection_error(paper_system, cuto
 
 def test_reduction_is_mass_orthonormal_and_sized_by_the_cutoff(paper_system):
     red = ModalReduction(paper_system, cutoff_hz=100.0, margin=2.0, enrich=False)
-    (_, P, natural_hz), = red.groups
+    ((_, P, natural_hz),) = red.groups
     eye = torch.eye(red.n_modes, dtype=torch.float64)
     assert (P.transpose(-1, -2) @ paper_system.mass @ P - eye).abs().max() < 1e-10
     assert (natural_hz < 200.0).all() and red.n_modes >= 4

@@ -42,7 +42,7 @@ def test_turbine_counts_and_length(turbine):
     assert len(turbine.disks) == 4
     assert len(turbine.bearings) == 4
     assert turbine.length == 23.599
-    assert turbine.basis == Basis()      # no [basis] table: the converged default
+    assert turbine.basis == Basis()  # no [basis] table: the converged default
     assert turbine.material == Material(7700.0, 19.0e10, 0.3)
     assert [b.k for b in turbine.bearings] == [2.0e9, 2.0e9, 3.0e9, 3.0e9]
     assert all(b.c == 6.5e5 and b.k_cross == 0.0 and b.c_cross == 0.0 for b in turbine.bearings)
@@ -145,7 +145,7 @@ def test_layout_tracks_batching_structure(turbine):
 
 def test_basis_helpers(turbine):
     assert turbine.rigid_disks().basis.disk == 0
-    assert turbine.basis.disk is None and turbine.basis.n_disk_modes == 5   # chosen for 1e-4
+    assert turbine.basis.disk is None and turbine.basis.n_disk_modes == 5  # chosen for 1e-4
     local = turbine.with_basis(family="local", elements_per_span=8)
     assert (local.basis.family, local.basis.elements_per_span, local.basis.bending) == ("local", 8, 26)
     with pytest.raises(RotorValidationError, match=r"basis\.shear = -1"):
@@ -259,30 +259,35 @@ def test_bad_path(turbine, path, field):
 def _set(key, index, field, value):
     def mutate(d):
         d[key][index][field] = value
+
     return mutate
 
 
 def _set_material(field, value):
     def mutate(d):
         d["material"][field] = value
+
     return mutate
 
 
 def _delete(key, index, field):
     def mutate(d):
         del d[key][index][field]
+
     return mutate
 
 
 def _basis(**kw):
     def mutate(d):
         d["basis"] = kw
+
     return mutate
 
 
 def _add_disk(**disk):
     def mutate(d):
         d["disks"].append(disk)
+
     return mutate
 
 
@@ -322,8 +327,7 @@ BAD = [
     ("poisson_minus_one", _set_material("poisson_ratio", -1.0), "material.poisson_ratio", " = -1.0"),
     ("bore_equals_outer", _set("sections", 1, "inner_radius", 0.1), "sections[1].inner_radius", " = 0.1"),
     ("bore_above_outer", _set("sections", 1, "inner_radius", 0.2), "sections[1].inner_radius", " = 0.2"),
-    ("bad_shear_coefficient", _set("sections", 0, "shear_coefficient", 1.6), "sections[0].shear_coefficient",
-     " = 1.6"),
+    ("bad_shear_coefficient", _set("sections", 0, "shear_coefficient", 1.6), "sections[0].shear_coefficient", " = 1.6"),
     ("sections_overlap", _set("sections", 1, "start", 0.9), "sections[1].start", " = 0.9: overlaps"),
     ("sections_gap", _set("sections", 1, "start", 1.1), "sections[1].start", " = 1.1: leaves a gap"),
     ("sections_out_of_order", _sections_out_of_order, "sections[2].start", " = 1.0"),
@@ -331,12 +335,20 @@ BAD = [
     ("disk_beyond_end", _set("disks", 0, "position", 3.5), "disks[0].position", " = 3.5"),
     ("disk_before_start", _set("disks", 0, "position", -0.1), "disks[0].position", " = -0.1"),
     ("bearing_outside", _set("bearings", 1, "position", 3.01), "bearings[1].position", " = 3.01"),
-    ("disks_overlap", _add_disk(position=1.52, hub_radius=0.1, rim_radius=0.3, thickness=0.05),
-     "disks[1].position", " = 1.52: overlaps disks[0]"),
+    (
+        "disks_overlap",
+        _add_disk(position=1.52, hub_radius=0.1, rim_radius=0.3, thickness=0.05),
+        "disks[1].position",
+        " = 1.52: overlaps disks[0]",
+    ),
     ("hub_below_shaft", _set("disks", 0, "hub_radius", 0.05), "disks[0].hub_radius", " = 0.05"),
     # at a section boundary the larger of the two radii counts
-    ("hub_below_shaft_at_step", _add_disk(position=1.0, hub_radius=0.05, rim_radius=0.3, thickness=0.05),
-     "disks[1].hub_radius", " = 0.05"),
+    (
+        "hub_below_shaft_at_step",
+        _add_disk(position=1.0, hub_radius=0.05, rim_radius=0.3, thickness=0.05),
+        "disks[1].hub_radius",
+        " = 0.05",
+    ),
     ("rim_not_above_hub", _set("disks", 0, "rim_radius", 0.1), "disks[0].rim_radius", " = 0.1"),
     ("negative_k", _set("bearings", 0, "k", -1e8), "bearings[0].k", " = -1"),
     ("negative_c", _set("bearings", 1, "c", -5.0), "bearings[1].c", " = -5.0"),

@@ -1,4 +1,5 @@
 """The paper's shaft admissible functions (section 4.1)."""
+
 import numpy as np
 import pytest
 import torch
@@ -24,7 +25,7 @@ def test_free_free_roots_match_the_known_values():
 def test_first_40_bending_functions_are_orthonormal_without_cancellation():
     x, w = _gauss()
     Y = FreeFreeBending(40)(x)
-    assert torch.isfinite(Y).all() and Y.abs().max() < 2.0 + 1e-9   # |Y_i| <= 2 for the elastic ones
+    assert torch.isfinite(Y).all() and Y.abs().max() < 2.0 + 1e-9  # |Y_i| <= 2 for the elastic ones
     gram = (Y * w) @ Y.T
     assert (gram - torch.eye(40, dtype=torch.float64)).abs().max() < 1e-10
 

@@ -1,8 +1,8 @@
 """The Lightning surrogate on a tiny generated dataset (issue 6, item 2)."""
+
 import numpy as np
 import pytest
 import torch
-
 from conftest import ROOT
 
 lightning = pytest.importorskip("lightning")
@@ -53,8 +53,15 @@ def _train(dataset, epochs=40, seed=0):
     lightning.seed_everything(seed, workers=True)
     dm = FrequencyData(str(dataset), n_modes=4, batch_size=64, seed=0)
     model = FrequencySurrogate(dm.n_inputs, 4, hidden=32, layers=2, lr=1e-2, log_features=dm.log_features)
-    trainer = lightning.Trainer(max_epochs=epochs, accelerator="cpu", deterministic=True, logger=False,
-                                enable_checkpointing=False, enable_progress_bar=False, enable_model_summary=False)
+    trainer = lightning.Trainer(
+        max_epochs=epochs,
+        accelerator="cpu",
+        deterministic=True,
+        logger=False,
+        enable_checkpointing=False,
+        enable_progress_bar=False,
+        enable_model_summary=False,
+    )
     trainer.fit(model, dm)
     return trainer, model, dm
 
@@ -101,14 +108,19 @@ def test_predict_takes_dicts_and_tensors_and_keeps_shapes(dataset, tmp_path):
     s = Surrogate.load(tmp_path / "m.ckpt")
     one = s.predict({"rim_radius_outer": 1.8}, rpm=1500.0).frequencies_hz
     assert one.shape == (4,)
-    grid = s.predict({"rim_radius_outer": torch.tensor([1.65, 1.7, 1.8])}, rpm=torch.tensor([0.0, 1000.0])).frequencies_hz
+    grid = s.predict(
+        {"rim_radius_outer": torch.tensor([1.65, 1.7, 1.8])}, rpm=torch.tensor([0.0, 1000.0])
+    ).frequencies_hz
     assert grid.shape == (3, 2, 4)
     designs = torch.tensor([[1.7, 2e9], [1.8, 3e9]])
     assert s.predict(designs, rpm=torch.tensor([0.0, 500.0, 900.0])).frequencies_hz.shape == (2, 3, 4)
-    full = torch.tensor([[1.7, 2e9, 100.0]], dtype=torch.float64)   # the same numbers as the dict's
-    assert torch.equal(s.predict(full).frequencies_hz, s.predict({"rim_radius_outer": 1.7, "bearing_k": 2e9}, rpm=[100.0]).frequencies_hz)
+    full = torch.tensor([[1.7, 2e9, 100.0]], dtype=torch.float64)  # the same numbers as the dict's
+    assert torch.equal(
+        s.predict(full).frequencies_hz,
+        s.predict({"rim_radius_outer": 1.7, "bearing_k": 2e9}, rpm=[100.0]).frequencies_hz,
+    )
     f = grid[0, 0]
-    assert torch.all(f[1:] >= f[:-1])                         # ascending
+    assert torch.all(f[1:] >= f[:-1])  # ascending
 
 
 def test_queries_outside_the_training_ranges_are_refused_or_flagged(dataset, tmp_path):
@@ -129,10 +141,27 @@ def test_train_py_runs_through_lightning_cli_deterministically(dataset, tmp_path
     import train
 
     def run(out):
-        args = ["fit", "--config", str(ROOT / "data" / "surrogate.yaml"), "--data.data_dir", str(dataset),
-                "--data.n_modes", "4", "--model.hidden", "16", "--model.layers", "2", "--trainer.max_epochs", "3",
-                "--trainer.enable_progress_bar", "false", "--trainer.logger.init_args.save_dir", str(out),
-                "--checkpoint.dirpath", str(out)]
+        args = [
+            "fit",
+            "--config",
+            str(ROOT / "data" / "surrogate.yaml"),
+            "--data.data_dir",
+            str(dataset),
+            "--data.n_modes",
+            "4",
+            "--model.hidden",
+            "16",
+            "--model.layers",
+            "2",
+            "--trainer.max_epochs",
+            "3",
+            "--trainer.enable_progress_bar",
+            "false",
+            "--trainer.logger.init_args.save_dir",
+            str(out),
+            "--checkpoint.dirpath",
+            str(out),
+        ]
         train.main(args)
         return torch.load(out / "best.ckpt", weights_only=False)["state_dict"]
 

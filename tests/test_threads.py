@@ -6,6 +6,7 @@ LU (torch.linalg.solve / inv on a batch of large matrices) can hang on the CPU
 and the reduced solve factorises by Cholesky.  Each check runs in a fresh interpreter with a
 timeout, so that a regression fails instead of hanging the suite.
 """
+
 import subprocess
 import sys
 import textwrap
@@ -13,11 +14,11 @@ import textwrap
 import pytest
 import threadpoolctl
 import torch
-
-import torchrotor as tr
 from conftest import PAPER_ROTOR
 
-TIMEOUT_S = 120   # each script takes about 5 s here
+import torchrotor as tr
+
+TIMEOUT_S = 120  # each script takes about 5 s here
 
 
 def _run(script: str):

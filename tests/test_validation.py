@@ -6,9 +6,10 @@ zero/negative values in every size family, missing and unknown keys in every tab
 sizes, NaN speeds, files that are not TOML, and values whose derived properties overflow.
 Each message must start with the file, the field, its value and then the rule.
 """
-import importlib
+
 import copy
 import datetime
+import importlib
 import math
 
 import pytest
@@ -29,8 +30,14 @@ BASE = {
     "basis": {"bending": 8, "shear": 2, "disk": 1, "family": "paper"},
     "sections": [
         {"start": 0.0, "end": 1.0, "outer_radius": 0.05},
-        {"start": 1.0, "end": 2.0, "outer_radius": 0.1, "inner_radius": 0.02, "shear_coefficient": 0.8,
-         "material": dict(ALLOY)},
+        {
+            "start": 1.0,
+            "end": 2.0,
+            "outer_radius": 0.1,
+            "inner_radius": 0.02,
+            "shear_coefficient": 0.8,
+            "material": dict(ALLOY),
+        },
         {"start": 2.0, "end": 3.0, "outer_radius": 0.05},
     ],
     "disks": [{"position": 1.5, "hub_radius": 0.1, "rim_radius": 0.4, "thickness": 0.05, "material": dict(ALLOY)}],
@@ -42,13 +49,29 @@ BASE = {
 
 # every numeric field, as a path into BASE
 NUMERIC_FIELDS = [
-    "material.density", "material.youngs_modulus", "material.poisson_ratio",
-    "sections[1].start", "sections[1].end", "sections[1].outer_radius", "sections[1].inner_radius",
+    "material.density",
+    "material.youngs_modulus",
+    "material.poisson_ratio",
+    "sections[1].start",
+    "sections[1].end",
+    "sections[1].outer_radius",
+    "sections[1].inner_radius",
     "sections[1].shear_coefficient",
-    "sections[1].material.density", "sections[1].material.youngs_modulus", "sections[1].material.poisson_ratio",
-    "disks[0].position", "disks[0].hub_radius", "disks[0].rim_radius", "disks[0].thickness",
-    "disks[0].material.density", "disks[0].material.youngs_modulus", "disks[0].material.poisson_ratio",
-    "bearings[0].position", "bearings[0].k", "bearings[0].k_cross", "bearings[0].c", "bearings[0].c_cross",
+    "sections[1].material.density",
+    "sections[1].material.youngs_modulus",
+    "sections[1].material.poisson_ratio",
+    "disks[0].position",
+    "disks[0].hub_radius",
+    "disks[0].rim_radius",
+    "disks[0].thickness",
+    "disks[0].material.density",
+    "disks[0].material.youngs_modulus",
+    "disks[0].material.poisson_ratio",
+    "bearings[0].position",
+    "bearings[0].k",
+    "bearings[0].k_cross",
+    "bearings[0].c",
+    "bearings[0].c_cross",
 ]
 
 
@@ -88,7 +111,7 @@ def load_error(tmp_path, data=None, text=None, raw=None):
         Rotor.from_toml(path)
     err = info.value
     assert err.source == str(path)
-    return err, str(err)[len(str(path)) + 2:]
+    return err, str(err)[len(str(path)) + 2 :]
 
 
 def check(err, message, field, value, rule):
@@ -96,7 +119,7 @@ def check(err, message, field, value, rule):
     assert err.field == field, message
     lead = f"{field} = {value!r}: " if value is not NO_VALUE else f"{field}: "
     assert message.startswith(lead), message
-    assert rule in message[len(lead):], message
+    assert rule in message[len(lead) :], message
 
 
 def test_base_is_valid(tmp_path):
@@ -123,8 +146,10 @@ def test_integer_too_large_for_a_float(tmp_path):
     err, message = load_error(tmp_path, text=text)
     assert err.field == "bearings[0].k" and err.value == 10**400
     # the 401 digits are cut in the middle
-    assert message == f"bearings[0].k = {'1' + '0' * 49}...{'0' * 25} (401 characters): " \
-                      "must be finite (too large for a float64)", message
+    assert (
+        message == f"bearings[0].k = {'1' + '0' * 49}...{'0' * 25} (401 characters): "
+        "must be finite (too large for a float64)"
+    ), message
 
 
 # --- wrong types in every table ---------------------------------------------------------------------
@@ -255,20 +280,23 @@ def test_section_shorter_than_the_axial_tolerance(tmp_path):
 # --- odd but legal values are accepted ---------------------------------------------------------------
 
 
-@pytest.mark.parametrize("field, value", [
-    ("bearings[0].k", 0.0),              # a bearing that only damps
-    ("bearings[0].c", 0.0),
-    ("bearings[0].k_cross", -5e7),       # cross-coupling has either sign
-    ("bearings[0].c_cross", -100.0),
-    ("bearings[0].position", 0.0),       # at the shaft ends
-    ("bearings[1].position", 3.0),
-    ("disks[0].position", 1.0),          # at a section step (the larger radius, 0.1, counts for the hub)
-    ("sections[1].inner_radius", 0.0999),
-    ("material.poisson_ratio", -0.99),
-    ("sections[1].shear_coefficient", 1.5),
-    ("basis.shear", 0),
-    ("basis.disk", 0),
-])
+@pytest.mark.parametrize(
+    "field, value",
+    [
+        ("bearings[0].k", 0.0),  # a bearing that only damps
+        ("bearings[0].c", 0.0),
+        ("bearings[0].k_cross", -5e7),  # cross-coupling has either sign
+        ("bearings[0].c_cross", -100.0),
+        ("bearings[0].position", 0.0),  # at the shaft ends
+        ("bearings[1].position", 3.0),
+        ("disks[0].position", 1.0),  # at a section step (the larger radius, 0.1, counts for the hub)
+        ("sections[1].inner_radius", 0.0999),
+        ("material.poisson_ratio", -0.99),
+        ("sections[1].shear_coefficient", 1.5),
+        ("basis.shear", 0),
+        ("basis.disk", 0),
+    ],
+)
 def test_legal_edge_values_load(tmp_path, field, value):
     path = tmp_path / "rotor.toml"
     path.write_text(tomli_w.dumps(mutated(field, value)))
@@ -278,7 +306,7 @@ def test_legal_edge_values_load(tmp_path, field, value):
 def test_touching_disks_are_legal_overlapping_ones_are_not(tmp_path):
     touching = {"position": 1.55, "hub_radius": 0.1, "rim_radius": 0.3, "thickness": 0.05}
     data = copy.deepcopy(BASE)
-    data["disks"].append(touching)           # |1.55 - 1.5| = (0.05 + 0.05) / 2
+    data["disks"].append(touching)  # |1.55 - 1.5| = (0.05 + 0.05) / 2
     assert len(Rotor.from_dict(data).disks) == 2
     data["disks"][1]["position"] = 1.549
     err, message = load_error(tmp_path, data)
@@ -288,9 +316,17 @@ def test_touching_disks_are_legal_overlapping_ones_are_not(tmp_path):
 # --- missing keys in every table ---------------------------------------------------------------------
 
 MISSING = [
-    "material", "material.density", "material.youngs_modulus", "material.poisson_ratio",
-    "sections[0].start", "sections[0].end", "sections[1].material.poisson_ratio",
-    "disks[0].position", "disks[0].hub_radius", "disks[0].rim_radius", "disks[0].material.density",
+    "material",
+    "material.density",
+    "material.youngs_modulus",
+    "material.poisson_ratio",
+    "sections[0].start",
+    "sections[0].end",
+    "sections[1].material.poisson_ratio",
+    "disks[0].position",
+    "disks[0].hub_radius",
+    "disks[0].rim_radius",
+    "disks[0].material.density",
     "bearings[0].position",
 ]
 
@@ -338,20 +374,25 @@ def test_unknown_key(tmp_path, field, suggestion):
 
 def test_unknown_key_without_a_close_match_lists_the_keys(tmp_path):
     err, message = load_error(tmp_path, mutated("bearings[0].colour", "red"))
-    check(err, message, "bearings[0].colour", NO_VALUE,
-          "unknown key (expected one of: position, k, k_cross, c, c_cross)")
+    check(
+        err, message, "bearings[0].colour", NO_VALUE, "unknown key (expected one of: position, k, k_cross, c, c_cross)"
+    )
 
 
 # --- files that are not (valid, UTF-8) TOML, and empty shafts ---------------------------------------
 
 
-@pytest.mark.parametrize("content", [
-    b"[material\ndensity = 7800.0\n",                      # syntax
-    b"name = 'a'\nname = 'b'\n",                           # duplicate key
-    b'{"material": {"density": 7800.0}}',                  # JSON
-    b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR",                # binary, not UTF-8
-    "name = 'caf\u00e9'".encode("latin-1"),               # not UTF-8
-], ids=["syntax", "duplicate_key", "json", "binary", "latin1"])
+@pytest.mark.parametrize(
+    "content",
+    [
+        b"[material\ndensity = 7800.0\n",  # syntax
+        b"name = 'a'\nname = 'b'\n",  # duplicate key
+        b'{"material": {"density": 7800.0}}',  # JSON
+        b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR",  # binary, not UTF-8
+        "name = 'caf\u00e9'".encode("latin-1"),  # not UTF-8
+    ],
+    ids=["syntax", "duplicate_key", "json", "binary", "latin1"],
+)
 def test_not_toml(tmp_path, content):
     err, message = load_error(tmp_path, raw=content)
     assert err.field == "" and message.startswith("not valid TOML ("), message
@@ -423,12 +464,16 @@ def small_rotor():
     return Rotor.from_dict(BASE)
 
 
-@pytest.mark.parametrize("kw", [
-    {"rpm": [0.0, math.nan]},
-    {"rpm": [math.inf]},
-    {"omega": [-math.inf, 10.0]},
-    {"omega": torch.tensor([[0.0, math.nan]])},          # (B, S)
-], ids=["rpm_nan", "rpm_inf", "omega_-inf", "omega_BS_nan"])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"rpm": [0.0, math.nan]},
+        {"rpm": [math.inf]},
+        {"omega": [-math.inf, 10.0]},
+        {"omega": torch.tensor([[0.0, math.nan]])},  # (B, S)
+    ],
+    ids=["rpm_nan", "rpm_inf", "omega_-inf", "omega_BS_nan"],
+)
 def test_non_finite_speeds_are_refused(small_rotor, kw):
     with pytest.raises(ValueError, match=r"^speeds must be finite, got \[.*(nan|inf)"):
         tr.solve(small_rotor, **kw)
@@ -436,15 +481,16 @@ def test_non_finite_speeds_are_refused(small_rotor, kw):
 
 def test_cli_refuses_a_nan_speed(tmp_path, capsys):
     from torchrotor.cli import main
+
     path = tmp_path / "rotor.toml"
     path.write_text(tomli_w.dumps(BASE))
-    with pytest.raises(SystemExit) as e:       # refused by argparse, before the file is read
+    with pytest.raises(SystemExit) as e:  # refused by argparse, before the file is read
         main(["modes", str(path), "--rpm", "nan"])
     assert e.value.code == 2 and "'nan': expected a spin speed in rpm, finite and >= 0" in capsys.readouterr().err
 
 
 def test_speeds_are_checked_before_any_work(small_rotor, monkeypatch):
-    solve_module = importlib.import_module("torchrotor.solve")   # (torchrotor.solve is also the function)
+    solve_module = importlib.import_module("torchrotor.solve")  # (torchrotor.solve is also the function)
 
     def no_assembly(*args, **kwargs):
         raise AssertionError("assembled before the speeds were checked")
@@ -454,12 +500,16 @@ def test_speeds_are_checked_before_any_work(small_rotor, monkeypatch):
         tr.solve(small_rotor, rpm=[math.nan])
     with pytest.raises(ValueError, match=r"speeds must not be negative, got \[-314\.1"):
         tr.solve(small_rotor, rpm=[0.0, -3000.0])
-    with pytest.raises(ValueError, match=r"speed 1e\+30 rpm: .* would strain by rho \(Omega r\)\^2 / E = .* outside the small-strain model"):
+    with pytest.raises(
+        ValueError,
+        match=r"speed 1e\+30 rpm: .* would strain by rho \(Omega r\)\^2 / E = .* outside the small-strain model",
+    ):
         tr.solve(small_rotor, rpm=[0.0, 1e30])
 
 
 @pytest.mark.parametrize("field, value", [("bending", 401), ("shear", 401), ("disk", 41), ("elements_per_span", 65)])
 def test_basis_sizes_have_an_upper_bound(field, value):
     from torchrotor import Basis, RotorValidationError
+
     with pytest.raises(RotorValidationError, match=rf"{field} = {value}: must be at most"):
         Basis(**{field: value})

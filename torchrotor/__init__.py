@@ -1,16 +1,30 @@
 """torchrotor: coupled shaft/disk natural frequencies of spinning rotors, batched in PyTorch.
 
-    import torchrotor as tr
-    rotor = tr.Rotor.from_toml("data/turbine_generator.toml")
-    modes = tr.solve(rotor, rpm=[0, 1500, 3000])
-    modes.lowest(10, "forward").shaft_view_hz      # (1, 3, 10) Hz
+import torchrotor as tr
+rotor = tr.Rotor.from_toml("data/turbine_generator.toml")
+modes = tr.solve(rotor, rpm=[0, 1500, 3000])
+modes.lowest(10, "forward").shaft_view_hz      # (1, 3, 10) Hz
 """
+
 from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
 from .modes import Modes
 from .rotor import PAPER_BASIS, Basis, Bearing, Disk, Material, Rotor, RotorValidationError, Section
 from .solve import solve
 
-__all__ = ["Rotor", "PAPER_BASIS", "Material", "Section", "Disk", "Bearing", "Basis", "RotorValidationError",
-           "RotorBatch", "SystemMatrices", "assemble", "solve", "Modes"]
+__all__ = [
+    "Rotor",
+    "PAPER_BASIS",
+    "Material",
+    "Section",
+    "Disk",
+    "Bearing",
+    "Basis",
+    "RotorValidationError",
+    "RotorBatch",
+    "SystemMatrices",
+    "assemble",
+    "solve",
+    "Modes",
+]
 __version__ = "0.1.0"

@@ -10,6 +10,7 @@ allow `BOUNDARY_TOLERANCE` of the range's length (or float32's rounding of the b
 whichever is larger) beyond each end and move such values onto the end; anything further out
 is still refused.
 """
+
 from __future__ import annotations
 
 import numbers
@@ -21,7 +22,7 @@ import torch
 #: slack beyond each end of a range, relative to the range's length (float32 keeps ~6e-8)
 BOUNDARY_TOLERANCE = 1e-6
 #: float32's rounding of a bound b is at most |b| 2^-24; twice that covers two rounded bounds
-FLOAT32_ROUNDING = 2.0 ** -23
+FLOAT32_ROUNDING = 2.0**-23
 
 
 def is_number(value: Any) -> bool:
@@ -46,8 +47,9 @@ def is_integer(value: Any) -> bool:
     if isinstance(value, numbers.Integral):
         return True
     if isinstance(value, torch.Tensor):
-        return (value.dim() == 0 and not value.is_floating_point() and not value.is_complex()
-                and value.dtype != torch.bool)
+        return (
+            value.dim() == 0 and not value.is_floating_point() and not value.is_complex() and value.dtype != torch.bool
+        )
     if isinstance(value, np.ndarray):
         return value.ndim == 0 and value.dtype.kind in "iu"
     return False

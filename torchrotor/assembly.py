@@ -15,6 +15,7 @@ Coordinates Z = [Z_S1 (NS1) | Z_S2 (NS2) | Z_D1 (ND) | ... | Z_DM (ND)], Z = Q_V
 The matrices that do not depend on the speed are built once per geometry; `at(omega)` only
 recombines them.  docs/theory.md derives every block from the energies.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -75,7 +76,7 @@ def _blockdiag(blocks: torch.Tensor) -> torch.Tensor:
     B, M, n, _ = blocks.shape
     out = blocks.new_zeros(B, M * n, M * n)
     for i in range(M):
-        out[:, i * n:(i + 1) * n, i * n:(i + 1) * n] = blocks[:, i]
+        out[:, i * n : (i + 1) * n, i * n : (i + 1) * n] = blocks[:, i]
     return out
 
 
@@ -84,12 +85,12 @@ class SystemMatrices:
     """Eq. (17) for a batch of rotors, split by the power of Omega (B, N, N)."""
 
     layout: DofLayout
-    mass: torch.Tensor            # real symmetric
-    damping: torch.Tensor         # C0, complex
-    gyroscopic: torch.Tensor      # C1, complex
-    stiffness: torch.Tensor       # K0, complex
-    stiffness_1: torch.Tensor     # K1, complex
-    stiffness_2: torch.Tensor     # K2, complex
+    mass: torch.Tensor  # real symmetric
+    damping: torch.Tensor  # C0, complex
+    gyroscopic: torch.Tensor  # C1, complex
+    stiffness: torch.Tensor  # K0, complex
+    stiffness_1: torch.Tensor  # K1, complex
+    stiffness_2: torch.Tensor  # K2, complex
     shaft: ShaftMatrices
     disks: DiskMatrices
     bearings: BearingMatrices
@@ -133,7 +134,7 @@ class SystemMatrices:
         Mt, Rd, Rp, Ks, G = self._shaft_blocks()
         br = self.bearings
         dk = self.disks
-        om = _speeds(omega, len(self.batch), Mt.device)[..., None, None]    # (B, S, 1, 1)
+        om = _speeds(omega, len(self.batch), Mt.device)[..., None, None]  # (B, S, 1, 1)
         ns, nd = L.n_shaft, L.n_disks * L.n_disk_modes
         n2 = 2 * ns + 2 * nd
         B, S = om.shape[:2]

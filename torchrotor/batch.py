@@ -1,8 +1,9 @@
 """RotorBatch: many rotors of one layout as float64 tensors with a leading batch dimension."""
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import torch
 
@@ -29,8 +30,11 @@ class RotorBatch:
         layout = self.rotors[0].layout()
         for i, r in enumerate(self.rotors[1:], start=1):
             if r.layout() != layout:
-                raise RotorValidationError(f"rotors[{i}]", r.name or "<rotor>",
-                                           "has a different layout (counts, basis, options) from rotors[0]")
+                raise RotorValidationError(
+                    f"rotors[{i}]",
+                    r.name or "<rotor>",
+                    "has a different layout (counts, basis, options) from rotors[0]",
+                )
         dev = self.device = torch.device(self.device)
         R = self.rotors
         self.length = _t([r.length for r in R], dev)
@@ -46,7 +50,8 @@ class RotorBatch:
         dm = [[r.disk_material(i) for i in range(nd)] for r in R]
         shape = (len(R), nd)
         self.disk_position, self.disk_hub, self.disk_rim, self.disk_thickness = (
-            _t(disk, dev).unbind(-1) if nd else [torch.zeros(shape, dtype=torch.float64, device=dev)] * 4)
+            _t(disk, dev).unbind(-1) if nd else [torch.zeros(shape, dtype=torch.float64, device=dev)] * 4
+        )
         self.disk_density = _t([[m.density for m in ms] for ms in dm], dev).reshape(shape)
         self.disk_youngs = _t([[m.youngs_modulus for m in ms] for ms in dm], dev).reshape(shape)
         self.disk_poisson = _t([[m.poisson_ratio for m in ms] for ms in dm], dev).reshape(shape)
@@ -57,7 +62,7 @@ class RotorBatch:
         self.bearing_position, self.bearing_k, self.bearing_k_cross, self.bearing_c, self.bearing_c_cross = cols
 
     @classmethod
-    def stack(cls, rotors: Sequence[Rotor] | Rotor, device="cpu") -> "RotorBatch":
+    def stack(cls, rotors: Sequence[Rotor] | Rotor, device="cpu") -> RotorBatch:
         """One rotor or several of one layout (same counts of sections, disks, bearings and the
         same basis) as batched tensors on `device`."""
         if isinstance(rotors, Rotor):

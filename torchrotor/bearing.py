@@ -5,6 +5,7 @@ frame as F = -(k - j k_x) U - (c - j c_x) U_dot (U = V + j W, eq. 9).  In the ro
 (U = u e^{j Omega t}) this is f = -(c - j c_x) u_dot - [(k + Omega c_x) - j (k_x - Omega c)] u,
 i.e. e_1 - j e_2 and e_3 - j e_4 of Appendix C.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -18,19 +19,23 @@ from .batch import RotorBatch
 class BearingMatrices:
     """Sum over bearings of coefficient * Phi_b^T Phi_b, Phi_b = [Phi1 Phi2] at x_b: (B, NS, NS)."""
 
-    stiffness: torch.Tensor        # k
+    stiffness: torch.Tensor  # k
     cross_stiffness: torch.Tensor  # k_cross
-    damping: torch.Tensor          # c
-    cross_damping: torch.Tensor    # c_cross
+    damping: torch.Tensor  # c
+    cross_damping: torch.Tensor  # c_cross
 
 
 def bearing_matrices(batch: RotorBatch, basis) -> BearingMatrices:
     """The bearings' stiffness and damping on the shaft coordinates (docs/theory.md, bearings)."""
     x = batch.bearing_position
-    phi = torch.cat([basis.bending(x, 0), basis.shear(x, 0)], dim=1)   # (B, NS, n_bearings)
+    phi = torch.cat([basis.bending(x, 0), basis.shear(x, 0)], dim=1)  # (B, NS, n_bearings)
 
     def weighted(coef: torch.Tensor) -> torch.Tensor:
         return torch.einsum("bk,bik,bjk->bij", coef, phi, phi)
 
-    return BearingMatrices(weighted(batch.bearing_k), weighted(batch.bearing_k_cross),
-                           weighted(batch.bearing_c), weighted(batch.bearing_c_cross))
+    return BearingMatrices(
+        weighted(batch.bearing_k),
+        weighted(batch.bearing_k_cross),
+        weighted(batch.bearing_c),
+        weighted(batch.bearing_c_cross),
+    )

@@ -10,12 +10,13 @@ moments on the shaft, m_i = g_i . Z_Di (g = pi rho h int Phi_D r^2 dr):
   disk-dominating    the disks hold >= 90 %, or their moments cancel: |sum m_i| / sum |m_i| <= 0.3
   shaft-disk coupled otherwise (the disks deform and load the shaft)
 """
+
 from __future__ import annotations
 
 import csv
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable, Sequence
 
 import numpy as np
 import torch
@@ -31,9 +32,9 @@ from .solve import solve
 
 SHAFT, COUPLED, DISK = 0, 1, 2
 MODE_TYPES = {SHAFT: "shaft-dominating", COUPLED: "shaft-disk coupled", DISK: "disk-dominating"}
-DISK_SHARE_SHAFT = 0.2     # below: shaft-dominating
-DISK_SHARE_DISK = 0.9      # at or above: disk-dominating
-MOMENT_CANCEL = 0.3        # |sum m_i| / sum |m_i| at or below: the moments cancel
+DISK_SHARE_SHAFT = 0.2  # below: shaft-dominating
+DISK_SHARE_DISK = 0.9  # at or above: disk-dominating
+MOMENT_CANCEL = 0.3  # |sum m_i| / sum |m_i| at or below: the moments cancel
 
 
 def mode_types(modes: Modes, energy: torch.Tensor | None = None) -> torch.Tensor:
@@ -46,10 +47,11 @@ def mode_types(modes: Modes, energy: torch.Tensor | None = None) -> torch.Tensor
     codes = torch.full(disk_share.shape, SHAFT, dtype=torch.int8, device=disk_share.device)
     if L.n_disks == 0 or L.n_disk_modes == 0:
         return codes
-    g = modes.system.disks.moment                                           # (B, M, ND)
+    g = modes.system.disks.moment  # (B, M, ND)
     Z = modes.vectors
-    moments = torch.stack([torch.einsum("bk,bskm->bsm", g[:, i].to(Z.dtype), Z[..., L.disk(i), :])
-                           for i in range(L.n_disks)], dim=-1)               # (B, S, m, M)
+    moments = torch.stack(
+        [torch.einsum("bk,bskm->bsm", g[:, i].to(Z.dtype), Z[..., L.disk(i), :]) for i in range(L.n_disks)], dim=-1
+    )  # (B, S, m, M)
     net = moments.sum(-1).abs() / moments.abs().sum(-1).clamp_min(1e-300)
     disk = (disk_share >= DISK_SHARE_DISK) | ((disk_share >= DISK_SHARE_SHAFT) & (net <= MOMENT_CANCEL))
     codes[disk_share >= DISK_SHARE_SHAFT] = COUPLED
@@ -115,14 +117,16 @@ class Margin:
     """API 684 separation margin of one critical speed from an operating range."""
 
     critical: CriticalSpeed
-    margin_percent: float       # distance to the operating range, % of the nearer limit (0 inside)
-    required_percent: float     # API 684 separation margin for this AF (0 if AF < 2.5)
+    margin_percent: float  # distance to the operating range, % of the nearer limit (0 inside)
+    required_percent: float  # API 684 separation margin for this AF (0 if AF < 2.5)
     inside_range: bool
 
     @property
     def ok(self) -> bool:
         """Acceptable: critically damped (AF < 2.5), or outside the range by the required margin."""
-        return self.critical.amplification_factor < 2.5 or (not self.inside_range and self.margin_percent >= self.required_percent)
+        return self.critical.amplification_factor < 2.5 or (
+            not self.inside_range and self.margin_percent >= self.required_percent
+        )
 
 
 @dataclass
@@ -140,8 +144,8 @@ class Campbell:
     labels: list[str]
     system: SystemMatrices = field(repr=False)
     modes: Modes = field(repr=False)
-    perm: np.ndarray = field(repr=False)      # (S, K): branch k is mode perm[s, k] of `modes`
-    _refined: dict = field(default_factory=dict, repr=False, compare=False)   # (k, s, order) -> rpm
+    perm: np.ndarray = field(repr=False)  # (S, K): branch k is mode perm[s, k] of `modes`
+    _refined: dict = field(default_factory=dict, repr=False, compare=False)  # (k, s, order) -> rpm
 
     # -- views ------------------------------------------------------------------------------
     @property
@@ -172,8 +176,9 @@ class Campbell:
         return (np.abs(self.shaft_view_hz) <= real(window_hz, "window_hz")).any(axis=0)
 
     # -- critical speeds and margins ----------------------------------------------------------
-    def critical_speeds(self, orders: Iterable[float] = (1.0,), window_hz: float | None = None,
-                        refine: bool = True) -> list[CriticalSpeed]:
+    def critical_speeds(
+        self, orders: Iterable[float] = (1.0,), window_hz: float | None = None, refine: bool = True
+    ) -> list[CriticalSpeed]:
         """Crossings of each branch's |shaft-view frequency| with the lines f = n rpm / 60.
 
         Bracketed on the sweep, then refined by re-solving the rotor (Brent) unless refine=False.
@@ -188,13 +193,24 @@ class Campbell:
                     continue
                 g = f - line
                 for s in np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)[0]:
-                    rpm = self._refine(k, s, n) if refine else float(
-                        self.rpm[s] - g[s] * (self.rpm[s + 1] - self.rpm[s]) / (g[s + 1] - g[s]))
+                    rpm = (
+                        self._refine(k, s, n)
+                        if refine
+                        else float(self.rpm[s] - g[s] * (self.rpm[s + 1] - self.rpm[s]) / (g[s + 1] - g[s]))
+                    )
                     t = (rpm - self.rpm[s]) / (self.rpm[s + 1] - self.rpm[s])
                     lerp = lambda a: float((1 - t) * a[s, k] + t * a[s + 1, k])  # noqa: E731
-                    out.append(CriticalSpeed(rpm, float(n), label, "forward" if self.whirl[s, k] > 0 else "backward",
-                                             MODE_TYPES[int(self.mode_type[s, k])], n * rpm / 60.0,
-                                             lerp(self.damping_ratio)))
+                    out.append(
+                        CriticalSpeed(
+                            rpm,
+                            float(n),
+                            label,
+                            "forward" if self.whirl[s, k] > 0 else "backward",
+                            MODE_TYPES[int(self.mode_type[s, k])],
+                            n * rpm / 60.0,
+                            lerp(self.damping_ratio),
+                        )
+                    )
         return sorted(out, key=lambda c: (c.rpm, c.order))
 
     def _refine(self, k: int, s: int, order: float) -> float:
@@ -208,13 +224,15 @@ class Campbell:
     def _brent(self, k: int, s: int, order: float) -> float:
         X, M = self.modes.mass_coordinates(0)
         ref = X[s, :, self.perm[s, k]]
-        red = self.modes.reduction           # re-solved as the sweep was (the same reduction, cached)
+        red = self.modes.reduction  # re-solved as the sweep was (the same reduction, cached)
         solved_as = {"cutoff_hz": None} if red is None else {"cutoff_hz": red.cutoff_hz, "margin": red.margin}
 
         lo, hi = float(self.rpm[s]), float(self.rpm[s + 1])
         # the bracket's ends are sweep points: their tracked values, not two more solves
-        known = {lo: abs(self.shaft_view_hz[s, k]) - order * lo / 60.0,
-                 hi: abs(self.shaft_view_hz[s + 1, k]) - order * hi / 60.0}
+        known = {
+            lo: abs(self.shaft_view_hz[s, k]) - order * lo / 60.0,
+            hi: abs(self.shaft_view_hz[s + 1, k]) - order * hi / 60.0,
+        }
 
         def branch_hz(rpm: float) -> float:
             if rpm in known:
@@ -223,17 +241,20 @@ class Campbell:
             f0 = m.shaft_view_hz[0, 0].cpu().numpy()
             t = (rpm - self.rpm[s]) / (self.rpm[s + 1] - self.rpm[s])
             pred = (1 - t) * self.shaft_view_hz[s, k] + t * self.shaft_view_hz[s + 1, k]
-            score = (1 - mac(ref[:, None], m.mass_coordinates(0)[0][0], M)[0].cpu().numpy()) + 2 * np.abs(f0 - pred) / (abs(pred) + 1)
+            score = (1 - mac(ref[:, None], m.mass_coordinates(0)[0][0], M)[0].cpu().numpy()) + 2 * np.abs(f0 - pred) / (
+                abs(pred) + 1
+            )
             return abs(f0[int(score.argmin())]) - order * rpm / 60.0
 
         try:
             return float(brentq(branch_hz, lo, hi, xtol=1e-6, rtol=1e-10))
-        except ValueError:      # the re-solved branch did not bracket: keep the linear estimate
+        except ValueError:  # the re-solved branch did not bracket: keep the linear estimate
             g0, g1 = branch_hz(lo), branch_hz(hi)
             return lo - g0 * (hi - lo) / (g1 - g0)
 
-    def separation_margins(self, operating_rpm: tuple[float, float], orders: Iterable[float] = (1.0,),
-                           window_hz: float | None = None) -> list[Margin]:
+    def separation_margins(
+        self, operating_rpm: tuple[float, float], orders: Iterable[float] = (1.0,), window_hz: float | None = None
+    ) -> list[Margin]:
         """API 684 separation margins of every critical speed against an operating range.
 
         Below the range the margin is (N_min - N_c)/N_min, above it (N_c - N_max)/N_max (%).
@@ -267,12 +288,22 @@ class Campbell:
         out = []
         for k, label in enumerate(self.labels):
             for s, rpm in enumerate(self.rpm):
-                out.append({"branch": label, "rpm": float(rpm), "shaft_view_hz": float(self.shaft_view_hz[s, k]),
-                            "rotating_hz": float(self.rotating_hz[s, k]), "disk_view_plus_hz": float(dv[s, k, 0]),
-                            "disk_view_minus_hz": float(dv[s, k, 1]),
-                            "whirl": "forward" if self.whirl[s, k] > 0 else ("backward" if self.whirl[s, k] < 0 else "none"),
-                            "damping_ratio": float(self.damping_ratio[s, k]),
-                            "mode_type": MODE_TYPES[int(self.mode_type[s, k])], "unstable": bool(self.unstable[s, k])})
+                out.append(
+                    {
+                        "branch": label,
+                        "rpm": float(rpm),
+                        "shaft_view_hz": float(self.shaft_view_hz[s, k]),
+                        "rotating_hz": float(self.rotating_hz[s, k]),
+                        "disk_view_plus_hz": float(dv[s, k, 0]),
+                        "disk_view_minus_hz": float(dv[s, k, 1]),
+                        "whirl": "forward"
+                        if self.whirl[s, k] > 0
+                        else ("backward" if self.whirl[s, k] < 0 else "none"),
+                        "damping_ratio": float(self.damping_ratio[s, k]),
+                        "mode_type": MODE_TYPES[int(self.mode_type[s, k])],
+                        "unstable": bool(self.unstable[s, k]),
+                    }
+                )
         return out
 
     def to_csv(self, path) -> Path:
@@ -289,10 +320,13 @@ class Campbell:
         """The Campbell diagram: view 'shaft' (Fig. 6, forward above zero) or 'disk' (Fig. 7),
         with the excitation lines `orders`, within +-window_hz; saved to `path` if given."""
         from .plot import plot_campbell
+
         return plot_campbell(self, view=view, orders=orders, window_hz=window_hz, path=path, ax=ax)
 
 
-def campbell(rotor: Rotor, rpm, cutoff_hz: float | str | None = "auto", chunk: int = 8, progress: bool = False) -> Campbell:
+def campbell(
+    rotor: Rotor, rpm, cutoff_hz: float | str | None = "auto", chunk: int = 8, progress: bool = False
+) -> Campbell:
     """Sweep `rotor` over `rpm` (rev/min), track the branches and classify the modes.
 
     The speed-independent matrices are built once; speeds are solved in chunks (progress=True: a bar on a terminal,
@@ -300,19 +334,22 @@ def campbell(rotor: Rotor, rpm, cutoff_hz: float | str | None = "auto", chunk: i
     """
     rpm = as_float64_numpy(rpm)
     chunk = integer(chunk, "chunk", 1)
-    cutoff_hz = cutoff_hz if cutoff_hz is None or isinstance(cutoff_hz, str) and cutoff_hz in ("auto", "ceiling") \
+    cutoff_hz = (
+        cutoff_hz
+        if cutoff_hz is None or isinstance(cutoff_hz, str) and cutoff_hz in ("auto", "ceiling")
         else real(cutoff_hz, "cutoff_hz")
+    )
     if rpm.ndim != 1 or rpm.size < 2 or not np.all(np.isfinite(rpm)) or np.any(np.diff(rpm) <= 0):
         raise ValueError(f"rpm = {rpm.tolist()[:6]}...: need at least two finite, increasing speeds")
     system = assemble(RotorBatch.stack(rotor))
     parts = []
-    chunks = [rpm[i:i + chunk] for i in range(0, rpm.size, chunk)]
+    chunks = [rpm[i : i + chunk] for i in range(0, rpm.size, chunk)]
     with Progress(rpm.size, "campbell", "speed", enabled=progress) as bar:
         for c in chunks:
             parts.append(solve(system, rpm=torch.as_tensor(c), cutoff_hz=cutoff_hz))
             bar.update(c.size)
     lam, om = torch.cat([p.eigenvalues for p in parts], 1), torch.cat([p.omega for p in parts], 1)
-    if parts[0].reduction is not None:      # the same reduction for every chunk: kept unexpanded
+    if parts[0].reduction is not None:  # the same reduction for every chunk: kept unexpanded
         q = torch.cat([p._coordinates for p in parts], 1)
         modes = Modes(lam, None, om, system, reduction=parts[0].reduction, _coordinates=q)
     else:
@@ -327,6 +364,18 @@ def campbell(rotor: Rotor, rpm, cutoff_hz: float | str | None = "auto", chunk: i
         ks = [k for k in np.argsort(np.abs(f0[0])) if np.sign(whirl[0, k]) == sign]
         for i, k in enumerate(ks):
             labels[k] = f"{name}{i + 1}"
-    out = Campbell(rotor, rpm, f0, take(modes.rotating_hz), take(modes.damping_ratio), whirl,
-                   take(mode_types(modes)).astype(np.int8), take(modes.unstable), labels, system, modes, perm)
+    out = Campbell(
+        rotor,
+        rpm,
+        f0,
+        take(modes.rotating_hz),
+        take(modes.damping_ratio),
+        whirl,
+        take(mode_types(modes)).astype(np.int8),
+        take(modes.unstable),
+        labels,
+        system,
+        modes,
+        perm,
+    )
     return out

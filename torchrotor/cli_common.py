@@ -3,6 +3,7 @@
 
 Used by `torchrotor` (cli.py, dataset_cli.py) and `python -m surrogate.check`.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -72,6 +73,7 @@ def speed_list(text: str) -> list[float]:
         if ":" in text:
             a, b, n = text.split(":")
             import numpy as np
+
             n = int(n)
             if n < 2:
                 raise ValueError
@@ -79,7 +81,8 @@ def speed_list(text: str) -> list[float]:
         return [number(v) for v in text.split(",")]
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"--rpm {text!r}: expected START:STOP:COUNT (COUNT >= 2) or a comma list, speeds finite and >= 0") from None
+            f"--rpm {text!r}: expected START:STOP:COUNT (COUNT >= 2) or a comma list, speeds finite and >= 0"
+        ) from None
 
 
 def speed_range(text: str) -> tuple[float, float]:

@@ -1,4 +1,5 @@
 """Rigid-disk vs elastic-disk models of one rotor (the paper's Fig. 6a vs 6b, Fig. 8a vs 8b)."""
+
 from __future__ import annotations
 
 from ._inputs import integer, real
@@ -6,18 +7,19 @@ from .campbell import MODE_TYPES, mac, mode_types
 from .rotor import Rotor
 from .solve import solve
 
-PRESENT_IN_BOTH = 0.8   # shaft-shape MAC above which a mode is the rigid model's mode too
+PRESENT_IN_BOTH = 0.8  # shaft-shape MAC above which a mode is the rigid model's mode too
 
 
-def compare_rigid_flexible(rotor: Rotor, rpm: float = 0.0, n: int = 15,
-                           cutoff_hz: float | str | None = "auto") -> list[dict]:
+def compare_rigid_flexible(
+    rotor: Rotor, rpm: float = 0.0, n: int = 15, cutoff_hz: float | str | None = "auto"
+) -> list[dict]:
     """The n lowest forward elastic-disk modes, each matched to the rigid-disk mode of the most
     similar shaft shape (mass-weighted MAC on the shaft coordinates, which both models share).
     cutoff_hz: as in `solve`, for both models."""
     rpm, n = real(rpm, "rpm"), integer(n, "n", 1)
     elastic = solve(rotor, rpm=[rpm], cutoff_hz=cutoff_hz).lowest(n, "forward")
     rigid_rotor = rotor.rigid_disks()
-    if rotor.basis.family == "local":      # the same shaft mesh, not one chosen anew for the rigid model
+    if rotor.basis.family == "local":  # the same shaft mesh, not one chosen anew for the rigid model
         rigid_rotor = rigid_rotor.with_basis(elements_per_span=tuple(elastic.system.basis.elements_per_span))
     rigid_all = solve(rigid_rotor, rpm=[rpm], cutoff_hz=cutoff_hz)
     available = int((rigid_all.whirl > 0).sum(-1).min())
@@ -26,19 +28,21 @@ def compare_rigid_flexible(rotor: Rotor, rpm: float = 0.0, n: int = 15,
     M = rigid.system.mass[0]
     ze = elastic.vectors[0, 0, :ns, :]
     zr = rigid.vectors[0, 0, :ns, :]
-    mac_er = mac(ze, zr, M).cpu().numpy()          # (n, 2n)
+    mac_er = mac(ze, zr, M).cpu().numpy()  # (n, 2n)
     types = mode_types(elastic)[0, 0]
     rows = []
     for k in range(n):
         j = int(mac_er[k].argmax())
         best = float(mac_er[k, j])
         both = best >= PRESENT_IN_BOTH
-        rows.append({
-            "mode": k + 1,
-            "elastic_hz": float(elastic.shaft_view_hz[0, 0, k]),
-            "mode_type": MODE_TYPES[int(types[k])],
-            "rigid_hz": float(rigid.shaft_view_hz[0, 0, j]) if both else None,
-            "mac": best if both else None,
-            "note": "present in both models" if both else "only with elastic disks",
-        })
+        rows.append(
+            {
+                "mode": k + 1,
+                "elastic_hz": float(elastic.shaft_view_hz[0, 0, k]),
+                "mode_type": MODE_TYPES[int(types[k])],
+                "rigid_hz": float(rigid.shaft_view_hz[0, 0, j]) if both else None,
+                "mac": best if both else None,
+                "note": "present in both models" if both else "only with elastic disks",
+            }
+        )
     return rows

@@ -12,6 +12,7 @@ Guarantees:
     point loses nothing written before, and the same command started again finishes the rest;
   * a geometry whose solve fails is kept, with its reason in `status` and null results.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -26,11 +27,11 @@ import tomllib
 import uuid
 import warnings
 from collections import Counter
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, fields, replace
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
@@ -40,17 +41,29 @@ import torch
 from scipy.stats import qmc
 
 from ._inputs import integer, is_integer, is_number, to_float, to_int
+from .assembly import assemble
+from .basis import refine
+from .batch import RotorBatch
 from .campbell import DISK_SHARE_DISK, DISK_SHARE_SHAFT, MOMENT_CANCEL, mode_types
 from .modes import Modes
 from .progress import Progress
 from .rotor import NO_VALUE, Basis, Rotor, RotorValidationError, _join
-from .assembly import assemble
-from .basis import refine
-from .batch import RotorBatch
 from .solve import RPM, _check_small_strain, solve
 
-__all__ = ["DesignSpace", "Parameter", "SpeedGrid", "Outputs", "Sampling", "generate", "info",
-           "shard_table", "write_shard", "read_manifest", "MODE_TYPES", "MANIFEST"]
+__all__ = [
+    "DesignSpace",
+    "Parameter",
+    "SpeedGrid",
+    "Outputs",
+    "Sampling",
+    "generate",
+    "info",
+    "shard_table",
+    "write_shard",
+    "read_manifest",
+    "MODE_TYPES",
+    "MANIFEST",
+]
 
 FORMAT = "torchrotor-dataset/1"
 # Leading underscore: Parquet readers of a directory (pandas, pyarrow, Spark) skip such files.
@@ -72,8 +85,15 @@ DEFAULT_SHARD_SIZE = 64
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _RESERVED = re.compile(r"(sample|rpm|status|f\d+_.*|whirl\d+|zeta\d+|type\d+)\Z")
 
-_PARQUET_OPTIONS = dict(compression="zstd", compression_level=3, use_dictionary=True, write_statistics=True,
-                        version="2.6", data_page_version="1.0", store_schema=True)
+_PARQUET_OPTIONS = dict(
+    compression="zstd",
+    compression_level=3,
+    use_dictionary=True,
+    write_statistics=True,
+    version="2.6",
+    data_page_version="1.0",
+    store_schema=True,
+)
 
 
 # --- reading the design-space file --------------------------------------------------------------
@@ -84,8 +104,9 @@ def _check_keys(table: Any, where: str, allowed: Sequence[str], required: Sequen
         raise RotorValidationError(where or "(top level)", table, "must be a table")
     for key in table:
         if key not in allowed:
-            raise RotorValidationError(_join(where, key), NO_VALUE,
-                                       f"unknown key (expected one of: {', '.join(allowed)})")
+            raise RotorValidationError(
+                _join(where, key), NO_VALUE, f"unknown key (expected one of: {', '.join(allowed)})"
+            )
     for key in required:
         if key not in table:
             raise RotorValidationError(_join(where, key), NO_VALUE, "missing required key")
@@ -94,14 +115,14 @@ def _check_keys(table: Any, where: str, allowed: Sequence[str], required: Sequen
 
 def _real(table: Mapping, key: str, where: str, default: Any = NO_VALUE) -> float:
     value = table.get(key, default)
-    if not is_number(value) or not math.isfinite(to_float(value)):   # numpy and 0-d torch too; not bools
+    if not is_number(value) or not math.isfinite(to_float(value)):  # numpy and 0-d torch too; not bools
         raise RotorValidationError(_join(where, key), value, "must be a finite number")
     return to_float(value)
 
 
 def _int(table: Mapping, key: str, where: str, default: Any, minimum: int) -> int:
     value = table.get(key, default)
-    if not is_integer(value):       # numpy and 0-d torch integers too; not bools
+    if not is_integer(value):  # numpy and 0-d torch integers too; not bools
         raise RotorValidationError(_join(where, key), value, "must be an integer")
     if to_int(value) < minimum:
         raise RotorValidationError(_join(where, key), value, f"must be at least {minimum}")
@@ -136,8 +157,11 @@ class Parameter:
         paths = table["paths"]
         if not isinstance(paths, list) or not paths or not all(isinstance(p, str) and p for p in paths):
             # a bare string is refused too: the schema says a list, even for one path
-            raise RotorValidationError(f"{where}.paths", table["paths"],
-                                       "must be a non-empty list of rotor paths such as [\"disks[0].rim_radius\"]")
+            raise RotorValidationError(
+                f"{where}.paths",
+                table["paths"],
+                'must be a non-empty list of rotor paths such as ["disks[0].rim_radius"]',
+            )
         low, high = _real(table, "low", where), _real(table, "high", where)
         if not low < high:
             raise RotorValidationError(f"{where}.high", high, f"must be > low ({low!r})")
@@ -200,17 +224,21 @@ class Outputs:
             if cutoff <= 0:
                 raise RotorValidationError(f"{where}.cutoff_hz", cutoff, "must be positive")
         views = table.get("views", list(cls.views))
-        if (not isinstance(views, list) or not views or any(v not in VIEWS for v in views)
-                or len(set(views)) != len(views)):
-            raise RotorValidationError(f"{where}.views", views,
-                                       f"must be a list of distinct views from: {', '.join(VIEWS)}")
+        if (
+            not isinstance(views, list)
+            or not views
+            or any(v not in VIEWS for v in views)
+            or len(set(views)) != len(views)
+        ):
+            raise RotorValidationError(
+                f"{where}.views", views, f"must be a list of distinct views from: {', '.join(VIEWS)}"
+            )
         return cls(modes, cutoff, tuple(views))
 
     @property
     def patterns(self) -> list[str]:
         """Per-mode column names, '{k}' standing for the mode number 1..modes."""
-        names = {"shaft": ["f{k}_hz"], "rotating": ["f{k}_rot_hz"],
-                 "disk": ["f{k}_disk_plus_hz", "f{k}_disk_minus_hz"]}
+        names = {"shaft": ["f{k}_hz"], "rotating": ["f{k}_rot_hz"], "disk": ["f{k}_disk_plus_hz", "f{k}_disk_minus_hz"]}
         return [p for view in VIEWS if view in self.views for p in names[view]] + ["whirl{k}", "zeta{k}", "type{k}"]
 
     def columns(self) -> list[str]:
@@ -290,10 +318,15 @@ class DesignSpace:
             raise (err if err.source else err.in_file(path)) from None
 
     @classmethod
-    def from_dict(cls, table: Mapping[str, Any], base: Rotor | None = None, base_dir: str | os.PathLike = ".",
-                  source: str | None = None) -> DesignSpace:
+    def from_dict(
+        cls,
+        table: Mapping[str, Any],
+        base: Rotor | None = None,
+        base_dir: str | os.PathLike = ".",
+        source: str | None = None,
+    ) -> DesignSpace:
         """Build from a parsed file; `base` (the base rotor) spares reading the `base` file (Dask workers)."""
-        table = _plain(table)   # numpy and torch numbers as Python ones: the table goes into the manifest (JSON)
+        table = _plain(table)  # numpy and torch numbers as Python ones: the table goes into the manifest (JSON)
         _check_keys(table, "", cls.TOP_LEVEL, ("base", "parameters", "speed"))
         for key in ("name", "description", "base"):
             if key in table and not isinstance(table[key], str):
@@ -307,9 +340,17 @@ class DesignSpace:
         if not isinstance(raw, list) or not raw:
             raise RotorValidationError("parameters", NO_VALUE, "needs at least one [[parameters]] table")
         parameters = tuple(Parameter.from_dict(p, f"parameters[{i}]") for i, p in enumerate(raw))
-        space = cls(base, parameters, SpeedGrid.from_dict(table["speed"]), Outputs.from_dict(table.get("outputs", {})),
-                    Sampling.from_dict(table.get("sampling", {})), table.get("name", ""),
-                    table.get("description", ""), table, source)
+        space = cls(
+            base,
+            parameters,
+            SpeedGrid.from_dict(table["speed"]),
+            Outputs.from_dict(table.get("outputs", {})),
+            Sampling.from_dict(table.get("sampling", {})),
+            table.get("name", ""),
+            table.get("description", ""),
+            table,
+            source,
+        )
         space._check_parameters()  # also applies (and so validates) [basis]
         return space
 
@@ -337,6 +378,7 @@ class DesignSpace:
         lows, highs = (np.array([getattr(p, end) for p in self.parameters]) for end in ("low", "high"))
         extremes = RotorBatch.stack([rotor, self._at(lows), self._at(highs)])
         from .basis.local import LocalShaftBasis
+
         ceiling = refine.frequency_ceiling(assemble(extremes, shaft_basis=LocalShaftBasis(extremes, 1))).max()
         corners = RotorBatch.stack([self._at(point) for point in self._box_points()[0]])
         counts = refine.elements_per_span(corners, ceiling.expand(len(corners)), rotor.basis.tolerance)
@@ -363,7 +405,9 @@ class DesignSpace:
         highs = np.array([p.high for p in self.parameters])
         d = len(lows)
         if d <= FULL_CORNER_CHECK:
-            return [np.where(np.array(bits, dtype=bool), highs, lows) for bits in itertools.product((0, 1), repeat=d)], True
+            return [
+                np.where(np.array(bits, dtype=bool), highs, lows) for bits in itertools.product((0, 1), repeat=d)
+            ], True
         eye = np.eye(d, dtype=bool)
         corners = [lows, highs, *np.where(eye, highs, lows), *np.where(eye, lows, highs)]
         inner = Sampling("sobol", 0).unit_points(SPARSE_CHECK_POINTS, d)
@@ -431,20 +475,29 @@ class DesignSpace:
             try:
                 rotor = self._at(point)
             except RotorValidationError as err:
-                raise RotorValidationError("parameters", NO_VALUE,
-                                           f"the {'corner' if full else 'point'} ({at()}) is not a valid rotor: {err}",
-                                           source=self.source) from None
-            try:    # centrifugal strain grows with radius and density, falls with E: corners bound it
+                raise RotorValidationError(
+                    "parameters",
+                    NO_VALUE,
+                    f"the {'corner' if full else 'point'} ({at()}) is not a valid rotor: {err}",
+                    source=self.source,
+                ) from None
+            try:  # centrifugal strain grows with radius and density, falls with E: corners bound it
                 _check_small_strain(RotorBatch.stack(rotor), omega_high)
             except ValueError as err:
-                raise RotorValidationError("speed.rpm_high", self.speed.rpm_high,
-                                           f"at the {'corner' if full else 'point'} ({at()}): {err}",
-                                           source=self.source) from None
+                raise RotorValidationError(
+                    "speed.rpm_high",
+                    self.speed.rpm_high,
+                    f"at the {'corner' if full else 'point'} ({at()}): {err}",
+                    source=self.source,
+                ) from None
         modes = solve(self.solved_rotor, rpm=[self.speed.rpm_high], cutoff_hz=self.cutoff_hz)
         if modes.n_modes < self.outputs.modes:
-            raise RotorValidationError("outputs.modes", self.outputs.modes,
-                                       f"the solve gives only {modes.n_modes} modes with this basis",
-                                       source=self.source)
+            raise RotorValidationError(
+                "outputs.modes",
+                self.outputs.modes,
+                f"the solve gives only {modes.n_modes} modes with this basis",
+                source=self.source,
+            )
 
     def to_dict(self) -> dict[str, Any]:
         """What a worker needs to rebuild this space (plain JSON types)."""
@@ -452,8 +505,11 @@ class DesignSpace:
         table["sampling"] = asdict(self.sampling)
         # the mesh the whole box is solved on, chosen once here (it builds every corner)
         counts = self.solved_rotor.basis.elements_per_span
-        return {"design_space": table, "base_rotor": self.base.to_dict(),
-                "elements_per_span": list(counts) if isinstance(counts, tuple) else counts}
+        return {
+            "design_space": table,
+            "base_rotor": self.base.to_dict(),
+            "elements_per_span": list(counts) if isinstance(counts, tuple) else counts,
+        }
 
     @classmethod
     def from_worker_dict(cls, data: Mapping[str, Any]) -> DesignSpace:
@@ -473,8 +529,9 @@ def _mode_types(modes: Modes) -> torch.Tensor:
     return torch.where(energy[..., 0].isnan(), -1, mode_types(modes, energy).to(torch.int64))
 
 
-def _solve_geometries(space: DesignSpace, rotors: list[Rotor], samples: list[int],
-                      fail_samples: frozenset[int]) -> tuple[dict[str, np.ndarray], list[str | None]]:
+def _solve_geometries(
+    space: DesignSpace, rotors: list[Rotor], samples: list[int], fail_samples: frozenset[int]
+) -> tuple[dict[str, np.ndarray], list[str | None]]:
     """The output arrays (geometries, speeds, modes) by column pattern, and per geometry why its
     solve failed (None if it did not; solve reports a member that fails numerically this way)."""
     injected = fail_samples.intersection(samples)
@@ -483,8 +540,13 @@ def _solve_geometries(space: DesignSpace, rotors: list[Rotor], samples: list[int
     out = space.outputs
     solved = solve(rotors, rpm=torch.as_tensor(space.speed.rpm), cutoff_hz=space.cutoff_hz)
     modes = solved.lowest(out.modes)
-    result = {"f{k}_hz": modes.shaft_view_hz, "whirl{k}": modes.whirl, "zeta{k}": modes.damping_ratio,
-              "type{k}": _mode_types(modes), "error_estimate": modes.error_estimate().amax(-1)}
+    result = {
+        "f{k}_hz": modes.shaft_view_hz,
+        "whirl{k}": modes.whirl,
+        "zeta{k}": modes.damping_ratio,
+        "type{k}": _mode_types(modes),
+        "error_estimate": modes.error_estimate().amax(-1),
+    }
     if "rotating" in out.views:
         result["f{k}_rot_hz"] = modes.rotating_hz
     if "disk" in out.views:
@@ -504,8 +566,9 @@ def _reason(err: BaseException) -> str:
     return f"{type(err).__name__}: {message}" if message else type(err).__name__
 
 
-def shard_table(space: DesignSpace, samples: Sequence[int], values: np.ndarray,
-                fail_samples: frozenset[int] = frozenset()) -> pa.Table:
+def shard_table(
+    space: DesignSpace, samples: Sequence[int], values: np.ndarray, fail_samples: frozenset[int] = frozenset()
+) -> pa.Table:
     """The rows of the geometries `samples` (global indices) at `values` (geometries, parameters).
 
     A geometry whose rotor or solve fails gets its reason in `status` and null results.  When a
@@ -523,10 +586,11 @@ def shard_table(space: DesignSpace, samples: Sequence[int], values: np.ndarray,
             status[g] = f"invalid rotor: {err}"
 
     def store(members: list[int]) -> None:
-        part, reasons = _solve_geometries(space, [rotors[g] for g in members], [int(samples[g]) for g in members],
-                                          fail_samples)
+        part, reasons = _solve_geometries(
+            space, [rotors[g] for g in members], [int(samples[g]) for g in members], fail_samples
+        )
         for key, value in part.items():
-            results.setdefault(key, np.full((G, S, n)[:value.ndim], np.nan))[members] = value
+            results.setdefault(key, np.full((G, S, n)[: value.ndim], np.nan))[members] = value
         for g, reason in zip(members, reasons):
             if reason is not None:
                 status[g] = f"solve failed: {_first_line(reason)}"
@@ -534,14 +598,14 @@ def shard_table(space: DesignSpace, samples: Sequence[int], values: np.ndarray,
     built = list(rotors)
     chunk = max(1, MATRICES_PER_SOLVE // S)
     for start in range(0, len(built), chunk):
-        members = built[start:start + chunk]
+        members = built[start : start + chunk]
         try:
             store(members)
-        except Exception:  # noqa: BLE001 -- any failure of the batch: isolate the geometry that causes it
+        except Exception:
             for g in members:
                 try:
                     store([g])
-                except Exception as err:  # noqa: BLE001 -- recorded in the row, never fatal
+                except Exception as err:
                     status[g] = f"solve failed: {_reason(err)}"
     if results:
         finite = np.isfinite(results["f{k}_hz"]).all(-1) & np.isfinite(results["zeta{k}"]).all(-1)
@@ -588,8 +652,10 @@ class _Shard:
 
 
 def _plan(n_samples: int, shard_size: int, seed: int) -> list[_Shard]:
-    return [_Shard(i, start, min(start + shard_size, n_samples), shard_name(seed, i))
-            for i, start in enumerate(range(0, n_samples, shard_size))]
+    return [
+        _Shard(i, start, min(start + shard_size, n_samples), shard_name(seed, i))
+        for i, start in enumerate(range(0, n_samples, shard_size))
+    ]
 
 
 def _parquet_bytes(table: pa.Table) -> bytes:
@@ -632,8 +698,15 @@ def _entry(index: int, file: str, start: int, stop: int, table: pa.Table, data: 
     failed = table.num_rows - int(np.count_nonzero(table["status"].to_numpy(zero_copy_only=False) == "ok"))
     estimates = table["error_estimate"].to_numpy(zero_copy_only=False).astype(float)
     worst = float(np.nanmax(estimates)) if np.isfinite(estimates).any() else None
-    return {"index": index, "file": file, "samples": [start, stop], "rows": table.num_rows, "failed_rows": failed,
-            "max_error_estimate": worst, "sha256": hashlib.sha256(data).hexdigest()}
+    return {
+        "index": index,
+        "file": file,
+        "samples": [start, stop],
+        "rows": table.num_rows,
+        "failed_rows": failed,
+        "max_error_estimate": worst,
+        "sha256": hashlib.sha256(data).hexdigest(),
+    }
 
 
 def write_shard(job: Mapping[str, Any]) -> dict[str, Any]:
@@ -644,8 +717,9 @@ def write_shard(job: Mapping[str, Any]) -> dict[str, Any]:
     """
     space = DesignSpace.from_worker_dict(job)
     start, stop = job["samples"]
-    table = shard_table(space, range(start, stop), np.asarray(job["values"], dtype=np.float64),
-                        frozenset(job.get("fail_samples", ())))
+    table = shard_table(
+        space, range(start, stop), np.asarray(job["values"], dtype=np.float64), frozenset(job.get("fail_samples", ()))
+    )
     data = _parquet_bytes(table)
     _atomic_write(Path(job["out_dir"]) / job["file"], data)
     return _entry(job["index"], job["file"], start, stop, table, data)
@@ -657,8 +731,14 @@ def write_shard(job: Mapping[str, Any]) -> dict[str, Any]:
 def _versions() -> dict[str, str]:
     from . import __version__
 
-    return {"torchrotor": __version__, "torch": torch.__version__, "numpy": np.__version__,
-            "scipy": scipy.__version__, "pyarrow": pa.__version__, "python": platform.python_version()}
+    return {
+        "torchrotor": __version__,
+        "torch": torch.__version__,
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "pyarrow": pa.__version__,
+        "python": platform.python_version(),
+    }
 
 
 def _head(space: DesignSpace, n_samples: int, shard_size: int) -> dict[str, Any]:
@@ -676,10 +756,12 @@ def _head(space: DesignSpace, n_samples: int, shard_size: int) -> dict[str, Any]
         "basis": asdict(space.solved_rotor.basis),
         "speeds_rpm": space.speed.rpm.tolist(),
         "outputs": {"modes": out.modes, "cutoff_hz": space.cutoff_hz, "views": list(out.views)},
-        "mode_types": {"values": list(MODE_TYPES),
-                       "rule": f"shaft if the disks hold < {DISK_SHARE_SHAFT} of the strain energy; disk if they "
-                               f"hold >= {DISK_SHARE_DISK} or their moments on the shaft cancel "
-                               f"(|sum m| / sum |m| <= {MOMENT_CANCEL}); else coupled; null without strain energy"},
+        "mode_types": {
+            "values": list(MODE_TYPES),
+            "rule": f"shaft if the disks hold < {DISK_SHARE_SHAFT} of the strain energy; disk if they "
+            f"hold >= {DISK_SHARE_DISK} or their moments on the shaft cancel "
+            f"(|sum m| / sum |m| <= {MOMENT_CANCEL}); else coupled; null without strain energy",
+        },
         "columns": space.columns,
         "versions": _versions(),
     }
@@ -688,8 +770,12 @@ def _head(space: DesignSpace, n_samples: int, shard_size: int) -> dict[str, Any]
 def _write_manifest(out: Path, head: Mapping[str, Any], entries: Mapping[int, dict], complete: bool) -> dict:
     worst = [e.get("max_error_estimate") for e in entries.values()]
     worst = max((w for w in worst if w is not None), default=None)
-    manifest = {**head, "complete": complete, "max_error_estimate": worst,
-                "shards": [entries[i] for i in sorted(entries)]}
+    manifest = {
+        **head,
+        "complete": complete,
+        "max_error_estimate": worst,
+        "shards": [entries[i] for i in sorted(entries)],
+    }
     _atomic_write(out / MANIFEST, (json.dumps(manifest, indent=1) + "\n").encode())
     return manifest
 
@@ -700,7 +786,7 @@ def read_manifest(out_dir: str | os.PathLike) -> dict[str, Any]:
         raise ValueError(f"{out_dir}: not a dataset directory (no {MANIFEST})")
     try:
         return json.loads(path.read_text(encoding="utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as err:    # a truncated or overwritten manifest
+    except (UnicodeDecodeError, json.JSONDecodeError) as err:  # a truncated or overwritten manifest
         raise ValueError(f"{path}: not a readable manifest ({err})") from None
 
 
@@ -716,23 +802,26 @@ def _verified_entry(space: DesignSpace, shard: _Shard, values: np.ndarray, data:
     if not np.array_equal(table["sample"].to_numpy(), np.repeat(np.arange(shard.start, shard.stop), S)):
         return None
     for j, name in enumerate(space.parameter_names):
-        if not np.array_equal(table[name].to_numpy(), np.repeat(values[shard.start:shard.stop, j], S)):
+        if not np.array_equal(table[name].to_numpy(), np.repeat(values[shard.start : shard.stop, j], S)):
             return None
     return _entry(shard.index, shard.file, shard.start, shard.stop, table, data)
 
 
-def _finished_shards(out: Path, head: Mapping[str, Any], shards: list[_Shard], space: DesignSpace,
-                     values: np.ndarray) -> dict[int, dict]:
+def _finished_shards(
+    out: Path, head: Mapping[str, Any], shards: list[_Shard], space: DesignSpace, values: np.ndarray
+) -> dict[int, dict]:
     """Shards already on disk from an earlier run of the same dataset."""
     known: dict[int, dict] = {}
     if (out / MANIFEST).is_file():
         old = read_manifest(out)
         expected = json.loads(json.dumps(head))
-        progress = {"complete", "shards", "max_error_estimate"}      # what a run adds, not what defines it
+        progress = {"complete", "shards", "max_error_estimate"}  # what a run adds, not what defines it
         differ = sorted(k for k in (set(expected) | set(old)) - progress if old.get(k) != expected.get(k))
         if differ:
-            raise ValueError(f"{out} holds another dataset (it differs in: {', '.join(differ)}); "
-                             "write to a new directory, or rerun with the settings it was made with")
+            raise ValueError(
+                f"{out} holds another dataset (it differs in: {', '.join(differ)}); "
+                "write to a new directory, or rerun with the settings it was made with"
+            )
         known = {entry["index"]: entry for entry in old["shards"]}
     done = {}
     for shard in shards:
@@ -754,14 +843,21 @@ def _finished_shards(out: Path, head: Mapping[str, Any], shards: list[_Shard], s
 
 
 def _count(value: Any, name: str) -> int:
-    if not is_integer(value) or to_int(value) < 1:     # numpy and 0-d torch integers too; not bools
+    if not is_integer(value) or to_int(value) < 1:  # numpy and 0-d torch integers too; not bools
         raise ValueError(f"{name} = {value!r}: must be an integer >= 1")
     return to_int(value)
 
 
-def generate(space: DesignSpace | str | os.PathLike, n_samples: int, out_dir: str | os.PathLike,
-             shard_size: int = DEFAULT_SHARD_SIZE, scheduler: Any = None, progress: bool = True,
-             seed: int | None = None, _fail_samples: Sequence[int] = ()) -> dict[str, Any]:
+def generate(
+    space: DesignSpace | str | os.PathLike,
+    n_samples: int,
+    out_dir: str | os.PathLike,
+    shard_size: int = DEFAULT_SHARD_SIZE,
+    scheduler: Any = None,
+    progress: bool = True,
+    seed: int | None = None,
+    _fail_samples: Sequence[int] = (),
+) -> dict[str, Any]:
     """Sample `n_samples` geometries of `space`, solve each at every speed and write the dataset.
 
     Sample i goes to shard i // shard_size, file `shard-{seed}-{index:05d}.parquet` in out_dir,
@@ -789,8 +885,10 @@ def generate(space: DesignSpace | str | os.PathLike, n_samples: int, out_dir: st
 
     pending = [s for s in shards if s.index not in done]
     common = {**space.to_dict(), "out_dir": os.fspath(out), "fail_samples": sorted(set(_fail_samples))}
-    jobs = [{**common, "index": s.index, "file": s.file, "samples": [s.start, s.stop],
-             "values": values[s.start:s.stop]} for s in pending]
+    jobs = [
+        {**common, "index": s.index, "file": s.file, "samples": [s.start, s.stop], "values": values[s.start : s.stop]}
+        for s in pending
+    ]
     initial = n_samples - sum(s.stop - s.start for s in pending)
     bar = Progress(n_samples, space.name or "generate", "sample", enabled=progress, initial=initial)
 
@@ -846,10 +944,16 @@ def info(out_dir: str | os.PathLike, verify: bool = False) -> dict[str, Any]:
         else:
             try:
                 tables.append(pq.read_table(path, columns=["sample", "rpm", "status", *names]))
-            except (pa.ArrowException, OSError):    # unreadable without --verify: corrupt all the same
+            except (pa.ArrowException, OSError):  # unreadable without --verify: corrupt all the same
                 corrupt.append(index)
-    empty = pa.table({"sample": pa.array([], pa.int64()), "rpm": pa.array([], pa.float64()),
-                      "status": pa.array([], pa.string()), **{n: pa.array([], pa.float64()) for n in names}})
+    empty = pa.table(
+        {
+            "sample": pa.array([], pa.int64()),
+            "rpm": pa.array([], pa.float64()),
+            "status": pa.array([], pa.string()),
+            **{n: pa.array([], pa.float64()) for n in names},
+        }
+    )
     table = pa.concat_tables(tables) if tables else empty
     status = table["status"].to_numpy(zero_copy_only=False)
     samples = table["sample"].to_numpy()
@@ -876,10 +980,23 @@ def info(out_dir: str | os.PathLike, verify: bool = False) -> dict[str, Any]:
         "samples": manifest["n_samples"],
         "basis": manifest["basis"],
         "modes": manifest["outputs"]["modes"],
-        "parameters": [{"name": p.name, "paths": list(p.paths), "distribution": p.distribution,
-                        "low": p.low, "high": p.high, "observed": observed(p.name)} for p in space.parameters],
-        "speed": {"rpm_low": space.speed.rpm_low, "rpm_high": space.speed.rpm_high, "count": space.speed.count,
-                  "observed": observed("rpm")},
+        "parameters": [
+            {
+                "name": p.name,
+                "paths": list(p.paths),
+                "distribution": p.distribution,
+                "low": p.low,
+                "high": p.high,
+                "observed": observed(p.name),
+            }
+            for p in space.parameters
+        ],
+        "speed": {
+            "rpm_low": space.speed.rpm_low,
+            "rpm_high": space.speed.rpm_high,
+            "count": space.speed.count,
+            "observed": observed("rpm"),
+        },
         "failed_rows": int(sum(f["rows"] for f in failures)),
         "failures": failures,
     }

@@ -3,6 +3,7 @@
 `register(subparsers)` adds them to the torchrotor parser; `python -m torchrotor.dataset_cli`
 runs them on their own.
 """
+
 from __future__ import annotations
 
 import sys
@@ -14,16 +15,33 @@ from .rotor import RotorValidationError
 def _generate(args) -> int:
     from .dataset import generate
 
-    manifest = generate(args.space, args.samples, args.out, shard_size=args.shard_size, scheduler=args.scheduler,
-                        progress=not args.no_progress, seed=args.seed)
+    manifest = generate(
+        args.space,
+        args.samples,
+        args.out,
+        shard_size=args.shard_size,
+        scheduler=args.scheduler,
+        progress=not args.no_progress,
+        seed=args.seed,
+    )
     rows = sum(s["rows"] for s in manifest["shards"])
     failed = sum(s["failed_rows"] for s in manifest["shards"])
     if args.json:
-        print_json({"directory": str(args.out), "rows": rows, "samples": manifest["n_samples"],
-                    "speeds_rpm": manifest["speeds_rpm"], "shards": len(manifest["shards"]), "failed_rows": failed})
+        print_json(
+            {
+                "directory": str(args.out),
+                "rows": rows,
+                "samples": manifest["n_samples"],
+                "speeds_rpm": manifest["speeds_rpm"],
+                "shards": len(manifest["shards"]),
+                "failed_rows": failed,
+            }
+        )
         return 0
-    print(f"{args.out}: {rows} rows ({manifest['n_samples']} geometries x {len(manifest['speeds_rpm'])} speeds)"
-          f" in {len(manifest['shards'])} shards, {failed} failed rows")
+    print(
+        f"{args.out}: {rows} rows ({manifest['n_samples']} geometries x {len(manifest['speeds_rpm'])} speeds)"
+        f" in {len(manifest['shards'])} shards, {failed} failed rows"
+    )
     return 0
 
 
@@ -47,8 +65,10 @@ def format_info(report: dict) -> str:
     for p in report["parameters"]:
         lo, hi = p["observed"]
         seen = "-" if lo is None else f"{lo:.6g} .. {hi:.6g}"
-        lines.append(f"  {p['name']:{width}}  {p['low']:.6g} .. {p['high']:.6g} {p['distribution']:11}  {seen}"
-                     f"   {', '.join(p['paths'])}")
+        lines.append(
+            f"  {p['name']:{width}}  {p['low']:.6g} .. {p['high']:.6g} {p['distribution']:11}  {seen}"
+            f"   {', '.join(p['paths'])}"
+        )
     lines.append(f"failed rows {report['failed_rows']}")
     for f in report["failures"]:
         samples = ", ".join(map(str, f["samples"][:10])) + (", ..." if len(f["samples"]) > 10 else "")
@@ -69,15 +89,20 @@ def _info(args) -> int:
 
 def register(subparsers) -> None:
     """Add `generate` and `dataset info` to an argparse subparsers object."""
-    g = subparsers.add_parser("generate", help="generate a dataset of natural frequencies over a design space",
-                              description="Sample a design space, solve every geometry at every speed and write "
-                                          "Parquet shards plus _manifest.json; rerun the same command to resume.")
+    g = subparsers.add_parser(
+        "generate",
+        help="generate a dataset of natural frequencies over a design space",
+        description="Sample a design space, solve every geometry at every speed and write "
+        "Parquet shards plus _manifest.json; rerun the same command to resume.",
+    )
     g.add_argument("space", help="design-space file (TOML), e.g. data/design_spaces/turbine_generator.toml")
     g.add_argument("--samples", type=positive_int, required=True, help="number of geometries (rows = samples x speeds)")
     g.add_argument("--out", required=True, help="output directory (created; an earlier run there is resumed)")
     g.add_argument("--shard-size", type=positive_int, default=64, help="geometries per shard file (default 64)")
-    g.add_argument("--scheduler", help="Dask distributed scheduler address, e.g. tcp://host:8786 "
-                                       "(workers write to --out, so it must be shared)")
+    g.add_argument(
+        "--scheduler",
+        help="Dask distributed scheduler address, e.g. tcp://host:8786 (workers write to --out, so it must be shared)",
+    )
     g.add_argument("--seed", type=int, help="sampling seed (default: the file's [sampling] seed)")
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
     g.add_argument("--json", action="store_true", help="machine-readable summary")

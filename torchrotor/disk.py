@@ -6,6 +6,7 @@ inertia J_y and polar inertia J_x acting on the shaft's displacement and slope t
   M_D = pi rho h int Phi_D^T Phi_D r dr (= I),  K_D = K_elastic + Omega^2 K_centrifugal,
 coupled to the shaft slope through M_SD = Phi1'(d)^T g,  g = pi rho h int Phi_D r^2 dr.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -22,23 +23,23 @@ class DiskMatrices:
     """Every disk's energies as matrices: rigid-body terms on the shaft, plate blocks, coupling."""
 
     # rigid-disk terms on the shaft coordinates (B, NS, NS) / (B, NS1, NS1)
-    translational_mass: torch.Tensor   # sum m Phi(d)^T Phi(d)
-    diametral_inertia: torch.Tensor    # sum J_y Phi1'(d)^T Phi1'(d)
-    polar_inertia: torch.Tensor        # sum J_x Phi1'(d)^T Phi1'(d)
+    translational_mass: torch.Tensor  # sum m Phi(d)^T Phi(d)
+    diametral_inertia: torch.Tensor  # sum J_y Phi1'(d)^T Phi1'(d)
+    polar_inertia: torch.Tensor  # sum J_x Phi1'(d)^T Phi1'(d)
     # elastic disk blocks (B, M, ND, ND) and coupling (B, M, ND, NS1)
     mass: torch.Tensor
     elastic: torch.Tensor
-    centrifugal: torch.Tensor          # per Omega^2
-    moment: torch.Tensor               # g = pi rho h int Phi_D r^2 dr (B, M, ND): the disk's moment on the shaft
-    coupling: torch.Tensor             # G = g^T Phi1'(d): (M_SD)^T of eq. (17)
-    modes: list                        # DiskModes per (batch member, disk), for mode shapes
+    centrifugal: torch.Tensor  # per Omega^2
+    moment: torch.Tensor  # g = pi rho h int Phi_D r^2 dr (B, M, ND): the disk's moment on the shaft
+    coupling: torch.Tensor  # G = g^T Phi1'(d): (M_SD)^T of eq. (17)
+    modes: list  # DiskModes per (batch member, disk), for mode shapes
 
 
 def disk_matrices(batch: RotorBatch, basis, n_disk_modes: int) -> DiskMatrices:
     """The disks' kinetic and strain energies as matrices (docs/theory.md, disks)."""
     x = batch.disk_position
-    phi = torch.cat([basis.bending(x, 0), basis.shear(x, 0)], dim=1)   # (B, NS, M)
-    slope = basis.bending(x, 1)                                          # (B, NS1, M)
+    phi = torch.cat([basis.bending(x, 0), basis.shear(x, 0)], dim=1)  # (B, NS, M)
+    slope = basis.bending(x, 1)  # (B, NS1, M)
     trans = torch.einsum("bk,bik,bjk->bij", batch.disk_mass, phi, phi)
     diam = torch.einsum("bk,bik,bjk->bij", batch.disk_diametral_inertia, slope, slope)
     polar = torch.einsum("bk,bik,bjk->bij", batch.disk_polar_inertia, slope, slope)
@@ -49,18 +50,31 @@ def disk_matrices(batch: RotorBatch, basis, n_disk_modes: int) -> DiskMatrices:
     moment = np.zeros((B, M, nd))
     modes = []
     if nd:
-        cols = [t.cpu().numpy() for t in (batch.disk_hub, batch.disk_rim, batch.disk_thickness,
-                                          batch.disk_density, batch.disk_youngs, batch.disk_poisson)]
+        cols = [
+            t.cpu().numpy()
+            for t in (
+                batch.disk_hub,
+                batch.disk_rim,
+                batch.disk_thickness,
+                batch.disk_density,
+                batch.disk_youngs,
+                batch.disk_poisson,
+            )
+        ]
         for b in range(B):
             row = []
             for m in range(M):
                 dm, mats = disk_blocks(*(float(c[b, m]) for c in cols), nd)
                 mass[b, m], elastic[b, m], centrifugal[b, m], moment[b, m] = (
-                    mats.mass, mats.elastic, mats.centrifugal, mats.moment)
+                    mats.mass,
+                    mats.elastic,
+                    mats.centrifugal,
+                    mats.moment,
+                )
                 row.append(dm)
             modes.append(row)
     dev = x.device
     as_t = lambda a: torch.as_tensor(a, dtype=torch.float64, device=dev)  # noqa: E731
     moment_t = as_t(moment)
-    coupling = moment_t[..., :, None] * slope.transpose(1, 2)[:, :, None, :]   # (B, M, ND, NS1)
+    coupling = moment_t[..., :, None] * slope.transpose(1, 2)[:, :, None, :]  # (B, M, ND, NS1)
     return DiskMatrices(trans, diam, polar, as_t(mass), as_t(elastic), as_t(centrifugal), moment_t, coupling, modes)

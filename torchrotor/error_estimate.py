@@ -21,6 +21,7 @@ the estimate `Modes.error_estimate()` returns: gyroscopics, damping, spin stiffe
 disk coupling all enter, at the mode's own speed.  tests/test_error_estimate.py checks that it
 bounds the true error against much finer solves.
 """
+
 from __future__ import annotations
 
 import torch
@@ -30,7 +31,7 @@ from .basis.local import LocalShaftBasis
 from .basis.paper import PaperShaftBasis
 
 SAFETY = 2.0
-ROUND_OFF = 1e-12     # below this, differences of two eigensolutions are noise
+ROUND_OFF = 1e-12  # below this, differences of two eigensolutions are noise
 
 
 def richer_system(system: SystemMatrices) -> SystemMatrices:
@@ -48,7 +49,7 @@ def richer_system(system: SystemMatrices) -> SystemMatrices:
 def _selection(small: torch.Tensor, big: torch.Tensor, what: str) -> torch.Tensor:
     """Indices i with big[:, i] == small[:, k] for every function k (values at sample points,
     rows: functions (n, P) of member 0)."""
-    coef = torch.linalg.lstsq(big.T, small.T).solution                  # (n_big, n_small)
+    coef = torch.linalg.lstsq(big.T, small.T).solution  # (n_big, n_small)
     index = coef.abs().argmax(0)
     onehot = torch.zeros_like(coef)
     onehot[index, torch.arange(coef.shape[1])] = 1.0
@@ -75,8 +76,17 @@ def embedding(system: SystemMatrices, richer: SystemMatrices) -> tuple[torch.Ten
 def _blocks(richer: SystemMatrices, rows: torch.Tensor, cols: torch.Tensor):
     """The (rows, cols) blocks of V+'s speed-split matrices, for combining at each speed."""
     pick = lambda X: X[:, rows][:, :, cols].to(torch.complex128)  # noqa: E731
-    return [pick(X) for X in (richer.mass, richer.damping, richer.gyroscopic,
-                              richer.stiffness, richer.stiffness_1, richer.stiffness_2)]
+    return [
+        pick(X)
+        for X in (
+            richer.mass,
+            richer.damping,
+            richer.gyroscopic,
+            richer.stiffness,
+            richer.stiffness_1,
+            richer.stiffness_2,
+        )
+    ]
 
 
 def _at(blocks, om: torch.Tensor):
@@ -96,22 +106,23 @@ def _hierarchy_blocks(system: SystemMatrices):
     return cache
 
 
-def mode_errors(eigenvalues: torch.Tensor, vectors: torch.Tensor, omega: torch.Tensor,
-                system: SystemMatrices) -> torch.Tensor:
+def mode_errors(
+    eigenvalues: torch.Tensor, vectors: torch.Tensor, omega: torch.Tensor, system: SystemMatrices
+) -> torch.Tensor:
     """Relative error estimate (B, S, m) of modes (eigenvalues (B, S, m), coordinates (B, S, N, m))."""
     ba, bb, aa = _hierarchy_blocks(system)
     B, S, N, m = vectors.shape
     out = torch.empty(B, S, m, dtype=torch.float64, device=vectors.device)
     Z = vectors / vectors.abs().amax(-2, keepdim=True).clamp_min(1e-300)
-    for s in range(S):                        # one speed at a time keeps memory at one speed's
+    for s in range(S):  # one speed at a time keeps memory at one speed's
         om = omega[:, s]
         (Mba, Cba, Kba), (Mbb, Cbb, Kbb), (Maa, Caa, Kaa) = (_at(X, om) for X in (ba, bb, aa))
-        lam = eigenvalues[:, s, None, :]                                 # (B, 1, m)
-        z = Z[:, s]                                                      # (B, N, m)
-        Tba_z = lam**2 * (Mba @ z) + lam * (Cba @ z) + Kba @ z          # (B, nb, m)
-        lam_t = eigenvalues[:, s, :, None, None]                         # (B, m, 1, 1)
+        lam = eigenvalues[:, s, None, :]  # (B, 1, m)
+        z = Z[:, s]  # (B, N, m)
+        Tba_z = lam**2 * (Mba @ z) + lam * (Cba @ z) + Kba @ z  # (B, nb, m)
+        lam_t = eigenvalues[:, s, :, None, None]  # (B, m, 1, 1)
         Tbb = lam_t**2 * Mbb[:, None] + lam_t * Cbb[:, None] + Kbb[:, None]
-        x = torch.linalg.solve(Tbb, Tba_z.transpose(1, 2).unsqueeze(-1)).squeeze(-1)   # (B, m, nb)
+        x = torch.linalg.solve(Tbb, Tba_z.transpose(1, 2).unsqueeze(-1)).squeeze(-1)  # (B, m, nb)
         coupled = (Tba_z.transpose(1, 2) * x).sum(-1)
         Mz = Maa @ z
         Caz = Caa @ z
@@ -126,8 +137,9 @@ def mode_errors(eigenvalues: torch.Tensor, vectors: torch.Tensor, omega: torch.T
     return out.clamp_min(ROUND_OFF)
 
 
-def reduction_errors(eigenvalues: torch.Tensor, coordinates: torch.Tensor, omega: torch.Tensor,
-                     system: SystemMatrices, reduction) -> torch.Tensor:
+def reduction_errors(
+    eigenvalues: torch.Tensor, coordinates: torch.Tensor, omega: torch.Tensor, system: SystemMatrices, reduction
+) -> torch.Tensor:
     """Relative error (B, S, m) of modes solved on a ModalReduction P, against the full V;
     coordinates: the modes' reduced coordinates y (B, S, r, m) on `reduction.basis` (any scale).
 
@@ -144,32 +156,35 @@ def reduction_errors(eigenvalues: torch.Tensor, coordinates: torch.Tensor, omega
     """
     M = system.mass
     s2 = ((2 * torch.pi * reduction.shift_hz.to(M.device)) ** 2)[:, None, None]
-    shifted = reduction.shifted                                   # (K_r + s^2 M)^-1, factorised once
-    wx2 = ((2 * torch.pi * reduction.excluded_hz.to(M.device)) ** 2)[:, None]         # (B, 1)
+    shifted = reduction.shifted  # (K_r + s^2 M)^-1, factorised once
+    wx2 = ((2 * torch.pi * reduction.excluded_hz.to(M.device)) ** 2)[:, None]  # (B, 1)
     P = reduction.basis.to(torch.complex128)
     # the speed-split matrices applied to the basis once: (B, N, r) each
-    MP, C0P, C1P, K0P, K1P, K2P = (X.to(torch.complex128) @ P for X in (
-        M, system.damping, system.gyroscopic, system.stiffness, system.stiffness_1, system.stiffness_2))
+    MP, C0P, C1P, K0P, K1P, K2P = (
+        X.to(torch.complex128) @ P
+        for X in (M, system.damping, system.gyroscopic, system.stiffness, system.stiffness_1, system.stiffness_2)
+    )
     B, S, _, m = coordinates.shape
     out = torch.empty(B, S, m, dtype=torch.float64, device=coordinates.device)
     for s in range(S):
         om = omega[:, s].to(torch.complex128)[:, None, None]
-        y = coordinates[:, s]                                                # (B, r, m)
+        y = coordinates[:, s]  # (B, r, m)
         lam = eigenvalues[:, s, None, :]
         Mz, Cz = MP @ y, C0P @ y + om * (C1P @ y)
         r = lam**2 * Mz + lam * Cz + (K0P @ y + om * (K1P @ y) + om**2 * (K2P @ y))
         x = torch.complex(shifted(r.real), shifted(r.imag))
-        energy = (r.conj() * x).sum(-2).real                                 # (B, m), >= 0
+        energy = (r.conj() * x).sum(-2).real  # (B, m), >= 0
         slope = ((P @ y) * (2 * lam * Mz + Cz)).sum(-2).abs()
         lam2 = eigenvalues[:, s].abs() ** 2
-        factor = torch.where(lam2 < wx2, (wx2 + s2[:, 0]) / (wx2 - lam2).clamp_min(1e-300),
-                             torch.full_like(lam2, float("inf")))
-        factor = torch.where(torch.isinf(wx2), torch.ones_like(factor), factor)   # nothing left out
+        factor = torch.where(
+            lam2 < wx2, (wx2 + s2[:, 0]) / (wx2 - lam2).clamp_min(1e-300), torch.full_like(lam2, float("inf"))
+        )
+        factor = torch.where(torch.isinf(wx2), torch.ones_like(factor), factor)  # nothing left out
         stationary = (eigenvalues[:, s] + 1j * omega[:, s, None]).abs()
         rel = SAFETY * factor * energy / slope.clamp_min(1e-300) / stationary.clamp_min(1e-300)
         rigid = stationary <= 1e-7 * stationary.nan_to_num(0.0).amax(-1, keepdim=True)
         out[:, s] = torch.where(rigid, torch.zeros_like(rel), rel)
     bad = shifted.not_positive_definite
-    if bool(bad.any()):       # no positive definite shifted stiffness: no bound
+    if bool(bad.any()):  # no positive definite shifted stiffness: no bound
         out[bad] = float("inf")
     return out

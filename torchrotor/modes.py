@@ -10,6 +10,7 @@ DAMPED natural frequencies (imaginary parts of the eigenvalues), in Hz:
 
 Modes are ordered by |shaft_view_hz|, backward before forward at equal magnitude.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -20,7 +21,7 @@ import torch
 from ._inputs import as_float64, is_integer, snap_tensor, to_int
 
 TWO_PI = 2 * np.pi
-ZERO_TOL = 1e-7   # relative to the largest |frequency| of a member at a speed: round-off level
+ZERO_TOL = 1e-7  # relative to the largest |frequency| of a member at a speed: round-off level
 #: |Re lambda| / |lambda| (a damping ratio) below this is round-off: an undamped rotor shows +-1e-15
 DAMPING_ROUND_OFF = 1e-9
 
@@ -50,12 +51,12 @@ class Modes:
     """The natural modes of B rotors at S speeds, ordered by |shaft-view frequency| (see the
     module docstring); every per-mode property has shape (B, S, n_modes)."""
 
-    eigenvalues: torch.Tensor   # (B, S, m) complex, rotating frame, 1/s
+    eigenvalues: torch.Tensor  # (B, S, m) complex, rotating frame, 1/s
     _vectors: torch.Tensor | None  # (B, S, N, m) generalised coordinates Z (None: not expanded yet)
-    omega: torch.Tensor         # (B, S) spin speed, rad/s
-    system: object              # SystemMatrices they came from
+    omega: torch.Tensor  # (B, S) spin speed, rad/s
+    system: object  # SystemMatrices they came from
     failure_reasons: tuple = ()  # per member: None, or why its solve failed (its results are NaN)
-    reduction: object = None     # the ModalReduction they were solved on (None: the full problem)
+    reduction: object = None  # the ModalReduction they were solved on (None: the full problem)
     #: a reduced solve's coordinates q (B, S, r, m) on reduction.basis P: Z = P q, expanded on
     #: first use of `vectors` (a dataset keeps 20 of ~90 modes: only those are expanded)
     _coordinates: torch.Tensor | None = None
@@ -87,7 +88,7 @@ class Modes:
         return torch.tensor([r is not None for r in reasons], device=self.eigenvalues.device)
 
     @classmethod
-    def from_eig(cls, lam, Z, omega, system, reduction=None) -> "Modes":
+    def from_eig(cls, lam, Z, omega, system, reduction=None) -> Modes:
         """From eigenvalues (B, S, m) and coordinates (B, S, N, m): normalised, phase-fixed,
         sorted.  With the ModalReduction they were solved on, Z holds reduced coordinates q
         (B, S, r, m) on reduction.basis and the full ones are made only when asked for."""
@@ -104,12 +105,12 @@ class Modes:
         """Modes per rotor and speed."""
         return self.eigenvalues.shape[-1]
 
-    def select(self, index: torch.Tensor) -> "Modes":
+    def select(self, index: torch.Tensor) -> Modes:
         """Keep the modes index (B, S, k) (or (k,)) in that order."""
         index = torch.as_tensor(index, device=self.eigenvalues.device)
         if index.is_floating_point() or index.is_complex() or index.dtype == torch.bool:
             raise ValueError(f"index of dtype {index.dtype}: must be integers (mode numbers)")
-        index = index.to(torch.int64)           # gather takes int64; a list, numpy array or int32 may come in
+        index = index.to(torch.int64)  # gather takes int64; a list, numpy array or int32 may come in
         if index.dim() == 1:
             index = index.expand(*self.eigenvalues.shape[:2], -1)
         lam = torch.gather(self.eigenvalues, -1, index)
@@ -118,13 +119,13 @@ class Modes:
         vectors = None if self._vectors is None else take(self._vectors)
         return Modes(lam, vectors, self.omega, self.system, self.failure_reasons, self.reduction, coordinates)
 
-    def lowest(self, n: int, whirl: str | None = None) -> "Modes":
+    def lowest(self, n: int, whirl: str | None = None) -> Modes:
         """The n lowest modes by |shaft-view frequency|; whirl='forward'/'backward' keeps one kind.
 
         Rigid-body modes of a free rotor (zero shaft-view frequency) count as neither.
         whirl='both' is the same as None (every mode, by |frequency|).
         """
-        if not is_integer(n) or to_int(n) < 0:   # Python, numpy or 0-d torch integers; not bools
+        if not is_integer(n) or to_int(n) < 0:  # Python, numpy or 0-d torch integers; not bools
             raise ValueError(f"n = {n!r}: must be a non-negative integer (how many modes)")
         n = to_int(n)
         if whirl not in (None, "both", "forward", "backward"):
@@ -135,7 +136,7 @@ class Modes:
             return self.select(torch.arange(n, device=self.eigenvalues.device))
         sign = {"forward": 1.0, "backward": -1.0}[whirl]
         keep = self.whirl == sign
-        counts = keep.sum(-1)[~self.failed]      # failed members are all NaN: not counted
+        counts = keep.sum(-1)[~self.failed]  # failed members are all NaN: not counted
         if counts.numel() and int(counts.min()) < n:
             raise ValueError(f"only {int(counts.min())} {whirl} modes in some member/speed, asked for {n}")
         # stable sort puts the kept modes first, in their existing order
@@ -212,7 +213,9 @@ class Modes:
     @property
     def part_names(self) -> list[str]:
         """Names of the last axis of strain_energy_fractions()."""
-        return ["shaft_bending", "shaft_shear", "bearings"] + [f"disk_{i + 1}" for i in range(self.system.layout.n_disks)]
+        return ["shaft_bending", "shaft_shear", "bearings"] + [
+            f"disk_{i + 1}" for i in range(self.system.layout.n_disks)
+        ]
 
     def strain_energy_fractions(self) -> torch.Tensor:
         """Share of each mode's potential energy per part (B, S, m, parts), rows sum to 1.
@@ -225,8 +228,11 @@ class Modes:
         Z = self.vectors
         quad = lambda K, z: torch.einsum("bij,bsim,bsjm->bsm", K.to(z.dtype), z.conj(), z).real  # noqa: E731
         zb, zs, zsh = Z[..., L.bending, :], Z[..., L.shear, :], Z[..., : L.n_shaft, :]
-        parts = [quad(sysm.shaft.bending_stiffness, zb), quad(sysm.shaft.shear_stiffness, zs),
-                 quad(sysm.bearings.stiffness, zsh)]
+        parts = [
+            quad(sysm.shaft.bending_stiffness, zb),
+            quad(sysm.shaft.shear_stiffness, zs),
+            quad(sysm.bearings.stiffness, zsh),
+        ]
         om2 = (self.omega**2)[..., None, None]
         for i in range(L.n_disks):
             zd = Z[..., L.disk(i), :]
@@ -247,10 +253,11 @@ class Modes:
             x = x.expand(len(sysm.batch), -1)
         length = sysm.batch.length
         # a float32 x (torch.linspace(0, rotor.length, P)) ends just past the shaft: moved onto it
-        x, outside = snap_tensor(x, 0.0, length[:, None])       # NaN counts as outside
+        x, outside = snap_tensor(x, 0.0, length[:, None])  # NaN counts as outside
         if outside.any():
-            raise ValueError(f"x = {x[outside].unique().tolist()[:4]}: must lie on the shaft,"
-                             f" [0, {float(length.max()):g}] m")
+            raise ValueError(
+                f"x = {x[outside].unique().tolist()[:4]}: must lie on the shaft, [0, {float(length.max()):g}] m"
+            )
         Z = self.vectors
         u = 0
         if part in ("total", "bending"):
@@ -275,12 +282,14 @@ class Modes:
         r, outside = snap_tensor(r, float(hub.min()), float(rim.max()))
         r = r.numpy()
         if bool(outside.any()):
-            raise ValueError(f"r from {float(np.min(r))!r} to {float(np.max(r))!r} m: must lie on disk {disk},"
-                             f" from its hub {hub.min():g} to its rim {rim.max():g} m")
+            raise ValueError(
+                f"r from {float(np.min(r))!r} to {float(np.max(r))!r} m: must lie on disk {disk},"
+                f" from its hub {hub.min():g} to its rim {rim.max():g} m"
+            )
         B, S, _, m = self.vectors.shape
         if L.n_disk_modes == 0:
             return self.vectors.new_zeros(B, S, m, r.size)
-        phi = np.stack([sysm.disks.modes[b][disk].radial(r) for b in range(B)])   # (B, ND, P)
+        phi = np.stack([sysm.disks.modes[b][disk].radial(r) for b in range(B)])  # (B, ND, P)
         phi_t = torch.as_tensor(phi, device=self.vectors.device).to(self.vectors.dtype)
         return torch.einsum("bip,bsim->bsmp", phi_t, self.vectors[..., L.disk(disk), :])
 
@@ -298,28 +307,40 @@ class Modes:
         rows = []
         for k in range(sel.n_modes):
             w = int(sel.whirl[idx][k])
-            rows.append({
-                "mode": k + 1,
-                "shaft_view_hz": float(sel.shaft_view_hz[idx][k]),
-                "rotating_hz": float(sel.rotating_hz[idx][k]),
-                "disk_view_hz": [float(v) for v in sel.disk_view_hz[idx][k]],
-                "whirl": {1: "forward", -1: "backward", 0: "none"}[w],
-                "damping_ratio": float(sel.damping_ratio[idx][k]),
-                "log_decrement": float(sel.log_decrement[idx][k]),
-                "strain_energy": {name: float(v) for name, v in zip(self.part_names, fr[k])},
-                "error_estimate": float(est[idx][k]),
-            })
+            rows.append(
+                {
+                    "mode": k + 1,
+                    "shaft_view_hz": float(sel.shaft_view_hz[idx][k]),
+                    "rotating_hz": float(sel.rotating_hz[idx][k]),
+                    "disk_view_hz": [float(v) for v in sel.disk_view_hz[idx][k]],
+                    "whirl": {1: "forward", -1: "backward", 0: "none"}[w],
+                    "damping_ratio": float(sel.damping_ratio[idx][k]),
+                    "log_decrement": float(sel.log_decrement[idx][k]),
+                    "strain_energy": {name: float(v) for name, v in zip(self.part_names, fr[k])},
+                    "error_estimate": float(est[idx][k]),
+                }
+            )
         return rows
 
     def basis_dict(self) -> dict:
         """The basis these modes were solved on, as plain numbers (for JSON and manifests)."""
         sysm, L = self.system, self.system.layout
         b = sysm.batch.basis
-        out = {"family": b.family, "n_bending": L.n_bending, "n_shear": L.n_shear, "disk": L.n_disk_modes,
-               "complex_dof": L.n}
+        out = {
+            "family": b.family,
+            "n_bending": L.n_bending,
+            "n_shear": L.n_shear,
+            "disk": L.n_disk_modes,
+            "complex_dof": L.n,
+        }
         if b.family == "local":
-            out.update(elements_per_span=list(sysm.basis.elements_per_span), chosen=b.chosen,
-                       tolerance=b.tolerance, modes=b.modes, max_frequency_hz=b.max_frequency_hz)
+            out.update(
+                elements_per_span=list(sysm.basis.elements_per_span),
+                chosen=b.chosen,
+                tolerance=b.tolerance,
+                modes=b.modes,
+                max_frequency_hz=b.max_frequency_hz,
+            )
         out["reduced_to"] = None if self.reduction is None else self.reduction.sizes.tolist()
         return out
 
@@ -350,6 +371,7 @@ class Modes:
         plate modes), plus, for a reduced solve, the projection's own error from its residual
         (error_estimate.py)."""
         from .error_estimate import mode_errors, reduction_errors
+
         est = mode_errors(self.eigenvalues, self.vectors, self.omega, self.system)
         if self.reduction is not None:
             est = est + reduction_errors(self.eigenvalues, self._coordinates, self.omega, self.system, self.reduction)
@@ -361,9 +383,9 @@ class Modes:
         norms for the matrices.  Round-off level (~1e-15) for the full solve; an a-posteriori
         error indicator for the reduced one."""
         M, C, K = self.system.at(self.omega)
-        lam = self.eigenvalues[..., None, :]                       # (B, S, 1, m)
+        lam = self.eigenvalues[..., None, :]  # (B, S, 1, m)
         Z = self.vectors
         r = lam**2 * (M @ Z) + lam * (C @ Z) + K @ Z
         nrm = lambda A: torch.linalg.matrix_norm(A)[..., None]  # noqa: E731
-        scale = (lam.abs().squeeze(-2) ** 2 * nrm(M) + lam.abs().squeeze(-2) * nrm(C) + nrm(K))
+        scale = lam.abs().squeeze(-2) ** 2 * nrm(M) + lam.abs().squeeze(-2) * nrm(C) + nrm(K)
         return torch.linalg.vector_norm(r, dim=-2) / (scale * torch.linalg.vector_norm(Z, dim=-2))

@@ -1,4 +1,5 @@
 """The paper's convergence study (Tables 1-3) beside ours, and the same study on any rotor."""
+
 from __future__ import annotations
 
 import hashlib
@@ -22,16 +23,144 @@ TABLE_1 = {
     (26, 10, 2): [15.1, 23.0, 39.6, 51.7, 58.4, 63.2, 67.6, 76.1, 79.6, 97.5, 111.3, 127.5, 167.4, 187.2, 262.3],
 }
 TABLE_2 = {
-    (26, 0, 2): [15.102, 22.990, 39.575, 51.711, 58.445, 63.205, 67.627, 76.109, 79.642, 97.490, 111.32, 127.48, 167.41, 187.24, 262.32],
-    (26, 5, 2): [15.102, 22.989, 39.575, 51.711, 58.445, 63.205, 67.627, 76.109, 79.641, 97.485, 111.32, 127.48, 167.40, 187.23, 262.32],
-    (26, 10, 2): [15.102, 22.989, 39.574, 51.711, 58.444, 63.204, 67.625, 76.108, 79.641, 97.483, 111.32, 127.47, 167.39, 187.22, 262.29],
-    (26, 15, 2): [15.102, 22.988, 39.574, 51.711, 58.444, 63.204, 67.625, 76.108, 79.641, 97.483, 111.32, 127.47, 167.39, 187.21, 262.27],
+    (26, 0, 2): [
+        15.102,
+        22.990,
+        39.575,
+        51.711,
+        58.445,
+        63.205,
+        67.627,
+        76.109,
+        79.642,
+        97.490,
+        111.32,
+        127.48,
+        167.41,
+        187.24,
+        262.32,
+    ],
+    (26, 5, 2): [
+        15.102,
+        22.989,
+        39.575,
+        51.711,
+        58.445,
+        63.205,
+        67.627,
+        76.109,
+        79.641,
+        97.485,
+        111.32,
+        127.48,
+        167.40,
+        187.23,
+        262.32,
+    ],
+    (26, 10, 2): [
+        15.102,
+        22.989,
+        39.574,
+        51.711,
+        58.444,
+        63.204,
+        67.625,
+        76.108,
+        79.641,
+        97.483,
+        111.32,
+        127.47,
+        167.39,
+        187.22,
+        262.29,
+    ],
+    (26, 15, 2): [
+        15.102,
+        22.988,
+        39.574,
+        51.711,
+        58.444,
+        63.204,
+        67.625,
+        76.108,
+        79.641,
+        97.483,
+        111.32,
+        127.47,
+        167.39,
+        187.21,
+        262.27,
+    ],
 }
 TABLE_3 = {
-    (26, 10, 0): [15.114, 22.990, 39.777, 53.048, 58.866, 66.937, 70.302, 98.743, 128.68, 157.05, 183.51, 265.38, 322.72, 350.82, 375.18],
-    (26, 10, 1): [15.102, 22.989, 39.574, 51.711, 58.445, 63.205, 67.625, 76.108, 79.642, 97.485, 111.32, 127.48, 167.46, 187.30, 262.51],
-    (26, 10, 2): [15.102, 22.989, 39.574, 51.711, 58.444, 63.204, 67.625, 76.108, 79.641, 97.483, 111.32, 127.47, 167.39, 187.22, 262.29],
-    (26, 10, 5): [15.102, 22.989, 39.574, 51.711, 58.444, 63.204, 67.625, 76.108, 79.641, 97.483, 111.32, 127.47, 167.39, 187.22, 262.28],
+    (26, 10, 0): [
+        15.114,
+        22.990,
+        39.777,
+        53.048,
+        58.866,
+        66.937,
+        70.302,
+        98.743,
+        128.68,
+        157.05,
+        183.51,
+        265.38,
+        322.72,
+        350.82,
+        375.18,
+    ],
+    (26, 10, 1): [
+        15.102,
+        22.989,
+        39.574,
+        51.711,
+        58.445,
+        63.205,
+        67.625,
+        76.108,
+        79.642,
+        97.485,
+        111.32,
+        127.48,
+        167.46,
+        187.30,
+        262.51,
+    ],
+    (26, 10, 2): [
+        15.102,
+        22.989,
+        39.574,
+        51.711,
+        58.444,
+        63.204,
+        67.625,
+        76.108,
+        79.641,
+        97.483,
+        111.32,
+        127.47,
+        167.39,
+        187.22,
+        262.29,
+    ],
+    (26, 10, 5): [
+        15.102,
+        22.989,
+        39.574,
+        51.711,
+        58.444,
+        63.204,
+        67.625,
+        76.108,
+        79.641,
+        97.483,
+        111.32,
+        127.47,
+        167.39,
+        187.22,
+        262.28,
+    ],
 }
 TABLES = {1: TABLE_1, 2: TABLE_2, 3: TABLE_3}
 #: sha256 of the rotor the tables are for (the paper's section 4, data/turbine_generator.toml):
@@ -52,9 +181,9 @@ def is_paper_rotor(rotor: Rotor) -> bool:
 
 @dataclass
 class TableRow:
-    sizes: tuple[int, int, int]     # (NS1, NS2, ND)
-    dof: int                        # real degrees of freedom, 2 (NS1 + NS2 + 4 ND)
-    ours_hz: np.ndarray             # 15 lowest forward frequencies at rest
+    sizes: tuple[int, int, int]  # (NS1, NS2, ND)
+    dof: int  # real degrees of freedom, 2 (NS1 + NS2 + 4 ND)
+    ours_hz: np.ndarray  # 15 lowest forward frequencies at rest
     paper_hz: np.ndarray
 
     @property
@@ -66,8 +195,9 @@ class TableRow:
         return float(np.sqrt(np.mean(self.relative_error**2)))
 
 
-def convergence_table(rotor: Rotor, table: int, paper_shear_scaling: bool = False, n: int = 15,
-                      progress: Progress | None = None) -> list[TableRow]:
+def convergence_table(
+    rotor: Rotor, table: int, paper_shear_scaling: bool = False, n: int = 15, progress: Progress | None = None
+) -> list[TableRow]:
     """Our frequencies for every row of the paper's Table `table` (1, 2 or 3), at rest.
     paper_hz is NaN where `rotor` is not the paper's rotor (its numbers are not for this one)."""
     table, n = integer(table, "table"), integer(n, "n", 1)
@@ -86,8 +216,9 @@ def convergence_table(rotor: Rotor, table: int, paper_shear_scaling: bool = Fals
     return rows
 
 
-def convergence_tables(rotor: Rotor, paper_shear_scaling: bool = False, n: int = 15,
-                       progress: bool = False) -> dict[int, list[TableRow]]:
+def convergence_tables(
+    rotor: Rotor, paper_shear_scaling: bool = False, n: int = 15, progress: bool = False
+) -> dict[int, list[TableRow]]:
     """All three of the paper's tables (see convergence_table), with one progress report."""
     with Progress(sum(map(len, TABLES.values())), "tables", "solve", enabled=progress) as bar:
         return {t: convergence_table(rotor, t, paper_shear_scaling, n, bar) for t in TABLES}
@@ -101,27 +232,39 @@ def format_table(rows: list[TableRow], digits: int = 3) -> str:
         head = f"{row.dof:4d} {ns1:3d} {ns2:3d} {nd:2d}"
         lines.append(f"{head}  ours  " + " ".join(f"{v:8.{digits}f}" for v in row.ours_hz))
         if not np.isnan(row.paper_hz).all():
-            lines.append(f"{'':15}paper " + " ".join(f"{v:8.{digits}f}" for v in row.paper_hz)
-                         + f"   rms {100 * row.rms_error:.2f} %")
+            lines.append(
+                f"{'':15}paper "
+                + " ".join(f"{v:8.{digits}f}" for v in row.paper_hz)
+                + f"   rms {100 * row.rms_error:.2f} %"
+            )
     return "\n".join(lines)
 
 
 @dataclass
 class StudyRow:
-    sizes: tuple[int, int, int]     # (NS1, NS2, ND) of the basis solved
-    dof: int                        # real degrees of freedom of that basis
-    frequencies_hz: list[float]     # n lowest forward shaft-view frequencies
+    sizes: tuple[int, int, int]  # (NS1, NS2, ND) of the basis solved
+    dof: int  # real degrees of freedom of that basis
+    frequencies_hz: list[float]  # n lowest forward shaft-view frequencies
 
 
-def convergence_study(rotor: Rotor, rpm: float = 0.0, n: int = 15, bending=(10, 15, 20, 22, 24, 26),
-                      shear=(0, 5, 10, 15), disk=(0, 1, 2, 5), progress: bool = False) -> dict[str, list[StudyRow]]:
+def convergence_study(
+    rotor: Rotor,
+    rpm: float = 0.0,
+    n: int = 15,
+    bending=(10, 15, 20, 22, 24, 26),
+    shear=(0, 5, 10, 15),
+    disk=(0, 1, 2, 5),
+    progress: bool = False,
+) -> dict[str, list[StudyRow]]:
     """The paper's study (Tables 1-3) on any rotor and speed: the n lowest forward frequencies as
     NS1, NS2 and ND vary one at a time, the others as in the rotor file.  NS1 and NS2 size the
     paper's basis, so those two studies use it whatever the file's family."""
     rpm, n = real(rpm, "rpm"), integer(n, "n", 1)
-    studies = {"bending functions NS1 (paper basis)": [dict(family="paper", bending=v) for v in bending],
-               "shear functions NS2 (paper basis)": [dict(family="paper", shear=v) for v in shear],
-               "disk functions ND": [dict(disk=v) for v in disk] if rotor.disks else []}
+    studies = {
+        "bending functions NS1 (paper basis)": [dict(family="paper", bending=v) for v in bending],
+        "shear functions NS2 (paper basis)": [dict(family="paper", shear=v) for v in shear],
+        "disk functions ND": [dict(disk=v) for v in disk] if rotor.disks else [],
+    }
     # every variant is built (validated) before the first solve
     studies = {title: [rotor.with_basis(**kw) for kw in variants] for title, variants in studies.items()}
     out = {}

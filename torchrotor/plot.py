@@ -1,17 +1,18 @@
 """Figures: Campbell diagrams (the paper's Figs. 6-7) and mode shapes (Fig. 8)."""
+
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import matplotlib
 
 matplotlib.use("Agg")  # files, not windows: this runs in scripts and CI
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import torch  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import torch
 
-from ._inputs import floats, integer, real  # noqa: E402
+from ._inputs import floats, integer, real
 
 TYPE_COLORS = {0: "tab:blue", 1: "tab:orange", 2: "tab:green"}
 TYPE_NAMES = {0: "shaft-dominating", 1: "shaft-disk coupled", 2: "disk-dominating"}
@@ -29,7 +30,7 @@ def _branch(ax, rpm, f, types, unstable, mask):
     """One branch: line segments coloured by the mode type at each speed."""
     for s in range(len(rpm) - 1):
         if mask[s] and mask[s + 1]:
-            ax.plot(rpm[s:s + 2], f[s:s + 2], color=TYPE_COLORS[int(types[s])], lw=1.3)
+            ax.plot(rpm[s : s + 2], f[s : s + 2], color=TYPE_COLORS[int(types[s])], lw=1.3)
     if unstable.any():
         ax.plot(rpm[unstable], f[unstable], "x", color="red", ms=5)
 
@@ -47,8 +48,9 @@ def _legend(ax):
     ax.legend(fontsize=7, loc="upper left")
 
 
-def plot_campbell(c, view: str = "shaft", orders: Sequence[float] = (1.0,), window_hz: float = 300.0,
-                  path=None, ax=None):
+def plot_campbell(
+    c, view: str = "shaft", orders: Sequence[float] = (1.0,), window_hz: float = 300.0, path=None, ax=None
+):
     """Shaft view (Fig. 6: forward above zero, backward below) or disk view (Fig. 7: forward
     and backward panels of eq. 21)."""
     orders, window_hz = floats(orders, "orders"), real(window_hz, "window_hz")
@@ -94,14 +96,14 @@ def _disk_lines(ax, modes, k, member, speed, scale, scale_x):
     sysm = modes.system
     batch = sysm.batch
     for i in range(batch.n_disks):
-        x_d = batch.disk_position[member:member + 1, i:i + 1]
+        x_d = batch.disk_position[member : member + 1, i : i + 1]
         b = batch.disk_rim[member, i].item()
         r = np.linspace(batch.disk_hub[member, i].item(), b, 30)
         u_d = (modes.shaft_deflection(x_d[0])[member, speed, k, 0] * scale).real.item()
         phi1 = sysm.basis.bending(x_d, 1)[0, :, 0].to(modes.vectors.dtype)
         slope = ((phi1 @ modes.vectors[member, speed, sysm.layout.bending, k]) * scale).real.item()
         plate = (modes.disk_deflection(i, r)[member, speed, k] * scale).real.cpu().numpy()
-        for side in (1, -1):            # theta = 0 (+y) and theta = pi (-y)
+        for side in (1, -1):  # theta = 0 (+y) and theta = pi (-y)
             axial = side * (plate - r * slope)
             ax.plot(x_d.item() + scale_x * axial, u_d + side * 0.35 * r / b, color="tab:red", lw=1.2)
 
@@ -113,13 +115,13 @@ def plot_mode_shapes(models: Sequence[tuple[str, object]], n: int = 10, path=Non
     for col, (title, modes) in enumerate(models):
         sel = modes.lowest(n, "forward")
         L = sel.system.batch.length[member].item()
-        x = torch.linspace(0, L, 300, dtype=torch.float64)   # float32 (the default dtype) ends past L
+        x = torch.linspace(0, L, 300, dtype=torch.float64)  # float32 (the default dtype) ends past L
         u = sel.shaft_deflection(x)[member, speed].cpu()
         for k in range(n):
             ax = axes[k, col]
             uk = u[k]
             phase = uk[uk.abs().argmax()]
-            scale = 1.0 / phase            # real, unit peak
+            scale = 1.0 / phase  # real, unit peak
             ax.plot(x.numpy(), (uk * scale).real.numpy(), color="tab:blue", lw=1.2)
             ax.axhline(0, color="0.7", lw=0.5)
             # disks on the same (unit-peak) scale as the shaft, so a rigid tilt reads as a tilted line

@@ -4,6 +4,7 @@ A tqdm bar redrawn into a file is one unreadable line, so when stderr is not a t
 progress is a plain line at most every `every_s` seconds and at the end, with the rate and the
 time left.  Every long command reports through this one class.
 """
+
 from __future__ import annotations
 
 import sys
@@ -14,8 +15,16 @@ from typing import TextIO
 class Progress:
     """`with Progress(total, "campbell", "speed") as p: ... p.update(k)`; enabled=False is silent."""
 
-    def __init__(self, total: int, desc: str, unit: str, enabled: bool = True, initial: int = 0,
-                 every_s: float = 30.0, file: TextIO | None = None):
+    def __init__(
+        self,
+        total: int,
+        desc: str,
+        unit: str,
+        enabled: bool = True,
+        initial: int = 0,
+        every_s: float = 30.0,
+        file: TextIO | None = None,
+    ):
         self.file = sys.stderr if file is None else file
         self.desc, self.unit, self.total, self.done, self.every_s = desc, unit, int(total), int(initial), every_s
         self.first = self.done
@@ -24,6 +33,7 @@ class Progress:
         self.log = enabled and not self.file.isatty()
         if enabled and not self.log:
             from tqdm import tqdm
+
             self.bar = tqdm(total=self.total, initial=self.done, unit=unit, desc=desc, file=self.file, leave=False)
 
     def update(self, n: int = 1) -> None:
@@ -38,8 +48,12 @@ class Progress:
         self.last = now
         rate = (self.done - self.first) / max(now - self.start, 1e-9)
         left = (self.total - self.done) / rate if rate > 0 else float("inf")
-        print(f"{self.desc}: {self.done}/{self.total} {self.unit}s, {rate:.2f} {self.unit}s/s, "
-              f"{now - self.start:.0f} s so far, about {left:.0f} s left", file=self.file, flush=True)
+        print(
+            f"{self.desc}: {self.done}/{self.total} {self.unit}s, {rate:.2f} {self.unit}s/s, "
+            f"{now - self.start:.0f} s so far, about {left:.0f} s left",
+            file=self.file,
+            flush=True,
+        )
 
     def close(self) -> None:
         if self.bar is not None:

@@ -1,13 +1,14 @@
 """Composite Gauss-Legendre rules over the shaft sections, batched."""
+
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import torch
 
 
-@lru_cache(maxsize=None)
+@cache
 def gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Gauss-Legendre nodes and weights on [-1, 1], cached (numpy solves an eigenproblem per call)."""
     t, w = np.polynomial.legendre.leggauss(n)
@@ -28,7 +29,7 @@ def section_rule(start: torch.Tensor, end: torch.Tensor, n_sub: int, order: int 
     ref_t = torch.tensor(ref, dtype=torch.float64, device=start.device)
     refw_t = torch.tensor(refw, dtype=torch.float64, device=start.device)
     span = end - start
-    x = start[..., None] + span[..., None] * ref_t            # (B, n_sec, q)
+    x = start[..., None] + span[..., None] * ref_t  # (B, n_sec, q)
     w = span[..., None] * refw_t
     n_sec = start.shape[-1]
     section = torch.arange(n_sec, device=start.device).repeat_interleave(len(ref))

@@ -3,6 +3,7 @@
 All quantities are SI: m, kg/m^3, Pa, N/m, N s/m. Every object validates itself on construction and
 raises `RotorValidationError` naming the offending field, its value and the rule it breaks.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -21,16 +22,7 @@ import tomli_w
 from ._inputs import FLOAT32_ROUNDING, is_integer, is_number, snap, to_float, to_int
 from .plausibility import warn_units
 
-__all__ = [
-    "Basis",
-    "Bearing",
-    "Disk",
-    "Layout",
-    "Material",
-    "Rotor",
-    "RotorValidationError",
-    "Section",
-]
+__all__ = ["Basis", "Bearing", "Disk", "Layout", "Material", "Rotor", "RotorValidationError", "Section"]
 
 # Relative tolerance (times the shaft length) for matching axial coordinates.
 AXIAL_TOLERANCE = 1e-9
@@ -81,7 +73,7 @@ def _short_repr(value: Any, limit: int = 100) -> str:
     text = repr(value)
     if len(text) <= limit:
         return text
-    return f"{text[:limit // 2]}...{text[-limit // 4:]} ({len(text)} characters)"
+    return f"{text[: limit // 2]}...{text[-limit // 4 :]} ({len(text)} characters)"
 
 
 def _rebuild_error(field, value, rule, source):
@@ -109,7 +101,7 @@ def _within(prefix: str) -> Iterator[None]:
 
 def _number(obj: Any, name: str) -> float:
     value = getattr(obj, name)
-    if not is_number(value):   # Python, numpy and 0-d torch reals of any dtype; not bools
+    if not is_number(value):  # Python, numpy and 0-d torch reals of any dtype; not bools
         raise RotorValidationError(name, value, "must be a number")
     try:
         number = to_float(value)
@@ -143,7 +135,9 @@ def _integer(obj: Any, name: str, minimum: int, maximum: int | None = None) -> i
     if value < minimum:
         raise RotorValidationError(name, value, f"must be at least {minimum}")
     if maximum is not None and value > maximum:
-        raise RotorValidationError(name, value, f"must be at most {maximum} (a larger basis would not fit in memory or in float64)")
+        raise RotorValidationError(
+            name, value, f"must be at most {maximum} (a larger basis would not fit in memory or in float64)"
+        )
     object.__setattr__(obj, name, value)
     return value
 
@@ -277,16 +271,24 @@ class Bearing:
         # Far beyond any bearing.  Past them float64 cannot tell the damped modes' growth rates
         # from round-off: the paper rotor (both bases, 0-3600 rpm) was reported unstable with
         # k = 1e16 N/m or c = 1e13 N s/m, and was right up to 1e15 and 1e12.
-        for name, limit in (("k", MAX_BEARING_STIFFNESS), ("k_cross", MAX_BEARING_STIFFNESS),
-                            ("c", MAX_BEARING_DAMPING), ("c_cross", MAX_BEARING_DAMPING)):
+        for name, limit in (
+            ("k", MAX_BEARING_STIFFNESS),
+            ("k_cross", MAX_BEARING_STIFFNESS),
+            ("c", MAX_BEARING_DAMPING),
+            ("c_cross", MAX_BEARING_DAMPING),
+        ):
             if abs(getattr(self, name)) > limit:
-                raise RotorValidationError(name, getattr(self, name),
-                                           f"must be at most {limit:g} N/m in magnitude (a rigid support is about 1e12 N/m)"
-                                           if name.startswith("k") else f"must be at most {limit:g} N s/m in magnitude")
+                raise RotorValidationError(
+                    name,
+                    getattr(self, name),
+                    f"must be at most {limit:g} N/m in magnitude (a rigid support is about 1e12 N/m)"
+                    if name.startswith("k")
+                    else f"must be at most {limit:g} N s/m in magnitude",
+                )
 
 
-MAX_BEARING_STIFFNESS = 1e14   # N/m; journal bearings are 1e7..1e10, a rigid support 1e12
-MAX_BEARING_DAMPING = 1e12     # N s/m; journal bearings are 1e4..1e7
+MAX_BEARING_STIFFNESS = 1e14  # N/m; journal bearings are 1e7..1e10, a rigid support 1e12
+MAX_BEARING_DAMPING = 1e12  # N s/m; journal bearings are 1e4..1e7
 
 
 MAX_SHAFT_FUNCTIONS = 400
@@ -326,15 +328,16 @@ class Basis:
         if not isinstance(self.family, str) or self.family not in FAMILIES:
             raise RotorValidationError("family", self.family, f"must be one of: {', '.join(FAMILIES)}")
         counts = self.elements_per_span
-        if getattr(counts, "ndim", None) == 1:      # a numpy array or torch tensor
+        if getattr(counts, "ndim", None) == 1:  # a numpy array or torch tensor
             counts = list(counts)
         if isinstance(counts, (list, tuple)):
             if not counts:
                 raise RotorValidationError("elements_per_span", counts, "must name at least one span")
             for i, n in enumerate(counts):
                 if not is_integer(n) or not 1 <= to_int(n) <= MAX_ELEMENTS_PER_SPAN:
-                    raise RotorValidationError(f"elements_per_span[{i}]", n,
-                                               f"must be an integer from 1 to {MAX_ELEMENTS_PER_SPAN}")
+                    raise RotorValidationError(
+                        f"elements_per_span[{i}]", n, f"must be an integer from 1 to {MAX_ELEMENTS_PER_SPAN}"
+                    )
             object.__setattr__(self, "elements_per_span", tuple(to_int(n) for n in counts))
         elif counts is not None:
             _integer(self, "elements_per_span", 1, MAX_ELEMENTS_PER_SPAN)
@@ -426,7 +429,8 @@ class Rotor:
                 text.encode("utf-8")
             except UnicodeEncodeError as err:
                 raise RotorValidationError(
-                    name, text, f"must be valid Unicode text (a rotor file is UTF-8: {err.reason})") from None
+                    name, text, f"must be valid Unicode text (a rotor file is UTF-8: {err.reason})"
+                ) from None
         self._check_sections()
         self._check_disks()
         self._place_on_shaft("bearings")
@@ -437,24 +441,32 @@ class Rotor:
         if not sections:
             raise RotorValidationError("sections", NO_VALUE, "shaft has no sections")
         if sections[0].start != 0.0:
-            raise RotorValidationError("sections[0].start", sections[0].start, "must be 0.0 (the shaft starts at x = 0)")
+            raise RotorValidationError(
+                "sections[0].start", sections[0].start, "must be 0.0 (the shaft starts at x = 0)"
+            )
         for i in range(1, len(sections)):
             if sections[i].start < sections[i - 1].start:
                 raise RotorValidationError(
-                    f"sections[{i}].start", sections[i].start,
-                    f"sections must be listed in axial order (sections[{i - 1}] starts at {sections[i - 1].start!r})")
+                    f"sections[{i}].start",
+                    sections[i].start,
+                    f"sections must be listed in axial order (sections[{i - 1}] starts at {sections[i - 1].start!r})",
+                )
         tol = self._tolerance
         touching = list(sections)
         for i in range(1, len(sections)):
             previous_end, start = sections[i - 1].end, sections[i].start
             # a boundary given once in float32 and once in float64 differs by float32's rounding
-            if (abs(start - previous_end) > max(tol, FLOAT32_ROUNDING * abs(previous_end))
-                    or sections[i].end <= previous_end):
+            if (
+                abs(start - previous_end) > max(tol, FLOAT32_ROUNDING * abs(previous_end))
+                or sections[i].end <= previous_end
+            ):
                 problem = "overlaps" if start < previous_end else "leaves a gap after"
                 raise RotorValidationError(
-                    f"sections[{i}].start", start,
-                    f"{problem} sections[{i - 1}], which ends at {previous_end!r}; sections must touch")
-            if start != previous_end:                 # made to touch
+                    f"sections[{i}].start",
+                    start,
+                    f"{problem} sections[{i - 1}], which ends at {previous_end!r}; sections must touch",
+                )
+            if start != previous_end:  # made to touch
                 touching[i] = dataclasses.replace(sections[i], start=previous_end)
         sections = tuple(touching)
         object.__setattr__(self, "sections", sections)
@@ -462,9 +474,11 @@ class Rotor:
             # positions are matched to sections within tol: a shorter section could not be told from a boundary
             if section.length <= tol:
                 raise RotorValidationError(
-                    f"sections[{i}].end", section.end,
+                    f"sections[{i}].end",
+                    section.end,
                     f"makes sections[{i}] {section.length!r} m long, not longer than the axial tolerance {tol!r} m "
-                    f"({AXIAL_TOLERANCE:g} x the shaft length {self.length!r})")
+                    f"({AXIAL_TOLERANCE:g} x the shaft length {self.length!r})",
+                )
 
     def _check_disks(self) -> None:
         self._place_on_shaft("disks")
@@ -472,17 +486,21 @@ class Rotor:
             for i, earlier in enumerate(self.disks[:j]):
                 if abs(later.position - earlier.position) < (later.thickness + earlier.thickness) / 2:
                     raise RotorValidationError(
-                        f"disks[{j}].position", later.position,
-                        f"overlaps disks[{i}] (at {earlier.position!r}, thickness {earlier.thickness!r})")
+                        f"disks[{j}].position",
+                        later.position,
+                        f"overlaps disks[{i}] (at {earlier.position!r}, thickness {earlier.thickness!r})",
+                    )
         disks = list(self.disks)
         for i, disk in enumerate(self.disks):
             shaft = self.outer_radius_at(disk.position)
             # a float32 hub (or shaft radius) may be rounded below the other by float32's rounding
             if disk.hub_radius < shaft * (1.0 - max(RADIUS_TOLERANCE, FLOAT32_ROUNDING)):
                 raise RotorValidationError(
-                    f"disks[{i}].hub_radius", disk.hub_radius,
-                    f"must not be smaller than the shaft's outer radius at the disk ({shaft!r})")
-            if disk.hub_radius < shaft:                               # by round-off: onto the shaft
+                    f"disks[{i}].hub_radius",
+                    disk.hub_radius,
+                    f"must not be smaller than the shaft's outer radius at the disk ({shaft!r})",
+                )
+            if disk.hub_radius < shaft:  # by round-off: onto the shaft
                 with _within(f"disks[{i}]"):
                     disks[i] = dataclasses.replace(disk, hub_radius=shaft)
         object.__setattr__(self, "disks", tuple(disks))
@@ -494,6 +512,7 @@ class Rotor:
         (outer_radius = 1e100: r^4) or underflows to 0 (thickness = 1e-120: h^3); the solver would
         then return NaN.  Refuse those here, naming the input the property grows with.
         """
+
         def check(field: str, value, what: str) -> None:
             try:
                 value = float(value())
@@ -501,36 +520,45 @@ class Rotor:
                 value = math.inf
             if not (math.isfinite(value) and value > 0.0):
                 raise RotorValidationError(
-                    field, _read_path(self, field),
-                    f"out of range: {what} = {value!r} is not a finite positive float64")
+                    field, _read_path(self, field), f"out of range: {what} = {value!r} is not a finite positive float64"
+                )
 
         for i, s in enumerate(self.sections):
             where = f"sections[{i}]"
             mat = f"{where}.material" if s.material is not None else "material"
             m = self.section_material(i)
             check(f"{where}.outer_radius", lambda: s.area, f"the area pi (ro^2 - ri^2) of {where}")
-            check(f"{where}.outer_radius", lambda: s.second_moment,
-                  f"the second moment pi (ro^4 - ri^4)/4 of {where}")
+            check(f"{where}.outer_radius", lambda: s.second_moment, f"the second moment pi (ro^4 - ri^4)/4 of {where}")
             check(f"{where}.end", lambda: s.area * s.length, f"the volume A l of {where}")
             check(f"{mat}.density", lambda: m.density * s.area * s.length, f"the mass rho A l of {where}")
-            check(f"{mat}.density", lambda: m.density * s.second_moment * s.length,
-                  f"the rotary inertia rho I l of {where}")
-            check(f"{mat}.youngs_modulus", lambda: m.youngs_modulus * s.second_moment,
-                  f"the bending stiffness E I of {where}")
+            check(
+                f"{mat}.density",
+                lambda: m.density * s.second_moment * s.length,
+                f"the rotary inertia rho I l of {where}",
+            )
+            check(
+                f"{mat}.youngs_modulus",
+                lambda: m.youngs_modulus * s.second_moment,
+                f"the bending stiffness E I of {where}",
+            )
             check(f"{mat}.youngs_modulus", lambda: m.shear_modulus * s.area, f"the shear stiffness G A of {where}")
         for i, d in enumerate(self.disks):
             where = f"disks[{i}]"
             mat = f"{where}.material" if d.material is not None else "material"
             m = self.disk_material(i)
             check(f"{where}.thickness", lambda: d.thickness**3, f"h^3 of {where}")
-            check(f"{where}.rim_radius", lambda: d.thickness * math.pi * (d.rim_radius**4 - d.hub_radius**4),
-                  f"h pi (b^4 - a^4) of {where}")
+            check(
+                f"{where}.rim_radius",
+                lambda: d.thickness * math.pi * (d.rim_radius**4 - d.hub_radius**4),
+                f"h pi (b^4 - a^4) of {where}",
+            )
             check(f"{mat}.density", lambda: d.mass(m), f"the mass rho h pi (b^2 - a^2) of {where}")
-            check(f"{mat}.density", lambda: d.polar_inertia(m),
-                  f"the polar inertia rho h pi (b^4 - a^4)/2 of {where}")
-            check(f"{mat}.youngs_modulus",
-                  lambda: m.youngs_modulus * d.thickness**3 / (12.0 * (1.0 - m.poisson_ratio**2)),
-                  f"the flexural rigidity E h^3 / 12 (1 - nu^2) of {where}")
+            check(f"{mat}.density", lambda: d.polar_inertia(m), f"the polar inertia rho h pi (b^4 - a^4)/2 of {where}")
+            check(
+                f"{mat}.youngs_modulus",
+                lambda: m.youngs_modulus * d.thickness**3 / (12.0 * (1.0 - m.poisson_ratio**2)),
+                f"the flexural rigidity E h^3 / 12 (1 - nu^2) of {where}",
+            )
 
     def _check_on_shaft(self, field: str, x: float) -> float:
         """x, moved onto [0, length] if it lies just off it by the round-off of the ends (a float32
@@ -561,7 +589,7 @@ class Rotor:
 
     def _touching(self, x: float) -> list[int]:
         tol = self._tolerance
-        on = snap(to_float(x), 0.0, self.length) if is_number(x) else None    # a float32 x at an end is on it
+        on = snap(to_float(x), 0.0, self.length) if is_number(x) else None  # a float32 x at an end is on it
         hits = [] if on is None else [i for i, s in enumerate(self.sections) if s.start - tol <= on <= s.end + tol]
         if not hits:
             raise ValueError(f"x = {x!r} is not on the shaft [0, {self.length!r}]")
@@ -588,9 +616,11 @@ class Rotor:
     def shear_coefficients(self) -> tuple[float, ...]:
         """Timoshenko k per section: the given value, else Cowper's with the section's Poisson ratio."""
         return tuple(
-            s.shear_coefficient if s.shear_coefficient is not None
+            s.shear_coefficient
+            if s.shear_coefficient is not None
             else s.cowper_shear_coefficient(self.section_material(i).poisson_ratio)
-            for i, s in enumerate(self.sections))
+            for i, s in enumerate(self.sections)
+        )
 
     def disk_mass(self, i: int) -> float:
         """Mass of disks[i], kg."""
@@ -687,9 +717,13 @@ class Rotor:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as err:
             raise RotorValidationError("", NO_VALUE, f"not valid TOML ({err})") from None
-        if "base" in data and "parameters" in data:     # the file one level up: say what it is
-            raise RotorValidationError("", NO_VALUE, "this is a design-space file ([base] and [[parameters]]), not a"
-                                       " rotor file: `torchrotor generate` reads it; its rotor is the file `base` names")
+        if "base" in data and "parameters" in data:  # the file one level up: say what it is
+            raise RotorValidationError(
+                "",
+                NO_VALUE,
+                "this is a design-space file ([base] and [[parameters]]), not a"
+                " rotor file: `torchrotor generate` reads it; its rotor is the file `base` names",
+            )
         return cls.from_dict(data)
 
     @classmethod
@@ -703,7 +737,7 @@ class Rotor:
             raise RotorValidationError("", NO_VALUE, f"not valid TOML ({err})", source=os.fspath(path)) from None
         except RotorValidationError as err:
             raise err.in_file(path) from None
-        warn_units(rotor, os.fspath(path))          # numbers that look like mm, GPa or g/cm^3
+        warn_units(rotor, os.fspath(path))  # numbers that look like mm, GPa or g/cm^3
         return rotor
 
 
@@ -807,7 +841,9 @@ def _resolve(tree: dict[str, Any], path: str) -> list[tuple[Any, Any, str]]:
             elif int(index) < len(items):
                 indices = [int(index)]
             else:
-                raise RotorValidationError(f"{where}[{index}]", NO_VALUE, f"no such entry (there are {len(items)} {key})")
+                raise RotorValidationError(
+                    f"{where}[{index}]", NO_VALUE, f"no such entry (there are {len(items)} {key})"
+                )
             slots.extend((items, i, f"{where}[{i}]", child) for i in indices)
         if last:
             return [(container, slot, where) for container, slot, where, _ in slots]

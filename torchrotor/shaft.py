@@ -8,6 +8,7 @@ total v = v1 + v2 (and the same for w).  Energies per unit length:
   potential  1/2 E I |v1''|^2 + 1/2 k G A |v2'|^2
 docs/theory.md derives the complex form; here are the integrals it needs.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -21,11 +22,11 @@ from .batch import RotorBatch
 class ShaftMatrices:
     """Integrals over the shaft (B, n, n), coordinates [Q_1 (bending, NS1) | Q_2 (shear, NS2)]."""
 
-    translational_mass: torch.Tensor   # int rho A [Phi1 Phi2]^T [Phi1 Phi2] dx      (NS, NS)
-    diametral_inertia: torch.Tensor    # int rho I Phi1'^T Phi1' dx                  (NS1, NS1)
-    polar_inertia: torch.Tensor        # int 2 rho I Phi1'^T Phi1' dx                (NS1, NS1)
-    bending_stiffness: torch.Tensor    # int E I Phi1''^T Phi1'' dx                  (NS1, NS1)
-    shear_stiffness: torch.Tensor      # int k G A Phi2'^T Phi2' dx                  (NS2, NS2)
+    translational_mass: torch.Tensor  # int rho A [Phi1 Phi2]^T [Phi1 Phi2] dx      (NS, NS)
+    diametral_inertia: torch.Tensor  # int rho I Phi1'^T Phi1' dx                  (NS1, NS1)
+    polar_inertia: torch.Tensor  # int 2 rho I Phi1'^T Phi1' dx                (NS1, NS1)
+    bending_stiffness: torch.Tensor  # int E I Phi1''^T Phi1'' dx                  (NS1, NS1)
+    shear_stiffness: torch.Tensor  # int k G A Phi2'^T Phi2' dx                  (NS2, NS2)
 
 
 def _gram(weight: torch.Tensor, a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:

@@ -17,13 +17,14 @@ batch gets its own Psi (its own m), so its result does not depend on the other r
 
 Either way the matrices that do not depend on speed are transformed once per geometry.
 """
+
 from __future__ import annotations
 
 import os
 import threading
 import warnings
+from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
-from typing import Sequence
 
 import threadpoolctl
 import torch
@@ -54,10 +55,11 @@ class StateSpace:
         return self.C0.shape[-1]
 
     @classmethod
-    def of(cls, system: SystemMatrices) -> "StateSpace":
+    def of(cls, system: SystemMatrices) -> StateSpace:
         """The state space of an assembled eq. (17)."""
-        return cls(system.mass, system.damping, system.gyroscopic, system.stiffness,
-                   system.stiffness_1, system.stiffness_2)
+        return cls(
+            system.mass, system.damping, system.gyroscopic, system.stiffness, system.stiffness_1, system.stiffness_2
+        )
 
     def _congruence(self, X: torch.Tensor) -> torch.Tensor:
         """L^{-1} X L^{-T}."""
@@ -76,12 +78,12 @@ class StateSpace:
         A[..., N:, N:] = -C
         return A
 
-    def member(self, b: int) -> "StateSpace":
+    def member(self, b: int) -> StateSpace:
         """The same state space for batch member b alone (a batch of one)."""
         one = StateSpace.__new__(StateSpace)
         for name in ("chol", "C0", "C1", "K0", "K1", "K2"):
             value = getattr(self, name)
-            setattr(one, name, None if value is None else value[b:b + 1])
+            setattr(one, name, None if value is None else value[b : b + 1])
         return one
 
     def coordinates(self, y: torch.Tensor) -> torch.Tensor:
@@ -117,8 +119,15 @@ class ModalReduction:
     none), bound the error of the projection (error_estimate.reduction_errors).
     """
 
-    def __init__(self, system: SystemMatrices, cutoff_hz="ceiling", margin: float = 2.0, min_modes: int = 4,
-                 enrich: bool = True, members: torch.Tensor | None = None):
+    def __init__(
+        self,
+        system: SystemMatrices,
+        cutoff_hz="ceiling",
+        margin: float = 2.0,
+        min_modes: int = 4,
+        enrich: bool = True,
+        members: torch.Tensor | None = None,
+    ):
         M = system.mass
         Kr = system.stiffness.real
         Kr = 0.5 * (Kr + Kr.transpose(-1, -2))
@@ -126,8 +135,13 @@ class ModalReduction:
         B, n = M.shape[0], M.shape[-1]
         counted = torch.ones(B, dtype=torch.bool) if members is None else members.cpu()
         cutoff = self._cutoffs(system, cutoff_hz, hz, counted)
-        counts = ((hz.cpu() < margin * cutoff[:, None]).sum(-1).clamp_min(min_modes).clamp_max(n)
-                  .where(counted, torch.tensor(min(min_modes, n))))
+        counts = (
+            (hz.cpu() < margin * cutoff[:, None])
+            .sum(-1)
+            .clamp_min(min_modes)
+            .clamp_max(n)
+            .where(counted, torch.tensor(min(min_modes, n)))
+        )
         # K_r + s^2 M, s the cutoff: factorised once for the enrichment and the error bound
         self.shifted = _SPDSolver(Kr + ((2 * torch.pi * cutoff.to(M.device)) ** 2)[:, None, None] * M)
         static = self._static_shapes(system, self.shifted) if enrich else None
@@ -136,12 +150,12 @@ class ModalReduction:
             m = int(counts[b])
             shapes, f = all_shapes[b, :, :m], hz[b, :m]
             if enrich and bool(counted[b]) and m < n:
-                low = shapes[:, : max(1, int((f < cutoff[b]).sum()))]     # the modes to be trusted
+                low = shapes[:, : max(1, int((f < cutoff[b]).sum()))]  # the modes to be trusted
                 extra = torch.cat([static[b], self._krylov(system, low, self.shifted, b)], dim=-1)
                 if m + extra.shape[-1] >= n:
-                    shapes, f = all_shapes[b], hz[b]    # the enriched basis would span everything
+                    shapes, f = all_shapes[b], hz[b]  # the enriched basis would span everything
                 else:
-                    Q = _m_orthonormal(torch.cat([shapes, extra], dim=-1)[None], M[b:b + 1])
+                    Q = _m_orthonormal(torch.cat([shapes, extra], dim=-1)[None], M[b : b + 1])
                     f, V = _generalized_eigh(Q.transpose(-1, -2) @ Kr[b] @ Q, Q.transpose(-1, -2) @ M[b] @ Q)
                     shapes, f = (Q @ V)[0], f[0]
             per_member.append((shapes, f))
@@ -149,8 +163,13 @@ class ModalReduction:
         self.groups = []
         for r in sorted(set(sizes.tolist())):
             idx = torch.nonzero(sizes == r).flatten()
-            self.groups.append((idx.to(M.device), torch.stack([per_member[i][0] for i in idx.tolist()]),
-                                torch.stack([per_member[i][1] for i in idx.tolist()])))
+            self.groups.append(
+                (
+                    idx.to(M.device),
+                    torch.stack([per_member[i][0] for i in idx.tolist()]),
+                    torch.stack([per_member[i][1] for i in idx.tolist()]),
+                )
+            )
         # the modes every counted member has: the batch's result keeps that many per member
         self.n_modes = int(sizes[counted].min()) if bool(counted.any()) else int(sizes.min())
         self.sizes = sizes
@@ -167,6 +186,7 @@ class ModalReduction:
             if cutoff_hz != "ceiling":
                 raise ValueError(f"cutoff_hz = {cutoff_hz!r}: must be a positive frequency or 'ceiling'")
             from .basis.refine import ceiling_from_frequencies
+
             cutoff = ceiling_from_frequencies(system.batch.basis, hz.cpu())
             return torch.where(counted & (cutoff > 0), cutoff, torch.ones_like(cutoff))
         cutoff = torch.as_tensor(cutoff_hz, dtype=torch.float64).cpu().expand(hz.shape[0]).clone()
@@ -175,7 +195,7 @@ class ModalReduction:
         return cutoff
 
     @staticmethod
-    def _static_shapes(system: SystemMatrices, shifted: "_SPDSolver") -> torch.Tensor:
+    def _static_shapes(system: SystemMatrices, shifted: _SPDSolver) -> torch.Tensor:
         """(B, N, e): the (shifted) static deflections under unit bearing forces and unit disk
         moments.  Bearing damping acts at points and needs the local flexibility there; the
         disks' gyroscopic moments act on the shaft slope there."""
@@ -194,7 +214,7 @@ class ModalReduction:
         return shifted(torch.cat(loads, dim=-1))
 
     @staticmethod
-    def _krylov(system: SystemMatrices, shapes: torch.Tensor, shifted: "_SPDSolver", b: int) -> torch.Tensor:
+    def _krylov(system: SystemMatrices, shapes: torch.Tensor, shifted: _SPDSolver, b: int) -> torch.Tensor:
         """(N, 2m): the first-order change of each mode below the cutoff with speed, K_s^-1 X psi
         for the gyroscopic and Coriolis matrix (Im C1) and the spin-stiffening one (K2): without
         them a truncated basis misses O(Omega^2) of every frequency (3e-4 at 3600 rpm on the
@@ -209,7 +229,7 @@ class ModalReduction:
             self._projected = []
             for idx, P, _ in self.groups:
                 mats = [_real_congruence(P, getattr(system, f)[idx]) for f in _MATRIX_FIELDS[1:]]
-                self._projected.append(StateSpace(None, *mats))        # P^T M P = I
+                self._projected.append(StateSpace(None, *mats))  # P^T M P = I
         return self._projected
 
     @property
@@ -228,6 +248,7 @@ class ModalReduction:
         `basis` (Z = basis q) of the projected problems at speeds omega (B, S): each group in
         one call, each member's modes kept by |shaft-view frequency| up to the common count."""
         from .modes import sort_order
+
         k = 2 * self.n_modes
         B, S, r = omega.shape[0], omega.shape[1], int(self.sizes.max())
         lam = torch.full((B, S, k), complex("nan+nanj"), dtype=torch.complex128, device=omega.device)
@@ -235,7 +256,7 @@ class ModalReduction:
         reasons = list(reasons)
         with one_thread():
             projected = self.projected(system)
-        for (idx, shapes, _), state in zip(self.groups, projected):
+        for (idx, _, _), state in zip(self.groups, projected):
             sub = [reasons[i] for i in idx.tolist()]
             lg, qg, sub = _solve_members(state, omega[idx], sub)
             for i, why in zip(idx.tolist(), sub):
@@ -243,7 +264,9 @@ class ModalReduction:
             keep = min(k, lg.shape[-1])
             order = sort_order(lg, omega[idx])[..., :keep]
             lam[idx, :, :keep] = torch.gather(lg, -1, order)
-            q[idx, :, : qg.shape[-2], :keep] = torch.gather(qg, -1, order[..., None, :].expand(-1, -1, qg.shape[-2], -1))
+            q[idx, :, : qg.shape[-2], :keep] = torch.gather(
+                qg, -1, order[..., None, :].expand(-1, -1, qg.shape[-2], -1)
+            )
         return lam, q, reasons
 
 
@@ -270,7 +293,7 @@ class _SPDSolver:
             return torch.linalg.solve(self.A[b], X) if b in self._bad else torch.cholesky_solve(X, self.L[b])
         out = torch.cholesky_solve(X, self.L)
         for i in self._bad:
-            out[i] = torch.linalg.solve(self.A[i], X[i])     # one matrix: no batched LU
+            out[i] = torch.linalg.solve(self.A[i], X[i])  # one matrix: no batched LU
         return out
 
 
@@ -287,7 +310,7 @@ def _generalized_eigh(K: torch.Tensor, M: torch.Tensor):
 def undamped_frequencies_hz(system: SystemMatrices) -> torch.Tensor:
     """Natural frequencies (B, N) in Hz, ascending, of the undamped rotor at rest with the
     direct bearing stiffness (the real part of K0): the reference problem of the reduction."""
-    (M, _, _, K0, _, _), reasons = _screen(system)       # a failing member gets M = I, K = 0: NaN here
+    (M, _, _, K0, _, _), reasons = _screen(system)  # a failing member gets M = I, K = 0: NaN here
     Kr = K0.real
     with one_thread():
         hz = _generalized_eigh(0.5 * (Kr + Kr.transpose(-1, -2)), M)[0]
@@ -303,7 +326,7 @@ def _m_orthonormal(Q: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
         Q = Q / torch.einsum("bnk,bnm,bmk->bk", Q, M, Q).sqrt()[:, None, :]
         G = Q.transpose(-1, -2) @ M @ Q
         w, V = torch.linalg.eigh(0.5 * (G + G.transpose(-1, -2)))
-        keep = int((w > 1e-14 * w[..., -1:]).sum(-1).min())      # one count for the batch
+        keep = int((w > 1e-14 * w[..., -1:]).sum(-1).min())  # one count for the batch
         w, V = w[..., -keep:], V[..., -keep:]
         Q = Q @ (V / w.sqrt()[..., None, :])
     return Q
@@ -316,7 +339,7 @@ def one_thread():
     for a 234 x 234 eigh beside one busy process; 0.17 s against 2 ms right after an eig sweep,
     whose spinning OpenMP threads it competes with)."""
     global _CONTROLLER
-    if _CONTROLLER is None:            # finding the libraries reads /proc/self/maps: once
+    if _CONTROLLER is None:  # finding the libraries reads /proc/self/maps: once
         _CONTROLLER = threadpoolctl.ThreadpoolController()
     return _CONTROLLER.limit(limits=1, user_api="openmp")
 
@@ -351,7 +374,7 @@ def eig(A: torch.Tensor, workers: int | None = None):
     if A.device.type != "cpu":
         return torch.linalg.eig(A)
     if workers == 1 or flat.shape[0] < 2:
-        with one_thread():                  # geev is sequential: a thread team only spins
+        with one_thread():  # geev is sequential: a thread team only spins
             return torch.linalg.eig(A)
     global _POOL
     with _POOL_LOCK:
@@ -378,8 +401,14 @@ def speeds_rad_s(rpm=None, omega=None) -> torch.Tensor:
     return torch.as_tensor(omega, dtype=torch.float64)
 
 
-def solve(rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices, rpm=None, omega=None,
-          cutoff_hz: float | str | None = "auto", margin: float = 2.0, device="cpu") -> Modes:
+def solve(
+    rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices,
+    rpm=None,
+    omega=None,
+    cutoff_hz: float | str | None = "auto",
+    margin: float = 2.0,
+    device="cpu",
+) -> Modes:
     """Natural modes of one rotor, a list of rotors of one layout, or a RotorBatch,
     at every speed given (rpm in rev/min, or omega in rad/s; shape (S,) or (B, S)).
 
@@ -391,12 +420,15 @@ def solve(rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices, rpm=Non
     `Modes.error_estimate()` includes the reduction's error, `Modes.residual()` its backward error.
     """
     batch = rotors.batch if isinstance(rotors, SystemMatrices) else _as_batch(rotors, device)
-    om = _speeds(speeds_rad_s(rpm, omega), len(batch), batch.device)     # checked before any work
+    om = _speeds(speeds_rad_s(rpm, omega), len(batch), batch.device)  # checked before any work
     _check_small_strain(batch, om)
     if isinstance(cutoff_hz, str) and cutoff_hz == "auto":
         cutoff_hz = "ceiling" if batch.basis.chosen else None
-    elif isinstance(cutoff_hz, str) and cutoff_hz != "ceiling" or (
-            not isinstance(cutoff_hz, str) and cutoff_hz is not None and not cutoff_hz > 0):
+    elif (
+        isinstance(cutoff_hz, str)
+        and cutoff_hz != "ceiling"
+        or (not isinstance(cutoff_hz, str) and cutoff_hz is not None and not cutoff_hz > 0)
+    ):
         raise ValueError(f"cutoff_hz = {cutoff_hz!r}: must be a positive frequency, 'auto', 'ceiling' or None")
     if not margin >= 1:
         raise ValueError(f"margin = {margin!r}: must be at least 1 (modes below margin x cutoff_hz)")
@@ -418,11 +450,13 @@ def _reduction(system: SystemMatrices, cutoff_hz, margin: float, reasons: list) 
     """The system's reduction, built once per (cutoff, margin, failing members): a sweep's
     chunks and a critical speed's re-solves reuse it."""
     ok = torch.tensor([r is None for r in reasons], device=system.mass.device)
+
     def build() -> ModalReduction:
         # one OpenMP thread: the same bits whatever the caller's thread count (a Dask worker
         # has one, this process two)
         with one_thread():
             return ModalReduction(system, cutoff_hz, margin, members=ok)
+
     if not isinstance(cutoff_hz, (str, int, float)):
         return build()
     cache = system.__dict__.setdefault("_reductions", {})
@@ -432,7 +466,7 @@ def _reduction(system: SystemMatrices, cutoff_hz, margin: float, reasons: list) 
     return cache[key]
 
 
-MAX_SPIN_STRAIN = 1.0   # rho (Omega r)^2 / E at the largest radius: the small-strain model's hard limit
+MAX_SPIN_STRAIN = 1.0  # rho (Omega r)^2 / E at the largest radius: the small-strain model's hard limit
 
 
 def _check_small_strain(batch: RotorBatch, om: torch.Tensor) -> None:
@@ -440,12 +474,17 @@ def _check_small_strain(batch: RotorBatch, om: torch.Tensor) -> None:
     speeds at which the rim of a disk or of the shaft would strain by more than MAX_SPIN_STRAIN
     (at 1e30 rpm the solver returned 1e27 Hz with no complaint), and warn past BURST_STRAIN,
     where real rotors burst.  Both name the worst part."""
-    w2 = om.abs().amax(-1) ** 2                                                    # (B,)
+    w2 = om.abs().amax(-1) ** 2  # (B,)
     parts = [("sections", batch.section_density * batch.section_outer**2 / batch.section_youngs)]
     if batch.n_disks:
         parts.append(("disks", batch.disk_density * batch.disk_rim**2 / batch.disk_youngs))
-    worst = max(((float(s.max()), name, divmod(int(s.argmax()), s.shape[1]))
-                 for name, s in ((n, w2[:, None] * p) for n, p in parts)), key=lambda t: t[0])
+    worst = max(
+        (
+            (float(s.max()), name, divmod(int(s.argmax()), s.shape[1]))
+            for name, s in ((n, w2[:, None] * p) for n, p in parts)
+        ),
+        key=lambda t: t[0],
+    )
     strain, name, (b, i) = worst
     if not strain > BURST_STRAIN:
         return
@@ -453,13 +492,18 @@ def _check_small_strain(batch: RotorBatch, om: torch.Tensor) -> None:
     where = f"speed {rpm:.6g} rpm: {name}[{i}]" + (f" of rotor {b}" if len(batch) > 1 else "")
     what = f"would strain by rho (Omega r)^2 / E = {strain:.3g} at its outer radius"
     if strain > MAX_SPIN_STRAIN:
-        raise ValueError(f"{where} {what}, outside the small-strain model (at most {MAX_SPIN_STRAIN:g};"
-                         f" real rotors burst near {BURST_STRAIN:g})")
-    warnings.warn(f"{where} {what}: real rotors burst near {BURST_STRAIN:g} (the model allows up to "
-                  f"{MAX_SPIN_STRAIN:g})", SpinStrainWarning, stacklevel=3)
+        raise ValueError(
+            f"{where} {what}, outside the small-strain model (at most {MAX_SPIN_STRAIN:g};"
+            f" real rotors burst near {BURST_STRAIN:g})"
+        )
+    warnings.warn(
+        f"{where} {what}: real rotors burst near {BURST_STRAIN:g} (the model allows up to {MAX_SPIN_STRAIN:g})",
+        SpinStrainWarning,
+        stacklevel=3,
+    )
 
 
-MAX_MASS_CONDITION = 1e13   # real rotors measured at 1e6..1e9
+MAX_MASS_CONDITION = 1e13  # real rotors measured at 1e6..1e9
 
 _MATRIX_FIELDS = ("mass", "damping", "gyroscopic", "stiffness", "stiffness_1", "stiffness_2")
 
@@ -469,10 +513,10 @@ def _screen(system: SystemMatrices):
     are reported (reason per member, None if fine) and replaced by a harmless placeholder
     (M = I, the rest 0), so that the rest of the batch still solves."""
     cached = system.__dict__.get("_screened")
-    if cached is None:                      # a sweep's chunks and a root search re-solve one system
+    if cached is None:  # a sweep's chunks and a root search re-solve one system
         cached = system.__dict__["_screened"] = _screen_matrices(system)
     matrices, reasons = cached
-    return matrices, list(reasons)          # the solve adds its own failures to its copy
+    return matrices, list(reasons)  # the solve adds its own failures to its copy
 
 
 def _screen_matrices(system: SystemMatrices):
@@ -500,13 +544,16 @@ def _screen_matrices(system: SystemMatrices):
     if not any(reasons):
         return mats, reasons
     bad = torch.tensor([r is not None for r in reasons], device=system.mass.device)[:, None, None]
-    clean = [torch.where(bad, eye.to(m.dtype) if f == "mass" else torch.zeros((), dtype=m.dtype, device=m.device), m)
-             for f, m in zip(_MATRIX_FIELDS, mats)]
+    clean = [
+        torch.where(bad, eye.to(m.dtype) if f == "mass" else torch.zeros((), dtype=m.dtype, device=m.device), m)
+        for f, m in zip(_MATRIX_FIELDS, mats)
+    ]
     return clean, reasons
 
 
 def _replace_matrices(system: SystemMatrices, matrices) -> SystemMatrices:
     from dataclasses import replace
+
     return replace(system, **dict(zip(_MATRIX_FIELDS, matrices)))
 
 
@@ -519,12 +566,14 @@ def _solve_members(state: StateSpace, om: torch.Tensor, reasons: list):
         lams, Zs = [], []
         for b in range(om.shape[0]):
             try:
-                lb, zb = state.member(b).solve(om[b:b + 1])
+                lb, zb = state.member(b).solve(om[b : b + 1])
             except (RuntimeError, torch.linalg.LinAlgError) as e:
                 reasons[b] = reasons[b] or f"eigensolver failed: {e}"
                 n = state.n
                 lb = torch.full((1, om.shape[1], 2 * n), complex("nan+nanj"), dtype=torch.complex128, device=om.device)
-                zb = torch.full((1, om.shape[1], n, 2 * n), complex("nan+nanj"), dtype=torch.complex128, device=om.device)
+                zb = torch.full(
+                    (1, om.shape[1], n, 2 * n), complex("nan+nanj"), dtype=torch.complex128, device=om.device
+                )
             lams.append(lb)
             Zs.append(zb)
         lam, Z = torch.cat(lams), torch.cat(Zs)

@@ -57,7 +57,7 @@ def _graded_rule(lo: float, hi: float, n: int) -> tuple[np.ndarray, np.ndarray]:
     return x, (0.5 * np.diff(edges)[:, None] * w).ravel()
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _derivative_weights(k_max: int) -> np.ndarray:
     """(k_max + 1, 4, k_max + 2): row k, function f (J, Y, I, K), the weight of order n in
     d^k Z_1/dx^k = 2^-k sum_j binom(k, j) (+-1)^j Z_{1-k+2j} (the sign (-1)^j for J and Y,
@@ -85,9 +85,9 @@ def _basis_derivatives(x, beta, x_a, k_max: int) -> list[np.ndarray]:
     xe = x[..., None]
     weights = _derivative_weights(k_max)
     n = np.arange(k_max + 2)
-    if k_max == 0:                      # the functions themselves: order 1 only
+    if k_max == 0:  # the functions themselves: order 1 only
         n, weights = n[1:], weights[..., 1:]
-    table = np.stack([jv(n, xe), yv(n, xe), ive(n, xe), kve(n, xe)], axis=-2)     # (..., 4, orders)
+    table = np.stack([jv(n, xe), yv(n, xe), ive(n, xe), kve(n, xe)], axis=-2)  # (..., 4, orders)
     scale = np.stack(np.broadcast_arrays(np.ones_like(x), np.ones_like(x), np.exp(x - beta), np.exp(x_a - x)), axis=-1)
     return [(table * weights[k]).sum(-1) * scale for k in range(k_max + 1)]
 
@@ -277,8 +277,10 @@ class DiskModes:
         x = betas * r / self.outer_radius
         x_a = betas * (self.inner_radius / self.outer_radius)
         coefficients = np.asarray(self.coefficients, dtype=float).reshape((-1,) + (1,) * r.ndim + (4,))
-        return [(basis * coefficients).sum(-1) * (betas / self.outer_radius) ** k
-                for k, basis in enumerate(_basis_derivatives(x, betas, x_a, k_max))]
+        return [
+            (basis * coefficients).sum(-1) * (betas / self.outer_radius) ** k
+            for k, basis in enumerate(_basis_derivatives(x, betas, x_a, k_max))
+        ]
 
     def matrices(self, n_quad: int | None = None) -> DiskMatrices:
         """Modal mass, elastic, centrifugal (per Omega^2) and moment arrays by Gauss-Legendre on [a, b]
@@ -339,12 +341,19 @@ def disk_modes(
     )
 
 
-_BLOCKS: "OrderedDict[tuple, tuple[DiskModes, DiskMatrices]]" = OrderedDict()
-_BLOCKS_KEPT = 4096      # disks; a 1024-sample dataset of four disks fits
+_BLOCKS: OrderedDict[tuple, tuple[DiskModes, DiskMatrices]] = OrderedDict()
+_BLOCKS_KEPT = 4096  # disks; a 1024-sample dataset of four disks fits
 
 
-def disk_blocks(inner_radius: float, outer_radius: float, thickness: float, density: float,
-                youngs_modulus: float, poisson_ratio: float, n_modes: int) -> tuple[DiskModes, DiskMatrices]:
+def disk_blocks(
+    inner_radius: float,
+    outer_radius: float,
+    thickness: float,
+    density: float,
+    youngs_modulus: float,
+    poisson_ratio: float,
+    n_modes: int,
+) -> tuple[DiskModes, DiskMatrices]:
     """`disk_modes(...)` and its `matrices()`, cached per disk: a disk asked for n modes is
     computed with n + 1 and later requests for up to that many are sliced from it, so the
     error estimate's richer basis (one more plate mode, Modes.error_estimate) costs nothing here."""
@@ -360,6 +369,14 @@ def disk_blocks(inner_radius: float, outer_radius: float, thickness: float, dens
     _BLOCKS.move_to_end(key)
     modes, mats = hit
     n = int(n_modes)
-    part = DiskModes(modes.inner_radius, modes.outer_radius, modes.thickness, modes.density, modes.youngs_modulus,
-                     modes.poisson_ratio, modes.betas[:n], modes.coefficients[:n])
+    part = DiskModes(
+        modes.inner_radius,
+        modes.outer_radius,
+        modes.thickness,
+        modes.density,
+        modes.youngs_modulus,
+        modes.poisson_ratio,
+        modes.betas[:n],
+        modes.coefficients[:n],
+    )
     return part, DiskMatrices(mats.mass[:n, :n], mats.elastic[:n, :n], mats.centrifugal[:n, :n], mats.moment[:n])

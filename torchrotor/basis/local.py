@@ -19,6 +19,7 @@ x = 0 is left out: a constant v2 = c is the same motion as v1 = c (v, v1' and v2
 so keeping it would make the mass and stiffness singular (the paper's cosines have zero mean
 for the same reason).  docs/local-basis.md has the derivation and the choice of degrees.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -45,7 +46,7 @@ def _table(rows: list, degree: int) -> torch.Tensor:
     """Coefficient rows, zero-padded to degree + 1 columns (n, degree + 1)."""
     out = np.zeros((len(rows), degree + 1))
     for i, r in enumerate(rows):
-        out[i, :len(r)] = r
+        out[i, : len(r)] = r
     return torch.tensor(out, dtype=torch.float64)
 
 
@@ -105,7 +106,8 @@ def shaft_knots(batch) -> torch.Tensor:
             raise ValueError(
                 f"basis.family = 'local': rotors[{b}] has {n} distinct knots (section boundaries, disks, "
                 f"bearings) but rotors[0] has {counts[0]}, so their bases differ in size: a disk or bearing "
-                f"coincides with another knot in one of them. Solve such rotors in separate batches.")
+                f"coincides with another knot in one of them. Solve such rotors in separate batches."
+            )
     return torch.tensor(np.stack(rows), dtype=torch.float64, device=batch.length.device)
 
 
@@ -121,8 +123,9 @@ class LocalShaftBasis:
 
     family = "local"
 
-    def __init__(self, batch, elements_per_span=None, bending_degree: int = BENDING_DEGREE,
-                 shear_degree: int = SHEAR_DEGREE):
+    def __init__(
+        self, batch, elements_per_span=None, bending_degree: int = BENDING_DEGREE, shear_degree: int = SHEAR_DEGREE
+    ):
         knots = shaft_knots(batch)
         spans = knots.shape[1] - 1
         counts = batch.basis.elements_per_span if elements_per_span is None else elements_per_span
@@ -131,24 +134,28 @@ class LocalShaftBasis:
         if isinstance(counts, int):
             counts = (counts,) * spans
         if len(counts) != spans:
-            raise ValueError(f"basis.elements_per_span = {list(counts)}: names {len(counts)} spans, "
-                             f"the rotor has {spans} (between section boundaries, disks and bearings)")
+            raise ValueError(
+                f"basis.elements_per_span = {list(counts)}: names {len(counts)} spans, "
+                f"the rotor has {spans} (between section boundaries, disks and bearings)"
+            )
         self.elements_per_span = tuple(int(n) for n in counts)
         self.bending_degree, self.shear_degree = bending_degree, shear_degree
         self._bending_shapes = bending_shapes(bending_degree)
         self._shear_shapes = shear_shapes(shear_degree)
         span = knots[:, 1:] - knots[:, :-1]
-        inner = [knots[:, k, None] + span[:, k, None] * torch.arange(n, dtype=torch.float64, device=knots.device) / n
-                 for k, n in enumerate(self.elements_per_span)]
+        inner = [
+            knots[:, k, None] + span[:, k, None] * torch.arange(n, dtype=torch.float64, device=knots.device) / n
+            for k, n in enumerate(self.elements_per_span)
+        ]
         self.knots = knots
-        self.nodes = torch.cat(inner + [knots[:, -1:]], dim=1)                 # (B, E + 1)
-        h = self.element_length = self.nodes[:, 1:] - self.nodes[:, :-1]      # (B, E)
+        self.nodes = torch.cat(inner + [knots[:, -1:]], dim=1)  # (B, E + 1)
+        h = self.element_length = self.nodes[:, 1:] - self.nodes[:, :-1]  # (B, E)
         self.n_elements = E = h.shape[1]
         self.slope_scale = torch.cat([h[:, :1], (h[:, 1:] + h[:, :-1]) / 2, h[:, -1:]], dim=1)
-        self._bending_stride = 2 + (bending_degree - 3)     # dofs per node + bubbles per element
+        self._bending_stride = 2 + (bending_degree - 3)  # dofs per node + bubbles per element
         self._shear_stride = 1 + (shear_degree - 1)
         self.n_bending = 2 * (E + 1) + E * (bending_degree - 3)
-        self.n_shear = E * shear_degree                      # (E + 1) hats, less the one at x = 0
+        self.n_shear = E * shear_degree  # (E + 1) hats, less the one at x = 0
 
     def _locate(self, x: torch.Tensor):
         """Element index e, local coordinate t and element length h of every point (B, P)."""
@@ -184,7 +191,7 @@ class LocalShaftBasis:
         S, zero = self.nodes[:, -1:], torch.zeros_like(x)
         rigid = {0: [zero + 1, 2 * x / S - 1], 1: [zero, zero + 2 / S]}.get(derivative, [zero, zero])
         last = s * self.n_elements
-        return torch.cat([torch.stack(rigid, dim=1), out[:, 1:last], out[:, last + 1:]], dim=1)
+        return torch.cat([torch.stack(rigid, dim=1), out[:, 1:last], out[:, last + 1 :]], dim=1)
 
     def shear(self, x: torch.Tensor, derivative: int = 0) -> torch.Tensor:
         if not 0 <= derivative <= 2:

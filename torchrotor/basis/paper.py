@@ -8,9 +8,10 @@ All functions are orthonormal on [0, 1] in xi.  The hyperbolic part is evaluated
 q e^{l(xi - 1)} + (1 + sigma)/2 e^{-l xi}, whose terms stay O(1) for every order,
 instead of cosh - sigma sinh, which loses all digits near xi = 1 once e^l ~ 1e16.
 """
+
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import torch
@@ -19,7 +20,7 @@ from scipy.optimize import brentq
 from ..quadrature import section_rule
 
 
-@lru_cache(maxsize=None)
+@cache
 def free_free_roots(n_elastic: int) -> tuple[float, ...]:
     """First roots l_1 < l_2 < ... of cos(l) cosh(l) = 1 (l > 0), near (n + 1/2) pi."""
     roots = []
@@ -58,14 +59,16 @@ class FreeFreeBending:
         xi = xi.to(torch.float64)
         out = []
         ones = torch.ones_like(xi)
-        rigid = [ones if derivative == 0 else 0 * xi,
-                 np.sqrt(12.0) * (xi - 0.5) if derivative == 0 else (np.sqrt(12.0) * ones if derivative == 1 else 0 * xi)]
+        rigid = [
+            ones if derivative == 0 else 0 * xi,
+            np.sqrt(12.0) * (xi - 0.5) if derivative == 0 else (np.sqrt(12.0) * ones if derivative == 1 else 0 * xi),
+        ]
         out.extend(rigid[: self.n])
         if self.n > 2:
             dev = xi.device
             lam, sig, q = (t.to(dev).reshape((-1,) + (1,) * xi.dim()) for t in (self.lam, self.sigma, self.q))
             z = lam * xi
-            grow = q * torch.exp(z - lam)          # (1 - sigma)/2 e^{z}
+            grow = q * torch.exp(z - lam)  # (1 - sigma)/2 e^{z}
             decay = 0.5 * (1.0 + sig) * torch.exp(-z)  # (1 + sigma)/2 e^{-z}
             c, s = torch.cos(z), torch.sin(z)
             if derivative == 0:

@@ -17,6 +17,7 @@ such mode whirls forward and backward, so it gives two of the `modes` lowest; th
 the speed's splitting and stiffening and the coarse mesh's error).  Every member of a batch gets,
 per span, the largest count any member needs.
 """
+
 from __future__ import annotations
 
 import math
@@ -26,7 +27,7 @@ import torch
 from ..rotor import MAX_ELEMENTS_PER_SPAN
 from .local import section_under, shaft_knots
 
-ERROR_CONSTANT = 5e-8     # upper envelope of the measured error / (k h)^8 is 2.5e-8: a factor 2 spare
+ERROR_CONSTANT = 5e-8  # upper envelope of the measured error / (k h)^8 is 2.5e-8: a factor 2 spare
 CEILING_MARGIN = 1.5
 
 
@@ -45,9 +46,15 @@ def elements_per_span(batch, ceiling_hz: torch.Tensor, tolerance: float) -> tupl
     knots = shaft_knots(batch)
     sec = section_under(batch, knots)
     pick = lambda t: torch.gather(t, 1, sec)  # noqa: E731
-    k = timoshenko_wavenumber(ceiling_hz[:, None], pick(batch.section_density), pick(batch.section_youngs),
-                              pick(batch.section_shear_modulus), pick(batch.section_shear_coefficient),
-                              pick(batch.section_area), pick(batch.section_second_moment))
+    k = timoshenko_wavenumber(
+        ceiling_hz[:, None],
+        pick(batch.section_density),
+        pick(batch.section_youngs),
+        pick(batch.section_shear_modulus),
+        pick(batch.section_shear_coefficient),
+        pick(batch.section_area),
+        pick(batch.section_second_moment),
+    )
     kh = (tolerance / ERROR_CONSTANT) ** 0.125
     # less 1e-6 before rounding up: a count must not flip with the round-off of a scaled or
     # mirrored rotor's numbers
@@ -69,6 +76,7 @@ def frequency_ceiling(system) -> torch.Tensor:
     """(B,) Hz: the frequency up to which a chosen basis must converge, from a coarse system
     (members that cannot be solved, reported by solve, do not refine the others' mesh)."""
     from ..solve import undamped_frequencies_hz
+
     basis = system.batch.basis
     if basis.max_frequency_hz is not None:
         return ceiling_from_frequencies(basis, torch.zeros(len(system.batch), 1, dtype=torch.float64))
@@ -80,6 +88,7 @@ def choose(batch):
     (one element per span) if that is already the answer (so it is not assembled twice)."""
     from ..assembly import assemble
     from .local import LocalShaftBasis
+
     coarse = assemble(batch, shaft_basis=LocalShaftBasis(batch, 1))
     counts = elements_per_span(batch, frequency_ceiling(coarse), batch.basis.tolerance)
     return counts, (coarse if all(n == 1 for n in counts) else None)
