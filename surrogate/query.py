@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from torchrotor._inputs import as_float64, as_float64_numpy, snap_tensor
+from torchrotor.validation import as_float64, as_float64_numpy, snap_tensor
 
 from .data import load_space
 from .model import FrequencySurrogate
@@ -107,7 +107,7 @@ class Surrogate:
 
     def domain(self, x: torch.Tensor) -> torch.Tensor:
         """(...,) True where every feature of x (..., F) lies within the training ranges (up to the
-        round-off of their ends: a float32 1.705 is in [1.395, 1.705]; torchrotor._inputs.snap)."""
+        round-off of their ends: a float32 1.705 is in [1.395, 1.705]; torchrotor.validation.snap)."""
         return ~snap_tensor(as_float64(x, device=self.device), self.low, self.high)[1].any(-1)
 
     @torch.no_grad()

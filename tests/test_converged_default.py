@@ -13,7 +13,8 @@ from fe_reference import extrapolated_whirl_hz
 from test_local_basis import _fe_rotor
 
 import torchrotor as tr
-from torchrotor.rotor import Basis, Bearing, Disk, Material, Rotor, RotorValidationError, Section
+from torchrotor.model import Basis, Bearing, Disk, Material, Rotor, Section
+from torchrotor.validation import RotorValidationError
 
 RPM = 2 * np.pi / 60
 STEEL = Material(7850.0, 2.05e11, 0.29)

@@ -20,7 +20,7 @@ import torchrotor as tr
 from torchrotor import dataset as ds
 from torchrotor import dataset_cli
 from torchrotor.campbell import mode_types
-from torchrotor.rotor import RotorValidationError
+from torchrotor.validation import RotorValidationError
 
 # A small basis and speed grid keep every run well under a second.  Disk radii do not vary here:
 # each new hub/rim ratio costs a root scan of the plate's characteristic equation.

@@ -10,7 +10,7 @@ from test_converged_default import three_metre_rotor
 
 import torchrotor as tr
 from torchrotor.dataset import DesignSpace
-from torchrotor.rotor import Bearing, Disk, Material, Rotor, Section
+from torchrotor.model import Bearing, Disk, Material, Rotor, Section
 
 STEEL = Material(7850.0, 2.05e11, 0.29)
 N_MODES = 20

@@ -21,7 +21,7 @@ import torchrotor as tr
 from torchrotor.campbell import campbell
 from torchrotor.dataset import DesignSpace
 from torchrotor.plot import plot_campbell, plot_mode_shapes
-from torchrotor.rotor import RotorValidationError
+from torchrotor.validation import RotorValidationError
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt

@@ -25,7 +25,8 @@ from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 
 import torchrotor as tr
-from torchrotor.rotor import Rotor, RotorValidationError
+from torchrotor.model import Rotor
+from torchrotor.validation import RotorValidationError
 
 TURBINE = Path(__file__).resolve().parents[1] / "data" / "turbine_generator.toml"
 SMALL = dict(family="paper", bending=10, shear=4, disk=1)

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from torchrotor.rotor import Basis, Bearing, Disk, Material, Rotor, RotorValidationError, Section
+from torchrotor.model import Basis, Bearing, Disk, Material, Rotor, Section
+from torchrotor.validation import RotorValidationError
 
 TURBINE = Path(__file__).resolve().parents[1] / "data" / "turbine_generator.toml"
 

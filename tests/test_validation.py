@@ -17,7 +17,8 @@ import tomli_w
 import torch
 
 import torchrotor as tr
-from torchrotor.rotor import NO_VALUE, Rotor, RotorValidationError
+from torchrotor.model import Rotor
+from torchrotor.validation import NO_VALUE, RotorValidationError
 
 STEEL = {"density": 7800.0, "youngs_modulus": 2.1e11, "poisson_ratio": 0.3}
 ALLOY = {"density": 4400.0, "youngs_modulus": 1.1e11, "poisson_ratio": 0.34}

@@ -8,9 +8,10 @@ modes.lowest(10, "forward").shaft_view_hz      # (1, 3, 10) Hz
 
 from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
+from .model import PAPER_BASIS, Basis, Bearing, Disk, Material, Rotor, Section
 from .modes import Modes
-from .rotor import PAPER_BASIS, Basis, Bearing, Disk, Material, Rotor, RotorValidationError, Section
 from .solve import solve
+from .validation import RotorValidationError
 
 __all__ = [
     "Rotor",

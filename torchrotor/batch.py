@@ -7,7 +7,8 @@ from dataclasses import dataclass, field
 
 import torch
 
-from .rotor import Rotor, RotorValidationError
+from .model import Rotor, annulus_area, annulus_second_moment, plate_mass, plate_polar_inertia
+from .validation import RotorValidationError
 
 
 def _t(values, device) -> torch.Tensor:
@@ -88,24 +89,24 @@ class RotorBatch:
     def paper_shear_scaling(self) -> bool:
         return self.rotors[0].paper_shear_scaling
 
-    # derived section properties (B, n_sections)
+    # derived section properties (B, n_sections), by the parts' own formulas
     @property
     def section_area(self) -> torch.Tensor:
-        return torch.pi * (self.section_outer**2 - self.section_inner**2)
+        return annulus_area(self.section_outer, self.section_inner)
 
     @property
     def section_second_moment(self) -> torch.Tensor:
-        return torch.pi * (self.section_outer**4 - self.section_inner**4) / 4
+        return annulus_second_moment(self.section_outer, self.section_inner)
 
     # rigid-body properties of the disks (B, n_disks), thin-plate kinematics as in the paper
     @property
     def disk_mass(self) -> torch.Tensor:
-        return self.disk_density * self.disk_thickness * torch.pi * (self.disk_rim**2 - self.disk_hub**2)
+        return plate_mass(self.disk_density, self.disk_thickness, self.disk_hub, self.disk_rim)
 
     @property
     def disk_polar_inertia(self) -> torch.Tensor:
-        """J_x = rho h pi (b^4 - a^4) / 2 about the spin axis."""
-        return self.disk_density * self.disk_thickness * torch.pi * (self.disk_rim**4 - self.disk_hub**4) / 2
+        """J_x about the spin axis."""
+        return plate_polar_inertia(self.disk_density, self.disk_thickness, self.disk_hub, self.disk_rim)
 
     @property
     def disk_diametral_inertia(self) -> torch.Tensor:

@@ -22,13 +22,13 @@ import numpy as np
 import torch
 from scipy.optimize import brentq, linear_sum_assignment
 
-from ._inputs import as_float64_numpy, floats, integer, real
 from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
+from .model import Rotor
 from .modes import Modes
 from .progress import Progress
-from .rotor import Rotor
 from .solve import solve
+from .validation import as_float64_numpy, floats, integer, real
 
 SHAFT, COUPLED, DISK = 0, 1, 2
 MODE_TYPES = {SHAFT: "shaft-dominating", COUPLED: "shaft-disk coupled", DISK: "disk-dominating"}

@@ -18,8 +18,9 @@ from .cli_common import (
     speed_list,
     speed_range,
 )
+from .model import Rotor
 from .modes import DAMPING_ROUND_OFF
-from .rotor import Rotor, RotorValidationError
+from .validation import RotorValidationError
 
 WHIRL = {"forward": "F", "backward": "B", "none": "-"}
 

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from ._inputs import integer, real
 from .campbell import MODE_TYPES, mac, mode_types
-from .rotor import Rotor
+from .model import Rotor
 from .solve import solve
+from .validation import integer, real
 
 PRESENT_IN_BOTH = 0.8  # shaft-shape MAC above which a mode is the rigid model's mode too
 

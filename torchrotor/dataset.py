@@ -40,15 +40,15 @@ import scipy
 import torch
 from scipy.stats import qmc
 
-from ._inputs import integer, is_integer, is_number, to_float, to_int
 from .assembly import assemble
 from .basis import refine
 from .batch import RotorBatch
 from .campbell import DISK_SHARE_DISK, DISK_SHARE_SHAFT, MOMENT_CANCEL, mode_types
+from .model import Basis, Rotor
 from .modes import Modes
 from .progress import Progress
-from .rotor import NO_VALUE, Basis, Rotor, RotorValidationError, _join
 from .solve import RPM, _check_small_strain, solve
+from .validation import NO_VALUE, RotorValidationError, integer, is_integer, is_number, join, to_float, to_int
 
 __all__ = [
     "DesignSpace",
@@ -105,34 +105,34 @@ def _check_keys(table: Any, where: str, allowed: Sequence[str], required: Sequen
     for key in table:
         if key not in allowed:
             raise RotorValidationError(
-                _join(where, key), NO_VALUE, f"unknown key (expected one of: {', '.join(allowed)})"
+                join(where, key), NO_VALUE, f"unknown key (expected one of: {', '.join(allowed)})"
             )
     for key in required:
         if key not in table:
-            raise RotorValidationError(_join(where, key), NO_VALUE, "missing required key")
+            raise RotorValidationError(join(where, key), NO_VALUE, "missing required key")
     return table
 
 
 def _real(table: Mapping, key: str, where: str, default: Any = NO_VALUE) -> float:
     value = table.get(key, default)
     if not is_number(value) or not math.isfinite(to_float(value)):  # numpy and 0-d torch too; not bools
-        raise RotorValidationError(_join(where, key), value, "must be a finite number")
+        raise RotorValidationError(join(where, key), value, "must be a finite number")
     return to_float(value)
 
 
 def _int(table: Mapping, key: str, where: str, default: Any, minimum: int) -> int:
     value = table.get(key, default)
     if not is_integer(value):  # numpy and 0-d torch integers too; not bools
-        raise RotorValidationError(_join(where, key), value, "must be an integer")
+        raise RotorValidationError(join(where, key), value, "must be an integer")
     if to_int(value) < minimum:
-        raise RotorValidationError(_join(where, key), value, f"must be at least {minimum}")
+        raise RotorValidationError(join(where, key), value, f"must be at least {minimum}")
     return to_int(value)
 
 
 def _choice(table: Mapping, key: str, where: str, default: str, choices: Sequence[str]) -> str:
     value = table.get(key, default)
     if value not in choices:
-        raise RotorValidationError(_join(where, key), value, f"must be one of: {', '.join(choices)}")
+        raise RotorValidationError(join(where, key), value, f"must be one of: {', '.join(choices)}")
     return value
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import sys
 
 from .cli_common import ArgumentParser, positive_int, print_json
-from .rotor import RotorValidationError
+from .validation import RotorValidationError
 
 
 def _generate(args) -> int:

@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import torch
 
-from ._inputs import floats, integer, real
+from .validation import floats, integer, real
 
 TYPE_COLORS = {0: "tab:blue", 1: "tab:orange", 2: "tab:green"}
 TYPE_NAMES = {0: "shaft-dominating", 1: "shaft-disk coupled", 2: "disk-dominating"}

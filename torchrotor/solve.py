@@ -31,9 +31,9 @@ import torch
 
 from .assembly import SystemMatrices, _speeds, assemble
 from .batch import RotorBatch
+from .model import Rotor
 from .modes import Modes
 from .plausibility import BURST_STRAIN, SpinStrainWarning
-from .rotor import Rotor
 
 RPM = 2 * torch.pi / 60.0
 

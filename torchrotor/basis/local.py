@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from ..rotor import AXIAL_TOLERANCE
+from ..model import AXIAL_TOLERANCE
 
 BENDING_DEGREE = 5
 SHEAR_DEGREE = 4

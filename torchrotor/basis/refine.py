@@ -24,7 +24,7 @@ import math
 
 import torch
 
-from ..rotor import MAX_ELEMENTS_PER_SPAN
+from ..model import MAX_ELEMENTS_PER_SPAN
 from .local import section_under, shaft_knots
 
 ERROR_CONSTANT = 5e-8  # upper envelope of the measured error / (k h)^8 is 2.5e-8: a factor 2 spare
