@@ -10,8 +10,9 @@ from conftest import PAPER_ROTOR
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
 from torchrotor.basis.disk import disk_modes
-from torchrotor.campbell import DISK, SHAFT, campbell, mode_types
+from torchrotor.campbell import campbell
 from torchrotor.cli import main
+from torchrotor.mode_types import DISK, SHAFT, mode_types
 
 STEEL = Material(7800.0, 2.1e11, 0.3)
 STIFF = Material(7800.0, 2.1e17, 0.3)

@@ -6,7 +6,7 @@ import pytest
 import torch
 
 import torchrotor as tr
-from torchrotor.campbell import mode_types
+from torchrotor.mode_types import mode_types
 from torchrotor.plot import plot_mode_shapes
 
 matplotlib.use("Agg")

@@ -19,7 +19,7 @@ from conftest import PAPER_ROTOR, ROOT
 import torchrotor as tr
 from torchrotor import dataset as ds
 from torchrotor import dataset_cli
-from torchrotor.campbell import mode_types
+from torchrotor.mode_types import mode_types
 from torchrotor.validation import RotorValidationError
 
 # A small basis and speed grid keep every run well under a second.  Disk radii do not vary here:
@@ -316,7 +316,7 @@ def _recording(monkeypatch) -> list[int]:
         written.append(job["index"])
         return write(job)
 
-    monkeypatch.setattr(ds, "write_shard", record)
+    monkeypatch.setattr(ds.run, "write_shard", record)  # where generate looks it up
     return written
 
 

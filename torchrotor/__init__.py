@@ -6,6 +6,9 @@ modes = tr.solve(rotor, rpm=[0, 1500, 3000])
 modes.lowest(10, "forward").shaft_view_hz      # (1, 3, 10) Hz
 """
 
+__version__ = "0.1.0"  # the one version source (pyproject.toml reads it)
+
+
 from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
 from .model import PAPER_BASIS, Basis, Bearing, Disk, Material, Rotor, Section
@@ -28,4 +31,3 @@ __all__ = [
     "solve",
     "Modes",
 ]
-__version__ = "0.1.0"

@@ -2,13 +2,8 @@
 
 A sweep solves one rotor at S speeds, then follows each mode from speed to speed (MAC of the
 mass-weighted mode shapes, with the predicted frequency as the fallback where shapes mix at
-crossings and veerings), so every branch is one continuous line with one label.
-
-Mode types (paper section 5.2), from each mode's strain-energy split and the disks' inertia
-moments on the shaft, m_i = g_i . Z_Di (g = pi rho h int Phi_D r^2 dr):
-  shaft-dominating   the disks hold < 20 % of the strain energy
-  disk-dominating    the disks hold >= 90 %, or their moments cancel: |sum m_i| / sum |m_i| <= 0.3
-  shaft-disk coupled otherwise (the disks deform and load the shaft)
+crossings and veerings), so every branch is one continuous line with one label; each point carries its mode type
+(torchrotor.mode_types).
 """
 
 from __future__ import annotations
@@ -24,39 +19,12 @@ from scipy.optimize import brentq, linear_sum_assignment
 
 from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
+from .mode_types import MODE_TYPES, mode_types
 from .model import Rotor
 from .modes import Modes
 from .progress import Progress
 from .solve import solve
 from .validation import as_float64_numpy, floats, integer, real
-
-SHAFT, COUPLED, DISK = 0, 1, 2
-MODE_TYPES = {SHAFT: "shaft-dominating", COUPLED: "shaft-disk coupled", DISK: "disk-dominating"}
-DISK_SHARE_SHAFT = 0.2  # below: shaft-dominating
-DISK_SHARE_DISK = 0.9  # at or above: disk-dominating
-MOMENT_CANCEL = 0.3  # |sum m_i| / sum |m_i| at or below: the moments cancel
-
-
-def mode_types(modes: Modes, energy: torch.Tensor | None = None) -> torch.Tensor:
-    """Mode type codes (B, S, m): SHAFT, COUPLED or DISK (see the module docstring).
-
-    energy: modes.strain_energy_fractions(), if the caller has it already."""
-    L = modes.system.layout
-    E = modes.strain_energy_fractions() if energy is None else energy
-    disk_share = E[..., 3:].sum(-1).nan_to_num(0.0)
-    codes = torch.full(disk_share.shape, SHAFT, dtype=torch.int8, device=disk_share.device)
-    if L.n_disks == 0 or L.n_disk_modes == 0:
-        return codes
-    g = modes.system.disks.moment  # (B, M, ND)
-    Z = modes.vectors
-    moments = torch.stack(
-        [torch.einsum("bk,bskm->bsm", g[:, i].to(Z.dtype), Z[..., L.disk(i), :]) for i in range(L.n_disks)], dim=-1
-    )  # (B, S, m, M)
-    net = moments.sum(-1).abs() / moments.abs().sum(-1).clamp_min(1e-300)
-    disk = (disk_share >= DISK_SHARE_DISK) | ((disk_share >= DISK_SHARE_SHAFT) & (net <= MOMENT_CANCEL))
-    codes[disk_share >= DISK_SHARE_SHAFT] = COUPLED
-    codes[disk] = DISK
-    return codes
 
 
 def mac(a: torch.Tensor, b: torch.Tensor, M: torch.Tensor) -> torch.Tensor:

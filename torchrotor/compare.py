@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from .campbell import MODE_TYPES, mac, mode_types
+from .campbell import mac
+from .mode_types import MODE_TYPES, mode_types
 from .model import Rotor
 from .solve import solve
 from .validation import integer, real

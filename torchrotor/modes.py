@@ -210,6 +210,17 @@ class Modes:
         return self.eigenvalues.real > tol
 
     # -- energies ---------------------------------------------------------------------------
+    def disk_moment_balance(self) -> torch.Tensor:
+        """|sum_i m_i| / sum_i |m_i| (B, S, m): how far the disks' inertia moments on the shaft,
+        m_i = g_i . Z_Di, cancel (0: they cancel, 1: all in phase); needs disks with modes."""
+        L = self.system.layout
+        g = self.system.disks.moment  # (B, M, ND)
+        Z = self.vectors
+        moments = torch.stack(
+            [torch.einsum("bk,bskm->bsm", g[:, i].to(Z.dtype), Z[..., L.disk(i), :]) for i in range(L.n_disks)], dim=-1
+        )  # (B, S, m, M)
+        return moments.sum(-1).abs() / moments.abs().sum(-1).clamp_min(1e-300)
+
     @property
     def part_names(self) -> list[str]:
         """Names of the last axis of strain_energy_fractions()."""

@@ -12,10 +12,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 import torch
 
+from .mode_types import MODE_TYPES
 from .validation import floats, integer, real
 
 TYPE_COLORS = {0: "tab:blue", 1: "tab:orange", 2: "tab:green"}
-TYPE_NAMES = {0: "shaft-dominating", 1: "shaft-disk coupled", 2: "disk-dominating"}
 
 
 def _save(fig, path):
@@ -42,7 +42,7 @@ def _excitation(ax, rpm, orders, sign=1.0):
 
 
 def _legend(ax):
-    for code, name in TYPE_NAMES.items():
+    for code, name in MODE_TYPES.items():
         ax.plot([], [], color=TYPE_COLORS[code], label=name)
     ax.plot([], [], "x", color="red", label="unstable")
     ax.legend(fontsize=7, loc="upper left")

@@ -421,7 +421,7 @@ def solve(
     """
     batch = rotors.batch if isinstance(rotors, SystemMatrices) else _as_batch(rotors, device)
     om = _speeds(speeds_rad_s(rpm, omega), len(batch), batch.device)  # checked before any work
-    _check_small_strain(batch, om)
+    check_spin_strain(batch, om)
     if isinstance(cutoff_hz, str) and cutoff_hz == "auto":
         cutoff_hz = "ceiling" if batch.basis.chosen else None
     elif (
@@ -469,7 +469,7 @@ def _reduction(system: SystemMatrices, cutoff_hz, margin: float, reasons: list) 
 MAX_SPIN_STRAIN = 1.0  # rho (Omega r)^2 / E at the largest radius: the small-strain model's hard limit
 
 
-def _check_small_strain(batch: RotorBatch, om: torch.Tensor) -> None:
+def check_spin_strain(batch: RotorBatch, om: torch.Tensor) -> None:
     """The model is linear elastic with small centrifugal strains, ~ rho (Omega r)^2 / E: refuse
     speeds at which the rim of a disk or of the shaft would strain by more than MAX_SPIN_STRAIN
     (at 1e30 rpm the solver returned 1e27 Hz with no complaint), and warn past BURST_STRAIN,

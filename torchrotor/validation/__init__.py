@@ -19,8 +19,13 @@ from .inputs import (
     to_int,
     tolerance,
 )
+from .tables import check_keys, choice_key, integer_key, real_key
 
 __all__ = [
+    "check_keys",
+    "choice_key",
+    "integer_key",
+    "real_key",
     "BOUNDARY_TOLERANCE",
     "FLOAT32_ROUNDING",
     "NO_VALUE",

@@ -1,0 +1,94 @@
+"""What a dataset directory holds: rows, shards (missing ones), ranges, failed rows by reason."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from .files import read_manifest, shard_name
+from .space import DesignSpace
+
+
+def info(out_dir: str | os.PathLike, verify: bool = False) -> dict[str, Any]:
+    """What a dataset directory holds: rows, shards (missing ones), ranges, failed rows by reason.
+
+    verify: also recompute every shard's checksum (reads every file whole).
+    """
+    out = Path(out_dir)
+    manifest = read_manifest(out)
+    entries = {entry["index"]: entry for entry in manifest["shards"]}
+    space = DesignSpace.from_worker_dict(manifest)
+    names = space.parameter_names
+    missing, corrupt, tables = [], [], []
+    for index in range(manifest["n_shards"]):
+        path = out / shard_name(manifest["seed"], index)
+        entry = entries.get(index)
+        if entry is None or not path.is_file():
+            missing.append(index)
+        elif verify and hashlib.sha256(path.read_bytes()).hexdigest() != entry["sha256"]:
+            corrupt.append(index)
+        else:
+            try:
+                tables.append(pq.read_table(path, columns=["sample", "rpm", "status", *names]))
+            except (pa.ArrowException, OSError):  # unreadable without --verify: corrupt all the same
+                corrupt.append(index)
+    empty = pa.table(
+        {
+            "sample": pa.array([], pa.int64()),
+            "rpm": pa.array([], pa.float64()),
+            "status": pa.array([], pa.string()),
+            **{n: pa.array([], pa.float64()) for n in names},
+        }
+    )
+    table = pa.concat_tables(tables) if tables else empty
+    status = table["status"].to_numpy(zero_copy_only=False)
+    samples = table["sample"].to_numpy()
+    failures = []
+    for reason in sorted(set(status.tolist()) - {"ok"}):
+        hit = status == reason
+        failures.append({"status": reason, "rows": int(hit.sum()), "samples": np.unique(samples[hit]).tolist()})
+
+    def observed(column: str) -> list[float | None]:
+        data = table[column].to_numpy()
+        return [float(data.min()), float(data.max())] if len(data) else [None, None]
+
+    return {
+        "directory": os.fspath(out),
+        "complete": manifest["complete"] and not missing and not corrupt,
+        "rows": table.num_rows,
+        "expected_rows": manifest["n_samples"] * len(manifest["speeds_rpm"]),
+        "shards": len(tables),
+        "expected_shards": manifest["n_shards"],
+        "missing_shards": missing,
+        "corrupt_shards": corrupt,
+        "seed": manifest["seed"],
+        "sampling": manifest["sampling"],
+        "samples": manifest["n_samples"],
+        "basis": manifest["basis"],
+        "modes": manifest["outputs"]["modes"],
+        "parameters": [
+            {
+                "name": p.name,
+                "paths": list(p.paths),
+                "distribution": p.distribution,
+                "low": p.low,
+                "high": p.high,
+                "observed": observed(p.name),
+            }
+            for p in space.parameters
+        ],
+        "speed": {
+            "rpm_low": space.speed.rpm_low,
+            "rpm_high": space.speed.rpm_high,
+            "count": space.speed.count,
+            "observed": observed("rpm"),
+        },
+        "failed_rows": int(sum(f["rows"] for f in failures)),
+        "failures": failures,
+    }

@@ -1,0 +1,92 @@
+"""`generate`: sample a design space, solve the shards not already done (here or on Dask) and
+keep the manifest current after each, with progress.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from ..progress import Progress
+from ..validation import integer
+from .files import _plan, _remove_temporaries
+from .manifest import _finished_shards, _head, _write_manifest
+from .shard import write_shard
+from .space import DesignSpace
+
+#: shard sizes this large leave the progress bar and resumption coarse but cost nothing else
+DEFAULT_SHARD_SIZE = 64
+
+
+def generate(
+    space: DesignSpace | str | os.PathLike,
+    n_samples: int,
+    out_dir: str | os.PathLike,
+    shard_size: int = DEFAULT_SHARD_SIZE,
+    scheduler: Any = None,
+    progress: bool = True,
+    seed: int | None = None,
+    _fail_samples: Sequence[int] = (),
+) -> dict[str, Any]:
+    """Sample `n_samples` geometries of `space`, solve each at every speed and write the dataset.
+
+    Sample i goes to shard i // shard_size, file `shard-{seed}-{index:05d}.parquet` in out_dir,
+    listed with its checksum in `_manifest.json`.  Shards already there (same dataset, checksum
+    matching) are kept, so rerunning a killed run finishes it.  scheduler: a Dask distributed
+    address ('tcp://host:8786') or Client to run the shards on (workers write the files, so
+    out_dir must be reachable from them); None runs them in this process.  seed overrides the
+    file's [sampling] seed.  `_fail_samples` (tests only) makes those samples' solves fail.
+    Returns the manifest.
+    """
+    if not isinstance(space, DesignSpace):
+        space = DesignSpace.from_toml(space)
+    if seed is not None:
+        space = space.with_seed(seed)
+    n_samples, shard_size = integer(n_samples, "samples", 1), integer(shard_size, "shard_size", 1)
+    space.check()
+    out = Path(out_dir).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    values = space.sample(n_samples)
+    head = _head(space, n_samples, shard_size)
+    shards = _plan(n_samples, shard_size, space.sampling.seed)
+    done = _finished_shards(out, head, shards, space, values)
+    _remove_temporaries(out)
+    _write_manifest(out, head, done, complete=False)
+
+    pending = [s for s in shards if s.index not in done]
+    common = {**space.to_dict(), "out_dir": os.fspath(out), "fail_samples": sorted(set(_fail_samples))}
+    jobs = [
+        {**common, "index": s.index, "file": s.file, "samples": [s.start, s.stop], "values": values[s.start : s.stop]}
+        for s in pending
+    ]
+    initial = n_samples - sum(s.stop - s.start for s in pending)
+    bar = Progress(n_samples, space.name or "generate", "sample", enabled=progress, initial=initial)
+
+    def finished(entry: dict) -> None:
+        done[entry["index"]] = entry
+        _write_manifest(out, head, done, complete=False)
+        bar.update(entry["samples"][1] - entry["samples"][0])
+
+    with bar:
+        if scheduler is None:
+            for job in jobs:
+                finished(write_shard(job))
+        else:
+            _run_on_dask(scheduler, jobs, finished)
+    return _write_manifest(out, head, done, complete=True)
+
+
+def _run_on_dask(scheduler: Any, jobs: list[dict], finished: Callable[[dict], None]) -> None:
+    from distributed import Client, as_completed
+
+    client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
+    futures = client.map(write_shard, jobs, pure=False)
+    try:
+        for future in as_completed(futures):
+            finished(future.result())
+    finally:
+        client.cancel(futures)
+        if client is not scheduler:
+            client.close()
