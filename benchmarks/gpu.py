@@ -67,7 +67,8 @@ def main():
 
 def steps(system, rpm, family):
     """Each step alone on each device, on the same matrices: where should it run?"""
-    from torchrotor.solve import RPM, StateSpace, _generalized_eigh, eig
+    from torchrotor.solve import RPM, StateSpace, eig
+    from torchrotor.solve.reduction import _generalized_eigh
 
     A = StateSpace.of(system).matrix((rpm * RPM).expand(len(system.batch), -1))
     K, M = system.stiffness.real, system.mass

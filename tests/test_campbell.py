@@ -260,7 +260,7 @@ def test_cli_unwritable_output_is_a_message_not_a_traceback(tmp_path, capsys):
 def test_cli_converge_checks_every_basis_before_solving(monkeypatch, capsys):
     import importlib
 
-    solve_module = importlib.import_module("torchrotor.solve")  # (torchrotor.solve is also the function)
+    solve_module = importlib.import_module("torchrotor.paper")  # where the study calls solve
     monkeypatch.setattr(solve_module, "solve", lambda *a, **k: pytest.fail("solved before checking"))
     assert main(["converge", str(PAPER_ROTOR), "--shear", "4,-1"]) == 2
     assert "shear = -1: must be at least 0" in capsys.readouterr().err

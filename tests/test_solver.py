@@ -209,7 +209,7 @@ def test_a_failing_batch_member_is_reported_and_the_others_still_solve(paper_rot
 def test_an_eigensolver_failure_is_isolated_to_its_member(paper_rotor, monkeypatch):
     import importlib
 
-    solve_module = importlib.import_module("torchrotor.solve")
+    solve_module = importlib.import_module("torchrotor.solve.state_space")  # where StateSpace calls eig
     rotor = paper_rotor.with_basis(family="paper", bending=8, shear=2, disk=1)
     system = assemble(tr.RotorBatch.stack([rotor, rotor.with_value("bearings[*].k", 1e9), rotor]))
     bad = solve_module.StateSpace.of(system).member(1).matrix(torch.zeros(1, 1))

@@ -491,7 +491,7 @@ def test_cli_refuses_a_nan_speed(tmp_path, capsys):
 
 
 def test_speeds_are_checked_before_any_work(small_rotor, monkeypatch):
-    solve_module = importlib.import_module("torchrotor.solve")  # (torchrotor.solve is also the function)
+    solve_module = importlib.import_module("torchrotor.solve.solver")  # where solve() calls assemble
 
     def no_assembly(*args, **kwargs):
         raise AssertionError("assembled before the speeds were checked")

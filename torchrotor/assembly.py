@@ -29,6 +29,7 @@ from .batch import RotorBatch
 from .bearing import BearingMatrices, bearing_matrices
 from .disk import DiskMatrices, disk_matrices
 from .shaft import ShaftMatrices, shaft_matrices
+from .validation import speeds_per_member
 
 
 def make_shaft_basis(batch: RotorBatch):
@@ -99,7 +100,7 @@ class SystemMatrices:
 
     def at(self, omega: torch.Tensor):
         """(M, C, K) at spin speeds omega (rad/s), shape (B, S) or (S,) -> (B, S, N, N)."""
-        om = _speeds(omega, len(self.batch), self.mass.device)[..., None, None].to(torch.complex128)
+        om = speeds_per_member(omega, len(self.batch), self.mass.device)[..., None, None].to(torch.complex128)
         M = self.mass[:, None].to(torch.complex128).expand(-1, om.shape[1], -1, -1)
         C = self.damping[:, None] + om * self.gyroscopic[:, None]
         K = self.stiffness[:, None] + om * self.stiffness_1[:, None] + om**2 * self.stiffness_2[:, None]
@@ -134,7 +135,7 @@ class SystemMatrices:
         Mt, Rd, Rp, Ks, G = self._shaft_blocks()
         br = self.bearings
         dk = self.disks
-        om = _speeds(omega, len(self.batch), Mt.device)[..., None, None]  # (B, S, 1, 1)
+        om = speeds_per_member(omega, len(self.batch), Mt.device)[..., None, None]  # (B, S, 1, 1)
         ns, nd = L.n_shaft, L.n_disks * L.n_disk_modes
         n2 = 2 * ns + 2 * nd
         B, S = om.shape[:2]
@@ -175,23 +176,6 @@ class SystemMatrices:
         C[..., v, w] = Cx
         C[..., w, v] = -Cx
         return M, N - N.transpose(-1, -2) + C, K - P
-
-
-def _speeds(omega, n_batch: int, device) -> torch.Tensor:
-    om = torch.as_tensor(omega, dtype=torch.float64, device=device)
-    if om.dim() == 0:
-        om = om[None]
-    if om.dim() == 1:
-        om = om[None].expand(n_batch, -1)
-    if om.shape[0] != n_batch or om.dim() != 2:
-        raise ValueError(f"speeds must have shape (S,) or ({n_batch}, S), got {tuple(om.shape)}")
-    if not torch.isfinite(om).all():
-        raise ValueError(f"speeds must be finite, got {om.flatten().tolist()[:8]}")
-    if (om < 0).any():
-        # forward/backward whirl and the disk views are defined for a positive spin; a rotor
-        # spinning the other way is this one mirrored
-        raise ValueError(f"speeds must not be negative, got {om[om < 0].flatten().tolist()[:8]} rad/s")
-    return om
 
 
 def assemble(batch: RotorBatch, shaft_basis=None, n_disk_modes: int | None = None) -> SystemMatrices:

@@ -126,3 +126,22 @@ def real(value: Any, name: str) -> float:
     if not is_number(value):
         raise ValueError(f"{name} = {value!r}: must be a number")
     return to_float(value)
+
+
+def speeds_per_member(omega, n_batch: int, device) -> torch.Tensor:
+    """Spin speeds (rad/s) as (n_batch, S): one grid (S,) for every member or one per member;
+    finite and not negative, refused otherwise with the values."""
+    om = torch.as_tensor(omega, dtype=torch.float64, device=device)
+    if om.dim() == 0:
+        om = om[None]
+    if om.dim() == 1:
+        om = om[None].expand(n_batch, -1)
+    if om.shape[0] != n_batch or om.dim() != 2:
+        raise ValueError(f"speeds must have shape (S,) or ({n_batch}, S), got {tuple(om.shape)}")
+    if not torch.isfinite(om).all():
+        raise ValueError(f"speeds must be finite, got {om.flatten().tolist()[:8]}")
+    if (om < 0).any():
+        # forward/backward whirl and the disk views are defined for a positive spin; a rotor
+        # spinning the other way is this one mirrored
+        raise ValueError(f"speeds must not be negative, got {om[om < 0].flatten().tolist()[:8]} rad/s")
+    return om

@@ -1,0 +1,252 @@
+"""The reduced solve (`cutoff_hz=`, by default for the local basis).
+
+Project eq. (17) onto the lowest m modes Psi of the undamped, non-rotating system
+(K_r Psi = M Psi diag(w^2), real symmetric: batched eigh), m = every mode below
+`margin * cutoff_hz`, enriched with static shapes under bearing forces and disk moments and with
+each mode's first-order change with speed (Krylov vectors of the gyroscopic and spin-stiffening
+matrices), re-diagonalised.  Psi^T M Psi = I, and the small complex problem with Psi^T C(Omega) Psi
+and Psi^T K(Omega) Psi is solved at every speed with the same Psi (it does not depend on speed).
+Each rotor of a batch gets its own Psi (its own m), so its result does not depend on the other
+rotors.  `Modes.error_estimate()` bounds the projection's error with the discretisation's, and
+`Modes.residual()` says how well each mode solves the full problem.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from ..assembly import SystemMatrices
+from ..basis.refine import ceiling_from_frequencies
+from ..modes import sort_order
+from .screen import _MATRIX_FIELDS, _screen, _solve_members
+from .state_space import StateSpace
+from .threads import one_thread
+
+
+class ModalReduction:
+    """The lowest undamped, non-rotating modes of each rotor of a SystemMatrices, enriched.
+
+    The reference problem is M psi w^2 = K_r psi with K_r the real part of K0 (shaft, disks,
+    direct bearing stiffness; cross-coupling and damping are left to the projected problem).
+    The modes below margin * cutoff_hz are enriched (enrich=True) with what they miss, then
+    re-diagonalised on that subspace (Rayleigh-Ritz); see `_enrichment`.
+
+    cutoff_hz: a frequency, one per member (B,), or "ceiling": each member's own frequency
+    ceiling (`refine.ceiling_from_frequencies`: the basis's `max_frequency_hz`, or 1.5 x the
+    frequency of its (modes / 2)-th undamped mode).
+
+    Each member gets its own basis (its own mode count), so its result does not depend on
+    which rotors share its batch; members whose bases have the same size are solved together
+    (`groups`: (members, shapes (g, N, r) M-orthonormal, natural_hz (g, r))).  Members not in
+    `members` (failed ones, whose results are discarded) get the min_modes lowest modes.
+    `shift_hz` (B,) and `excluded_hz` (B,), the lowest undamped frequency left out (inf if
+    none), bound the error of the projection (error_estimate.reduction_errors).
+    """
+
+    def __init__(
+        self,
+        system: SystemMatrices,
+        cutoff_hz="ceiling",
+        margin: float = 2.0,
+        min_modes: int = 4,
+        enrich: bool = True,
+        members: torch.Tensor | None = None,
+    ):
+        M = system.mass
+        Kr = system.stiffness.real
+        Kr = 0.5 * (Kr + Kr.transpose(-1, -2))
+        hz, all_shapes = _generalized_eigh(Kr, M)
+        B, n = M.shape[0], M.shape[-1]
+        counted = torch.ones(B, dtype=torch.bool) if members is None else members.cpu()
+        cutoff = self._cutoffs(system, cutoff_hz, hz, counted)
+        counts = (
+            (hz.cpu() < margin * cutoff[:, None])
+            .sum(-1)
+            .clamp_min(min_modes)
+            .clamp_max(n)
+            .where(counted, torch.tensor(min(min_modes, n)))
+        )
+        # K_r + s^2 M, s the cutoff: factorised once for the enrichment and the error bound
+        self.shifted = _SPDSolver(Kr + ((2 * torch.pi * cutoff.to(M.device)) ** 2)[:, None, None] * M)
+        static = self._static_shapes(system, self.shifted) if enrich else None
+        per_member = []
+        for b in range(B):
+            m = int(counts[b])
+            shapes, f = all_shapes[b, :, :m], hz[b, :m]
+            if enrich and bool(counted[b]) and m < n:
+                low = shapes[:, : max(1, int((f < cutoff[b]).sum()))]  # the modes to be trusted
+                extra = torch.cat([static[b], self._krylov(system, low, self.shifted, b)], dim=-1)
+                if m + extra.shape[-1] >= n:
+                    shapes, f = all_shapes[b], hz[b]  # the enriched basis would span everything
+                else:
+                    Q = _m_orthonormal(torch.cat([shapes, extra], dim=-1)[None], M[b : b + 1])
+                    f, V = _generalized_eigh(Q.transpose(-1, -2) @ Kr[b] @ Q, Q.transpose(-1, -2) @ M[b] @ Q)
+                    shapes, f = (Q @ V)[0], f[0]
+            per_member.append((shapes, f))
+        sizes = torch.tensor([s.shape[-1] for s, _ in per_member])
+        self.groups = []
+        for r in sorted(set(sizes.tolist())):
+            idx = torch.nonzero(sizes == r).flatten()
+            self.groups.append(
+                (
+                    idx.to(M.device),
+                    torch.stack([per_member[i][0] for i in idx.tolist()]),
+                    torch.stack([per_member[i][1] for i in idx.tolist()]),
+                )
+            )
+        # the modes every counted member has: the batch's result keeps that many per member
+        self.n_modes = int(sizes[counted].min()) if bool(counted.any()) else int(sizes.min())
+        self.sizes = sizes
+        self.cutoff_hz, self.margin = cutoff_hz, margin
+        self.shift_hz = cutoff
+        full = sizes >= n
+        left_out = hz.cpu().gather(1, counts.clamp_max(n - 1)[:, None])[:, 0]
+        self.excluded_hz = torch.where(full, torch.full_like(left_out, float("inf")), left_out)
+
+    @staticmethod
+    def _cutoffs(system: SystemMatrices, cutoff_hz, hz: torch.Tensor, counted: torch.Tensor) -> torch.Tensor:
+        """(B,) cutoff frequencies in Hz, checked."""
+        if isinstance(cutoff_hz, str):
+            if cutoff_hz != "ceiling":
+                raise ValueError(f"cutoff_hz = {cutoff_hz!r}: must be a positive frequency or 'ceiling'")
+            cutoff = ceiling_from_frequencies(system.batch.basis, hz.cpu())
+            return torch.where(counted & (cutoff > 0), cutoff, torch.ones_like(cutoff))
+        cutoff = torch.as_tensor(cutoff_hz, dtype=torch.float64).cpu().expand(hz.shape[0]).clone()
+        if not bool((cutoff > 0).all()):
+            raise ValueError(f"cutoff_hz = {cutoff_hz}: must be a positive frequency")
+        return cutoff
+
+    @staticmethod
+    def _static_shapes(system: SystemMatrices, shifted: _SPDSolver) -> torch.Tensor:
+        """(B, N, e): the (shifted) static deflections under unit bearing forces and unit disk
+        moments.  Bearing damping acts at points and needs the local flexibility there; the
+        disks' gyroscopic moments act on the shaft slope there."""
+        M = system.mass
+        n, ns = M.shape[-1], system.layout.n_shaft
+        loads = []
+        if system.batch.n_bearings:
+            x_b = system.batch.bearing_position
+            phi_b = torch.cat([system.basis.bending(x_b), system.basis.shear(x_b)], dim=1)
+            loads.append(torch.nn.functional.pad(phi_b, (0, 0, 0, n - ns)))
+        if system.batch.n_disks:
+            slope = system.basis.bending(system.batch.disk_position, 1)
+            loads.append(torch.nn.functional.pad(slope, (0, 0, 0, n - system.layout.n_bending)))
+        if not loads:
+            return M.new_zeros(M.shape[0], n, 0)
+        return shifted(torch.cat(loads, dim=-1))
+
+    @staticmethod
+    def _krylov(system: SystemMatrices, shapes: torch.Tensor, shifted: _SPDSolver, b: int) -> torch.Tensor:
+        """(N, 2m): the first-order change of each mode below the cutoff with speed, K_s^-1 X psi
+        for the gyroscopic and Coriolis matrix (Im C1) and the spin-stiffening one (K2): without
+        them a truncated basis misses O(Omega^2) of every frequency (3e-4 at 3600 rpm on the
+        paper rotor at 2 x its ceiling, against 1e-6 with them, docs/local-basis.md)."""
+        G = system.gyroscopic[b].imag
+        K2 = system.stiffness_2[b].real
+        return shifted(torch.cat([G @ shapes, K2 @ shapes], dim=-1), b)
+
+    def projected(self, system: SystemMatrices) -> list[StateSpace]:
+        """Each group's projected eq. (17), P^T (.) P (speed-independent: made once)."""
+        if getattr(self, "_projected", None) is None:
+            self._projected = []
+            for idx, P, _ in self.groups:
+                mats = [_real_congruence(P, getattr(system, f)[idx]) for f in _MATRIX_FIELDS[1:]]
+                self._projected.append(StateSpace(None, *mats))  # P^T M P = I
+        return self._projected
+
+    @property
+    def basis(self) -> torch.Tensor:
+        """(B, N, r_max): every member's M-orthonormal basis, zero columns past its own size."""
+        if getattr(self, "_basis", None) is None:
+            (_, first, _), B = self.groups[0], int(sum(len(idx) for idx, _, _ in self.groups))
+            r = int(self.sizes.max())
+            self._basis = first.new_zeros(B, first.shape[1], r)
+            for idx, shapes, _ in self.groups:
+                self._basis[idx, :, : shapes.shape[-1]] = shapes
+        return self._basis
+
+    def solve(self, system: SystemMatrices, omega: torch.Tensor, reasons: list):
+        """Eigenvalues (B, S, 2 n_modes) and reduced coordinates q (B, S, r_max, 2 n_modes) on
+        `basis` (Z = basis q) of the projected problems at speeds omega (B, S): each group in
+        one call, each member's modes kept by |shaft-view frequency| up to the common count."""
+        k = 2 * self.n_modes
+        B, S, r = omega.shape[0], omega.shape[1], int(self.sizes.max())
+        lam = torch.full((B, S, k), complex("nan+nanj"), dtype=torch.complex128, device=omega.device)
+        q = torch.zeros((B, S, r, k), dtype=torch.complex128, device=omega.device)
+        reasons = list(reasons)
+        with one_thread():
+            projected = self.projected(system)
+        for (idx, _, _), state in zip(self.groups, projected):
+            sub = [reasons[i] for i in idx.tolist()]
+            lg, qg, sub = _solve_members(state, omega[idx], sub)
+            for i, why in zip(idx.tolist(), sub):
+                reasons[i] = why
+            keep = min(k, lg.shape[-1])
+            order = sort_order(lg, omega[idx])[..., :keep]
+            lam[idx, :, :keep] = torch.gather(lg, -1, order)
+            q[idx, :, : qg.shape[-2], :keep] = torch.gather(
+                qg, -1, order[..., None, :].expand(-1, -1, qg.shape[-2], -1)
+            )
+        return lam, q, reasons
+
+
+def _real_congruence(P: torch.Tensor, X: torch.Tensor) -> torch.Tensor:
+    """P^T X P (complex) for a real P: two real products for a complex X."""
+    part = lambda A: P.transpose(-1, -2) @ A @ P  # noqa: E731
+    return torch.complex(part(X.real), part(X.imag)) if X.is_complex() else part(X).to(torch.complex128)
+
+
+class _SPDSolver:
+    """X -> A^{-1} X for a batch of symmetric positive definite A (X (B, N, k)), or for member b
+    alone (X (N, k)), by one Cholesky factorisation.  (Not a batched LU, torch.linalg.solve: on
+    the CPU it can hang once torch.set_num_threads has been called, pytorch/pytorch#141358.)  A
+    member that is not positive definite (`not_positive_definite`, (B,) bool) is solved on its own."""
+
+    def __init__(self, A: torch.Tensor):
+        self.A = A
+        self.L, info = torch.linalg.cholesky_ex(A)
+        self.not_positive_definite = info != 0
+        self._bad = torch.nonzero(self.not_positive_definite).flatten().tolist()
+
+    def __call__(self, X: torch.Tensor, b: int | None = None) -> torch.Tensor:
+        if b is not None:
+            return torch.linalg.solve(self.A[b], X) if b in self._bad else torch.cholesky_solve(X, self.L[b])
+        out = torch.cholesky_solve(X, self.L)
+        for i in self._bad:
+            out[i] = torch.linalg.solve(self.A[i], X[i])  # one matrix: no batched LU
+        return out
+
+
+def _generalized_eigh(K: torch.Tensor, M: torch.Tensor):
+    """K psi = M psi w^2 for symmetric K and SPD M (batched): frequencies (Hz) and M-orthonormal psi."""
+    L = torch.linalg.cholesky(M)
+    Y = torch.linalg.solve_triangular(L, K, upper=False)
+    Kt = torch.linalg.solve_triangular(L, Y.transpose(-1, -2), upper=False).transpose(-1, -2)
+    w2, vec = torch.linalg.eigh(0.5 * (Kt + Kt.transpose(-1, -2)))
+    psi = torch.linalg.solve_triangular(L.transpose(-1, -2), vec, upper=True)
+    return w2.clamp_min(0).sqrt() / (2 * torch.pi), psi
+
+
+def undamped_frequencies_hz(system: SystemMatrices) -> torch.Tensor:
+    """Natural frequencies (B, N) in Hz, ascending, of the undamped rotor at rest with the
+    direct bearing stiffness (the real part of K0): the reference problem of the reduction."""
+    (M, _, _, K0, _, _), reasons = _screen(system)  # a failing member gets M = I, K = 0: NaN here
+    Kr = K0.real
+    with one_thread():
+        hz = _generalized_eigh(0.5 * (Kr + Kr.transpose(-1, -2)), M)[0]
+    bad = torch.tensor([r is not None for r in reasons], device=hz.device)
+    return torch.where(bad[:, None], torch.full_like(hz, float("nan")), hz)
+
+
+def _m_orthonormal(Q: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
+    """An M-orthonormal basis of span(Q) (B, n, k'), k' <= k: eigen-decomposition of the Gram
+    matrix, dropping directions that are (numerically) dependent in any member, done twice."""
+    for _ in range(2):
+        # unit M-norm columns first, so that the threshold sees dependence, not scale
+        Q = Q / torch.einsum("bnk,bnm,bmk->bk", Q, M, Q).sqrt()[:, None, :]
+        G = Q.transpose(-1, -2) @ M @ Q
+        w, V = torch.linalg.eigh(0.5 * (G + G.transpose(-1, -2)))
+        keep = int((w > 1e-14 * w[..., -1:]).sum(-1).min())  # one count for the batch
+        w, V = w[..., -keep:], V[..., -keep:]
+        Q = Q @ (V / w.sqrt()[..., None, :])
+    return Q
