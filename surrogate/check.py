@@ -21,7 +21,7 @@ import numpy as np
 import torch
 
 import torchrotor as tr
-from torchrotor.cli_common import json_safe, positive_int, print_json
+from torchrotor.cli.common import json_safe, positive_int, print_json
 from torchrotor.progress import Progress
 
 from .query import Surrogate

@@ -13,8 +13,8 @@ from torchrotor.basis.disk import disk_modes
 from torchrotor.campbell import campbell
 from torchrotor.cli import main
 from torchrotor.mode_types import DISK, SHAFT, mode_types
+from torchrotor.testing import STEEL
 
-STEEL = Material(7800.0, 2.1e11, 0.3)
 STIFF = Material(7800.0, 2.1e17, 0.3)
 
 

@@ -13,11 +13,11 @@ from fe_reference import extrapolated_whirl_hz
 from test_local_basis import _fe_rotor
 
 import torchrotor as tr
-from torchrotor.model import Basis, Bearing, Disk, Material, Rotor, Section
+from torchrotor.model import Basis, Bearing, Disk, Rotor, Section
+from torchrotor.testing import ALLOY_STEEL
 from torchrotor.validation import RotorValidationError
 
 RPM = 2 * np.pi / 60
-STEEL = Material(7850.0, 2.05e11, 0.29)
 
 
 def three_metre_rotor(**basis) -> Rotor:
@@ -25,7 +25,7 @@ def three_metre_rotor(**basis) -> Rotor:
     sections = (Section(0.0, 1.0, 0.06, 0.02), Section(1.0, 2.0, 0.08, 0.03), Section(2.0, 3.0, 0.06, 0.02))
     disks = (Disk(0.5, 0.06, 0.25, 0.03), Disk(2.5, 0.06, 0.25, 0.03))
     bearings = tuple(Bearing(x, 5e8, c=2e3) for x in (0.0, 1.0, 2.0, 3.0))
-    return Rotor(material=STEEL, sections=sections, disks=disks, bearings=bearings, basis=Basis(disk=0, **basis))
+    return Rotor(material=ALLOY_STEEL, sections=sections, disks=disks, bearings=bearings, basis=Basis(disk=0, **basis))
 
 
 def _lowest_by_magnitude(fe: dict, n: int) -> np.ndarray:
@@ -127,7 +127,7 @@ def test_the_default_solve_is_reduced_and_within_its_estimate_of_the_full_one(pa
     assert err.max() < 1e-5
     assert (red.error_estimate() >= err).all()
     # and the mode shapes are the full solve's (MAC of the mass-weighted shapes)
-    from torchrotor.campbell import mac
+    from torchrotor.tracking import mac
 
     macs = torch.stack(
         [

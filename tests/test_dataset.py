@@ -18,7 +18,7 @@ from conftest import PAPER_ROTOR, ROOT
 
 import torchrotor as tr
 from torchrotor import dataset as ds
-from torchrotor import dataset_cli
+from torchrotor.cli import main as cli_main
 from torchrotor.mode_types import mode_types
 from torchrotor.validation import RotorValidationError
 
@@ -391,7 +391,7 @@ def test_info_reports_rows_ranges_and_missing_shards(reference, tmp_path):
 def test_cli_generate_and_info(space_file, reference, tmp_path, capsys):
     out = tmp_path / "cli"
     assert (
-        dataset_cli.main(
+        cli_main(
             [
                 "generate",
                 str(space_file),
@@ -408,15 +408,15 @@ def test_cli_generate_and_info(space_file, reference, tmp_path, capsys):
     )
     assert f"{N_ROWS} rows" in capsys.readouterr().out
     assert files(out) == files(reference)
-    assert dataset_cli.main(["dataset", "info", str(out)]) == 0
+    assert cli_main(["dataset", "info", str(out)]) == 0
     text = capsys.readouterr().out
     assert "complete" in text and f"rows      {N_ROWS} of {N_ROWS}" in text and "bearing_k" in text
-    assert dataset_cli.main(["dataset", "info", str(out), "--json"]) == 0
+    assert cli_main(["dataset", "info", str(out), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["rows"] == N_ROWS
     bad = write_space(tmp_path, "sampels = 3\n" + SPACE, "bad.toml")
-    assert dataset_cli.main(["generate", str(bad), "--samples", "2", "--out", str(tmp_path / "x")]) == 2
+    assert cli_main(["generate", str(bad), "--samples", "2", "--out", str(tmp_path / "x")]) == 2
     assert "sampels: unknown key" in capsys.readouterr().err
-    assert dataset_cli.main(["dataset", "info", str(tmp_path)]) == 2
+    assert cli_main(["dataset", "info", str(tmp_path)]) == 2
 
 
 # --- Dask ----------------------------------------------------------------------------------------

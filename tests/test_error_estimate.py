@@ -10,16 +10,16 @@ from test_converged_default import three_metre_rotor
 
 import torchrotor as tr
 from torchrotor.dataset import DesignSpace
-from torchrotor.model import Bearing, Disk, Material, Rotor, Section
+from torchrotor.model import Bearing, Disk, Rotor, Section
+from torchrotor.testing import ALLOY_STEEL
 
-STEEL = Material(7850.0, 2.05e11, 0.29)
 N_MODES = 20
 
 
 def overhung_rotor(**basis) -> Rotor:
     """A 1.2 m shaft, an elastic disk overhung at its end and one at mid-span."""
     return Rotor(
-        material=STEEL,
+        material=ALLOY_STEEL,
         sections=(Section(0.0, 0.9, 0.05), Section(0.9, 1.2, 0.04)),
         disks=(Disk(0.45, 0.05, 0.3, 0.02), Disk(1.2, 0.04, 0.22, 0.015)),
         bearings=(Bearing(0.0, 2e8, c=5e3), Bearing(0.9, 2e8, c=5e3, k_cross=1e7)),

@@ -26,34 +26,12 @@ from hypothesis import strategies as st
 
 import torchrotor as tr
 from torchrotor.model import Rotor
+from torchrotor.testing import assert_same_spectrum, mirrored, scaled
 from torchrotor.validation import RotorValidationError
 
 TURBINE = Path(__file__).resolve().parents[1] / "data" / "turbine_generator.toml"
 SMALL = dict(family="paper", bending=10, shear=4, disk=1)
 RPM = torch.tensor([0.0, 1500.0, 3000.0], dtype=torch.float64)  # divided by s below: float64
-
-
-EPS = torch.finfo(torch.float64).eps
-
-
-def assert_same_spectrum(a, b, rtol=1e-9, roundoff=False):
-    """Every eigenvalue of a has one in b within rtol of its size, and the other way round.
-
-    roundoff: also allow what float64 can resolve.  The state matrix carries the stiffness
-    (~ w_max^2), so lambda_i^2 is known to ~ eps w_max^2 and lambda_i to a relative
-    eps (w_max / |lambda_i|)^2 / 2: 1e-12 for the paper rotor (w 100 .. 9e3 1/s), but 1e-6 for
-    a random rotor whose lowest mode is at 1.2 1/s and highest at 1e5 1/s.
-    """
-    a, b = a.flatten(), b.flatten()
-    assert a.shape == b.shape
-    d = (a[:, None] - b[None, :]).abs()
-
-    def tol(x):
-        slack = 10 * EPS * (x.abs().max() / x.abs()) ** 2 if roundoff else 0.0
-        return (rtol + slack) * x.abs()
-
-    assert (d.min(1).values <= tol(a)).all(), (d.min(1).values / a.abs()).max()
-    assert (d.min(0).values <= tol(b)).all(), (d.min(0).values / b.abs()).max()
 
 
 @pytest.fixture(scope="module")
@@ -77,24 +55,17 @@ def paper_modes(paper):
     return tr.solve(paper, rpm=RPM)
 
 
+def test_the_spectrum_check_tells_spectra_apart(paper_modes):
+    """torchrotor.testing.assert_same_spectrum, which the invariants below rely on, can fail."""
+    lam = paper_modes.eigenvalues[0, 1]
+    assert_same_spectrum(lam, lam.flip(0))  # order does not matter
+    with pytest.raises(AssertionError):
+        assert_same_spectrum(lam, lam * (1 + 1e-8))  # 1e-8 is ten times its tolerance
+    with pytest.raises(AssertionError):
+        assert_same_spectrum(lam, torch.cat([lam[:-1], lam[:1]]))  # one eigenvalue twice, one missing
+
+
 # --- 1. scaling ---------------------------------------------------------------------------------------
-
-
-def scaled(rotor: Rotor, s: float) -> Rotor:
-    d = rotor.to_dict()
-    for sec in d["sections"]:
-        for key in ("start", "end", "outer_radius", "inner_radius"):
-            sec[key] = sec.get(key, 0.0) * s
-    for disk in d.get("disks", []):
-        for key in ("position", "hub_radius", "rim_radius", "thickness"):
-            disk[key] *= s
-    for b in d.get("bearings", []):
-        b["position"] *= s
-        b["k"] *= s
-        b["k_cross"] *= s
-        b["c"] *= s * s
-        b["c_cross"] *= s * s
-    return Rotor.from_dict(d)
 
 
 @pytest.mark.parametrize("s", [2.0**-7, 0.37, 3.0, 1000.0])
@@ -125,19 +96,6 @@ def test_paper_shear_scaling_breaks_the_scaling(paper):
 
 
 # --- 2. mirror ----------------------------------------------------------------------------------------
-
-
-def mirrored(rotor: Rotor) -> Rotor:
-    d = rotor.to_dict()
-    length = rotor.length
-    bounds = [0.0] + [length - s["end"] for s in reversed(d["sections"][:-1])] + [length]
-    sections = list(reversed(d["sections"]))
-    for i, sec in enumerate(sections):
-        sec["start"], sec["end"] = bounds[i], bounds[i + 1]
-    d["sections"] = sections
-    for item in d.get("disks", []) + d.get("bearings", []):
-        item["position"] = length - item["position"]
-    return Rotor.from_dict(d)
 
 
 def test_mirror_keeps_every_eigenvalue(paper, paper_modes):

@@ -12,8 +12,7 @@ from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
 from torchrotor.assembly import assemble
 from torchrotor.basis.local import LocalShaftBasis
 from torchrotor.solve import RPM
-
-STEEL = Material(7800.0, 2.1e11, 0.3)
+from torchrotor.testing import STEEL
 
 
 def _local(rotor, elements_per_span):

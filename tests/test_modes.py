@@ -10,8 +10,7 @@ from conftest import PAPER_ROTOR
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
 from torchrotor.cli import main
-
-STEEL = Material(7800.0, 2.1e11, 0.3)
+from torchrotor.testing import STEEL
 
 
 def test_pinned_beam_first_mode_shape_is_a_half_sine():

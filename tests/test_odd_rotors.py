@@ -16,8 +16,8 @@ from rigid_reference import rigid_rotor_eigenvalues
 
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Material, Rotor, RotorValidationError, Section
+from torchrotor.testing import STEEL
 
-STEEL = Material(7800.0, 2.1e11, 0.3)
 L, R = 2.0, 0.05
 AREA, INERTIA = math.pi * R**2, math.pi * R**4 / 4
 MASS = STEEL.density * AREA * L

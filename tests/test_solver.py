@@ -11,8 +11,7 @@ import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
 from torchrotor.assembly import assemble
 from torchrotor.solve import RPM
-
-STEEL = Material(7800.0, 2.1e11, 0.3)
+from torchrotor.testing import STEEL
 
 
 def _eig_sorted(lam):

@@ -8,93 +8,24 @@ crossings and veerings), so every branch is one continuous line with one label; 
 
 from __future__ import annotations
 
-import csv
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import torch
-from scipy.optimize import brentq, linear_sum_assignment
+from scipy.optimize import brentq
 
 from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
+from .critical_speeds import CriticalSpeed, Margin, api684_margin, table, write_csv
 from .mode_types import MODE_TYPES, mode_types
 from .model import Rotor
 from .modes import Modes
 from .progress import Progress
 from .solve import solve
+from .tracking import mac, track
 from .validation import as_float64_numpy, floats, integer, real
-
-
-def mac(a: torch.Tensor, b: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
-    """Mass-weighted modal assurance criterion between the columns of a (N, p) and b (N, q)."""
-    Mc = M.to(a.dtype)
-    Ma, Mb = Mc @ a, Mc @ b
-    ab = a.conj().T @ Mb
-    aa = (a.conj() * Ma).sum(0).real
-    bb = (b.conj() * Mb).sum(0).real
-    return ab.abs() ** 2 / (aa[:, None] * bb[None, :])
-
-
-def track(modes: Modes, member: int = 0, frequency_weight: float = 2.0) -> np.ndarray:
-    """Permutation (S, m): column k follows one branch through the speeds.
-
-    Neighbouring speeds are matched by the assignment that minimises
-    (1 - MAC) + w |f_predicted - f| / (|f_predicted| + 1 Hz), f the signed shaft-view
-    frequency and f_predicted its linear extrapolation along the branch.  The MAC term keeps
-    branches through veerings; the frequency term decides crossings, where two shapes
-    mix, and separates a forward mode from the backward mode of the same shape.
-    """
-    member, frequency_weight = integer(member, "member"), real(frequency_weight, "frequency_weight")
-    f = modes.shaft_view_hz[member].cpu().numpy()
-    Z, M = modes.mass_coordinates(member)
-    S, m = f.shape
-    perm = np.zeros((S, m), dtype=np.int64)
-    perm[0] = np.arange(m)
-    for s in range(1, S):
-        prev = perm[s - 1]
-        pred = f[s - 1, prev] if s < 2 else 2 * f[s - 1, prev] - f[s - 2, perm[s - 2]]
-        cost = 1.0 - mac(Z[s - 1][:, prev], Z[s], M).cpu().numpy()
-        cost = cost + frequency_weight * np.abs(pred[:, None] - f[s][None, :]) / (np.abs(pred)[:, None] + 1.0)
-        rows, cols = linear_sum_assignment(cost)
-        perm[s, rows] = cols
-    return perm
-
-
-@dataclass
-class CriticalSpeed:
-    """A crossing of a tracked branch with an excitation line `order` x spin speed."""
-
-    rpm: float
-    order: float
-    branch: str
-    whirl: str
-    mode_type: str
-    frequency_hz: float
-    damping_ratio: float
-
-    @property
-    def amplification_factor(self) -> float:
-        """API 684's AF, approximated by 1 / (2 zeta) for a lightly damped mode."""
-        return float("inf") if self.damping_ratio <= 0 else 1.0 / (2.0 * self.damping_ratio)
-
-
-@dataclass
-class Margin:
-    """API 684 separation margin of one critical speed from an operating range."""
-
-    critical: CriticalSpeed
-    margin_percent: float  # distance to the operating range, % of the nearer limit (0 inside)
-    required_percent: float  # API 684 separation margin for this AF (0 if AF < 2.5)
-    inside_range: bool
-
-    @property
-    def ok(self) -> bool:
-        """Acceptable: critically damped (AF < 2.5), or outside the range by the required margin."""
-        return self.critical.amplification_factor < 2.5 or (
-            not self.inside_range and self.margin_percent >= self.required_percent
-        )
 
 
 @dataclass
@@ -123,21 +54,13 @@ class Campbell:
 
     @property
     def disk_view_hz(self) -> np.ndarray:
-        """Eq. (21): (S, K, 2) = |omega| + Omega, ||omega| - Omega|; for rigid disks (ND = 0)
-        the shaft view in both columns (see Modes.disk_view_hz)."""
-        if self.system.layout.n_disk_modes == 0:
-            f = np.abs(self.shaft_view_hz)
-            return np.stack([f, f], axis=-1)
-        w = np.abs(self.rotating_hz)
-        return np.stack([w + self.spin_hz[:, None], np.abs(w - self.spin_hz[:, None])], axis=-1)
+        """Eq. (21) along the branches, (S, K, 2): Modes.disk_view_hz, tracked."""
+        view = self.modes.disk_view_hz[0].cpu().numpy()  # (S, m, 2)
+        return np.take_along_axis(view, self.perm[..., None], axis=1)
 
     def branch(self, label: str) -> int:
         """Column of the branch called `label` (e.g. 'F3': the third forward branch)."""
         return self.labels.index(label)
-
-    def branch_type(self, k: int) -> str:
-        """The type the branch has at most speeds."""
-        return MODE_TYPES[int(np.bincount(self.mode_type[:, k], minlength=3).argmax())]
 
     def in_window(self, window_hz: float) -> np.ndarray:
         """Branches whose |shaft-view frequency| enters [0, window_hz] somewhere."""
@@ -225,24 +148,12 @@ class Campbell:
     ) -> list[Margin]:
         """API 684 separation margins of every critical speed against an operating range.
 
-        Below the range the margin is (N_min - N_c)/N_min, above it (N_c - N_max)/N_max (%).
-        Required for AF >= 2.5: 17 (1 - 1/(AF - 1.5)) % below, 10 + 17 (1 - 1/(AF - 1.5)) % above.
+        (critical_speeds.api684_margin: the margin and what API 684 requires for its AF.)
         """
         bounds = floats(operating_rpm, "operating range")
         if len(bounds) != 2 or not 0 <= bounds[0] <= bounds[1]:
             raise ValueError(f"operating range = {operating_rpm}: must be 0 <= min <= max (rpm)")
-        lo, hi = bounds
-        out = []
-        for c in self.critical_speeds(orders, window_hz):
-            af = c.amplification_factor
-            base = 0.0 if af < 2.5 else 17.0 * (1 - 1 / (af - 1.5))
-            if c.rpm < lo:
-                out.append(Margin(c, 100 * (lo - c.rpm) / lo, base, False))
-            elif c.rpm > hi:
-                out.append(Margin(c, 100 * (c.rpm - hi) / hi, 10.0 + base if af >= 2.5 else 0.0, False))
-            else:
-                out.append(Margin(c, 0.0, base, True))
-        return out
+        return [api684_margin(c, *bounds) for c in self.critical_speeds(orders, window_hz)]
 
     def instability_onset_rpm(self) -> float | None:
         """The lowest swept speed at which some mode has a positive real part, or None."""
@@ -276,13 +187,29 @@ class Campbell:
 
     def to_csv(self, path) -> Path:
         """Write `rows()` to a CSV file; returns its path."""
-        path = Path(path)
-        rows = self.rows()
-        with open(path, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
-        return path
+        return write_csv(path, self.rows())
+
+    def critical_speed_table(self, orders=(1.0,), window_hz=None, operating_rpm=None) -> list[dict]:
+        """The critical speeds as plain dicts, with their API 684 margins if operating_rpm is given."""
+        criticals = self.critical_speeds(orders, window_hz)
+        margins = self.separation_margins(operating_rpm, orders, window_hz) if operating_rpm else None
+        return table(criticals, margins)
+
+    def write(self, out_dir, orders=(1.0,), window_hz: float = 300.0, operating_rpm=None, format: str = "png"):
+        """campbell.csv (every branch at every speed), campbell_shaft.FORMAT (Fig. 6),
+        campbell_disk.FORMAT (Fig. 7) and critical_speeds.csv in out_dir; returns their paths."""
+        out = Path(out_dir)
+        files = [
+            out / "campbell.csv",
+            out / f"campbell_shaft.{format}",
+            out / f"campbell_disk.{format}",
+            out / "critical_speeds.csv",
+        ]
+        self.to_csv(files[0])
+        self.plot("shaft", orders, window_hz, files[1])
+        self.plot("disk", orders, window_hz, files[2])
+        write_csv(files[3], self.critical_speed_table(orders, window_hz, operating_rpm))
+        return files
 
     def plot(self, view: str = "shaft", orders: Sequence[float] = (1.0,), window_hz: float = 300.0, path=None, ax=None):
         """The Campbell diagram: view 'shaft' (Fig. 6, forward above zero) or 'disk' (Fig. 7),

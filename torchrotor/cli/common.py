@@ -1,7 +1,7 @@
 """What every command line here shares: the one-line argparse error, the argument types
 (speeds, counts, ranges, frequencies; each refusal names the flag's value) and strict JSON output.
 
-Used by `torchrotor` (cli.py, dataset_cli.py) and `python -m surrogate.check`.
+Used by `torchrotor` and `python -m surrogate.check`.
 """
 
 from __future__ import annotations
@@ -9,6 +9,9 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from pathlib import Path
+
+from ..model import Rotor
 
 
 def json_safe(obj):
@@ -117,3 +120,31 @@ def cutoff(text: str) -> float | str | None:
         return number(text, strict=True)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r}: expected a positive frequency in Hz, 'auto' or 'full'") from None
+
+
+def load_rotor(args) -> Rotor:
+    """The rotor file of a subcommand, with --rigid-disks and --paper-shear-scaling applied."""
+    rotor = Rotor.from_toml(args.rotor)
+    if getattr(args, "rigid_disks", False):
+        rotor = rotor.rigid_disks()
+    if getattr(args, "paper_shear_scaling", False):
+        rotor = rotor.replace(paper_shear_scaling=True)
+    return rotor
+
+
+def output_folder(args) -> Path | None:
+    """The output folder, made before any work so that a bad --out costs nothing; None with --json
+    and no --out (nothing is written)."""
+    if args.json and args.out is None:
+        return None
+    out = Path(args.out if args.out is not None else f"{args.command}_out")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ValueError(f"--out {str(out)!r}: cannot make this folder ({e.strerror or e})") from None
+    return out
+
+
+def progress_wanted(args) -> bool:
+    """Progress unless --no-progress (a bar on a terminal, plain lines in a log file: Progress)."""
+    return not args.no_progress

@@ -1,19 +1,13 @@
-"""`torchrotor generate` and `torchrotor dataset info`: the dataset commands.
-
-`register(subparsers)` adds them to the torchrotor parser; `python -m torchrotor.dataset_cli`
-runs them on their own.
-"""
+"""`torchrotor generate` and `torchrotor dataset info`; `register(subparsers)` adds them to the
+torchrotor parser."""
 
 from __future__ import annotations
 
-import sys
-
-from .cli_common import ArgumentParser, positive_int, print_json
-from .validation import RotorValidationError
+from ..dataset import generate, info
+from .common import positive_int, print_json
 
 
 def _generate(args) -> int:
-    from .dataset import generate
 
     manifest = generate(
         args.space,
@@ -77,7 +71,6 @@ def format_info(report: dict) -> str:
 
 
 def _info(args) -> int:
-    from .dataset import info
 
     report = info(args.dir, verify=args.verify)
     if args.json:
@@ -115,21 +108,3 @@ def register(subparsers) -> None:
     i.add_argument("--verify", action="store_true", help="recompute every shard's checksum")
     i.add_argument("--json", action="store_true", help="machine-readable output")
     i.set_defaults(run=_info)
-
-
-def main(argv=None) -> int:
-    parser = ArgumentParser(prog="torchrotor", description=__doc__)
-    register(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    try:
-        return args.run(args)
-    except RotorValidationError as err:
-        print(f"torchrotor: invalid input: {err}", file=sys.stderr)
-        return 2
-    except (OSError, ValueError) as err:
-        print(f"torchrotor: {err}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())

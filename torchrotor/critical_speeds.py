@@ -1,0 +1,91 @@
+"""Critical speeds and API 684 separation margins: what a crossing of a branch with an
+excitation line is, how far it must sit from the operating range, and its table (CSV)."""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+
+@dataclass
+class CriticalSpeed:
+    """A crossing of a tracked branch with an excitation line `order` x spin speed."""
+
+    rpm: float
+    order: float
+    branch: str
+    whirl: str
+    mode_type: str
+    frequency_hz: float
+    damping_ratio: float
+
+    @property
+    def amplification_factor(self) -> float:
+        """API 684's AF, approximated by 1 / (2 zeta) for a lightly damped mode."""
+        return float("inf") if self.damping_ratio <= 0 else 1.0 / (2.0 * self.damping_ratio)
+
+
+@dataclass
+class Margin:
+    """API 684 separation margin of one critical speed from an operating range."""
+
+    critical: CriticalSpeed
+    margin_percent: float  # distance to the operating range, % of the nearer limit (0 inside)
+    required_percent: float  # API 684 separation margin for this AF (0 if AF < 2.5)
+    inside_range: bool
+
+    @property
+    def ok(self) -> bool:
+        """Acceptable: critically damped (AF < 2.5), or outside the range by the required margin."""
+        return self.critical.amplification_factor < 2.5 or (
+            not self.inside_range and self.margin_percent >= self.required_percent
+        )
+
+
+def api684_margin(critical: CriticalSpeed, lo: float, hi: float) -> Margin:
+    """The separation margin of `critical` from the operating range [lo, hi] rpm, and API 684's
+    requirement: below the range (N_min - N_c)/N_min, above it (N_c - N_max)/N_max (%); required
+    for AF >= 2.5: 17 (1 - 1/(AF - 1.5)) % below, 10 + 17 (1 - 1/(AF - 1.5)) % above."""
+    af = critical.amplification_factor
+    base = 0.0 if af < 2.5 else 17.0 * (1 - 1 / (af - 1.5))
+    if critical.rpm < lo:
+        return Margin(critical, 100 * (lo - critical.rpm) / lo, base, False)
+    if critical.rpm > hi:
+        return Margin(critical, 100 * (critical.rpm - hi) / hi, 10.0 + base if af >= 2.5 else 0.0, False)
+    return Margin(critical, 0.0, base, True)
+
+
+def table(criticals: list[CriticalSpeed], margins: list[Margin] | None = None) -> list[dict]:
+    """One plain dict per critical speed (with its margin where margins are given)."""
+    rows = [
+        dict(
+            rpm=c.rpm,
+            order=c.order,
+            branch=c.branch,
+            whirl=c.whirl,
+            mode_type=c.mode_type,
+            frequency_hz=c.frequency_hz,
+            damping_ratio=c.damping_ratio,
+            amplification_factor=c.amplification_factor,
+        )
+        for c in criticals
+    ]
+    for row, m in zip(rows, margins or []):
+        row.update(
+            margin_percent=m.margin_percent,
+            required_percent=m.required_percent,
+            inside_operating_range=m.inside_range,
+            ok=m.ok,
+        )
+    return rows
+
+
+def write_csv(path, rows: list[dict], empty_header: tuple[str, ...] = ("rpm",)) -> Path:
+    """Rows (plain dicts of one layout) as a CSV file, header from the first row."""
+    path = Path(path)
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else list(empty_header))
+        w.writeheader()
+        w.writerows(rows)
+    return path
