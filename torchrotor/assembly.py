@@ -20,26 +20,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import torch
 
-from .basis import refine
+from .basis import ShaftBasis, make_shaft_basis, refine
 from .basis.local import LocalShaftBasis
-from .basis.paper import PaperShaftBasis
 from .batch import RotorBatch
 from .bearing import BearingMatrices, bearing_matrices
 from .disk import DiskMatrices, disk_matrices
 from .shaft import ShaftMatrices, shaft_matrices
 from .validation import speeds_per_member
-
-
-def make_shaft_basis(batch: RotorBatch):
-    """The admissible functions the rotors' basis family asks for (explicit sizes)."""
-    b = batch.basis
-    if b.family == "paper":
-        return PaperShaftBasis(b.bending, b.shear, batch.length)
-    if b.family == "local":
-        return LocalShaftBasis(batch)
-    raise NotImplementedError(f"basis.family = {b.family!r} is not available (only 'paper' and 'local')")
 
 
 @dataclass(frozen=True)
@@ -81,9 +71,29 @@ def _blockdiag(blocks: torch.Tensor) -> torch.Tensor:
     return out
 
 
-@dataclass
+def shaft_blocks(layout: DofLayout, shaft: ShaftMatrices, disks: DiskMatrices):
+    """The shaft-coordinate blocks summed over the substructures: translational mass M_t,
+    diametral and polar inertia R_d, R_p, shaft stiffness, and the disk coupling G (B, M ND, NS)."""
+    L, s, d = layout, shaft, disks
+    Mt = s.translational_mass + d.translational_mass
+    Rd = torch.zeros_like(Mt)
+    Rp = torch.zeros_like(Mt)
+    Rd[:, L.bending, L.bending] = s.diametral_inertia + d.diametral_inertia
+    Rp[:, L.bending, L.bending] = s.polar_inertia + d.polar_inertia
+    Ks = torch.zeros_like(Mt)
+    Ks[:, L.bending, L.bending] = s.bending_stiffness
+    Ks[:, L.shear, L.shear] = s.shear_stiffness
+    # disk coupling G (B, M ND, NS), zero on the shear columns
+    B = Mt.shape[0]
+    G = Mt.new_zeros(B, L.n_disks * L.n_disk_modes, L.n_shaft)
+    G[:, :, L.bending] = d.coupling.reshape(B, -1, L.n_bending)
+    return Mt, Rd, Rp, Ks, G
+
+
+@dataclass(frozen=True)
 class SystemMatrices:
-    """Eq. (17) for a batch of rotors, split by the power of Omega (B, N, N)."""
+    """Eq. (17) for a batch of rotors, split by the power of Omega (B, N, N), with the
+    substructures' own matrices it was summed from; built by `assemble` only."""
 
     layout: DofLayout
     mass: torch.Tensor  # real symmetric
@@ -95,7 +105,7 @@ class SystemMatrices:
     shaft: ShaftMatrices
     disks: DiskMatrices
     bearings: BearingMatrices
-    basis: object
+    basis: ShaftBasis
     batch: RotorBatch
 
     def at(self, omega: torch.Tensor):
@@ -106,23 +116,10 @@ class SystemMatrices:
         K = self.stiffness[:, None] + om * self.stiffness_1[:, None] + om**2 * self.stiffness_2[:, None]
         return M, C, K
 
-    # -- the blocks, summed over substructures -------------------------------------------
-    def _shaft_blocks(self):
-        L = self.layout
-        s, d = self.shaft, self.disks
-        Mt = s.translational_mass + d.translational_mass
-        Rd = torch.zeros_like(Mt)
-        Rp = torch.zeros_like(Mt)
-        Rd[:, L.bending, L.bending] = s.diametral_inertia + d.diametral_inertia
-        Rp[:, L.bending, L.bending] = s.polar_inertia + d.polar_inertia
-        Ks = torch.zeros_like(Mt)
-        Ks[:, L.bending, L.bending] = s.bending_stiffness
-        Ks[:, L.shear, L.shear] = s.shear_stiffness
-        # disk coupling G (B, M ND, NS), zero on the shear columns
-        B = Mt.shape[0]
-        G = Mt.new_zeros(B, L.n_disks * L.n_disk_modes, L.n_shaft)
-        G[:, :, L.bending] = self.disks.coupling.reshape(B, -1, L.n_bending)
-        return Mt, Rd, Rp, Ks, G
+    def disk_radial_shapes(self, disk: int, r) -> torch.Tensor:
+        """The plate functions Phi_D(r) of disk `disk` at radii r (P,) m, per member: (B, ND, P)."""
+        phi = np.stack([self.disks.modes[b][disk].radial(np.asarray(r)) for b in range(len(self.batch))])
+        return torch.as_tensor(phi, device=self.mass.device)
 
     def real_form(self, omega: torch.Tensor):
         """The real 2N-coordinate form, written from the energies in real coordinates.
@@ -132,7 +129,7 @@ class SystemMatrices:
         Independent of the complex reduction above, so comparing the two checks it.
         """
         L = self.layout
-        Mt, Rd, Rp, Ks, G = self._shaft_blocks()
+        Mt, Rd, Rp, Ks, G = shaft_blocks(self.layout, self.shaft, self.disks)
         br = self.bearings
         dk = self.disks
         om = speeds_per_member(omega, len(self.batch), Mt.device)[..., None, None]  # (B, S, 1, 1)
@@ -195,8 +192,7 @@ def assemble(batch: RotorBatch, shaft_basis=None, n_disk_modes: int | None = Non
     shaft = shaft_matrices(batch, basis)
     disks = disk_matrices(batch, basis, nd)
     bearings = bearing_matrices(batch, basis)
-    sysm = SystemMatrices(layout, *([None] * 6), shaft, disks, bearings, basis, batch)
-    Mt, Rd, Rp, Ks, G = sysm._shaft_blocks()
+    Mt, Rd, Rp, Ks, G = shaft_blocks(layout, shaft, disks)
     B, N, ns = len(batch), layout.n, layout.n_shaft
     real = lambda: Mt.new_zeros(B, N, N)  # noqa: E731
     M, K0, K2 = real(), real(), real()
@@ -215,10 +211,17 @@ def assemble(batch: RotorBatch, shaft_basis=None, n_disk_modes: int | None = Non
     cplx = lambda a: a.to(torch.complex128)  # noqa: E731
     big = lambda a: torch.nn.functional.pad(a, (0, N - ns, 0, N - ns))  # noqa: E731
     br = bearings
-    sysm.mass = M
-    sysm.damping = big(cplx(br.damping) - j * br.cross_damping)
-    sysm.gyroscopic = j * cplx(big(2 * Mt + 2 * Rd - Rp))
-    sysm.stiffness = cplx(K0) + big(cplx(br.stiffness) - j * br.cross_stiffness)
-    sysm.stiffness_1 = big(cplx(br.cross_damping) + j * br.damping)
-    sysm.stiffness_2 = cplx(K2)
-    return sysm
+    return SystemMatrices(
+        layout,
+        mass=M,
+        damping=big(cplx(br.damping) - j * br.cross_damping),
+        gyroscopic=j * cplx(big(2 * Mt + 2 * Rd - Rp)),
+        stiffness=cplx(K0) + big(cplx(br.stiffness) - j * br.cross_stiffness),
+        stiffness_1=big(cplx(br.cross_damping) + j * br.damping),
+        stiffness_2=cplx(K2),
+        shaft=shaft,
+        disks=disks,
+        bearings=bearings,
+        basis=basis,
+        batch=batch,
+    )

@@ -159,8 +159,6 @@ class Modes:
         """Eq. (18): rotating_hz + Omega/2pi, stationary observer of the shaft; forward > 0."""
         return self.rotating_hz + self.spin_hz
 
-    whirl_hz = shaft_view_hz
-
     @property
     def whirl(self) -> torch.Tensor:
         """+1 forward, -1 backward (sign of shaft_view_hz), 0 for a non-whirling mode
@@ -300,8 +298,7 @@ class Modes:
         B, S, _, m = self.vectors.shape
         if L.n_disk_modes == 0:
             return self.vectors.new_zeros(B, S, m, r.size)
-        phi = np.stack([sysm.disks.modes[b][disk].radial(r) for b in range(B)])  # (B, ND, P)
-        phi_t = torch.as_tensor(phi, device=self.vectors.device).to(self.vectors.dtype)
+        phi_t = sysm.disk_radial_shapes(disk, r).to(self.vectors.device, self.vectors.dtype)  # (B, ND, P)
         return torch.einsum("bip,bsim->bsmp", phi_t, self.vectors[..., L.disk(disk), :])
 
     # -- reporting -----------------------------------------------------------------------------
