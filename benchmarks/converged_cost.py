@@ -24,7 +24,7 @@ import numpy as np
 
 import torchrotor as tr
 from torchrotor.basis import disk as disk_basis
-from torchrotor.campbell import campbell
+from torchrotor.results.campbell import campbell
 
 ROTOR = Path(__file__).resolve().parents[1] / "data" / "turbine_generator.toml"
 

@@ -10,9 +10,9 @@ from conftest import PAPER_ROTOR
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
 from torchrotor.basis.disk import disk_modes
-from torchrotor.campbell import campbell
 from torchrotor.cli import main
-from torchrotor.mode_types import DISK, SHAFT, mode_types
+from torchrotor.results.campbell import campbell
+from torchrotor.results.mode_types import DISK, SHAFT, mode_types
 from torchrotor.testing import STEEL
 
 STIFF = Material(7800.0, 2.1e17, 0.3)
@@ -260,7 +260,7 @@ def test_cli_unwritable_output_is_a_message_not_a_traceback(tmp_path, capsys):
 def test_cli_converge_checks_every_basis_before_solving(monkeypatch, capsys):
     import importlib
 
-    solve_module = importlib.import_module("torchrotor.paper")  # where the study calls solve
+    solve_module = importlib.import_module("torchrotor.results.paper")  # where the study calls solve
     monkeypatch.setattr(solve_module, "solve", lambda *a, **k: pytest.fail("solved before checking"))
     assert main(["converge", str(PAPER_ROTOR), "--shear", "4,-1"]) == 2
     assert "shear = -1: must be at least 0" in capsys.readouterr().err

@@ -127,7 +127,7 @@ def test_the_default_solve_is_reduced_and_within_its_estimate_of_the_full_one(pa
     assert err.max() < 1e-5
     assert (red.error_estimate() >= err).all()
     # and the mode shapes are the full solve's (MAC of the mass-weighted shapes)
-    from torchrotor.tracking import mac
+    from torchrotor.results.tracking import mac
 
     macs = torch.stack(
         [

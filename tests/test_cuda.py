@@ -6,8 +6,8 @@ import pytest
 import torch
 
 import torchrotor as tr
-from torchrotor.mode_types import mode_types
-from torchrotor.plot import plot_mode_shapes
+from torchrotor.results.mode_types import mode_types
+from torchrotor.results.plot import plot_mode_shapes
 
 matplotlib.use("Agg")
 pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device")

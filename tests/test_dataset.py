@@ -19,7 +19,7 @@ from conftest import PAPER_ROTOR, ROOT
 import torchrotor as tr
 from torchrotor import dataset as ds
 from torchrotor.cli import main as cli_main
-from torchrotor.mode_types import mode_types
+from torchrotor.results.mode_types import mode_types
 from torchrotor.validation import RotorValidationError
 
 # A small basis and speed grid keep every run well under a second.  Disk radii do not vary here:
@@ -176,6 +176,20 @@ def test_sobol_samples_do_not_depend_on_the_count_and_stay_in_range(space_file):
 
 
 # --- failures and validation ---------------------------------------------------------------------
+
+
+def test_read_dataset_gives_every_row_checked(space_file, reference, tmp_path):
+    """tr.read_dataset: the shards the manifest lists, in order, each against its sha256."""
+    table = tr.read_dataset(reference)
+    assert table.num_rows == N_ROWS and table.column_names == list(pd.read_parquet(reference).columns)
+    assert table["sample"].to_pylist() == sorted(table["sample"].to_pylist())
+    assert tr.read_dataset(reference, ok_only=True).num_rows == N_ROWS  # every row solved
+    out = tmp_path / "copy"
+    shutil.copytree(reference, out)
+    first = sorted(out.glob("shard-*.parquet"))[0]
+    first.write_bytes(first.read_bytes()[:-9] + b"corrupted")
+    with pytest.raises(ValueError, match="does not match its checksum"):
+        tr.read_dataset(out)
 
 
 def assert_rows_close(got: pd.DataFrame, expected: pd.DataFrame) -> None:

@@ -18,9 +18,9 @@ import torch
 from conftest import PAPER_ROTOR
 
 import torchrotor as tr
-from torchrotor.campbell import campbell
 from torchrotor.dataset import DesignSpace
-from torchrotor.plot import plot_campbell, plot_mode_shapes
+from torchrotor.results.campbell import campbell
+from torchrotor.results.plot import plot_campbell, plot_mode_shapes
 from torchrotor.validation import RotorValidationError
 
 matplotlib.use("Agg")

@@ -57,7 +57,7 @@ def test_reduction_error_estimate_bounds_the_projection_error(paper_system, cuto
     """error_estimate.reduction_errors bounds |lambda_reduced - lambda_full| / |lambda + j Omega|
     for every mode below the cutoff (measured 2.3-3.3x the true error here, errors 8e-6 to 5e-2);
     modes past the lowest left-out frequency get no bound (inf), never a small number."""
-    from torchrotor.error_estimate import reduction_errors
+    from torchrotor.results.error_estimate import reduction_errors
 
     rpm = torch.tensor([0.0, 3000.0])
     full = tr.solve(paper_system, rpm=rpm, cutoff_hz=None)

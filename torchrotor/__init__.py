@@ -1,9 +1,12 @@
 """torchrotor: coupled shaft/disk natural frequencies of spinning rotors, batched in PyTorch.
 
-import torchrotor as tr
-rotor = tr.Rotor.from_toml("data/turbine_generator.toml")
-modes = tr.solve(rotor, rpm=[0, 1500, 3000])
-modes.lowest(10, "forward").shaft_view_hz      # (1, 3, 10) Hz
+    import torchrotor as tr
+    rotor = tr.Rotor.from_toml("data/turbine_generator.toml")
+    modes = tr.solve(rotor, rpm=[0, 1500, 3000])
+    modes.lowest(10, "forward").shaft_view_hz      # (1, 3, 10) Hz
+    tr.campbell(rotor, rpm=range(0, 3001, 100)).critical_speeds()
+
+The public API is this module's __all__ (docs/api.md).
 """
 
 __version__ = "0.1.0"  # the one version source (pyproject.toml reads it)
@@ -12,22 +15,50 @@ __version__ = "0.1.0"  # the one version source (pyproject.toml reads it)
 from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
 from .model import PAPER_BASIS, Basis, Bearing, Disk, Material, Rotor, Section
-from .modes import Modes
+from .results.campbell import Campbell, campbell
+from .results.compare import compare_rigid_flexible
+from .results.mode_types import MODE_TYPES, mode_types
+from .results.modes import Modes
 from .solve import solve
 from .validation import RotorValidationError
 
+#: dataset names, imported on first use: they need pyarrow (the [datasets] extra)
+_DATASETS = ("DesignSpace", "generate", "dataset_info", "read_dataset")
+
+
+def __getattr__(name: str):
+    if name in _DATASETS:
+        try:
+            from . import dataset
+        except ImportError as err:  # the core install has no pyarrow
+            raise ImportError(
+                f"torchrotor.{name} needs the datasets extra: pip install 'torchrotor[datasets]' ({err})"
+            ) from None
+        return getattr(dataset, "info" if name == "dataset_info" else name)
+    raise AttributeError(f"module 'torchrotor' has no attribute {name!r}")
+
+
 __all__ = [
-    "Rotor",
+    "MODE_TYPES",
     "PAPER_BASIS",
-    "Material",
-    "Section",
-    "Disk",
-    "Bearing",
     "Basis",
-    "RotorValidationError",
+    "Bearing",
+    "Campbell",
+    "DesignSpace",
+    "Disk",
+    "Material",
+    "Modes",
+    "Rotor",
     "RotorBatch",
+    "RotorValidationError",
+    "Section",
     "SystemMatrices",
     "assemble",
+    "campbell",
+    "compare_rigid_flexible",
+    "dataset_info",
+    "generate",
+    "mode_types",
+    "read_dataset",
     "solve",
-    "Modes",
 ]

@@ -26,9 +26,9 @@ import torch
 from .basis import ShaftBasis, make_shaft_basis, refine
 from .basis.local import LocalShaftBasis
 from .batch import RotorBatch
-from .bearing import BearingMatrices, bearing_matrices
-from .disk import DiskMatrices, disk_matrices
-from .shaft import ShaftMatrices, shaft_matrices
+from .substructures.bearing import BearingMatrices, bearing_matrices
+from .substructures.disk import DiskMatrices, disk_matrices
+from .substructures.shaft import ShaftMatrices, shaft_matrices
 from .validation import speeds_per_member
 
 

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import sys
 
-from ..campbell import campbell
-from ..compare import compare_rigid_flexible
-from ..modes import DAMPING_ROUND_OFF
-from ..paper import convergence_study, convergence_tables, format_study, format_table, is_paper_rotor
-from ..plot import plot_mode_shapes
+from ..results.campbell import campbell
+from ..results.compare import compare_rigid_flexible
+from ..results.modes import DAMPING_ROUND_OFF
+from ..results.paper import convergence_study, convergence_tables, format_study, format_table, is_paper_rotor
+from ..results.plot import plot_mode_shapes
 from ..solve import solve
 from .common import load_rotor, output_folder, print_json, progress_wanted, speed_list
 

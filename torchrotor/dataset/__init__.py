@@ -18,7 +18,7 @@ run.py (generate, locally or on Dask), info.py (inspection).
 """
 
 from .files import MANIFEST, read_manifest
-from .info import info
+from .info import info, read_dataset
 from .run import DEFAULT_SHARD_SIZE, generate
 from .schema import MODE_TYPES, Outputs, Parameter, Sampling, SpeedGrid
 from .shard import shard_table, write_shard
@@ -35,6 +35,7 @@ __all__ = [
     "SpeedGrid",
     "generate",
     "info",
+    "read_dataset",
     "read_manifest",
     "shard_table",
     "write_shard",

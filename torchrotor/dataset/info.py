@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from .files import read_manifest, shard_name
@@ -92,3 +93,21 @@ def info(out_dir: str | os.PathLike, verify: bool = False) -> dict[str, Any]:
         "failed_rows": int(sum(f["rows"] for f in failures)),
         "failures": failures,
     }
+
+
+def read_dataset(out_dir: str | os.PathLike, ok_only: bool = False) -> pa.Table:
+    """Every row of a dataset as one Arrow table, shards in order (`.to_pandas()` for a
+    DataFrame); only the shards its manifest lists, each checked against its sha256.
+    ok_only: leave out the rows whose solve failed (status != "ok")."""
+    out = Path(out_dir)
+    manifest = read_manifest(out)
+    tables = []
+    for entry in manifest["shards"]:
+        data = (out / entry["file"]).read_bytes()
+        if hashlib.sha256(data).hexdigest() != entry["sha256"]:
+            raise ValueError(f"{out / entry['file']}: does not match its checksum in the manifest")
+        tables.append(pq.read_table(pa.BufferReader(data)))
+    if not tables:
+        raise ValueError(f"{out}: the manifest lists no shards yet")
+    table = pa.concat_tables(tables)
+    return table.filter(pc.equal(table["status"], "ok")) if ok_only else table

@@ -20,7 +20,7 @@ import scipy
 import torch
 
 from .. import __version__
-from ..mode_types import RULE
+from ..results.mode_types import RULE
 from .files import FORMAT, MANIFEST, _atomic_write, _entry, _Shard, read_manifest
 from .schema import MODE_TYPES
 from .space import DesignSpace

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from scipy.stats import qmc
 
-from ..mode_types import SHORT_LABELS
+from ..results.mode_types import SHORT_LABELS
 from ..validation import (
     NO_VALUE,
     RotorValidationError,
@@ -37,7 +37,7 @@ METHODS = ("sobol", "lhs")
 VIEWS = ("shaft", "rotating", "disk")
 
 
-#: `type{k}` column values; stored dictionary-encoded with these codes 0, 1, 2 (torchrotor.mode_types)
+#: `type{k}` column values; stored dictionary-encoded with these codes 0, 1, 2 (torchrotor.results.mode_types)
 MODE_TYPES = tuple(SHORT_LABELS.values())
 
 

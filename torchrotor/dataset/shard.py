@@ -12,9 +12,9 @@ import numpy as np
 import pyarrow as pa
 import torch
 
-from ..mode_types import mode_types
 from ..model import Rotor
-from ..modes import Modes
+from ..results.mode_types import mode_types
+from ..results.modes import Modes
 from ..solve import solve
 from ..validation import RotorValidationError
 from .files import _atomic_write, _entry, _parquet_bytes
@@ -27,7 +27,7 @@ MATRICES_PER_SOLVE = 2048
 
 
 def _mode_types(modes: Modes) -> torch.Tensor:
-    """0 shaft / 1 coupled / 2 disk (MODE_TYPES, the rule of torchrotor.campbell.mode_types),
+    """0 shaft / 1 coupled / 2 disk (MODE_TYPES, the rule of torchrotor.results.campbell.mode_types),
     -1 where there is no strain energy (rigid-body modes)."""
     energy = modes.strain_energy_fractions()
     return torch.where(energy[..., 0].isnan(), -1, mode_types(modes, energy).to(torch.int64))

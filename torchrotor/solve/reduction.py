@@ -17,7 +17,7 @@ import torch
 
 from ..assembly import SystemMatrices
 from ..basis.refine import ceiling_from_frequencies
-from ..modes import sort_order
+from ..results.modes import sort_order
 from .screen import _MATRIX_FIELDS, _screen, _solve_members
 from .state_space import StateSpace
 from .threads import one_thread

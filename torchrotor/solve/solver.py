@@ -11,7 +11,7 @@ import torch
 from ..assembly import SystemMatrices, assemble
 from ..batch import RotorBatch
 from ..model import Rotor
-from ..modes import Modes
+from ..results.modes import Modes
 from ..validation import speeds_per_member
 from .reduction import ModalReduction
 from .screen import _replace_matrices, _screen, _solve_members, check_spin_strain

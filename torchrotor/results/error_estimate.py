@@ -26,9 +26,9 @@ from __future__ import annotations
 
 import torch
 
-from .assembly import SystemMatrices, assemble
-from .basis.local import LocalShaftBasis
-from .basis.paper import PaperShaftBasis
+from ..assembly import SystemMatrices, assemble
+from ..basis.local import LocalShaftBasis
+from ..basis.paper import PaperShaftBasis
 
 SAFETY = 2.0
 ROUND_OFF = 1e-12  # below this, differences of two eigensolutions are noise

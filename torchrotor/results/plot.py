@@ -12,8 +12,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import torch
 
+from ..validation import floats, integer, real
 from .mode_types import MODE_TYPES
-from .validation import floats, integer, real
 
 TYPE_COLORS = {0: "tab:blue", 1: "tab:orange", 2: "tab:green"}
 

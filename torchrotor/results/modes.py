@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from .validation import as_float64, is_integer, snap_tensor, to_int
+from ..validation import as_float64, is_integer, snap_tensor, to_int
 
 TWO_PI = 2 * np.pi
 ZERO_TOL = 1e-7  # relative to the largest |frequency| of a member at a speed: round-off level

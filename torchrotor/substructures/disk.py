@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from .basis.disk import disk_blocks
-from .batch import RotorBatch
+from ..basis.disk import disk_blocks
+from ..batch import RotorBatch
 
 
 @dataclass

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
+from ..model import Rotor
+from ..solve import solve
+from ..validation import integer, real
 from .mode_types import MODE_TYPES, mode_types
-from .model import Rotor
-from .solve import solve
 from .tracking import mac
-from .validation import integer, real
 
 PRESENT_IN_BOTH = 0.8  # shaft-shape MAC above which a mode is the rigid model's mode too
 

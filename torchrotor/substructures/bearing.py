@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import torch
 
-from .batch import RotorBatch
+from ..batch import RotorBatch
 
 
 @dataclass

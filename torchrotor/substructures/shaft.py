@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import torch
 
-from .batch import RotorBatch
+from ..batch import RotorBatch
 
 
 @dataclass

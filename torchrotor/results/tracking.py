@@ -7,8 +7,8 @@ import numpy as np
 import torch
 from scipy.optimize import linear_sum_assignment
 
+from ..validation import integer, real
 from .modes import Modes
-from .validation import integer, real
 
 
 def mac(a: torch.Tensor, b: torch.Tensor, M: torch.Tensor) -> torch.Tensor:

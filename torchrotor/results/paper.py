@@ -8,10 +8,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .model import Rotor
-from .progress import Progress
-from .solve import solve
-from .validation import integer, real
+from ..model import Rotor
+from ..progress import Progress
+from ..solve import solve
+from ..validation import integer, real
 
 # (NS1, NS2, ND) -> the paper's 15 lowest frequencies at rest (Hz), as printed.
 TABLE_1 = {

@@ -3,7 +3,7 @@
 A sweep solves one rotor at S speeds, then follows each mode from speed to speed (MAC of the
 mass-weighted mode shapes, with the predicted frequency as the fallback where shapes mix at
 crossings and veerings), so every branch is one continuous line with one label; each point carries its mode type
-(torchrotor.mode_types).
+(torchrotor.results.mode_types).
 """
 
 from __future__ import annotations
@@ -16,16 +16,16 @@ import numpy as np
 import torch
 from scipy.optimize import brentq
 
-from .assembly import SystemMatrices, assemble
-from .batch import RotorBatch
+from ..assembly import SystemMatrices, assemble
+from ..batch import RotorBatch
+from ..model import Rotor
+from ..progress import Progress
+from ..solve import solve
+from ..validation import as_float64_numpy, floats, integer, real
 from .critical_speeds import CriticalSpeed, Margin, api684_margin, table, write_csv
 from .mode_types import MODE_TYPES, mode_types
-from .model import Rotor
 from .modes import Modes
-from .progress import Progress
-from .solve import solve
 from .tracking import mac, track
-from .validation import as_float64_numpy, floats, integer, real
 
 
 @dataclass
