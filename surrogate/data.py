@@ -111,8 +111,8 @@ class FrequencyData(L.LightningDataModule):
 
     def _loader(self, name: str, shuffle: bool) -> DataLoader:
         X, Y, _ = self.parts[name]
-        g = torch.Generator().manual_seed(self.hparams.seed)
-        return DataLoader(TensorDataset(X, Y), batch_size=self.hparams.batch_size, shuffle=shuffle, generator=g)
+        g = torch.Generator().manual_seed(self.hparams["seed"])
+        return DataLoader(TensorDataset(X, Y), batch_size=self.hparams["batch_size"], shuffle=shuffle, generator=g)
 
     def train_dataloader(self):
         return self._loader("train", True)

@@ -16,6 +16,13 @@ from torch import nn
 
 
 class FrequencySurrogate(L.LightningModule):
+    # buffers (register_buffer in __init__): normalisation statistics and which inputs are logged
+    log_mask: torch.Tensor
+    x_mean: torch.Tensor
+    x_std: torch.Tensor
+    y_mean: torch.Tensor
+    y_std: torch.Tensor
+
     def __init__(
         self,
         n_inputs: int = 10,

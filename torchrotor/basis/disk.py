@@ -196,7 +196,8 @@ def disk_blocks(
     # was computed before in this process does not change a result)
     hit = _BLOCKS.get(key)
     if hit is None or hit[0].n_modes < n_modes:
-        modes = disk_modes(*key, n_modes + 1)
+        a, b, h, rho, E, nu = key
+        modes = disk_modes(a, b, h, rho, E, nu, n_modes + 1)
         hit = _BLOCKS[key] = (modes, modes.matrices())
         if len(_BLOCKS) > _BLOCKS_KEPT:
             _BLOCKS.popitem(last=False)

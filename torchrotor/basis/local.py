@@ -212,10 +212,10 @@ class LocalShaftBasis:
         most 2 p1, so p1 + 1 points suffice.
         """
         order = order or self.bending_degree + 1
-        t, wt = np.polynomial.legendre.leggauss(order)
+        nodes, weights = np.polynomial.legendre.leggauss(order)
         dev = self.nodes.device
-        t = torch.tensor((t + 1) / 2, dtype=torch.float64, device=dev)
-        wt = torch.tensor(wt / 2, dtype=torch.float64, device=dev)
+        t = torch.tensor((nodes + 1) / 2, dtype=torch.float64, device=dev)
+        wt = torch.tensor(weights / 2, dtype=torch.float64, device=dev)
         h = self.element_length
         x = (self.nodes[:, :-1, None] + h[..., None] * t).flatten(1)
         w = (h[..., None] * wt).flatten(1)

@@ -134,11 +134,12 @@ class PaperShaftBasis:
     def shear(self, x: torch.Tensor, derivative: int = 0) -> torch.Tensor:
         return self._eval(self._shear, x, derivative)
 
-    def quadrature(self, batch, order: int = 16):
+    def quadrature(self, batch, order: int | None = None):
         """Gauss nodes x (B, Q), weights w (B, Q) and section index (B, Q) for the shaft integrals.
 
         The functions are smooth, so each section is split into equal parts, enough for the
         highest wave number on any section.
         """
+        order = order or 16
         n_sub = 2 + (self.n_bending + self.n_shear) // 3
         return section_rule(batch.section_start, batch.section_end, n_sub, order)

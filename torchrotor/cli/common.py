@@ -11,6 +11,8 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
+
 from ..model import Rotor
 
 
@@ -75,12 +77,10 @@ def speed_list(text: str) -> list[float]:
     try:
         if ":" in text:
             a, b, n = text.split(":")
-            import numpy as np
-
-            n = int(n)
-            if n < 2:
+            count = int(n)
+            if count < 2:
                 raise ValueError
-            return np.linspace(number(a), number(b), n).tolist()
+            return np.linspace(number(a), number(b), count).tolist()
         return [number(v) for v in text.split(",")]
     except ValueError:
         raise argparse.ArgumentTypeError(

@@ -59,8 +59,8 @@ def _head(space: DesignSpace, n_samples: int, shard_size: int) -> dict[str, Any]
 
 
 def _write_manifest(out: Path, head: Mapping[str, Any], entries: Mapping[int, dict], complete: bool) -> dict:
-    worst = [e.get("max_error_estimate") for e in entries.values()]
-    worst = max((w for w in worst if w is not None), default=None)
+    estimates = [e.get("max_error_estimate") for e in entries.values()]
+    worst = max((w for w in estimates if w is not None), default=None)
     manifest = {
         **head,
         "complete": complete,

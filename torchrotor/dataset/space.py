@@ -146,7 +146,7 @@ class DesignSpace:
             return self.outputs.cutoff_hz
         return "ceiling" if self.rotor.basis.chosen else None
 
-    def _at(self, values: Sequence[float], rotor: Rotor | None = None) -> Rotor:
+    def _at(self, values: Sequence[float] | np.ndarray, rotor: Rotor | None = None) -> Rotor:
         """`rotor` (default: the base with [basis] applied) with the parameters set to `values`."""
         rotor = self.rotor if rotor is None else rotor
         return rotor.with_values({path: float(v) for p, v in zip(self.parameters, values) for path in p.paths})
@@ -167,7 +167,8 @@ class DesignSpace:
         return corners + list(lows + inner * (highs - lows)), False
 
     def _check_parameters(self) -> None:
-        rotor, owner = self.rotor, {}
+        rotor = self.rotor
+        owner: dict[str, str] = {}  # concrete path -> the parameter that sets it
         names = Counter(p.name for p in self.parameters)
         for i, p in enumerate(self.parameters):
             if names[p.name] > 1:

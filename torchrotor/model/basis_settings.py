@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 from ..validation import RotorValidationError, integer_field, is_integer, number_field, positive_field, to_int
 
@@ -47,7 +48,7 @@ class Basis:
             integer_field(self, "disk", 0, MAX_DISK_FUNCTIONS)
         if not isinstance(self.family, str) or self.family not in FAMILIES:
             raise RotorValidationError("family", self.family, f"must be one of: {', '.join(FAMILIES)}")
-        counts = self.elements_per_span
+        counts: Any = self.elements_per_span
         if getattr(counts, "ndim", None) == 1:  # a numpy array or torch tensor
             counts = list(counts)
         if isinstance(counts, (list, tuple)):

@@ -39,6 +39,7 @@ def resolve(tree: dict[str, Any], root: type, path: str) -> list[tuple[Any, Any,
             if not is_array:
                 raise RotorValidationError(f"{where}[{index}]", NO_VALUE, f"{key} is not an array")
             items = table.get(key, [])
+            indices: range | list[int]
             if index == "*":
                 indices = range(len(items))
             elif int(index) < len(items):

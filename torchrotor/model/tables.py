@@ -24,7 +24,7 @@ def _table_of(hint: Any) -> tuple[type, bool] | None:
         return typing.cast(type, hint), False
     origin, args = typing.get_origin(hint), typing.get_args(hint)
     if origin is tuple and len(args) == 2 and args[1] is Ellipsis and dataclasses.is_dataclass(args[0]):
-        return args[0], True
+        return typing.cast(type, args[0]), True
     if origin in (typing.Union, types.UnionType):  # Material | None
         return next((t for t in map(_table_of, args) if t is not None), None)
     return None

@@ -8,6 +8,7 @@ crossings and veerings), so every branch is one continuous line with one label; 
 
 from __future__ import annotations
 
+import typing
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -85,7 +86,7 @@ class Campbell:
                 g = f - line
                 for s in np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)[0]:
                     rpm = (
-                        self._refine(k, s, n)
+                        self._refine(k, int(s), n)
                         if refine
                         else float(self.rpm[s] - g[s] * (self.rpm[s + 1] - self.rpm[s]) / (g[s + 1] - g[s]))
                     )
@@ -245,7 +246,7 @@ def campbell(
             bar.update(c.size)
     lam, om = torch.cat([p.eigenvalues for p in parts], 1), torch.cat([p.omega for p in parts], 1)
     if parts[0].reduction is not None:  # the same reduction for every chunk: kept unexpanded
-        q = torch.cat([p._coordinates for p in parts], 1)
+        q = torch.cat([typing.cast(torch.Tensor, p._coordinates) for p in parts], 1)
         modes = Modes(lam, None, om, system, reduction=parts[0].reduction, _coordinates=q)
     else:
         modes = Modes(lam, torch.cat([p.vectors for p in parts], 1), om, system)

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import typing
+
+from ..basis.local import LocalShaftBasis
 from ..model import Rotor
 from ..solve import solve
 from ..validation import integer, real
@@ -21,7 +24,9 @@ def compare_rigid_flexible(
     elastic = solve(rotor, rpm=[rpm], cutoff_hz=cutoff_hz).lowest(n, "forward")
     rigid_rotor = rotor.rigid_disks()
     if rotor.basis.family == "local":  # the same shaft mesh, not one chosen anew for the rigid model
-        rigid_rotor = rigid_rotor.with_basis(elements_per_span=tuple(elastic.system.basis.elements_per_span))
+        rigid_rotor = rigid_rotor.with_basis(
+            elements_per_span=tuple(typing.cast(LocalShaftBasis, elastic.system.basis).elements_per_span)
+        )
     rigid_all = solve(rigid_rotor, rpm=[rpm], cutoff_hz=cutoff_hz)
     available = int((rigid_all.whirl > 0).sum(-1).min())
     rigid = rigid_all.lowest(min(2 * n, available), "forward")

@@ -27,6 +27,7 @@ from __future__ import annotations
 import torch
 
 from ..assembly import SystemMatrices, assemble
+from ..basis import ShaftBasis
 from ..basis.local import LocalShaftBasis
 from ..basis.paper import PaperShaftBasis
 
@@ -38,6 +39,7 @@ def richer_system(system: SystemMatrices) -> SystemMatrices:
     """V+: the same rotors on the next basis of the hierarchy (module docstring)."""
     batch, basis = system.batch, system.basis
     nd = system.layout.n_disk_modes
+    richer: ShaftBasis
     if isinstance(basis, LocalShaftBasis):
         richer = LocalShaftBasis(batch, basis.elements_per_span, basis.bending_degree + 1, basis.shear_degree + 1)
     else:

@@ -14,11 +14,17 @@ Modes are ordered by |shaft_view_hz|, backward before forward at equal magnitude
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
 
-from ..validation import as_float64, is_integer, snap_tensor, to_int
+from ..validation import is_integer, to_int
+from . import mode_shapes, modes_report
+
+if TYPE_CHECKING:
+    from ..assembly import SystemMatrices
+    from ..solve.reduction import ModalReduction
 
 TWO_PI = 2 * np.pi
 ZERO_TOL = 1e-7  # relative to the largest |frequency| of a member at a speed: round-off level
@@ -54,9 +60,9 @@ class Modes:
     eigenvalues: torch.Tensor  # (B, S, m) complex, rotating frame, 1/s
     _vectors: torch.Tensor | None  # (B, S, N, m) generalised coordinates Z (None: not expanded yet)
     omega: torch.Tensor  # (B, S) spin speed, rad/s
-    system: object  # SystemMatrices they came from
+    system: SystemMatrices  # what they were solved from
     failure_reasons: tuple = ()  # per member: None, or why its solve failed (its results are NaN)
-    reduction: object = None  # the ModalReduction they were solved on (None: the full problem)
+    reduction: ModalReduction | None = None  # what they were solved on (None: the full problem)
     #: a reduced solve's coordinates q (B, S, r, m) on reduction.basis P: Z = P q, expanded on
     #: first use of `vectors` (a dataset keeps 20 of ~90 modes: only those are expanded)
     _coordinates: torch.Tensor | None = None
@@ -67,6 +73,7 @@ class Modes:
         coordinate real and positive (a reproducible phase)."""
         if self._vectors is None:
             q = self._coordinates
+            assert q is not None and self.reduction is not None, "a reduced solve keeps its coordinates"
             P = self.reduction.basis.to(q.dtype)
             self._vectors = _unit_phase_fixed(torch.einsum("bnr,bsrm->bsnm", P, q))
         return self._vectors
@@ -250,128 +257,27 @@ class Modes:
         E = torch.stack(parts, dim=-1)
         return E / E.sum(-1, keepdim=True)
 
-    # -- mode shapes ---------------------------------------------------------------------------
+    # -- mode shapes (mode_shapes.py) and reports (modes_report.py) ----------------------------
     def shaft_deflection(self, x, part: str = "total") -> torch.Tensor:
-        """Complex deflection v + j w of the shaft at x (P,) or (B, P) metres: (B, S, m, P).
-
-        part: 'total', 'bending' or 'shear'.  Rotating-frame amplitude of each mode.
-        """
-        sysm, L = self.system, self.system.layout
-        x = as_float64(x, device=self.vectors.device)
-        if x.dim() == 1:
-            x = x.expand(len(sysm.batch), -1)
-        length = sysm.batch.length
-        # a float32 x (torch.linspace(0, rotor.length, P)) ends just past the shaft: moved onto it
-        x, outside = snap_tensor(x, 0.0, length[:, None])  # NaN counts as outside
-        if outside.any():
-            raise ValueError(
-                f"x = {x[outside].unique().tolist()[:4]}: must lie on the shaft, [0, {float(length.max()):g}] m"
-            )
-        Z = self.vectors
-        u = 0
-        if part in ("total", "bending"):
-            u = u + torch.einsum("bip,bsim->bsmp", sysm.basis.bending(x).to(Z.dtype), Z[..., L.bending, :])
-        if part in ("total", "shear"):
-            u = u + torch.einsum("bip,bsim->bsmp", sysm.basis.shear(x).to(Z.dtype), Z[..., L.shear, :])
-        if part not in ("total", "bending", "shear"):
-            raise ValueError(f"part must be 'total', 'bending' or 'shear', got {part!r}")
-        return u
+        """Complex deflection v + j w of the shaft at x (P,) or (B, P) metres: (B, S, m, P);
+        part 'total', 'bending' or 'shear'.  Rotating-frame amplitude of each mode."""
+        return mode_shapes.shaft_deflection(self, x, part)
 
     def disk_deflection(self, disk: int, r) -> torch.Tensor:
-        """Complex amplitude of the one-nodal-diameter deflection of disk `disk` (0-based) at
-        radii r (P,) in metres, relative to the disk frame: u_D = Re(conj(.) e^{j theta}) ...
-        returned as Phi_D(r) Z_D, shape (B, S, m, P).  Zero for rigid disks (ND = 0)."""
-        sysm, L = self.system, self.system.layout
-        if not is_integer(disk) or not 0 <= to_int(disk) < L.n_disks:
-            raise ValueError(f"disk = {disk!r}: this rotor has disks 0..{L.n_disks - 1}")
-        disk = to_int(disk)
-        r = as_float64(r, device="cpu")
-        hub, rim = (sysm.batch.disk_hub[:, disk].cpu().numpy(), sysm.batch.disk_rim[:, disk].cpu().numpy())
-        # a float32 r (torch.linspace(hub, rim, P)) starts just inside the hub: moved onto it
-        r, outside = snap_tensor(r, float(hub.min()), float(rim.max()))
-        r = r.numpy()
-        if bool(outside.any()):
-            raise ValueError(
-                f"r from {float(np.min(r))!r} to {float(np.max(r))!r} m: must lie on disk {disk},"
-                f" from its hub {hub.min():g} to its rim {rim.max():g} m"
-            )
-        B, S, _, m = self.vectors.shape
-        if L.n_disk_modes == 0:
-            return self.vectors.new_zeros(B, S, m, r.size)
-        phi_t = sysm.disk_radial_shapes(disk, r).to(self.vectors.device, self.vectors.dtype)  # (B, ND, P)
-        return torch.einsum("bip,bsim->bsmp", phi_t, self.vectors[..., L.disk(disk), :])
+        """Phi_D(r) Z_D of disk `disk` (0-based) at radii r (P,) m: (B, S, m, P); zero for rigid disks."""
+        return mode_shapes.disk_deflection(self, disk, r)
 
-    # -- reporting -----------------------------------------------------------------------------
     def table(self, member: int = 0, speed: int = 0, n: int = 15, whirl: str | None = "forward") -> list[dict]:
         """Rows for the n lowest modes of one rotor at one speed (plain Python numbers)."""
-        for name, value in (("member", member), ("speed", speed), ("n", n)):
-            if not is_integer(value):
-                raise ValueError(f"{name} = {value!r}: must be an integer")
-        member, speed, n = to_int(member), to_int(speed), to_int(n)
-        sel = self.lowest(n, whirl) if (whirl or n < self.n_modes) else self
-        idx = (member, speed)
-        fr = sel.strain_energy_fractions()[idx]
-        est = sel.error_estimate()
-        rows = []
-        for k in range(sel.n_modes):
-            w = int(sel.whirl[idx][k])
-            rows.append(
-                {
-                    "mode": k + 1,
-                    "shaft_view_hz": float(sel.shaft_view_hz[idx][k]),
-                    "rotating_hz": float(sel.rotating_hz[idx][k]),
-                    "disk_view_hz": [float(v) for v in sel.disk_view_hz[idx][k]],
-                    "whirl": {1: "forward", -1: "backward", 0: "none"}[w],
-                    "damping_ratio": float(sel.damping_ratio[idx][k]),
-                    "log_decrement": float(sel.log_decrement[idx][k]),
-                    "strain_energy": {name: float(v) for name, v in zip(self.part_names, fr[k])},
-                    "error_estimate": float(est[idx][k]),
-                }
-            )
-        return rows
+        return modes_report.table(self, member, speed, n, whirl)
 
     def basis_dict(self) -> dict:
         """The basis these modes were solved on, as plain numbers (for JSON and manifests)."""
-        sysm, L = self.system, self.system.layout
-        b = sysm.batch.basis
-        out = {
-            "family": b.family,
-            "n_bending": L.n_bending,
-            "n_shear": L.n_shear,
-            "disk": L.n_disk_modes,
-            "complex_dof": L.n,
-        }
-        if b.family == "local":
-            out.update(
-                elements_per_span=list(sysm.basis.elements_per_span),
-                chosen=b.chosen,
-                tolerance=b.tolerance,
-                modes=b.modes,
-                max_frequency_hz=b.max_frequency_hz,
-            )
-        out["reduced_to"] = None if self.reduction is None else self.reduction.sizes.tolist()
-        return out
+        return modes_report.basis_dict(self)
 
     def basis_summary(self, error_estimate: float | None = None) -> str:
         """One line for a report header: the basis, its size and (if given) the error estimate."""
-        sysm, L = self.system, self.system.layout
-        b = sysm.batch.basis
-        disks = "" if not L.n_disks else (", rigid disks" if L.n_disk_modes == 0 else f", ND = {L.n_disk_modes}")
-        if b.family == "paper":
-            head = f"paper basis NS1/NS2 = {L.n_bending}/{L.n_shear}{disks}"
-        else:
-            counts = sysm.basis.elements_per_span
-            mesh = f"{min(counts)}-{max(counts)}" if min(counts) != max(counts) else f"{counts[0]}"
-            how = f", chosen for {b.tolerance:g}" if b.chosen else ""
-            head = f"local basis, {mesh} elements per span{how}{disks}"
-        line = f"basis: {head}, {L.n} complex DOF"
-        if self.reduction is not None:
-            sizes = self.reduction.sizes
-            lo, hi = int(sizes.min()), int(sizes.max())
-            line += f", solved on its reduction to {lo if lo == hi else f'{lo}-{hi}'} functions"
-        if error_estimate is not None:
-            line += f"; error estimate of these modes <= {error_estimate:.1e} (relative)"
-        return line
+        return modes_report.basis_summary(self, error_estimate)
 
     def error_estimate(self) -> torch.Tensor:
         """Relative error of each mode's eigenvalue against the continuum model (B, S, m): an
@@ -382,6 +288,7 @@ class Modes:
 
         est = mode_errors(self.eigenvalues, self.vectors, self.omega, self.system)
         if self.reduction is not None:
+            assert self._coordinates is not None
             est = est + reduction_errors(self.eigenvalues, self._coordinates, self.omega, self.system, self.reduction)
         return est
 

@@ -260,13 +260,13 @@ def convergence_study(
     NS1, NS2 and ND vary one at a time, the others as in the rotor file.  NS1 and NS2 size the
     paper's basis, so those two studies use it whatever the file's family."""
     rpm, n = real(rpm, "rpm"), integer(n, "n", 1)
-    studies = {
+    settings = {
         "bending functions NS1 (paper basis)": [dict(family="paper", bending=v) for v in bending],
         "shear functions NS2 (paper basis)": [dict(family="paper", shear=v) for v in shear],
         "disk functions ND": [dict(disk=v) for v in disk] if rotor.disks else [],
     }
     # every variant is built (validated) before the first solve
-    studies = {title: [rotor.with_basis(**kw) for kw in variants] for title, variants in studies.items()}
+    studies = {title: [rotor.with_basis(**kw) for kw in variants] for title, variants in settings.items()}
     out = {}
     with Progress(sum(map(len, studies.values())), "converge", "solve", enabled=progress) as bar:
         for title, variants in studies.items():

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -14,6 +15,9 @@ import torch
 
 from ..validation import floats, integer, real
 from .mode_types import MODE_TYPES
+
+if TYPE_CHECKING:
+    from .modes import Modes
 
 TYPE_COLORS = {0: "tab:blue", 1: "tab:orange", 2: "tab:green"}
 
@@ -108,7 +112,7 @@ def _disk_lines(ax, modes, k, member, speed, scale, scale_x):
             ax.plot(x_d.item() + scale_x * axial, u_d + side * 0.35 * r / b, color="tab:red", lw=1.2)
 
 
-def plot_mode_shapes(models: Sequence[tuple[str, object]], n: int = 10, path=None, speed: int = 0, member: int = 0):
+def plot_mode_shapes(models: Sequence[tuple[str, Modes]], n: int = 10, path=None, speed: int = 0, member: int = 0):
     """The n lowest forward mode shapes of each (title, Modes) side by side (Fig. 8)."""
     n, speed, member = integer(n, "n", 1), integer(speed, "speed"), integer(member, "member")
     fig, axes = plt.subplots(n, len(models), figsize=(5.5 * len(models), 1.45 * n), squeeze=False, sharex=True)

@@ -75,6 +75,7 @@ class ModalReduction:
             shapes, f = all_shapes[b, :, :m], hz[b, :m]
             if enrich and bool(counted[b]) and m < n:
                 low = shapes[:, : max(1, int((f < cutoff[b]).sum()))]  # the modes to be trusted
+                assert static is not None  # enrich: the static shapes were made
                 extra = torch.cat([static[b], self._krylov(system, low, self.shifted, b)], dim=-1)
                 if m + extra.shape[-1] >= n:
                     shapes, f = all_shapes[b], hz[b]  # the enriched basis would span everything

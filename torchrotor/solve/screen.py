@@ -82,7 +82,7 @@ def _screen_matrices(system: SystemMatrices):
         w = torch.linalg.eigvalsh(M * s[:, :, None] * s[:, None, :])
     info = (w[:, 0] <= 0).to(torch.int64)
     cond_bound = w[:, -1] / w[:, 0].clamp_min(1e-300)
-    reasons = []
+    reasons: list[str | None] = []
     for ok, i, c in zip(finite.tolist(), info.tolist(), cond_bound.tolist()):
         if not ok:
             reasons.append("non-finite system matrices")

@@ -64,7 +64,8 @@ def disk_matrices(batch: RotorBatch, basis, n_disk_modes: int) -> DiskMatrices:
         for b in range(B):
             row = []
             for m in range(M):
-                dm, mats = disk_blocks(*(float(c[b, m]) for c in cols), nd)
+                hub, rim, h, rho, E, nu = (float(c[b, m]) for c in cols)
+                dm, mats = disk_blocks(hub, rim, h, rho, E, nu, nd)
                 mass[b, m], elastic[b, m], centrifugal[b, m], moment[b, m] = (
                     mats.mass,
                     mats.elastic,
