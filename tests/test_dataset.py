@@ -206,8 +206,19 @@ def assert_rows_close(got: pd.DataFrame, expected: pd.DataFrame) -> None:
         )
 
 
-def test_a_failed_geometry_is_recorded_not_dropped(space_file, reference, tmp_path):
-    manifest = ds.generate(space_file, N_SAMPLES, tmp_path, shard_size=SHARD_SIZE, progress=False, _fail_samples=[5])
+def test_a_failed_geometry_is_recorded_not_dropped(space_file, reference, tmp_path, monkeypatch):
+    # the eigensolver "fails" on every batch that holds sample 5's rotor (the test's own solve)
+    space = ds.DesignSpace.from_toml(space_file)
+    bad_rotor = space.rotor_at(space.sample(N_SAMPLES)[5])
+    real_solve = ds.shard.solve
+
+    def failing_solve(rotors, *args, **kwargs):
+        if bad_rotor in rotors:
+            raise RuntimeError("injected failure of sample 5 (test)")
+        return real_solve(rotors, *args, **kwargs)
+
+    monkeypatch.setattr(ds.shard, "solve", failing_solve)  # where a shard calls it
+    manifest = ds.generate(space_file, N_SAMPLES, tmp_path, shard_size=SHARD_SIZE, progress=False)
     df, ref = pd.read_parquet(tmp_path), pd.read_parquet(reference)
     assert len(df) == N_ROWS
     bad = df["sample"] == 5

@@ -25,7 +25,7 @@ import math
 import torch
 
 from ..model import MAX_ELEMENTS_PER_SPAN
-from .local import section_under, shaft_knots
+from .local import LocalShaftBasis, section_under, shaft_knots
 
 ERROR_CONSTANT = 5e-8  # upper envelope of the measured error / (k h)^8 is 2.5e-8: a factor 2 spare
 CEILING_MARGIN = 1.5
@@ -75,7 +75,7 @@ def ceiling_from_frequencies(basis, hz: torch.Tensor) -> torch.Tensor:
 def frequency_ceiling(system) -> torch.Tensor:
     """(B,) Hz: the frequency up to which a chosen basis must converge, from a coarse system
     (members that cannot be solved, reported by solve, do not refine the others' mesh)."""
-    from ..solve import undamped_frequencies_hz
+    from ..solve import undamped_frequencies_hz  # solve's reduction uses this module: a cycle at import
 
     basis = system.batch.basis
     if basis.max_frequency_hz is not None:
@@ -86,8 +86,7 @@ def frequency_ceiling(system) -> torch.Tensor:
 def choose(batch):
     """The elements per span for a batch whose basis leaves them unset, and the coarse system
     (one element per span) if that is already the answer (so it is not assembled twice)."""
-    from ..assembly import assemble
-    from .local import LocalShaftBasis
+    from ..assembly import assemble  # the assembly uses this module: a cycle at import
 
     coarse = assemble(batch, shaft_basis=LocalShaftBasis(batch, 1))
     counts = elements_per_span(batch, frequency_ceiling(coarse), batch.basis.tolerance)

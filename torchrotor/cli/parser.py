@@ -5,6 +5,7 @@ where it applies, and `main` (one-line errors and warnings, exit status 2 for ba
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import warnings
 
@@ -167,8 +168,6 @@ def main(argv=None) -> int:
             warnings.showwarning = _one_line_warning
             return args.run(args)
     except BrokenPipeError:  # `torchrotor ... | head`: the reader left, not an error
-        import os
-
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except RotorValidationError as e:

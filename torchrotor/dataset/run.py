@@ -5,7 +5,7 @@ keep the manifest current after each, with progress.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +28,6 @@ def generate(
     scheduler: Any = None,
     progress: bool = True,
     seed: int | None = None,
-    _fail_samples: Sequence[int] = (),
 ) -> dict[str, Any]:
     """Sample `n_samples` geometries of `space`, solve each at every speed and write the dataset.
 
@@ -37,7 +36,7 @@ def generate(
     matching) are kept, so rerunning a killed run finishes it.  scheduler: a Dask distributed
     address ('tcp://host:8786') or Client to run the shards on (workers write the files, so
     out_dir must be reachable from them); None runs them in this process.  seed overrides the
-    file's [sampling] seed.  `_fail_samples` (tests only) makes those samples' solves fail.
+    file's [sampling] seed.
     Returns the manifest.
     """
     if not isinstance(space, DesignSpace):
@@ -56,7 +55,7 @@ def generate(
     _write_manifest(out, head, done, complete=False)
 
     pending = [s for s in shards if s.index not in done]
-    common = {**space.to_dict(), "out_dir": os.fspath(out), "fail_samples": sorted(set(_fail_samples))}
+    common = {**space.to_dict(), "out_dir": os.fspath(out)}
     jobs = [
         {**common, "index": s.index, "file": s.file, "samples": [s.start, s.stop], "values": values[s.start : s.stop]}
         for s in pending

@@ -33,14 +33,9 @@ def _mode_types(modes: Modes) -> torch.Tensor:
     return torch.where(energy[..., 0].isnan(), -1, mode_types(modes, energy).to(torch.int64))
 
 
-def _solve_geometries(
-    space: DesignSpace, rotors: list[Rotor], samples: list[int], fail_samples: frozenset[int]
-) -> tuple[dict[str, np.ndarray], list[str | None]]:
+def _solve_geometries(space: DesignSpace, rotors: list[Rotor]) -> tuple[dict[str, np.ndarray], list[str | None]]:
     """The output arrays (geometries, speeds, modes) by column pattern, and per geometry why its
     solve failed (None if it did not; solve reports a member that fails numerically this way)."""
-    injected = fail_samples.intersection(samples)
-    if injected:
-        raise RuntimeError(f"injected failure of sample {min(injected)} (test hook)")
     out = space.outputs
     solved = solve(rotors, rpm=torch.as_tensor(space.speed.rpm), cutoff_hz=space.cutoff_hz)
     modes = solved.lowest(out.modes)
@@ -70,9 +65,7 @@ def _reason(err: BaseException) -> str:
     return f"{type(err).__name__}: {message}" if message else type(err).__name__
 
 
-def shard_table(
-    space: DesignSpace, samples: Sequence[int], values: np.ndarray, fail_samples: frozenset[int] = frozenset()
-) -> pa.Table:
+def shard_table(space: DesignSpace, samples: Sequence[int], values: np.ndarray) -> pa.Table:
     """The rows of the geometries `samples` (global indices) at `values` (geometries, parameters).
 
     A geometry whose rotor or solve fails gets its reason in `status` and null results.  When a
@@ -90,9 +83,7 @@ def shard_table(
             status[g] = f"invalid rotor: {err}"
 
     def store(members: list[int]) -> None:
-        part, reasons = _solve_geometries(
-            space, [rotors[g] for g in members], [int(samples[g]) for g in members], fail_samples
-        )
+        part, reasons = _solve_geometries(space, [rotors[g] for g in members])
         for key, value in part.items():
             results.setdefault(key, np.full((G, S, n)[: value.ndim], np.nan))[members] = value
         for g, reason in zip(members, reasons):
@@ -148,9 +139,7 @@ def write_shard(job: Mapping[str, Any]) -> dict[str, Any]:
     """
     space = DesignSpace.from_worker_dict(job)
     start, stop = job["samples"]
-    table = shard_table(
-        space, range(start, stop), np.asarray(job["values"], dtype=np.float64), frozenset(job.get("fail_samples", ()))
-    )
+    table = shard_table(space, range(start, stop), np.asarray(job["values"], dtype=np.float64))
     data = _parquet_bytes(table)
     _atomic_write(Path(job["out_dir"]) / job["file"], data)
     return _entry(job["index"], job["file"], start, stop, table, data)

@@ -215,7 +215,7 @@ class Campbell:
     def plot(self, view: str = "shaft", orders: Sequence[float] = (1.0,), window_hz: float = 300.0, path=None, ax=None):
         """The Campbell diagram: view 'shaft' (Fig. 6, forward above zero) or 'disk' (Fig. 7),
         with the excitation lines `orders`, within +-window_hz; saved to `path` if given."""
-        from .plot import plot_campbell
+        from .plot import plot_campbell  # matplotlib is imported on the first plot, not with the solver
 
         return plot_campbell(self, view=view, orders=orders, window_hz=window_hz, path=path, ax=ax)
 

@@ -21,6 +21,7 @@ import torch
 
 from ..validation import is_integer, to_int
 from . import mode_shapes, modes_report
+from .error_estimate import mode_errors, reduction_errors
 
 if TYPE_CHECKING:
     from ..assembly import SystemMatrices
@@ -284,8 +285,6 @@ class Modes:
         a-posteriori bound from one hierarchical refinement of the basis (shaft functions and
         plate modes), plus, for a reduced solve, the projection's own error from its residual
         (error_estimate.py)."""
-        from .error_estimate import mode_errors, reduction_errors
-
         est = mode_errors(self.eigenvalues, self.vectors, self.omega, self.system)
         if self.reduction is not None:
             assert self._coordinates is not None
