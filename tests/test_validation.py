@@ -12,6 +12,7 @@ import datetime
 import importlib
 import math
 
+import numpy as np
 import pytest
 import tomli_w
 import torch
@@ -514,3 +515,19 @@ def test_basis_sizes_have_an_upper_bound(field, value):
 
     with pytest.raises(RotorValidationError, match=rf"{field} = {value}: must be at most"):
         Basis(**{field: value})
+
+
+def test_bounded_is_the_one_rule_for_numbers_with_a_floor():
+    """validation.bounded (API arguments and CLI flags alike): finite, above a floor, named."""
+    from torchrotor.validation import bounded
+
+    assert bounded(np.float32(2.5), "x", 0.0) == 2.5
+    assert bounded(3, "x") == 3.0
+    with pytest.raises(ValueError, match=r"x = 0\.0: must be finite and > 0"):
+        bounded(0.0, "x", 0.0, strict=True)
+    with pytest.raises(ValueError, match=r"x = -1: must be finite and >= 0"):
+        bounded(-1, "x", 0.0)
+    with pytest.raises(ValueError, match=r"x = inf: must be finite"):
+        bounded(float("inf"), "x")
+    with pytest.raises(ValueError, match="must be a number"):
+        bounded(True, "x")

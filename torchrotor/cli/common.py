@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model import Rotor
+from ..validation import bounded, integer
 
 
 def json_safe(obj):
@@ -40,10 +41,8 @@ class ArgumentParser(argparse.ArgumentParser):
 
 
 def number(text: str, minimum: float = 0.0, strict: bool = False) -> float:
-    value = float(text)
-    if not math.isfinite(value) or value < minimum or (strict and value == minimum):
-        raise ValueError
-    return value
+    """A flag's number, by the validation toolkit's rule (ValueError: the caller names the flag)."""
+    return bounded(float(text), "value", minimum, strict)
 
 
 def speed(text: str) -> float:
@@ -64,12 +63,9 @@ def positive(text: str) -> float:
 def positive_int(text: str) -> int:
     """argparse type: an integer >= 1."""
     try:
-        value = int(text)
+        return integer(int(text), "value", minimum=1)
     except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a positive integer")
-    return value
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a positive integer") from None
 
 
 def speed_list(text: str) -> list[float]:

@@ -13,6 +13,7 @@ is still refused.
 
 from __future__ import annotations
 
+import math
 import numbers
 from typing import Any
 
@@ -126,6 +127,15 @@ def real(value: Any, name: str) -> float:
     if not is_number(value):
         raise ValueError(f"{name} = {value!r}: must be a number")
     return to_float(value)
+
+
+def bounded(value: Any, name: str, minimum: float | None = None, strict: bool = False) -> float:
+    """value as a finite float, at least `minimum` (above it if strict); ValueError naming it."""
+    number = real(value, name)
+    if not math.isfinite(number) or (minimum is not None and (number < minimum or (strict and number == minimum))):
+        rule = "finite" if minimum is None else f"finite and {'>' if strict else '>='} {minimum:g}"
+        raise ValueError(f"{name} = {value!r}: must be {rule}")
+    return number
 
 
 def speeds_per_member(omega, n_batch: int, device) -> torch.Tensor:
