@@ -2,11 +2,10 @@
 
     python benchmarks/ross_compare.py [--repeats 5] [--speeds 31] [--batch 64]
 
-ROSS (ross-rotordynamics) is not a dependency of torchrotor; install it beside it in its own
-environment (it pins plotly < 6):
+ROSS (ross-rotordynamics) is not a dependency of torchrotor; `bash scripts/setup_ross.sh`
+installs it beside torchrotor in its own environment, .venv-ross (ROSS 2.3.0 needs plotly < 6):
 
-    python3 -m venv .venv-ross && .venv-ross/bin/pip install "torch==2.13.0" -e . \
-        "ross-rotordynamics==2.3.0" "plotly<6"
+    bash scripts/setup_ross.sh
     .venv-ross/bin/python benchmarks/ross_compare.py
 
 The rotor is the paper's (data/turbine_generator.toml) with rigid disks (ROSS has no elastic

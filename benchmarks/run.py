@@ -2,8 +2,10 @@
 
 Prints ratios (not absolute goals): end-to-end solve vs bare torch.linalg.eig on the same
 state matrices, 2-core vs 1-core eig throughput, reduced vs full solve per speed point,
-paper basis vs local basis at equal accuracy, and a 31-speed sweep of one geometry vs 31
-separate solves.  Each timing is the best of a few repeats (wall clock, this machine).
+paper basis vs local basis at equal accuracy, a 31-speed sweep of one geometry vs 31 separate
+solves, and one Campbell point (tracked, typed, with its critical speeds) against the bare eig
+of its reduced system, with a profile by stage (campbell_point.py).  Each timing is the best of
+a few repeats (wall clock, this machine).
 """
 
 from __future__ import annotations
@@ -19,6 +21,8 @@ import torch
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+
+from campbell_point import campbell_point  # noqa: E402
 
 import torchrotor as tr  # noqa: E402
 from torchrotor.solve import RPM, StateSpace, eig  # noqa: E402
@@ -155,6 +159,7 @@ def main(argv=None):
     end_to_end_vs_bare_eig(8 if args.quick else 16)
     cores(64 if args.quick else 128)
     sweep_vs_separate()
+    campbell_point()
     reduced_vs_full("paper")
     try:
         reduced_vs_full("local")

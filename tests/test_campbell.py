@@ -278,3 +278,29 @@ def test_cli_campbell_bad_rotor_file(tmp_path, capsys):
     bad.write_text("this is not = toml = at all")
     assert main(["campbell", str(bad), "--out", str(tmp_path)]) == 2
     assert "bad.toml" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("damped_cross_coupled", [False, True])
+def test_lockstep_crossing_refinement_finds_brents_roots(damped_cross_coupled):
+    """Issue 17: all crossings refined together (cubic start, secant on arrays) land on the
+    roots Brent's method finds on each bracket alone, to 1e-10 relative, on the paper rotor and
+    on a damped, cross-coupled variant of it; and each root is a crossing: the re-solved branch
+    frequency there equals order x rpm / 60 to 1e-9 relative."""
+    from torchrotor.results.crossings import _Branch, refine_crossings
+
+    rotor = Rotor.from_toml(PAPER_ROTOR)
+    if damped_cross_coupled:
+        rotor = rotor.with_values({"bearings[*].k_cross": 3e8, "bearings[*].c_cross": 1e4, "bearings[*].c": 2e6})
+    sweep = campbell(rotor, np.linspace(0, 3000, 16))
+    brackets = []
+    for n in (1.0, 2.0):
+        g = np.abs(sweep.shaft_view_hz) - n * sweep.spin_hz[:, None]
+        brackets += [(int(k), int(s), n) for s, k in zip(*np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0))]
+    assert len(brackets) >= 10
+    roots = np.array(refine_crossings(sweep, brackets))
+    ks, ss, orders = (np.array(v) for v in zip(*brackets))
+    branch = _Branch(sweep, ks, ss, orders)
+    brent = np.array([branch.bracketed(i) for i in range(len(brackets))])
+    np.testing.assert_allclose(roots, brent, rtol=1e-10, atol=0)
+    residual = branch(roots) / (orders * roots / 60.0)
+    assert np.abs(residual).max() < 1e-9

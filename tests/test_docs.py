@@ -28,7 +28,9 @@ The rules
 
 Two commands cannot run inside the test suite and are always replaced: `bash scripts/setup.sh`
 (an installer: it needs the network and would rebuild the venv the tests run in) and
-`bash scripts/test.sh` (the suite itself) become `bash -n` syntax checks of the scripts.
+`bash scripts/test.sh` (the suite itself) become `bash -n` syntax checks of the scripts; so does
+`bash scripts/setup_ross.sh` (ROSS's environment), and the ROSS comparison then runs in the
+test venv, where it reports that ROSS is not installed.
 
 Small mode: TORCHROTOR_DOCS_SMALL
 ---------------------------------
@@ -67,6 +69,10 @@ TIMEOUT_S = 900 if SMALL else None  # per block
 NEVER_RUN = [
     (r"\bbash scripts/setup\.sh\b", "bash -n scripts/setup.sh"),
     (r"\bbash scripts/test\.sh\b", "bash -n scripts/test.sh"),
+    # ROSS's own environment (an installer too): the comparison then runs in the test venv,
+    # where it says that ROSS is not installed and stops
+    (r"\bbash scripts/setup_ross\.sh\b", "bash -n scripts/setup_ross.sh"),
+    (r"\.venv-ross/bin/python benchmarks/ross_compare\.py", "python benchmarks/ross_compare.py"),
 ]
 # TORCHROTOR_DOCS_SMALL: the documented sizes -> small ones (pattern, replacement, what).
 SMALL_REWRITES = [

@@ -15,7 +15,6 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from scipy.optimize import brentq
 
 from ..assembly import SystemMatrices, assemble
 from ..batch import RotorBatch
@@ -24,9 +23,10 @@ from ..progress import Progress
 from ..solve import solve
 from ..validation import as_float64_numpy, floats, integer, real
 from .critical_speeds import CriticalSpeed, Margin, api684_margin, table, write_csv
+from .crossings import refine_crossings
 from .mode_types import MODE_TYPES, mode_types
 from .modes import Modes
-from .tracking import mac, track
+from .tracking import track
 
 
 @dataclass
@@ -73,76 +73,38 @@ class Campbell:
     ) -> list[CriticalSpeed]:
         """Crossings of each branch's |shaft-view frequency| with the lines f = n rpm / 60.
 
-        Bracketed on the sweep, then refined by re-solving the rotor (Brent) unless refine=False.
+        Bracketed on the sweep, then refined by re-solving the rotor (results.crossings: all
+        crossings together) unless refine=False (the linear estimate between sweep points).
         """
-        out = []
         window_hz = None if window_hz is None else real(window_hz, "window_hz")
+        found = []  # (k, s, order): branch k crosses the line of `order` between speeds s and s + 1
         for n in floats(orders, "orders"):
             line = n * self.spin_hz
-            for k, label in enumerate(self.labels):
+            for k in range(len(self.labels)):
                 f = np.abs(self.shaft_view_hz[:, k])
                 if window_hz is not None and f.min() > window_hz:
                     continue
                 g = f - line
-                for s in np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)[0]:
-                    rpm = (
-                        self._refine(k, int(s), n)
-                        if refine
-                        else float(self.rpm[s] - g[s] * (self.rpm[s + 1] - self.rpm[s]) / (g[s + 1] - g[s]))
-                    )
-                    t = (rpm - self.rpm[s]) / (self.rpm[s + 1] - self.rpm[s])
-                    lerp = lambda a: float((1 - t) * a[s, k] + t * a[s + 1, k])  # noqa: E731
-                    out.append(
-                        CriticalSpeed(
-                            rpm,
-                            float(n),
-                            label,
-                            "forward" if self.whirl[s, k] > 0 else "backward",
-                            MODE_TYPES[int(self.mode_type[s, k])],
-                            n * rpm / 60.0,
-                            lerp(self.damping_ratio),
-                        )
-                    )
-        return sorted(out, key=lambda c: (c.rpm, c.order))
-
-    def _refine(self, k: int, s: int, order: float) -> float:
-        """Root of |f_k(rpm)| - order rpm/60 between sweep points s and s+1, re-solving (once:
-        separation_margins after critical_speeds reuses the roots)."""
-        key = (int(k), int(s), float(order))
-        if key not in self._refined:
-            self._refined[key] = self._brent(k, s, order)
-        return self._refined[key]
-
-    def _brent(self, k: int, s: int, order: float) -> float:
-        X, M = self.modes.mass_coordinates(0)
-        ref = X[s, :, self.perm[s, k]]
-        red = self.modes.reduction  # re-solved as the sweep was (the same reduction, cached)
-        solved_as = {"cutoff_hz": None} if red is None else {"cutoff_hz": red.cutoff_hz, "margin": red.margin}
-
-        lo, hi = float(self.rpm[s]), float(self.rpm[s + 1])
-        # the bracket's ends are sweep points: their tracked values, not two more solves
-        known = {
-            lo: abs(self.shaft_view_hz[s, k]) - order * lo / 60.0,
-            hi: abs(self.shaft_view_hz[s + 1, k]) - order * hi / 60.0,
-        }
-
-        def branch_hz(rpm: float) -> float:
-            if rpm in known:
-                return float(known[rpm])
-            m = solve(self.system, rpm=[rpm], **solved_as)
-            f0 = m.shaft_view_hz[0, 0].cpu().numpy()
-            t = (rpm - self.rpm[s]) / (self.rpm[s + 1] - self.rpm[s])
-            pred = (1 - t) * self.shaft_view_hz[s, k] + t * self.shaft_view_hz[s + 1, k]
-            score = (1 - mac(ref[:, None], m.mass_coordinates(0)[0][0], M)[0].cpu().numpy()) + 2 * np.abs(f0 - pred) / (
-                abs(pred) + 1
+                found += [(k, int(s), float(n)) for s in np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)[0]]
+        if refine:  # once: separation_margins after critical_speeds reuses the roots
+            todo = [b for b in found if b not in self._refined]
+            self._refined.update(zip(todo, refine_crossings(self, todo)))
+        out = []
+        for k, s, n in found:
+            g = np.abs(self.shaft_view_hz[:, k]) - n * self.spin_hz
+            rpm = (
+                self._refined[(k, s, n)]
+                if refine
+                else float(self.rpm[s] - g[s] * (self.rpm[s + 1] - self.rpm[s]) / (g[s + 1] - g[s]))
             )
-            return abs(f0[int(score.argmin())]) - order * rpm / 60.0
-
-        try:
-            return float(brentq(branch_hz, lo, hi, xtol=1e-6, rtol=1e-10))
-        except ValueError:  # the re-solved branch did not bracket: keep the linear estimate
-            g0, g1 = branch_hz(lo), branch_hz(hi)
-            return lo - g0 * (hi - lo) / (g1 - g0)
+            t = (rpm - self.rpm[s]) / (self.rpm[s + 1] - self.rpm[s])
+            lerp = lambda a: float((1 - t) * a[s, k] + t * a[s + 1, k])  # noqa: E731
+            whirl = "forward" if self.whirl[s, k] > 0 else "backward"
+            mode_type = MODE_TYPES[int(self.mode_type[s, k])]
+            out.append(
+                CriticalSpeed(rpm, n, self.labels[k], whirl, mode_type, n * rpm / 60.0, lerp(self.damping_ratio))
+            )
+        return sorted(out, key=lambda c: (c.rpm, c.order))
 
     def separation_margins(
         self, operating_rpm: tuple[float, float], orders: Iterable[float] = (1.0,), window_hz: float | None = None

@@ -1,0 +1,127 @@
+"""Where a tracked Campbell branch crosses an excitation line f = order * rpm / 60, refined.
+
+A crossing is bracketed by two sweep points.  Its first estimate is the root of the cubic
+through the branch's values at the four sweep points around the bracket (no solve); then every
+crossing of the sweep is refined together by the secant method (scipy.optimize.newton on an
+array: one batched re-solve of all crossings' current speeds per iteration, two to four
+iterations), the branch picked at each re-solve by its shape (MAC against the bracket's start)
+and the predicted frequency.  A crossing that leaves its bracket or does not converge falls back
+to Brent's method on its bracket alone (scipy.optimize.brentq), so the answer is the same root.
+Every re-solve uses the sweep's own system and reduction (built once, kept on them).
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import TYPE_CHECKING
+
+import numpy as np
+from scipy.optimize import brentq, newton
+
+from ..solve import solve
+from .tracking import mac
+
+if TYPE_CHECKING:
+    from .campbell import Campbell
+
+#: the root's tolerance in rpm: absolute and relative (1e-12 x 3000 rpm is 3e-9 rpm)
+XTOL_RPM, RTOL = 1e-9, 1e-12
+
+
+def refine_crossings(sweep: Campbell, brackets: list[tuple[int, int, float]]) -> list[float]:
+    """The speeds (rpm) at which branch k crosses the line of `order` between sweep points s
+    and s + 1, for each (k, s, order) of `brackets`."""
+    if not brackets:
+        return []
+    ks, ss, orders = (np.array(v) for v in zip(*brackets))
+    rpm, f = sweep.rpm, np.abs(sweep.shaft_view_hz)
+    g = f[:, ks] - orders * rpm[:, None] / 60.0  # (S, n): each crossing's function on the sweep
+    lo, hi = rpm[ss], rpm[ss + 1]
+    guess = np.array([_cubic_root(rpm, g[:, i], int(s)) for i, s in enumerate(ss)])
+    near_end = np.where(np.abs(guess - lo) < np.abs(guess - hi), lo, hi)
+    branch = _Branch(sweep, ks, ss, orders)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # unconverged members are handled below
+        root, converged, _ = newton(branch, guess, x1=near_end, tol=XTOL_RPM, rtol=RTOL, maxiter=12, full_output=True)
+    out = []
+    for i in range(len(brackets)):
+        if bool(converged[i]) and lo[i] <= root[i] <= hi[i]:
+            out.append(float(root[i]))
+        else:  # safeguard: the bracketed method on this crossing alone
+            out.append(branch.bracketed(i))
+    return out
+
+
+def _cubic_root(rpm: np.ndarray, g: np.ndarray, s: int) -> float:
+    """The root in [rpm[s], rpm[s+1]] of the cubic through g at the (up to) four sweep points
+    around that bracket; the linear one where the cubic has none there."""
+    a, b = rpm[s], rpm[s + 1]
+    linear = a - g[s] * (b - a) / (g[s + 1] - g[s])
+    idx = np.arange(max(0, s - 1), min(len(rpm), s + 3))
+    if len(idx) < 3:
+        return float(linear)
+    t = (rpm[idx] - a) / (b - a)  # scaled: a well-conditioned fit
+    roots = np.roots(np.polyfit(t, g[idx], len(idx) - 1))
+    real = roots[(np.abs(roots.imag) < 1e-9) & (roots.real >= 0) & (roots.real <= 1)].real
+    if real.size == 0:
+        return float(linear)
+    tl = (linear - a) / (b - a)
+    return float(a + (b - a) * real[np.argmin(np.abs(real - tl))])
+
+
+class _Branch:
+    """g_i(rpm) = |f_branch(rpm)| - order_i rpm / 60 for every crossing i at once: one solve of
+    all the speeds asked for, the bracket's ends taken from the sweep (no solve)."""
+
+    def __init__(self, sweep: Campbell, ks, ss, orders):
+        self.sweep, self.ks, self.ss, self.orders = sweep, ks, ss, orders
+        red = sweep.modes.reduction
+        self.solved_as = {"cutoff_hz": None} if red is None else {"cutoff_hz": red.cutoff_hz, "margin": red.margin}
+        X, self.M = sweep.modes.mass_coordinates(0)
+        self.ref = [X[int(s), :, int(sweep.perm[int(s), int(k)])] for k, s in zip(ks, ss)]
+
+    def _known(self, i: int, rpm: float) -> float | None:
+        s, k = int(self.ss[i]), int(self.ks[i])
+        for j in (s, s + 1):
+            if rpm == self.sweep.rpm[j]:
+                return float(abs(self.sweep.shaft_view_hz[j, k]) - self.orders[i] * rpm / 60.0)
+        return None
+
+    def __call__(self, rpm: np.ndarray) -> np.ndarray:
+        rpm = np.asarray(rpm, dtype=np.float64)
+        known = [self._known(i, float(x)) for i, x in enumerate(rpm)]
+        out = np.array([np.nan if v is None else v for v in known])
+        todo = np.nonzero(np.isnan(out))[0].tolist()
+        if todo:
+            m = solve(self.sweep.system, rpm=rpm[todo], **self.solved_as)
+            X = m.mass_coordinates(0)[0]
+            f0 = m.shaft_view_hz[0].cpu().numpy()  # (n, modes)
+            for j, i in enumerate(todo):
+                out[i] = self._pick(i, float(rpm[i]), f0[j], X[j])
+        return out
+
+    def _pick(self, i: int, rpm: float, f0: np.ndarray, X) -> float:
+        """This crossing's branch among the modes at rpm: shape (MAC) and predicted frequency."""
+        sw, s, k = self.sweep, int(self.ss[i]), int(self.ks[i])
+        t = (rpm - sw.rpm[s]) / (sw.rpm[s + 1] - sw.rpm[s])
+        pred = (1 - t) * sw.shaft_view_hz[s, k] + t * sw.shaft_view_hz[s + 1, k]
+        shape = 1 - mac(self.ref[i][:, None], X, self.M)[0].cpu().numpy()
+        score = shape + 2 * np.abs(f0 - pred) / (abs(pred) + 1)
+        return float(abs(f0[int(score.argmin())]) - self.orders[i] * rpm / 60.0)
+
+    def bracketed(self, i: int) -> float:
+        """Brent's method on crossing i's bracket alone (the secant's safeguard)."""
+        lo, hi = float(self.sweep.rpm[self.ss[i]]), float(self.sweep.rpm[self.ss[i] + 1])
+
+        def g(x: float) -> float:
+            known = self._known(i, x)
+            if known is not None:
+                return known
+            m = solve(self.sweep.system, rpm=[x], **self.solved_as)
+            return self._pick(i, x, m.shaft_view_hz[0, 0].cpu().numpy(), m.mass_coordinates(0)[0][0])
+
+        try:
+            return float(brentq(g, lo, hi, xtol=XTOL_RPM, rtol=RTOL))
+        except ValueError:  # the re-solved branch does not bracket: the linear estimate
+            g0, g1 = g(lo), g(hi)
+            return lo - g0 * (hi - lo) / (g1 - g0)
