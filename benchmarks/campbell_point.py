@@ -43,7 +43,10 @@ STAGES = {
 }
 
 
-def best(fn, repeat: int) -> float:
+def best(fn, repeat: int = 3, warm_up: bool = True) -> float:
+    """The shortest wall-clock time of `repeat` calls (after one untimed call if warm_up)."""
+    if warm_up:
+        fn()
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
@@ -61,8 +64,7 @@ def campbell_point(n_speeds: int = 31, rigid_disks: bool = False, repeat: int = 
     def sweep():
         return tr.campbell(next(fresh), rpm).critical_speeds()
 
-    sweep()  # warm-up: thread pools, first calls
-    t_sweep = best(sweep, repeat)
+    t_sweep = best(sweep, repeat)  # its warm-up call: thread pools, first calls
     modes = tr.solve(base, rpm=rpm)
     red = modes.reduction
     A = red.projected(modes.system)[0].matrix(torch.as_tensor(rpm)[None] * RPM)

@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 from pathlib import Path
 
 import threadpoolctl
@@ -22,20 +21,10 @@ import torch
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from campbell_point import campbell_point  # noqa: E402
+from campbell_point import best, campbell_point  # noqa: E402
 
 import torchrotor as tr  # noqa: E402
 from torchrotor.solve import RPM, StateSpace, eig  # noqa: E402
-
-
-def best(fn, repeat=3):
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def rotor(paper: bool = False):
