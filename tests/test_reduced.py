@@ -100,3 +100,19 @@ def test_each_member_is_reduced_on_its_own_basis(paper_rotor):
     for idx, P, _ in red.groups:
         G = P.transpose(-1, -2) @ system.mass[idx] @ P
         assert (G - torch.eye(P.shape[-1], dtype=torch.float64)).abs().max() < 1e-10
+
+
+def test_energies_on_the_reduced_coordinates_equal_those_of_the_expanded_modes(paper_rotor):
+    """Issue 17: a reduced solve's strain-energy split and disk-moment balance come from the
+    projected part matrices and the coordinates q, never expanded: the same numbers (1e-10) as
+    from the expanded mode shapes Z = P q."""
+    from torchrotor.results.modes import Modes
+
+    reduced = tr.solve(paper_rotor, rpm=[0.0, 1500.0, 3000.0])
+    assert reduced.reduction is not None and reduced._coordinates is not None
+    names = ("strain_energy_fractions", "disk_moment_balance")
+    on_q = {what: getattr(reduced, what)() for what in names}
+    assert reduced._vectors is None  # nothing was expanded
+    expanded = Modes(reduced.eigenvalues, reduced.vectors, reduced.omega, reduced.system)
+    for what in names:
+        torch.testing.assert_close(on_q[what], getattr(expanded, what)(), rtol=1e-10, atol=1e-12)

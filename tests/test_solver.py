@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import torch
 from beam_reference import solid_beam_properties, timoshenko_free_free_hz, timoshenko_pinned_hz
+from conftest import PAPER_ROTOR
 from plate_reference import spinning_plate_frequencies
 from rigid_reference import rigid_rotor_eigenvalues
 
@@ -268,3 +269,18 @@ def test_disk_shaft_coupling_matches_an_exact_kinematics_model():
         ours = np.sort(np.concatenate([lam.imag, -lam.imag]))  # the real form's conjugate pairs
         ours = ours[ours > 0][:8] / (2 * np.pi)
         np.testing.assert_allclose(ours, ref, rtol=2e-6, err_msg=f"omega = {omega} rad/s")
+
+
+@pytest.mark.parametrize("cutoff_hz", [None, "ceiling"])
+def test_values_only_solve_gives_the_same_eigenvalues_and_no_shapes(cutoff_hz):
+    """solve(..., vectors=False) (issue 17: the critical-speed re-solves): the same eigenvalues
+    as with vectors, to 1e-10 relative, full and reduced; asking it for shapes is an error."""
+    rotor = tr.Rotor.from_toml(PAPER_ROTOR).with_values({"bearings[*].k_cross": 3e8, "bearings[*].c_cross": 1e4})
+    rpm = [0.0, 1700.0, 3000.0]
+    both = tr.solve(rotor, rpm=rpm, cutoff_hz=cutoff_hz)
+    alone = tr.solve(rotor, rpm=rpm, cutoff_hz=cutoff_hz, vectors=False)
+    scale = both.eigenvalues.abs().amax(-1, keepdim=True)
+    assert float(((alone.eigenvalues - both.eigenvalues).abs() / scale).max()) < 1e-10
+    torch.testing.assert_close(alone.shaft_view_hz, both.shaft_view_hz, rtol=1e-10, atol=1e-9)
+    with pytest.raises(ValueError, match="vectors=False"):
+        alone.lowest(3).strain_energy_fractions()

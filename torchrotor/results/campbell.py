@@ -183,9 +183,18 @@ class Campbell:
 
 
 def campbell(
-    rotor: Rotor, rpm, cutoff_hz: float | str | None = "auto", chunk: int = 8, progress: bool = False
+    rotor: Rotor,
+    rpm,
+    cutoff_hz: float | str | None = "auto",
+    chunk: int = 8,
+    progress: bool = False,
+    margin: float = 2.0,
+    enrich: bool = True,
 ) -> Campbell:
     """Sweep `rotor` over `rpm` (rev/min), track the branches and classify the modes.
+
+    cutoff_hz, margin, enrich: the solve's (`torchrotor.solve`); the critical speeds' re-solves
+    use the same.
 
     The speed-independent matrices are built once; speeds are solved in chunks (progress=True: a bar on a terminal,
     plain lines in a log file).
@@ -204,7 +213,7 @@ def campbell(
     chunks = [rpm[i : i + chunk] for i in range(0, rpm.size, chunk)]
     with Progress(rpm.size, "campbell", "speed", enabled=progress) as bar:
         for c in chunks:
-            parts.append(solve(system, rpm=torch.as_tensor(c), cutoff_hz=cutoff_hz))
+            parts.append(solve(system, rpm=torch.as_tensor(c), cutoff_hz=cutoff_hz, margin=margin, enrich=enrich))
             bar.update(c.size)
     lam, om = torch.cat([p.eigenvalues for p in parts], 1), torch.cat([p.omega for p in parts], 1)
     if parts[0].reduction is not None:  # the same reduction for every chunk: kept unexpanded

@@ -2,12 +2,14 @@
 
 A crossing is bracketed by two sweep points.  Its first estimate is the root of the cubic
 through the branch's values at the four sweep points around the bracket (no solve); then every
-crossing of the sweep is refined together by the secant method (scipy.optimize.newton on an
-array: one batched re-solve of all crossings' current speeds per iteration, two to four
-iterations), the branch picked at each re-solve by its shape (MAC against the bracket's start)
-and the predicted frequency.  A crossing that leaves its bracket or does not converge falls back
-to Brent's method on its bracket alone (scipy.optimize.brentq), so the answer is the same root.
-Every re-solve uses the sweep's own system and reduction (built once, kept on them).
+crossing of the sweep is refined together by Newton's iteration with the cubic's slope
+(scipy.optimize.newton on an array: one batched re-solve of all crossings' current speeds per
+iteration, two or three iterations), the branch picked at the first re-solve by its shape (MAC against the bracket's
+start) and the predicted frequency, at the later ones by its frequency alone where that is
+unambiguous (eigenvalues without vectors: about half the eig's time).  A crossing that leaves
+its bracket or does not converge falls back to Brent's method on its bracket alone
+(scipy.optimize.brentq), so the answer is the same root.  Every re-solve uses the sweep's own
+system and reduction (built once, kept on them).
 """
 
 from __future__ import annotations
@@ -24,6 +26,8 @@ from .tracking import mac
 if TYPE_CHECKING:
     from .campbell import Campbell
 
+#: a re-solve follows a branch by its frequency alone when the next mode is this many times farther
+FOLLOW_RATIO = 1e3
 #: the root's tolerance in rpm: absolute and relative (1e-12 x 3000 rpm is 3e-9 rpm)
 XTOL_RPM, RTOL = 1e-9, 1e-12
 
@@ -37,12 +41,15 @@ def refine_crossings(sweep: Campbell, brackets: list[tuple[int, int, float]]) ->
     rpm, f = sweep.rpm, np.abs(sweep.shaft_view_hz)
     g = f[:, ks] - orders * rpm[:, None] / 60.0  # (S, n): each crossing's function on the sweep
     lo, hi = rpm[ss], rpm[ss + 1]
-    guess = np.array([_cubic_root(rpm, g[:, i], int(s)) for i, s in enumerate(ss)])
-    near_end = np.where(np.abs(guess - lo) < np.abs(guess - hi), lo, hi)
+    guess, slope = np.array([_interpolated_root(rpm, g[:, i], int(s)) for i, s in enumerate(ss)]).T
     branch = _Branch(sweep, ks, ss, orders)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # unconverged members are handled below
-        root, converged, _ = newton(branch, guess, x1=near_end, tol=XTOL_RPM, rtol=RTOL, maxiter=12, full_output=True)
+        # Newton's iteration with the interpolant's slope at its root (a chord method): each
+        # step gains the digits the slope has, four to six, so two to three re-solves
+        root, converged, _ = newton(
+            branch, guess, fprime=lambda x: slope, tol=XTOL_RPM, rtol=RTOL, maxiter=12, full_output=True
+        )
     out = []
     for i in range(len(brackets)):
         if bool(converged[i]) and lo[i] <= root[i] <= hi[i]:
@@ -52,21 +59,22 @@ def refine_crossings(sweep: Campbell, brackets: list[tuple[int, int, float]]) ->
     return out
 
 
-def _cubic_root(rpm: np.ndarray, g: np.ndarray, s: int) -> float:
-    """The root in [rpm[s], rpm[s+1]] of the cubic through g at the (up to) four sweep points
-    around that bracket; the linear one where the cubic has none there."""
+def _interpolated_root(rpm: np.ndarray, g: np.ndarray, s: int) -> tuple[float, float]:
+    """(root, slope d g / d rpm there) in [rpm[s], rpm[s+1]] of the cubic through g at the (up
+    to) four sweep points around that bracket; of the straight line where the cubic has none."""
     a, b = rpm[s], rpm[s + 1]
-    linear = a - g[s] * (b - a) / (g[s + 1] - g[s])
+    line = (a - g[s] * (b - a) / (g[s + 1] - g[s]), (g[s + 1] - g[s]) / (b - a))
     idx = np.arange(max(0, s - 1), min(len(rpm), s + 3))
     if len(idx) < 3:
-        return float(linear)
-    t = (rpm[idx] - a) / (b - a)  # scaled: a well-conditioned fit
-    roots = np.roots(np.polyfit(t, g[idx], len(idx) - 1))
+        return line
+    poly = np.polynomial.Polynomial.fit((rpm[idx] - a) / (b - a), g[idx], len(idx) - 1, domain=[0, 1], window=[0, 1])
+    roots = poly.roots()
     real = roots[(np.abs(roots.imag) < 1e-9) & (roots.real >= 0) & (roots.real <= 1)].real
     if real.size == 0:
-        return float(linear)
-    tl = (linear - a) / (b - a)
-    return float(a + (b - a) * real[np.argmin(np.abs(real - tl))])
+        return line
+    t = real[np.argmin(np.abs(real - (line[0] - a) / (b - a)))]
+    slope = poly.deriv()(t) / (b - a)
+    return (float(a + (b - a) * t), float(slope)) if slope != 0 else line
 
 
 class _Branch:
@@ -76,8 +84,13 @@ class _Branch:
     def __init__(self, sweep: Campbell, ks, ss, orders):
         self.sweep, self.ks, self.ss, self.orders = sweep, ks, ss, orders
         red = sweep.modes.reduction
-        self.solved_as = {"cutoff_hz": None} if red is None else {"cutoff_hz": red.cutoff_hz, "margin": red.margin}
+        self.solved_as = (
+            {"cutoff_hz": None}
+            if red is None
+            else {"cutoff_hz": red.cutoff_hz, "margin": red.margin, "enrich": red.enrich}
+        )
         X, self.M = sweep.modes.mass_coordinates(0)
+        self.last: dict[int, float] = {}  # crossing -> its branch's signed frequency at the last re-solve
         self.ref = [X[int(s), :, int(sweep.perm[int(s), int(k)])] for k, s in zip(ks, ss)]
 
     def _known(self, i: int, rpm: float) -> float | None:
@@ -92,6 +105,13 @@ class _Branch:
         known = [self._known(i, float(x)) for i, x in enumerate(rpm)]
         out = np.array([np.nan if v is None else v for v in known])
         todo = np.nonzero(np.isnan(out))[0].tolist()
+        if todo and all(i in self.last for i in todo):  # followed: eigenvalues alone, if they tell
+            m = solve(self.sweep.system, rpm=rpm[todo], vectors=False, **self.solved_as)
+            f0 = m.shaft_view_hz[0].cpu().numpy()
+            picked = np.array([self._follow(i, f0[j]) for j, i in enumerate(todo)])
+            if not np.isnan(picked).any():
+                out[todo] = np.abs(picked) - self.orders[todo] * rpm[todo] / 60.0
+                return out
         if todo:
             m = solve(self.sweep.system, rpm=rpm[todo], **self.solved_as)
             X = m.mass_coordinates(0)[0]
@@ -107,7 +127,18 @@ class _Branch:
         pred = (1 - t) * sw.shaft_view_hz[s, k] + t * sw.shaft_view_hz[s + 1, k]
         shape = 1 - mac(self.ref[i][:, None], X, self.M)[0].cpu().numpy()
         score = shape + 2 * np.abs(f0 - pred) / (abs(pred) + 1)
-        return float(abs(f0[int(score.argmin())]) - self.orders[i] * rpm / 60.0)
+        self.last[i] = float(f0[int(score.argmin())])
+        return float(abs(self.last[i]) - self.orders[i] * rpm / 60.0)
+
+    def _follow(self, i: int, f0: np.ndarray) -> float:
+        """The branch picked by its frequency alone (signed shaft view, whirl included): the one
+        nearest to where it was at the last re-solve, if that is unambiguous (the secant's steps
+        shrink fast: the branch moves far less than the distance to any other mode), else NaN."""
+        d = np.sort(np.abs(f0 - self.last[i]))
+        if d.size > 1 and not d[0] * FOLLOW_RATIO < d[1]:
+            return float("nan")
+        self.last[i] = float(f0[int(np.argmin(np.abs(f0 - self.last[i])))])
+        return self.last[i]
 
     def bracketed(self, i: int) -> float:
         """Brent's method on crossing i's bracket alone (the secant's safeguard)."""

@@ -37,11 +37,11 @@ def mode_types(modes: Modes, energy: torch.Tensor | None = None) -> torch.Tensor
 
     energy: modes.strain_energy_fractions(), if the caller has it already."""
     L = modes.system.layout
+    if L.n_disks == 0 or L.n_disk_modes == 0:  # rigid disks hold no strain energy: no energies needed
+        return torch.full(modes.eigenvalues.shape, SHAFT, dtype=torch.int8, device=modes.eigenvalues.device)
     E = modes.strain_energy_fractions() if energy is None else energy
     disk_share = E[..., 3:].sum(-1).nan_to_num(0.0)
     codes = torch.full(disk_share.shape, SHAFT, dtype=torch.int8, device=disk_share.device)
-    if L.n_disks == 0 or L.n_disk_modes == 0:
-        return codes
     net = modes.disk_moment_balance()
     disk = (disk_share >= DISK_SHARE_DISK) | ((disk_share >= DISK_SHARE_SHAFT) & (net <= MOMENT_CANCEL))
     codes[disk_share >= DISK_SHARE_SHAFT] = COUPLED

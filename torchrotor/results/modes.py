@@ -20,7 +20,7 @@ import numpy as np
 import torch
 
 from ..validation import is_integer, to_int
-from . import mode_shapes, modes_report
+from . import energies, mode_shapes, modes_report
 from .error_estimate import mode_errors, reduction_errors
 
 if TYPE_CHECKING:
@@ -67,11 +67,14 @@ class Modes:
     #: a reduced solve's coordinates q (B, S, r, m) on reduction.basis P: Z = P q, expanded on
     #: first use of `vectors` (a dataset keeps 20 of ~90 modes: only those are expanded)
     _coordinates: torch.Tensor | None = None
+    _values_only: bool = False  # solved with vectors=False: no shapes
 
     @property
     def vectors(self) -> torch.Tensor:
         """(B, S, N, m) complex generalised coordinates Z of each mode: unit norm, the largest
         coordinate real and positive (a reproducible phase)."""
+        if self._values_only:
+            raise ValueError("these modes were solved with vectors=False: solve again with vectors=True for shapes")
         if self._vectors is None:
             q = self._coordinates
             assert q is not None and self.reduction is not None, "a reduced solve keeps its coordinates"
@@ -99,9 +102,12 @@ class Modes:
     def from_eig(cls, lam, Z, omega, system, reduction=None) -> Modes:
         """From eigenvalues (B, S, m) and coordinates (B, S, N, m): normalised, phase-fixed,
         sorted.  With the ModalReduction they were solved on, Z holds reduced coordinates q
-        (B, S, r, m) on reduction.basis and the full ones are made only when asked for."""
+        (B, S, r, m) on reduction.basis and the full ones are made only when asked for.  Z None:
+        eigenvalues alone (solve(..., vectors=False))."""
         order = sort_order(lam, omega)
         lam = torch.gather(lam, -1, order)
+        if Z is None:
+            return cls(lam, None, omega, system, reduction=reduction, _values_only=True)
         Z = torch.gather(Z, -1, order[..., None, :].expand_as(Z))
         if reduction is not None:
             return cls(lam, None, omega, system, reduction=reduction, _coordinates=Z)
@@ -125,7 +131,9 @@ class Modes:
         take = lambda V: torch.gather(V, -1, index[..., None, :].expand(*V.shape[:-1], -1))  # noqa: E731
         coordinates = None if self._coordinates is None else take(self._coordinates)
         vectors = None if self._vectors is None else take(self._vectors)
-        return Modes(lam, vectors, self.omega, self.system, self.failure_reasons, self.reduction, coordinates)
+        return Modes(
+            lam, vectors, self.omega, self.system, self.failure_reasons, self.reduction, coordinates, self._values_only
+        )
 
     def lowest(self, n: int, whirl: str | None = None) -> Modes:
         """The n lowest modes by |shaft-view frequency|; whirl='forward'/'backward' keeps one kind.
@@ -215,24 +223,15 @@ class Modes:
         tol = torch.where(near_zero, ZERO_TOL * scale, DAMPING_ROUND_OFF * lam.abs())
         return self.eigenvalues.real > tol
 
-    # -- energies ---------------------------------------------------------------------------
+    # -- energies (energies.py) -------------------------------------------------------------
     def disk_moment_balance(self) -> torch.Tensor:
-        """|sum_i m_i| / sum_i |m_i| (B, S, m): how far the disks' inertia moments on the shaft,
-        m_i = g_i . Z_Di, cancel (0: they cancel, 1: all in phase); needs disks with modes."""
-        L = self.system.layout
-        g = self.system.disks.moment  # (B, M, ND)
-        Z = self.vectors
-        moments = torch.stack(
-            [torch.einsum("bk,bskm->bsm", g[:, i].to(Z.dtype), Z[..., L.disk(i), :]) for i in range(L.n_disks)], dim=-1
-        )  # (B, S, m, M)
-        return moments.sum(-1).abs() / moments.abs().sum(-1).clamp_min(1e-300)
+        """|sum_i m_i| / sum_i |m_i| (B, S, m) of the disks' moments on the shaft (energies.py)."""
+        return energies.disk_moment_balance(self)
 
     @property
     def part_names(self) -> list[str]:
         """Names of the last axis of strain_energy_fractions()."""
-        return ["shaft_bending", "shaft_shear", "bearings"] + [
-            f"disk_{i + 1}" for i in range(self.system.layout.n_disks)
-        ]
+        return energies.part_names(self)
 
     def strain_energy_fractions(self) -> torch.Tensor:
         """Share of each mode's potential energy per part (B, S, m, parts), rows sum to 1.
@@ -241,22 +240,7 @@ class Modes:
         plate strain + centrifugal membrane energy.  Rigid-body modes of a free rotor have
         no strain energy and give NaN.
         """
-        sysm, L = self.system, self.system.layout
-        Z = self.vectors
-        quad = lambda K, z: torch.einsum("bij,bsim,bsjm->bsm", K.to(z.dtype), z.conj(), z).real  # noqa: E731
-        zb, zs, zsh = Z[..., L.bending, :], Z[..., L.shear, :], Z[..., : L.n_shaft, :]
-        parts = [
-            quad(sysm.shaft.bending_stiffness, zb),
-            quad(sysm.shaft.shear_stiffness, zs),
-            quad(sysm.bearings.stiffness, zsh),
-        ]
-        om2 = (self.omega**2)[..., None, None]
-        for i in range(L.n_disks):
-            zd = Z[..., L.disk(i), :]
-            KD = sysm.disks.elastic[:, i][:, None] + om2 * sysm.disks.centrifugal[:, i][:, None]
-            parts.append(torch.einsum("bsij,bsim,bsjm->bsm", KD.to(zd.dtype), zd.conj(), zd).real)
-        E = torch.stack(parts, dim=-1)
-        return E / E.sum(-1, keepdim=True)
+        return energies.strain_energy_fractions(self)
 
     # -- mode shapes (mode_shapes.py) and reports (modes_report.py) ----------------------------
     def shaft_deflection(self, x, part: str = "total") -> torch.Tensor:

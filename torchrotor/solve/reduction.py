@@ -98,7 +98,7 @@ class ModalReduction:
         # the modes every counted member has: the batch's result keeps that many per member
         self.n_modes = int(sizes[counted].min()) if bool(counted.any()) else int(sizes.min())
         self.sizes = sizes
-        self.cutoff_hz, self.margin = cutoff_hz, margin
+        self.cutoff_hz, self.margin, self.enrich = cutoff_hz, margin, enrich
         self.shift_hz = cutoff
         full = sizes >= n
         left_out = hz.cpu().gather(1, counts.clamp_max(n - 1)[:, None])[:, 0]
@@ -166,25 +166,28 @@ class ModalReduction:
                 self._basis[idx, :, : shapes.shape[-1]] = shapes
         return self._basis
 
-    def solve(self, system: SystemMatrices, omega: torch.Tensor, reasons: list):
+    def solve(self, system: SystemMatrices, omega: torch.Tensor, reasons: list, vectors: bool = True):
         """Eigenvalues (B, S, 2 n_modes) and reduced coordinates q (B, S, r_max, 2 n_modes) on
         `basis` (Z = basis q) of the projected problems at speeds omega (B, S): each group in
-        one call, each member's modes kept by |shaft-view frequency| up to the common count."""
+        one call, each member's modes kept by |shaft-view frequency| up to the common count.
+        vectors=False: q is None (the eigenvalues alone)."""
         k = 2 * self.n_modes
         B, S, r = omega.shape[0], omega.shape[1], int(self.sizes.max())
         lam = torch.full((B, S, k), complex("nan+nanj"), dtype=torch.complex128, device=omega.device)
-        q = torch.zeros((B, S, r, k), dtype=torch.complex128, device=omega.device)
+        q = torch.zeros((B, S, r, k), dtype=torch.complex128, device=omega.device) if vectors else None
         reasons = list(reasons)
         with one_thread():
             projected = self.projected(system)
         for (idx, _, _), state in zip(self.groups, projected):
             sub = [reasons[i] for i in idx.tolist()]
-            lg, qg, sub = _solve_members(state, omega[idx], sub)
+            lg, qg, sub = _solve_members(state, omega[idx], sub, vectors)
             for i, why in zip(idx.tolist(), sub):
                 reasons[i] = why
             keep = min(k, lg.shape[-1])
             order = sort_order(lg, omega[idx])[..., :keep]
             lam[idx, :, :keep] = torch.gather(lg, -1, order)
+            if q is None or qg is None:
+                continue
             q[idx, :, : qg.shape[-2], :keep] = torch.gather(
                 qg, -1, order[..., None, :].expand(-1, -1, qg.shape[-2], -1)
             )

@@ -106,16 +106,16 @@ def _replace_matrices(system: SystemMatrices, matrices) -> SystemMatrices:
     return dataclasses.replace(system, **dict(zip(_MATRIX_FIELDS, matrices)))
 
 
-def _solve_members(state: StateSpace, om: torch.Tensor, reasons: list):
+def _solve_members(state: StateSpace, om: torch.Tensor, reasons: list, vectors: bool = True):
     """Solve all members; if LAPACK fails on the batch, solve one member at a time and report
-    the failing ones.  Failed members get NaN eigenvalues and vectors."""
+    the failing ones.  Failed members get NaN eigenvalues and vectors (None: vectors=False)."""
     try:
-        lam, Z = state.solve(om)
+        lam, Z = state.solve(om, vectors)
     except (RuntimeError, torch.linalg.LinAlgError):
         lams, Zs = [], []
         for b in range(om.shape[0]):
             try:
-                lb, zb = state.member(b).solve(om[b : b + 1])
+                lb, zb = state.member(b).solve(om[b : b + 1], vectors)
             except (RuntimeError, torch.linalg.LinAlgError) as e:
                 reasons[b] = reasons[b] or f"eigensolver failed: {e}"
                 n = state.n
@@ -125,9 +125,10 @@ def _solve_members(state: StateSpace, om: torch.Tensor, reasons: list):
                 )
             lams.append(lb)
             Zs.append(zb)
-        lam, Z = torch.cat(lams), torch.cat(Zs)
+        lam, Z = torch.cat(lams), torch.cat(Zs) if vectors else None
     bad = torch.tensor([r is not None for r in reasons], device=om.device)
     if bad.any():
         lam = torch.where(bad[:, None, None], torch.full_like(lam, complex("nan+nanj")), lam)
-        Z = torch.where(bad[:, None, None, None], torch.full_like(Z, complex("nan+nanj")), Z)
+        if Z is not None:
+            Z = torch.where(bad[:, None, None, None], torch.full_like(Z, complex("nan+nanj")), Z)
     return lam, Z, reasons

@@ -32,6 +32,8 @@ def solve(
     cutoff_hz: float | str | None = "auto",
     margin: float = 2.0,
     device="cpu",
+    enrich: bool = True,
+    vectors: bool = True,
 ) -> Modes:
     """Natural modes of one rotor, a list of rotors of one layout, or a RotorBatch,
     at every speed given (rpm in rev/min, or omega in rad/s; shape (S,) or (B, S)).
@@ -41,6 +43,12 @@ def solve(
     same at each rotor's frequency ceiling (the frequency its basis converges to); None: the
     full problem; "auto" (default): "ceiling" for a local basis whose mesh is chosen for a
     tolerance (the default basis), None for a basis named explicitly.
+    enrich (reduced solves): add to the modes the static shapes under bearing forces and disk
+    moments and each mode's first-order change with speed (default; about 1e-6 below the cutoff
+    on the paper rotor); False: the modes alone, a basis about half the size and its eigenvalue
+    problem several times cheaper, about 1e-3 (for a sweep at a coarser accuracy).
+    vectors=False: the eigenvalues alone (frequencies, damping, whirl; about half the eig's
+    time), no mode shapes, types or error estimates.
     `Modes.error_estimate()` includes the reduction's error, `Modes.residual()` its backward error.
     """
     batch = rotors.batch if isinstance(rotors, SystemMatrices) else _as_batch(rotors, device)
@@ -60,18 +68,18 @@ def solve(
     matrices, reasons = _screen(system)
     reduction = None
     if cutoff_hz is None:
-        lam, Z, reasons = _solve_members(StateSpace(*matrices), om, reasons)
+        lam, Z, reasons = _solve_members(StateSpace(*matrices), om, reasons, bool(vectors))
     else:
         work = system if not any(reasons) else _replace_matrices(system, matrices)
-        reduction = _reduction(work, cutoff_hz, margin, reasons)
-        lam, Z, reasons = reduction.solve(work, om, reasons)
+        reduction = _reduction(work, cutoff_hz, margin, reasons, bool(enrich))
+        lam, Z, reasons = reduction.solve(work, om, reasons, bool(vectors))
     modes = Modes.from_eig(lam, Z, om, system, reduction)
     modes.failure_reasons = tuple(reasons)
     return modes
 
 
-def _reduction(system: SystemMatrices, cutoff_hz, margin: float, reasons: list) -> ModalReduction:
-    """The system's reduction, built once per (cutoff, margin, failing members): a sweep's
+def _reduction(system: SystemMatrices, cutoff_hz, margin: float, reasons: list, enrich: bool) -> ModalReduction:
+    """The system's reduction, built once per (cutoff, margin, enrichment, failing members): a sweep's
     chunks and a critical speed's re-solves reuse it."""
     ok = torch.tensor([r is None for r in reasons], device=system.mass.device)
 
@@ -79,12 +87,12 @@ def _reduction(system: SystemMatrices, cutoff_hz, margin: float, reasons: list) 
         # one OpenMP thread: the same bits whatever the caller's thread count (a Dask worker
         # has one, this process two)
         with one_thread():
-            return ModalReduction(system, cutoff_hz, margin, members=ok)
+            return ModalReduction(system, cutoff_hz, margin, enrich=enrich, members=ok)
 
     if not isinstance(cutoff_hz, (str, int, float)):
         return build()
     cache = system.__dict__.setdefault("_reductions", {})
-    key = (cutoff_hz, float(margin), tuple(ok.tolist()))
+    key = (cutoff_hz, float(margin), enrich, tuple(ok.tolist()))
     if key not in cache:
         cache[key] = build()
     return cache[key]

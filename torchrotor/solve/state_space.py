@@ -71,10 +71,11 @@ class StateSpace:
         L = self.chol[:, None].expand(y.shape[0], y.shape[1], -1, -1)
         return torch.linalg.solve_triangular(L.transpose(-1, -2), y, upper=True)
 
-    def solve(self, omega: torch.Tensor):
-        """Eigenvalues (B, S, 2N) and coordinates Z (B, S, N, 2N) at speeds omega (B, S), rad/s."""
-        lam, vec = eig(self.matrix(omega))
-        return lam, self.coordinates(vec[..., : self.n, :])
+    def solve(self, omega: torch.Tensor, vectors: bool = True):
+        """Eigenvalues (B, S, 2N) and coordinates Z (B, S, N, 2N) at speeds omega (B, S), rad/s
+        (vectors=False: Z is None)."""
+        lam, vec = eig(self.matrix(omega), vectors=vectors)
+        return lam, None if vec is None else self.coordinates(vec[..., : self.n, :])
 
 
 def speeds_rad_s(rpm=None, omega=None) -> torch.Tensor:

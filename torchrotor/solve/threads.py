@@ -46,8 +46,9 @@ def _one_openmp_thread() -> None:
     threadpoolctl.threadpool_limits(1, user_api="openmp")
 
 
-def eig(A: torch.Tensor, workers: int | None = None):
-    """torch.linalg.eig over a batch (..., n, n), using every core on the CPU.
+def eig(A: torch.Tensor, workers: int | None = None, vectors: bool = True):
+    """torch.linalg.eig over a batch (..., n, n), using every core on the CPU; vectors=False:
+    the eigenvalues alone (torch.linalg.eigvals, about half the time) and None.
 
     LAPACK's geev is sequential per matrix and a batched call does not spread the batch over
     cores, so the batch is split into one chunk per core, each run by a worker thread with
@@ -55,16 +56,16 @@ def eig(A: torch.Tensor, workers: int | None = None):
     """
     workers = workers or _workers()
     flat = A.reshape(-1, *A.shape[-2:])
+    call = torch.linalg.eig if vectors else lambda X: (torch.linalg.eigvals(X), None)
     if A.device.type != "cpu":
-        return torch.linalg.eig(A)
+        return call(A)
     if workers == 1 or flat.shape[0] < 2:
         with one_thread():  # geev is sequential: a thread team only spins
-            return torch.linalg.eig(A)
+            return call(A)
     global _POOL
     with _POOL_LOCK:
         if _POOL is None or _POOL._max_workers < workers:
             _POOL = ThreadPoolExecutor(workers, thread_name_prefix="torchrotor-eig", initializer=_one_openmp_thread)
-        parts = list(_POOL.map(torch.linalg.eig, flat.tensor_split(workers)))
+        parts = list(_POOL.map(call, flat.tensor_split(workers)))
     lam = torch.cat([p[0] for p in parts]).reshape(A.shape[:-1])
-    vec = torch.cat([p[1] for p in parts]).reshape(A.shape)
-    return lam, vec
+    return lam, torch.cat([p[1] for p in parts]).reshape(A.shape) if vectors else None

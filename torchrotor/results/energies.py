@@ -1,0 +1,77 @@
+"""Where each solved mode keeps its strain energy, and whether the disks' moments on the shaft
+cancel: what the mode types are read from (a part of `Modes`).
+
+A reduced solve's modes are Z = P q on its basis P (M-orthonormal, the same at every speed), so
+each part's energy z^H K z is q^H (P^T K P) q: the part matrices are projected once and the
+modes are never expanded to the full coordinates (both quantities are ratios, free of each
+mode's scale).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import torch
+
+if TYPE_CHECKING:
+    from .modes import Modes
+
+
+def part_names(modes: Modes) -> list[str]:
+    """Names of the last axis of strain_energy_fractions()."""
+    return ["shaft_bending", "shaft_shear", "bearings"] + [f"disk_{i + 1}" for i in range(modes.system.layout.n_disks)]
+
+
+def _on_rows(modes: Modes, rows: slice) -> tuple[torch.Tensor | None, torch.Tensor]:
+    """(P_rows (B, n_rows, r), q (B, S, r, m)) for a reduced solve (Z[rows] = P_rows q), or
+    (None, Z[..., rows, :]) for a full one."""
+    if modes._coordinates is None or modes.reduction is None:
+        return None, modes.vectors[..., rows, :]
+    return modes.reduction.basis[:, rows, :], modes._coordinates
+
+
+def _energy(K: torch.Tensor, P: torch.Tensor | None, z: torch.Tensor) -> torch.Tensor:
+    """z^H K' z per mode (B, S, m), K' = K (B, n, n) on z = Z's rows, or with z = q on the basis
+    rows P (B, n, r): a part with few rows (a disk's plate modes) expands them, P q (n (r + n)
+    products per mode), a larger one is projected, P^T K P (r^2 per mode)."""
+    if P is not None:
+        n, r = P.shape[-2], P.shape[-1]
+        if n * (r + n) < r * r:
+            z, P = torch.einsum("bnr,bsrm->bsnm", P.to(z.dtype), z), None
+        else:
+            P = P.to(K.dtype)
+            K = P.transpose(-1, -2) @ K @ P
+    Kz = K.to(z.dtype)[:, None] @ z
+    return (z.conj() * Kz).sum(-2).real
+
+
+def strain_energy_fractions(modes: Modes) -> torch.Tensor:
+    """Share of each mode's potential energy per part (B, S, m, parts), rows sum to 1: shaft
+    bending (E I), shaft shear (k G A), bearings (direct k), and each disk's plate strain +
+    centrifugal membrane energy.  Rigid-body modes of a free rotor have none and give NaN."""
+    sysm, L = modes.system, modes.system.layout
+    parts = [
+        _energy(sysm.shaft.bending_stiffness, *_on_rows(modes, L.bending)),
+        _energy(sysm.shaft.shear_stiffness, *_on_rows(modes, L.shear)),
+        _energy(sysm.bearings.stiffness, *_on_rows(modes, slice(0, L.n_shaft))),
+    ]
+    om2 = modes.omega[..., None] ** 2  # (B, S, 1)
+    for i in range(L.n_disks):
+        rows = _on_rows(modes, L.disk(i))
+        parts.append(_energy(sysm.disks.elastic[:, i], *rows) + om2 * _energy(sysm.disks.centrifugal[:, i], *rows))
+    E = torch.stack(parts, dim=-1)
+    return E / E.sum(-1, keepdim=True)
+
+
+def disk_moment_balance(modes: Modes) -> torch.Tensor:
+    """|sum_i m_i| / sum_i |m_i| (B, S, m): how far the disks' inertia moments on the shaft,
+    m_i = g_i . Z_Di, cancel (0: they cancel, 1: all in phase); needs disks with modes."""
+    L = modes.system.layout
+    g = modes.system.disks.moment  # (B, M, ND)
+    moments = []
+    for i in range(L.n_disks):
+        P, z = _on_rows(modes, L.disk(i))
+        gi = g[:, i] if P is None else torch.einsum("bk,bkr->br", g[:, i], P)
+        moments.append(torch.einsum("bk,bskm->bsm", gi.to(z.dtype), z))
+    m = torch.stack(moments, dim=-1)  # (B, S, m, M)
+    return m.sum(-1).abs() / m.abs().sum(-1).clamp_min(1e-300)
