@@ -215,10 +215,10 @@ def test_an_eigensolver_failure_is_isolated_to_its_member(paper_rotor, monkeypat
     bad = solve_module.StateSpace.of(system).member(1).matrix(torch.zeros(1, 1))
     real_eig = solve_module.eig
 
-    def flaky_eig(A, workers=None):  # LAPACK "fails" on member 1 (and so on the batch)
+    def flaky_eig(A, workers=None, vectors=True):  # LAPACK "fails" on member 1 (and so on the batch)
         if A.shape[0] > 1 or torch.equal(A, bad):
             raise RuntimeError("linalg.eig: the algorithm failed to converge")
-        return real_eig(A, workers)
+        return real_eig(A, workers, vectors)
 
     monkeypatch.setattr(solve_module, "eig", flaky_eig)
     modes = tr.solve(system, rpm=[0.0])
