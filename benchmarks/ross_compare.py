@@ -16,8 +16,9 @@ bearing.  Checked first: the 15 lowest forward and 15 lowest backward whirl freq
 3000 rpm agree to 0.1 % (lateral modes only: ROSS's axial and torsional ones are left out).
 Then, interleaved repeats (min and median): ROSS `run_campbell` over the sweep, torchrotor's
 `campbell()` (branch tracking and critical speeds included), one `tr.solve` of the sweep, and
-one batched `tr.solve` of `--batch` rotors (disk rims varied) over the sweep.  The per-point
-ratio is ROSS's seconds per speed over torchrotor's seconds per (rotor, speed).
+one batched `tr.solve` of `--batch` rotors (disk rims varied) over the sweep, each with
+torchrotor's defaults and at ROSS's accuracy (SETTINGS).  The per-point ratio is ROSS's seconds
+per speed over torchrotor's seconds per (rotor, speed).
 """
 
 from __future__ import annotations
@@ -100,30 +101,33 @@ def ross_lateral_hz(model, rpm: float, num_modes: int = 120) -> tuple[np.ndarray
     return hz[whirl == "Forward"], hz[whirl == "Backward"]
 
 
-def torchrotor_hz(rotor: tr.Rotor, rpm: float) -> tuple[np.ndarray, np.ndarray]:
-    f = tr.solve(rotor, rpm=[rpm]).shaft_view_hz[0, 0].numpy()
+#: how torchrotor solves: its defaults (reduced at the basis's ceiling, enriched: ~1e-5), and
+#: at ROSS's accuracy: the modal basis alone up to 1.5 x 280 Hz (the 15th forward mode at
+#: 3000 rpm is at 275 Hz), ~7e-4 from the converged answer (docs/performance.md)
+SETTINGS = {"default": {}, "at 0.1 %": {"cutoff_hz": 280.0, "margin": 1.5, "enrich": False}}
+
+
+def torchrotor_hz(rotor: tr.Rotor, rpm: float, settings: dict) -> tuple[np.ndarray, np.ndarray]:
+    f = tr.solve(rotor, rpm=[rpm], **settings).shaft_view_hz[0, 0].numpy()
     return np.sort(f[f > 0]), np.sort(-f[f < 0])
 
 
-def agreement(rotor: tr.Rotor, model) -> float:
-    """The largest relative difference on the N_MODES lowest forward and backward modes at 0 and 3000 rpm."""
+def agreement(rotor: tr.Rotor, model, settings: dict) -> float:
+    """The largest relative difference on the N_MODES lowest forward and backward modes at 0
+    and 3000 rpm (at rest forward and backward coincide: the 2 N_MODES lowest, sorted)."""
     worst = 0.0
     for rpm in (0.0, 3000.0):
-        ours, theirs = torchrotor_hz(rotor, rpm), ross_lateral_hz(model, rpm)
-        if rpm == 0.0:  # at rest forward and backward coincide: compare the pairs, sorted
-            ours = theirs = (
-                np.sort(np.concatenate(ours))[: 2 * N_MODES],
-                np.sort(np.concatenate(theirs))[: 2 * N_MODES],
-            )
-            ours, theirs = (ours[0],), (theirs[1],)
-        for a, b, name in zip(ours, theirs, ("forward", "backward")):
-            n = 2 * N_MODES if rpm == 0.0 else N_MODES
+        (fw, bw), (ross_fw, ross_bw) = torchrotor_hz(rotor, rpm, settings), ross_lateral_hz(model, rpm)
+        if rpm == 0.0:
+            pairs = [("pairs", np.sort(np.r_[fw, bw]), np.sort(np.r_[ross_fw, ross_bw]), 2 * N_MODES)]
+        else:
+            pairs = [("forward", fw, ross_fw, N_MODES), ("backward", bw, ross_bw, N_MODES)]
+        for name, a, b, n in pairs:
             if len(b) < n:
                 raise RuntimeError(f"ROSS gave {len(b)} {name} lateral modes at {rpm} rpm; raise num_modes")
             rel = np.abs(a[:n] / b[:n] - 1)
             worst = max(worst, float(rel.max()))
-            label = "pairs" if rpm == 0.0 else name
-            print(f"   {rpm:6.0f} rpm {label:8s}: max rel. difference {rel.max():.2e} (mode {int(rel.argmax()) + 1})")
+            print(f"   {rpm:6.0f} rpm {name:8s}: max rel. difference {rel.max():.2e} (mode {int(rel.argmax()) + 1})")
     return worst
 
 
@@ -146,7 +150,6 @@ def main() -> None:
     except ImportError:
         print("ROSS is not installed here: see this script's docstring for how to install it beside torchrotor")
         return
-    torch.set_num_threads(torch.get_num_threads())  # as a user's process: torch's default
     rotor = paper_rotor_rigid_disks()
     model = ross_rotor(rotor, args.element)
     print(
@@ -154,9 +157,10 @@ def main() -> None:
         f" ROSS {model.ndof} DOF ({len(model.shaft_elements)} elements), torchrotor"
         f" {tr.assemble(tr.RotorBatch.stack(rotor)).mass.shape[-1]} complex DOF"
     )
-    print(f"[agreement] {N_MODES} lowest forward and backward, rigid disks (goal <= {TOLERANCE:.0e}):")
-    worst = agreement(rotor, model)
-    print(f"   worst {worst:.2e}: {'within' if worst <= TOLERANCE else 'OUTSIDE'} {TOLERANCE:.0e}")
+    for name, settings in SETTINGS.items():
+        print(f"[agreement, {name}] {N_MODES} lowest forward and backward, rigid disks (goal <= {TOLERANCE:.0e}):")
+        worst = agreement(rotor, model, settings)
+        print(f"   worst {worst:.2e}: {'within' if worst <= TOLERANCE else 'OUTSIDE'} {TOLERANCE:.0e}")
 
     rpm = np.linspace(0, 3000, args.speeds)
     rims = np.linspace(1.70, 1.80, args.batch)
@@ -166,12 +170,13 @@ def main() -> None:
         fresh = ross_rotor(rotor, args.element)  # ROSS caches run_modal per speed: a new model, untimed
         return timed(lambda: fresh.run_campbell(rpm * np.pi / 30, frequencies=2 * N_MODES))
 
-    calls = {
-        "ROSS run_campbell": ross_campbell,
-        "torchrotor campbell() + critical speeds": lambda: timed(lambda: tr.campbell(rotor, rpm).critical_speeds()),
-        "tr.solve (one rotor, the sweep)": lambda: timed(lambda: tr.solve(rotor, rpm=rpm)),
-        f"tr.solve ({args.batch} rotors x the sweep, one call)": lambda: timed(lambda: tr.solve(rotors, rpm=rpm)),
-    }
+    calls = {"ROSS run_campbell": ross_campbell}
+    for name, kw in SETTINGS.items():
+        calls[f"campbell() + critical speeds, {name}"] = lambda kw=kw: timed(
+            lambda: tr.campbell(rotor, rpm, **kw).critical_speeds()
+        )
+        calls[f"tr.solve, one rotor, {name}"] = lambda kw=kw: timed(lambda: tr.solve(rotor, rpm=rpm, **kw))
+        calls[f"tr.solve, {args.batch} rotors, {name}"] = lambda kw=kw: timed(lambda: tr.solve(rotors, rpm=rpm, **kw))
     points = {name: args.speeds * (args.batch if "rotors" in name else 1) for name in calls}
     times: dict[str, list[float]] = {name: [] for name in calls}
     ross_repeats = args.repeats if args.ross_repeats is None else args.ross_repeats
@@ -187,10 +192,10 @@ def main() -> None:
     print(f"[cost] {args.speeds} speeds, 0-3000 rpm, {args.repeats} interleaved repeats (min / median):")
     for name, ts in times.items():
         per = [t / points[name] for t in ts]
-        line = f"   {name:44s} {min(ts):8.3f} / {statistics.median(ts):8.3f} s   {1e3 * min(per):8.3f} ms per point"
+        line = f"   {name:42s} {min(ts):7.3f} / {statistics.median(ts):8.3f} s   {1e3 * min(per):8.3f} ms/point"
         if not name.startswith("ROSS"):
-            line += f"   ROSS / this per point: {min(ross_point) / min(per):7.0f}x (min), "
-            line += f"{statistics.median(ross_point) / statistics.median(per):7.0f}x (median)"
+            line += f"   ROSS/this {min(ross_point) / min(per):5.0f}x (min)"
+            line += f" {statistics.median(ross_point) / statistics.median(per):5.0f}x (median)"
         print(line)
 
 

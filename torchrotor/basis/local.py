@@ -22,6 +22,8 @@ for the same reason).  docs/local-basis.md has the derivation and the choice of 
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import torch
 
@@ -31,15 +33,18 @@ BENDING_DEGREE = 5
 SHEAR_DEGREE = 4
 
 
-def _bubbles(degree: int, integrations: int) -> list[np.ndarray]:
+@functools.cache  # the same few (degree, integrations) for every rotor: once per process
+def _bubbles(degree: int, integrations: int) -> tuple[np.ndarray, ...]:
     """Monomial coefficients in t of the bubbles of one element, each scaled to peak at 1."""
     P = np.polynomial
     grid = np.linspace(0.0, 1.0, 2001)
     out = []
     for j in range(integrations, degree - integrations + 1):
         b = P.Legendre.basis(j, domain=[0, 1]).convert(kind=P.Polynomial).integ(integrations, lbnd=0)
-        out.append(b.coef / np.abs(b(grid)).max())
-    return out
+        coef = b.coef / np.abs(b(grid)).max()
+        coef.setflags(write=False)
+        out.append(coef)
+    return tuple(out)
 
 
 def _table(rows: list, degree: int) -> torch.Tensor:
@@ -55,14 +60,14 @@ def bending_shapes(degree: int) -> torch.Tensor:
     if degree < 3:
         raise ValueError(f"bending degree must be >= 3 (C1 needs the Hermite cubics), got {degree}")
     hermite = [[1.0, 0.0, -3.0, 2.0], [0.0, 1.0, -2.0, 1.0], [0.0, 0.0, 3.0, -2.0], [0.0, 0.0, -1.0, 1.0]]
-    return _table(hermite + _bubbles(degree, 2), degree)
+    return _table(hermite + list(_bubbles(degree, 2)), degree)
 
 
 def shear_shapes(degree: int) -> torch.Tensor:
     """Element functions: hat at t = 0, hat at t = 1, bubbles."""
     if degree < 1:
         raise ValueError(f"shear degree must be >= 1, got {degree}")
-    return _table([[1.0, -1.0], [0.0, 1.0]] + _bubbles(degree, 1), degree)
+    return _table([[1.0, -1.0], [0.0, 1.0]] + list(_bubbles(degree, 1)), degree)
 
 
 def _polynomials(coef: torch.Tensor, t: torch.Tensor, derivative: int) -> torch.Tensor:

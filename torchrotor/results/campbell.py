@@ -182,11 +182,15 @@ class Campbell:
         return plot_campbell(self, view=view, orders=orders, window_hz=window_hz, path=path, ax=ax)
 
 
+#: a sweep's default chunk: speeds whose full complex state matrices fit in this many bytes
+CHUNK_BYTES = 64 * 2**20
+
+
 def campbell(
     rotor: Rotor,
     rpm,
     cutoff_hz: float | str | None = "auto",
-    chunk: int = 8,
+    chunk: int | None = None,
     progress: bool = False,
     margin: float = 2.0,
     enrich: bool = True,
@@ -196,11 +200,12 @@ def campbell(
     cutoff_hz, margin, enrich: the solve's (`torchrotor.solve`); the critical speeds' re-solves
     use the same.
 
-    The speed-independent matrices are built once; speeds are solved in chunks (progress=True: a bar on a terminal,
-    plain lines in a log file).
+    The speed-independent matrices are built once; speeds are solved in chunks of `chunk`
+    (default: as many as keep the chunk's full state matrices within CHUNK_BYTES, at least 8;
+    progress=True: a bar on a terminal, plain lines in a log file).
     """
     rpm = as_float64_numpy(rpm)
-    chunk = integer(chunk, "chunk", 1)
+    chunk = None if chunk is None else integer(chunk, "chunk", 1)
     cutoff_hz = (
         cutoff_hz
         if cutoff_hz is None or isinstance(cutoff_hz, str) and cutoff_hz in ("auto", "ceiling")
@@ -209,6 +214,8 @@ def campbell(
     if rpm.ndim != 1 or rpm.size < 2 or not np.all(np.isfinite(rpm)) or np.any(np.diff(rpm) <= 0):
         raise ValueError(f"rpm = {rpm.tolist()[:6]}...: need at least two finite, increasing speeds")
     system = assemble(RotorBatch.stack(rotor))
+    if chunk is None:  # fewer, larger eig calls: the batch splits evenly over the cores
+        chunk = max(8, CHUNK_BYTES // (16 * (2 * system.layout.n) ** 2))
     parts = []
     chunks = [rpm[i : i + chunk] for i in range(0, rpm.size, chunk)]
     with Progress(rpm.size, "campbell", "speed", enabled=progress) as bar:

@@ -34,12 +34,17 @@ def track(modes: Modes, member: int = 0, frequency_weight: float = 2.0) -> np.nd
     f = modes.shaft_view_hz[member].cpu().numpy()
     Z, M = modes.mass_coordinates(member)
     S, m = f.shape
+    # the MAC of every mode at each speed with every mode at the next, all speeds at once
+    MZ = M.to(Z.dtype) @ Z
+    norms = (Z.conj() * MZ).sum(-2).real  # (S, m)
+    overlap = (Z[:-1].conj().transpose(-1, -2) @ MZ[1:]).abs() ** 2
+    macs = (overlap / (norms[:-1, :, None] * norms[1:, None, :])).cpu().numpy()
     perm = np.zeros((S, m), dtype=np.int64)
     perm[0] = np.arange(m)
     for s in range(1, S):
         prev = perm[s - 1]
         pred = f[s - 1, prev] if s < 2 else 2 * f[s - 1, prev] - f[s - 2, perm[s - 2]]
-        cost = 1.0 - mac(Z[s - 1][:, prev], Z[s], M).cpu().numpy()
+        cost = 1.0 - macs[s - 1][prev]
         cost = cost + frequency_weight * np.abs(pred[:, None] - f[s][None, :]) / (np.abs(pred)[:, None] + 1.0)
         rows, cols = linear_sum_assignment(cost)
         perm[s, rows] = cols
