@@ -304,3 +304,20 @@ def test_lockstep_crossing_refinement_finds_brents_roots(damped_cross_coupled):
     np.testing.assert_allclose(roots, brent, rtol=1e-10, atol=0)
     residual = branch(roots) / (orders * roots / 60.0)
     assert np.abs(residual).max() < 1e-9
+
+
+def test_a_sweeps_chunking_changes_no_answer():
+    """Issue 17: the default chunk (all 31 speeds in one eig call) gives what chunks of 8 did:
+    the same branches, damping and mode types (1e-10), and the same critical speeds, on a damped
+    cross-coupled paper rotor."""
+    rotor = Rotor.from_toml(PAPER_ROTOR).with_values(
+        {"bearings[*].k_cross": 3e8, "bearings[*].c_cross": 1e4, "bearings[*].c": 2e6}
+    )
+    rpm = np.linspace(0, 3000, 31)
+    one, eights = campbell(rotor, rpm), campbell(rotor, rpm, chunk=8)
+    assert one.labels == eights.labels
+    np.testing.assert_allclose(one.shaft_view_hz, eights.shaft_view_hz, rtol=1e-10, atol=1e-9)
+    np.testing.assert_allclose(one.damping_ratio, eights.damping_ratio, rtol=1e-8, atol=1e-10)
+    np.testing.assert_array_equal(one.mode_type, eights.mode_type)
+    a, b = one.critical_speeds(), eights.critical_speeds()
+    np.testing.assert_allclose([c.rpm for c in a], [c.rpm for c in b], rtol=1e-10)
