@@ -1,6 +1,6 @@
 """What one Campbell point costs against the bare eigenvalue problem, and where the time goes.
 
-    python benchmarks/campbell_point.py [--speeds 31] [--rigid-disks]
+    python benchmarks/campbell_point.py [--speeds 31] [--rigid-disks] [--busy]
 
 One rotor (the paper's, default basis, reduced solve), a sweep of `--speeds` speeds with its
 branch tracking, mode types and 1X critical speeds: `tr.campbell(...).critical_speeds()`,
@@ -9,6 +9,7 @@ a fresh geometry each repeat (assembly included).  Against it, in the same run: 
 same through torchrotor's `eig` (the batch split over the cores, one OpenMP thread each).
 Printed: seconds per point (best of the repeats), the ratio (issue 17's budget: <= 1.5x the bare
 eig), and a profile of one sweep by stage (cProfile, cumulative seconds of each stage's function).
+--busy: the same while another process keeps one core busy (a machine shared with other work).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from __future__ import annotations
 import argparse
 import cProfile
 import pstats
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -100,8 +102,17 @@ def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--speeds", type=int, default=31)
     p.add_argument("--rigid-disks", action="store_true")
+    p.add_argument("--busy", action="store_true", help="with one core kept busy by another process")
     args = p.parse_args(argv)
-    campbell_point(args.speeds, args.rigid_disks)
+    if not args.busy:
+        campbell_point(args.speeds, args.rigid_disks)
+        return
+    hog = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        print("[busy] another process keeps one core busy:")
+        campbell_point(args.speeds, args.rigid_disks)
+    finally:
+        hog.kill()
 
 
 if __name__ == "__main__":
