@@ -10,15 +10,15 @@ import pytest
 
 from torchrotor.cli import build_parser
 
-ROTOR_COMMANDS = ["modes", "tables", "campbell", "shapes", "converge", "compare"]
+ROTOR_COMMANDS = ["modes", "tables", "campbell", "shapes", "converge", "compare", "sensitivities"]
 # idea -> (its flags, the subcommands that take it)
 SHARED = {
     "json": (["--json"], [*ROTOR_COMMANDS, "generate"]),
     "paper_shear_scaling": (["--paper-shear-scaling"], ROTOR_COMMANDS),
     "rigid_disks": (["--rigid-disks"], ["modes", "campbell"]),
-    "cutoff_hz": (["--cutoff-hz"], ["modes", "campbell", "shapes", "compare"]),
+    "cutoff_hz": (["--cutoff-hz"], ["modes", "campbell", "shapes", "compare", "sensitivities"]),
     "no_progress": (["--no-progress"], ["tables", "campbell", "converge", "generate"]),
-    "n": (["-n", "--modes"], ["modes", "shapes", "converge", "compare"]),
+    "n": (["-n", "--modes"], ["modes", "shapes", "converge", "compare", "sensitivities"]),
     "out": (["--out"], ["campbell", "shapes", "generate"]),
     "format": (["--format"], ["campbell", "shapes"]),
     "seed": (["--seed"], ["generate"]),

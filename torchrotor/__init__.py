@@ -17,8 +17,10 @@ from .batch import RotorBatch
 from .model import PAPER_BASIS, Basis, Bearing, Disk, Material, Rotor, Section
 from .results.campbell import Campbell, campbell
 from .results.compare import compare_rigid_flexible
+from .results.critical_sensitivities import CriticalSpeedSensitivity, critical_speed_sensitivities
 from .results.mode_types import MODE_TYPES, mode_types
 from .results.modes import Modes
+from .results.sensitivities import Sensitivities, sensitivities
 from .solve import solve
 from .validation import RotorValidationError
 
@@ -44,6 +46,7 @@ __all__ = [
     "Basis",
     "Bearing",
     "Campbell",
+    "CriticalSpeedSensitivity",
     "DesignSpace",
     "Disk",
     "Material",
@@ -52,13 +55,16 @@ __all__ = [
     "RotorBatch",
     "RotorValidationError",
     "Section",
+    "Sensitivities",
     "SystemMatrices",
     "assemble",
     "campbell",
     "compare_rigid_flexible",
+    "critical_speed_sensitivities",
     "dataset_info",
     "generate",
     "mode_types",
     "read_dataset",
+    "sensitivities",
     "solve",
 ]

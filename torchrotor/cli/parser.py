@@ -11,7 +11,7 @@ import warnings
 
 from .. import __version__
 from ..validation import RotorValidationError
-from . import commands, dataset_commands
+from . import commands, dataset_commands, sensitivity_commands
 from .common import ArgumentParser, cutoff, int_list, orders, positive, positive_int, speed, speed_list, speed_range
 
 
@@ -151,6 +151,7 @@ def build_parser() -> argparse.ArgumentParser:
         reduces=True,
     )
 
+    sensitivity_commands.register(sub, _rotor_command)
     dataset_commands.register(sub)
     return p
 
