@@ -150,12 +150,13 @@ def _inverse_iteration(sysm, lam: torch.Tensor, om: torch.Tensor, z: torch.Tenso
     out = torch.empty_like(z)
     for start in range(0, z.shape[0], chunk):  # (chunk, k, N, N) matrices at a time
         sl = slice(start, start + chunk)
-        o = om[sl, None, None, None]
-        L = lam[sl, :, None, None]
-        C = C0 + o * C1
-        T = L**2 * M + L * C + (K0 + o * K1 + o**2 * K2)  # (c, k, N, N)
-        rhs = (2 * L * M + C) @ z[sl].transpose(-1, -2)[..., None]  # (c, k, N, 1)
-        w = torch.linalg.solve(T, rhs)[..., 0].transpose(-1, -2)  # (c, N, k)
+        o = om[sl, None, None]
+        C, K = C0 + o * C1, K0 + o * K1 + o**2 * K2  # (c, N, N)
+        L = lam[sl, :, None, None]  # (c, k, 1, 1)
+        T = M * L  # T = K + lambda (C + lambda M), in place: one (c, k, N, N) tensor
+        T.add_(C[:, None]).mul_(L).add_(K[:, None])
+        rhs = 2 * lam[sl, None, :] * (M @ z[sl]) + C @ z[sl]  # (2 lambda M + C) z: (c, N, k)
+        w = torch.linalg.solve(T, rhs.transpose(-1, -2)[..., None])[..., 0].transpose(-1, -2)  # (c, N, k)
         out[sl] = w / torch.linalg.vector_norm(w, dim=-2, keepdim=True)
     return out
 
