@@ -10,7 +10,7 @@ import pytest
 
 from torchrotor.cli import build_parser
 
-ROTOR_COMMANDS = ["modes", "tables", "campbell", "shapes", "converge", "compare", "sensitivities"]
+ROTOR_COMMANDS = ["modes", "tables", "campbell", "shapes", "converge", "compare", "sensitivities", "tune"]
 # idea -> (its flags, the subcommands that take it)
 SHARED = {
     "json": (["--json"], [*ROTOR_COMMANDS, "generate"]),

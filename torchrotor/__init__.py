@@ -21,6 +21,7 @@ from .results.critical_sensitivities import CriticalSpeedSensitivity, critical_s
 from .results.mode_types import MODE_TYPES, mode_types
 from .results.modes import Modes
 from .results.sensitivities import Sensitivities, sensitivities
+from .results.tune import TuneResult, tune
 from .solve import solve
 from .validation import RotorValidationError
 
@@ -57,6 +58,7 @@ __all__ = [
     "Section",
     "Sensitivities",
     "SystemMatrices",
+    "TuneResult",
     "assemble",
     "campbell",
     "compare_rigid_flexible",
@@ -67,4 +69,5 @@ __all__ = [
     "read_dataset",
     "sensitivities",
     "solve",
+    "tune",
 ]

@@ -152,6 +152,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
 
     sensitivity_commands.register(sub, _rotor_command)
+    sensitivity_commands.register_tune(sub, _rotor_command)
     dataset_commands.register(sub)
     return p
 

@@ -1,9 +1,15 @@
-"""`torchrotor sensitivities`: how the lowest frequencies and damping ratios move with rotor numbers."""
+"""`torchrotor sensitivities` (how the lowest frequencies and damping ratios move with rotor
+numbers) and `torchrotor tune` (rotor numbers that clear an operating band)."""
 
 from __future__ import annotations
 
+import argparse
+import math
+from pathlib import Path
+
 from ..results.sensitivities import sensitivities
-from .common import load_rotor, print_json, speed_list
+from ..results.tune import tune
+from .common import load_rotor, number, orders, print_json, speed_list, speed_range
 
 
 def register(sub, rotor_command) -> None:
@@ -46,3 +52,78 @@ def run_sensitivities(args) -> int:
             cells = " ".join(f"{x:9.3g}" for x in result.normalized[s, k]) if why is None else f"  ({why})"
             print(f"{k + 1:4d} {result.shaft_view_hz[s, k]:10.4f} {cells}")
     return 0
+
+
+def _vary(text: str) -> tuple[str, tuple[float, float]]:
+    """--vary 'PATH=LOW:HIGH'."""
+    try:
+        path, bounds = text.split("=")
+        lo, hi = (number(v, minimum=-math.inf) for v in bounds.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--vary {text!r}: expected PATH=LOW:HIGH, e.g. 'disks[*].thickness=0.16:0.24'"
+        ) from None
+    return path.strip(), (lo, hi)
+
+
+def _margin(text: str) -> str | float:
+    """--margin API684, 15% or 0.15."""
+    if text.upper() == "API684":
+        return "API684"
+    try:
+        value = number(text[:-1]) / 100 if text.endswith("%") else number(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--margin {text!r}: expected API684, a percentage (15%) or a fraction"
+        ) from None
+    return value
+
+
+def register_tune(sub, rotor_command) -> None:
+    p = rotor_command(
+        sub,
+        "tune",
+        "move every critical speed out of the operating band by its separation margin, smallest change",
+        run_tune,
+        one_speed=False,
+        files=False,
+    )
+    p.add_argument("--vary", type=_vary, action="append", required=True, help="PATH=LOW:HIGH (repeat for more)")
+    p.add_argument("--operating", type=speed_range, required=True, help="operating band MIN:MAX, rpm")
+    p.add_argument("--orders", type=orders, default=[1.0], help="excitation orders, e.g. 1,2 (default 1)")
+    p.add_argument(
+        "--margin", type=_margin, default="API684", help="API684 (default), a percentage (15%%) or a fraction"
+    )
+    p.add_argument(
+        "--out", default="tuned.toml", help="the tuned rotor file (default tuned.toml); its figure beside it"
+    )
+    p.add_argument("--format", choices=["png", "pdf", "svg"], default="png", help="figure format (default png)")
+
+
+def run_tune(args) -> int:
+    rotor = load_rotor(args)
+    out = Path(args.out)
+    if out.suffix != ".toml" or not out.parent.exists():
+        raise ValueError(f"--out {args.out!r}: must be a .toml file in an existing folder")
+    result = tune(rotor, dict(args.vary), args.operating, orders=args.orders, margin=args.margin)
+    result.rotor.to_toml(out)
+    figure = out.with_name(f"{out.stem}_campbell.{args.format}")
+    result.plot(figure)
+    if args.json:
+        print_json(
+            {
+                "success": result.success,
+                "message": result.message,
+                "changes": result.changes(),
+                "rotor_file": str(out),
+                "figure": str(figure),
+            }
+        )
+        return 0 if result.success else 1
+    print(result.message)
+    print(f"{'path':<28} {'before':>12} {'after':>12} {'change':>9}  bounds")
+    for c in result.changes():
+        lo, hi = c["bounds"]
+        print(f"{c['path']:<28} {c['before']:12.6g} {c['after']:12.6g} {c['change_percent']:8.2f}%  {lo:g}:{hi:g}")
+    print(f"wrote {out} and {figure}")
+    return 0 if result.success else 1

@@ -47,13 +47,21 @@ def api684_margin(critical: CriticalSpeed, lo: float, hi: float) -> Margin:
     """The separation margin of `critical` from the operating range [lo, hi] rpm, and API 684's
     requirement: below the range (N_min - N_c)/N_min, above it (N_c - N_max)/N_max (%); required
     for AF >= 2.5: 17 (1 - 1/(AF - 1.5)) % below, 10 + 17 (1 - 1/(AF - 1.5)) % above."""
-    af = critical.amplification_factor
-    base = 0.0 if af < 2.5 else 17.0 * (1 - 1 / (af - 1.5))
+    below, above = required_separation_percent(critical.amplification_factor)
     if critical.rpm < lo:
-        return Margin(critical, 100 * (lo - critical.rpm) / lo, base, False)
+        return Margin(critical, 100 * (lo - critical.rpm) / lo, below, False)
     if critical.rpm > hi:
-        return Margin(critical, 100 * (critical.rpm - hi) / hi, 10.0 + base if af >= 2.5 else 0.0, False)
-    return Margin(critical, 0.0, base, True)
+        return Margin(critical, 100 * (critical.rpm - hi) / hi, above, False)
+    return Margin(critical, 0.0, below, True)
+
+
+def required_separation_percent(amplification_factor: float) -> tuple[float, float]:
+    """API 684's required separation margin (%) below and above the operating range for a
+    critical speed of this AF: none below AF 2.5, else 17 (1 - 1/(AF - 1.5)) below and 10 more above."""
+    if amplification_factor < 2.5:
+        return 0.0, 0.0
+    base = 17.0 * (1 - 1 / (amplification_factor - 1.5))
+    return base, 10.0 + base
 
 
 def table(criticals: list[CriticalSpeed], margins: list[Margin] | None = None) -> list[dict]:

@@ -138,3 +138,25 @@ def plot_mode_shapes(models: Sequence[tuple[str, Modes]], n: int = 10, path=None
         axes[-1, col].set_xlabel("x (m)")
     fig.tight_layout()
     return _save(fig, path)
+
+
+def plot_tune(result, path=None):
+    """A tune's before and after Campbell diagrams side by side, with the operating band (grey),
+    the band widened by the margin (dashed) and each critical speed (a dot: green if it clears
+    its required margin, red if not)."""
+    lo, hi = result.operating_rpm
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.5), sharey=True)
+    for ax, sweep, margins, verdicts, title in zip(
+        axes, result.sweeps, (result.margins_before, result.margins_after), result.verdicts, ("before", "after")
+    ):
+        top = max((abs(m.critical.frequency_hz) for m in margins), default=100.0)
+        plot_campbell(sweep, view="shaft", orders=result.orders, window_hz=1.3 * top, ax=ax)
+        ax.axvspan(lo, hi, color="0.8", alpha=0.6, zorder=0)
+        for m, (ok, required) in zip(margins, verdicts):
+            sign = 1.0 if m.critical.whirl == "forward" else -1.0
+            ax.plot(m.critical.rpm, sign * m.critical.frequency_hz, "o", color="tab:green" if ok else "tab:red")
+            edge = lo * (1 - required) if m.critical.rpm < lo else hi * (1 + required)
+            ax.axvline(edge, color="0.4", ls="--", lw=0.6)
+        ax.set_title(f"{title}: {sum(ok for ok, _ in verdicts)} of {len(margins)} critical speeds clear the band")
+    fig.suptitle(f"{result.start.name or 'rotor'}: {result.message}")
+    return _save(fig, path)

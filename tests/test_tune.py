@@ -1,0 +1,91 @@
+"""Inverse design (issue 14, item 3): the tuner clears the operating band by the margin with the
+smallest change, says when the bounds do not allow it, and refuses bad input by name."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import PAPER_ROTOR
+
+import torchrotor as tr
+from torchrotor.results.critical_speeds import required_separation_percent
+from torchrotor.results.tune import required_margins, tune
+
+BAND = (1050.0, 1110.0)  # the paper rotor's B2 (1122 rpm) is 1.1 % above it
+
+
+def test_a_tune_clears_the_band_by_exactly_the_margin_with_the_smallest_change():
+    """bearings[2].k moves B2 (1X) up until it is 2 % above the band, not further: verified by a
+    fresh sweep, the active critical sits on its margin (1e-4) and every other one clears it."""
+    rotor = tr.Rotor.from_toml(PAPER_ROTOR)
+    result = tune(rotor, {"bearings[2].k": (2e9, 6e9)}, BAND, margin=0.02)
+    assert result.success, result.message
+    margins = [m.margin_percent for m in result.margins_after]
+    assert all(m >= 2.0 - 1e-6 for m in margins) and not any(m.inside_range for m in result.margins_after)
+    assert min(margins) == pytest.approx(2.0, abs=1e-4)  # the smallest change: on the margin
+    (change,) = result.changes()
+    assert change["before"] == 3e9 and 3e9 < change["after"] < 6e9
+    assert result.rotor.get("bearings[2].k") == pytest.approx(change["after"])
+
+
+def test_a_tune_that_the_bounds_do_not_allow_says_which_critical_blocks_it():
+    rotor = tr.Rotor.from_toml(PAPER_ROTOR)
+    result = tune(rotor, {"bearings[2].k": (2.9e9, 3.1e9)}, BAND, margin=0.02)
+    assert not result.success
+    assert "no design within the bounds" in result.message and "B2" in result.message
+    assert result.values[0] == pytest.approx(3.1e9)  # it went as far as the bounds allow
+
+
+def test_api684_margins_are_the_standards():
+    """API 684: no margin below AF 2.5; else 17 (1 - 1/(AF - 1.5)) % below and 10 % more above."""
+    assert required_separation_percent(2.0) == (0.0, 0.0)
+    below, above = required_separation_percent(10.0)
+    assert below == pytest.approx(17 * (1 - 1 / 8.5)) and above == pytest.approx(10 + below)
+    c = tr.campbell(tr.Rotor.from_toml(PAPER_ROTOR), np.linspace(0, 1500, 16)).critical_speeds()[0]
+    assert required_margins(c, "API684") == pytest.approx(
+        tuple(v / 100 for v in required_separation_percent(c.amplification_factor))
+    )
+
+
+@pytest.mark.parametrize(
+    "vary, band, margin, says",
+    [
+        ({"bearings[2].k": (6e9, 2e9)}, BAND, 0.02, "need LOW < HIGH"),
+        ({"bearings[2].k": (2e9, 2e9)}, BAND, 0.02, "need LOW < HIGH"),
+        ({"bearings[9].k": (2e9, 6e9)}, BAND, 0.02, r"bearings\[9\]"),
+        ({"bearings[2].k": (-1.0, 6e9)}, BAND, 0.02, r"bearings\[2\].k"),
+        ({"bearings[2].k": (2e9, 6e9)}, (1110.0, 1050.0), 0.02, "operating_rpm"),
+        ({"bearings[2].k": (2e9, 6e9)}, BAND, 1.5, "margin"),
+        ({"bearings[2].k": (2e9, 6e9)}, BAND, "API", "margin"),
+    ],
+)
+def test_bad_input_is_refused_by_name_before_any_work(vary, band, margin, says):
+    with pytest.raises(ValueError, match=says):
+        tune(tr.Rotor.from_toml(PAPER_ROTOR), vary, band, margin=margin)
+
+
+def test_cli_tune_writes_the_tuned_rotor_and_its_figure(tmp_path):
+    """`torchrotor tune` as a console script: the tuned rotor file reads back with the new
+    value, the before/after figure is written, --json is strict JSON; exit 1 when the bounds
+    do not allow the margin, 2 for a bad --vary."""
+    exe = Path(sys.executable).parent / "torchrotor"
+    out = tmp_path / "tuned.toml"
+    argv = [exe, "tune", PAPER_ROTOR, "--vary", "bearings[2].k=2e9:6e9", "--operating", "1050:1110", "--margin", "2%"]
+    ok = subprocess.run([*argv, "--out", out, "--json"], capture_output=True, text=True, timeout=300)
+    assert ok.returncode == 0, ok.stderr
+    report = json.loads(ok.stdout, parse_constant=lambda c: (_ for _ in ()).throw(ValueError(c)))
+    assert report["success"] and (tmp_path / "tuned_campbell.png").stat().st_size > 10_000
+    assert tr.Rotor.from_toml(out).get("bearings[2].k") == pytest.approx(report["changes"][0]["after"])
+    tight = [exe, "tune", PAPER_ROTOR, "--vary", "bearings[2].k=2.9e9:3.1e9", "--operating", "1050:1110"]
+    blocked = subprocess.run([*tight, "--margin", "2%", "--out", out], capture_output=True, text=True, timeout=300)
+    assert blocked.returncode == 1 and "no design within the bounds" in blocked.stdout
+    bad = subprocess.run(
+        [exe, "tune", PAPER_ROTOR, "--vary", "bearings[2].k", "--operating", "1050:1110"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert bad.returncode == 2 and "--vary" in bad.stderr and "Traceback" not in bad.stderr

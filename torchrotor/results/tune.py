@@ -1,0 +1,205 @@
+"""Inverse design: rotor numbers, within bounds, that move every critical speed out of the
+operating band by the required separation margin, with the smallest normalised change.
+
+    minimise  sum_j ((p_j - p0_j) / s_j)^2      over  lo_j <= p_j <= hi_j
+    such that G(p) = min_c g_c(p) >= 0,  g_c = max((N_lo - N_c) / N_lo - m_below_c, (N_c - N_hi) / N_hi - m_above_c)
+
+for every critical speed N_c of the requested orders on a sweep to TOP_FACTOR x N_hi: a critical
+may leave the band on either side (g_c is the better of the two), and the worst one bounds the
+design (G).  The margins are API 684's for each critical's amplification factor (none below
+AF 2.5; below the band 17 (1 - 1/(AF - 1.5)) %, above it 10 % more), or a fixed fraction.
+SLSQP (scipy.optimize) does the search with the exact solver inside: G's gradient is the worst
+critical's d N_c / d p from `critical_speed_sensitivities` (the implicit function theorem); the
+result is verified by a fresh sweep and its refined critical speeds.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import minimize
+
+from ..model import Rotor
+from ..validation import floats
+from .campbell import Campbell, campbell
+from .critical_sensitivities import critical_speed_sensitivities
+from .critical_speeds import CriticalSpeed, Margin, required_separation_percent
+from .sensitivities import expand_paths
+
+#: the sweep for critical speeds reaches this multiple of the band's top (API 684's largest
+#: required margin above the band is 27 %)
+TOP_FACTOR = 1.6
+SWEEP_SPEEDS = 33
+
+
+@dataclass
+class TuneResult:
+    """The tuned rotor, what changed and whether the verified margins hold."""
+
+    start: Rotor
+    rotor: Rotor
+    paths: list[str]
+    start_values: np.ndarray
+    values: np.ndarray
+    bounds: list[tuple[float, float]]
+    operating_rpm: tuple[float, float]
+    margins_before: list[Margin]
+    margins_after: list[Margin]
+    success: bool
+    message: str
+    sweeps: tuple[Campbell, Campbell] = field(repr=False, default=None)  # type: ignore[assignment]
+    orders: tuple[float, ...] = (1.0,)
+    #: per critical speed of margins_before / margins_after: (clears its required margin, that margin as a fraction
+    #: on its side of the band)
+    verdicts: tuple[list[tuple[bool, float]], list[tuple[bool, float]]] = ([], [])
+
+    def plot(self, path=None):
+        """Before and after: the Campbell diagrams (shaft view) with the operating band, the
+        excitation lines and the critical speeds' required margins drawn; saved to `path` if given."""
+        from .plot import plot_tune  # matplotlib on the first plot
+
+        return plot_tune(self, path)
+
+    def changes(self) -> list[dict]:
+        """One plain dict per varied number: before, after, relative change, bounds."""
+        return [
+            {
+                "path": p,
+                "before": float(a),
+                "after": float(b),
+                "change_percent": float(100 * (b - a) / a) if a else float("nan"),
+                "bounds": list(bd),
+            }
+            for p, a, b, bd in zip(self.paths, self.start_values, self.values, self.bounds)
+        ]
+
+
+def required_margins(critical: CriticalSpeed, margin) -> tuple[float, float]:
+    """(below, above) separation the critical speed must keep from the band, as fractions."""
+    if isinstance(margin, str):
+        if margin.upper() != "API684":
+            raise ValueError(f"margin = {margin!r}: must be 'API684' or a fraction such as 0.15")
+        below, above = required_separation_percent(critical.amplification_factor)
+        return below / 100.0, above / 100.0
+    fraction = float(margin)
+    if not 0 <= fraction < 1:
+        raise ValueError(f"margin = {margin!r}: a fraction must lie in [0, 1)")
+    return fraction, fraction
+
+
+def _slack(critical: CriticalSpeed, lo: float, hi: float, margin) -> float:
+    below, above = required_margins(critical, margin)
+    return max((lo - critical.rpm) / lo - below, (critical.rpm - hi) / hi - above)
+
+
+def _bounds(rotor: Rotor, vary: Mapping[str, tuple[float, float]]) -> tuple[list[str], list[tuple[float, float]]]:
+    paths, bounds = [], []
+    for path, bound in vary.items():
+        lo_hi = floats(bound, f"bounds of {path}")
+        if len(lo_hi) != 2 or not lo_hi[0] < lo_hi[1]:
+            raise ValueError(f"bounds of {path} = {bound!r}: need LOW < HIGH")
+        for p in expand_paths(rotor, [path]):
+            for value in lo_hi:  # each bound must be a valid rotor (refused by name otherwise)
+                rotor.with_value(p, value)
+            paths.append(p)
+            bounds.append((lo_hi[0], lo_hi[1]))
+    return paths, bounds
+
+
+def tune(
+    rotor: Rotor,
+    vary: Mapping[str, tuple[float, float]],
+    operating_rpm: tuple[float, float],
+    orders: Iterable[float] = (1.0,),
+    margin: str | float = "API684",
+    max_iterations: int = 30,
+) -> TuneResult:
+    """Tune `rotor` (module docstring): vary maps a path (a wildcard path: each entry) to its
+    (low, high) bounds; operating_rpm the band (low < high, rev/min)."""
+    band = floats(operating_rpm, "operating_rpm")
+    if len(band) != 2 or not 0 < band[0] < band[1]:
+        raise ValueError(f"operating_rpm = {operating_rpm!r}: need 0 < LOW < HIGH (rpm)")
+    lo, hi = band
+    orders = floats(orders, "orders")
+    required_margins(CriticalSpeed(1.0, 1.0, "", "forward", "", 1.0, 0.1), margin)  # the margin is checked first
+    paths, bounds = _bounds(rotor, vary)
+    p0 = np.array([float(rotor.get(p)) for p in paths])
+    scale = np.where(p0 != 0, np.abs(p0), np.array([b - a for a, b in bounds]))
+    start = np.clip(p0, [a for a, _ in bounds], [b for _, b in bounds])
+    sweep = np.linspace(0.0, TOP_FACTOR * hi, SWEEP_SPEEDS)
+    cache: dict[tuple, tuple[float, np.ndarray]] = {}
+
+    def design(p: np.ndarray) -> Rotor:
+        return rotor.with_values(dict(zip(paths, (float(v) for v in p))))
+
+    def worst(u: np.ndarray) -> tuple[float, np.ndarray]:
+        key = tuple(np.round(u, 14))
+        if key not in cache:
+            p = p0 + u * scale
+            found = critical_speed_sensitivities(design(p), paths, sweep, orders)
+            slacks = [(_slack(c.critical, lo, hi, margin), c) for c in found if c.reason is None]
+            if not slacks:
+                cache[key] = (1.0, np.zeros_like(u))
+            else:
+                g, c = min(slacks, key=lambda t: t[0])
+                below, above = required_margins(c.critical, margin)
+                side = (
+                    -1.0 / lo if (lo - c.critical.rpm) / lo - below >= (c.critical.rpm - hi) / hi - above else 1.0 / hi
+                )
+                cache[key] = (g, side * c.drpm_dp * scale)
+        return cache[key]
+
+    u0 = (start - p0) / scale
+    ubounds = [((a - q) / s, (b - q) / s) for (a, b), q, s in zip(bounds, p0, scale)]
+    result = minimize(
+        lambda u: float(u @ u),
+        u0,
+        jac=lambda u: 2 * u,
+        bounds=ubounds,
+        constraints=[{"type": "ineq", "fun": lambda u: worst(u)[0], "jac": lambda u: worst(u)[1]}],
+        method="SLSQP",
+        options={"maxiter": max_iterations, "ftol": 1e-10},
+    )
+    values = np.clip(p0 + result.x * scale, [a for a, _ in bounds], [b for _, b in bounds])
+    tuned = design(values)
+    sweeps = (campbell(rotor, sweep), campbell(tuned, sweep))
+    before, after = (c.separation_margins((lo, hi), orders) for c in sweeps)
+    verdicts = (
+        [_verdict(m.critical, lo, hi, margin) for m in before],
+        [_verdict(m.critical, lo, hi, margin) for m in after],
+    )
+    failing = [m for m, (ok, _) in zip(after, verdicts[1]) if not ok]
+    if failing:
+        worst_one = min(failing, key=lambda m: _slack(m.critical, lo, hi, margin))
+        message = (
+            f"no design within the bounds meets the margin: {worst_one.critical.branch} at"
+            f" {worst_one.critical.rpm:.1f} rpm ({worst_one.critical.order:g}X) stays"
+            f" {100 * -_slack(worst_one.critical, lo, hi, margin):.2f} % short of its required separation"
+        )
+    else:
+        message = f"every critical speed clears {lo:g}-{hi:g} rpm by its required margin"
+    return TuneResult(
+        rotor,
+        tuned,
+        paths,
+        p0,
+        values,
+        bounds,
+        (lo, hi),
+        before,
+        after,
+        not failing,
+        message,
+        sweeps,
+        tuple(orders),
+        verdicts,
+    )
+
+
+def _verdict(critical: CriticalSpeed, lo: float, hi: float, margin) -> tuple[bool, float]:
+    """(clears its required margin, the margin on its side of the band as a fraction)."""
+    below, above = required_margins(critical, margin)
+    side = below if (lo - critical.rpm) / lo - below >= (critical.rpm - hi) / hi - above else above
+    return _slack(critical, lo, hi, margin) >= -1e-9, side
