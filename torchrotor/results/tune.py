@@ -76,22 +76,40 @@ class TuneResult:
         ]
 
 
-def required_margins(critical: CriticalSpeed, margin) -> tuple[float, float]:
-    """(below, above) separation the critical speed must keep from the band, as fractions."""
+def _check_margin(margin) -> str | float:
+    """'API684' or a fraction in [0, 1)."""
     if isinstance(margin, str):
         if margin.upper() != "API684":
             raise ValueError(f"margin = {margin!r}: must be 'API684' or a fraction such as 0.15")
-        below, above = required_separation_percent(critical.amplification_factor)
-        return below / 100.0, above / 100.0
+        return "API684"
     fraction = float(margin)
     if not 0 <= fraction < 1:
         raise ValueError(f"margin = {margin!r}: a fraction must lie in [0, 1)")
-    return fraction, fraction
+    return fraction
 
 
-def _slack(critical: CriticalSpeed, lo: float, hi: float, margin) -> float:
+def required_margins(critical: CriticalSpeed, margin) -> tuple[float, float]:
+    """(below, above) separation the critical speed must keep from the band, as fractions."""
+    margin = _check_margin(margin)
+    if margin == "API684":
+        below, above = required_separation_percent(critical.amplification_factor)
+        return below / 100.0, above / 100.0
+    return float(margin), float(margin)
+
+
+def _side(critical: CriticalSpeed, lo: float, hi: float, margin) -> tuple[float, float, float]:
+    """(slack, d slack / d N_c, required margin) on the better side of the band for this
+    critical speed: below, (N_lo - N_c) / N_lo - m_below; above, (N_c - N_hi) / N_hi - m_above."""
     below, above = required_margins(critical, margin)
-    return max((lo - critical.rpm) / lo - below, (critical.rpm - hi) / hi - above)
+    n = critical.rpm
+    under, over = (lo - n) / lo - below, (n - hi) / hi - above
+    return (under, -1.0 / lo, below) if under >= over else (over, 1.0 / hi, above)
+
+
+def _verdict(critical: CriticalSpeed, lo: float, hi: float, margin) -> tuple[bool, float]:
+    """(clears its required margin, the margin on its side of the band as a fraction)."""
+    slack, _, required = _side(critical, lo, hi, margin)
+    return slack >= -1e-9, required
 
 
 def _bounds(rotor: Rotor, vary: Mapping[str, tuple[float, float]]) -> tuple[list[str], list[tuple[float, float]]]:
@@ -123,7 +141,7 @@ def tune(
         raise ValueError(f"operating_rpm = {operating_rpm!r}: need 0 < LOW < HIGH (rpm)")
     lo, hi = band
     orders = floats(orders, "orders")
-    required_margins(CriticalSpeed(1.0, 1.0, "", "forward", "", 1.0, 0.1), margin)  # the margin is checked first
+    margin = _check_margin(margin)
     paths, bounds = _bounds(rotor, vary)
     p0 = np.array([float(rotor.get(p)) for p in paths])
     scale = np.where(p0 != 0, np.abs(p0), np.array([b - a for a, b in bounds]))
@@ -139,16 +157,12 @@ def tune(
         if key not in cache:
             p = p0 + u * scale
             found = critical_speed_sensitivities(design(p), paths, sweep, orders)
-            slacks = [(_slack(c.critical, lo, hi, margin), c) for c in found if c.reason is None]
-            if not slacks:
+            sides = [(_side(c.critical, lo, hi, margin), c) for c in found if c.reason is None]
+            if not sides:
                 cache[key] = (1.0, np.zeros_like(u))
             else:
-                g, c = min(slacks, key=lambda t: t[0])
-                below, above = required_margins(c.critical, margin)
-                side = (
-                    -1.0 / lo if (lo - c.critical.rpm) / lo - below >= (c.critical.rpm - hi) / hi - above else 1.0 / hi
-                )
-                cache[key] = (g, side * c.drpm_dp * scale)
+                (g, dg_dn, _), c = min(sides, key=lambda t: t[0][0])
+                cache[key] = (g, dg_dn * c.drpm_dp * scale)
         return cache[key]
 
     u0 = (start - p0) / scale
@@ -172,11 +186,11 @@ def tune(
     )
     failing = [m for m, (ok, _) in zip(after, verdicts[1]) if not ok]
     if failing:
-        worst_one = min(failing, key=lambda m: _slack(m.critical, lo, hi, margin))
+        worst_one = min(failing, key=lambda m: _side(m.critical, lo, hi, margin)[0])
         message = (
             f"no design within the bounds meets the margin: {worst_one.critical.branch} at"
             f" {worst_one.critical.rpm:.1f} rpm ({worst_one.critical.order:g}X) stays"
-            f" {100 * -_slack(worst_one.critical, lo, hi, margin):.2f} % short of its required separation"
+            f" {100 * -_side(worst_one.critical, lo, hi, margin)[0]:.2f} % short of its required separation"
         )
     else:
         message = f"every critical speed clears {lo:g}-{hi:g} rpm by its required margin"
@@ -196,10 +210,3 @@ def tune(
         tuple(orders),
         verdicts,
     )
-
-
-def _verdict(critical: CriticalSpeed, lo: float, hi: float, margin) -> tuple[bool, float]:
-    """(clears its required margin, the margin on its side of the band as a fraction)."""
-    below, above = required_margins(critical, margin)
-    side = below if (lo - critical.rpm) / lo - below >= (critical.rpm - hi) / hi - above else above
-    return _slack(critical, lo, hi, margin) >= -1e-9, side
