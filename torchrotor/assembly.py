@@ -90,6 +90,10 @@ def shaft_blocks(layout: DofLayout, shaft: ShaftMatrices, disks: DiskMatrices):
     return Mt, Rd, Rp, Ks, G
 
 
+#: SystemMatrices' speed-split matrices of eq. (17), in the order M, C0, C1, K0, K1, K2
+MATRIX_FIELDS = ("mass", "damping", "gyroscopic", "stiffness", "stiffness_1", "stiffness_2")
+
+
 @dataclass(frozen=True)
 class SystemMatrices:
     """Eq. (17) for a batch of rotors, split by the power of Omega (B, N, N), with the

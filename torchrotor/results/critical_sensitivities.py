@@ -20,7 +20,7 @@ from ..model import Rotor
 from ..solve import solve
 from .campbell import campbell
 from .critical_speeds import CriticalSpeed
-from .sensitivities import sensitivities
+from .sensitivities import expand_paths, sensitivities_of
 
 
 @dataclass
@@ -57,10 +57,12 @@ def critical_speed_sensitivities(
         return []
     at = [c.rpm for c in criticals]
     # the branch's mode at its critical speed: the signed frequency nearest order x rpm / 60
-    probe = solve(rotor, rpm=at, **options).shaft_view_hz[0].cpu().numpy()  # (C, m), by |f|
+    paths = expand_paths(rotor, paths)
+    modes = solve(rotor, rpm=at, **options)
+    probe = modes.shaft_view_hz[0].cpu().numpy()  # (C, m), by |f|
     target = np.array([(1.0 if c.whirl == "forward" else -1.0) * c.frequency_hz for c in criticals])
     index = np.abs(probe - target[:, None]).argmin(-1)
-    found = sensitivities(rotor, paths, at, n=int(index.max()) + 1, **options)
+    found = sensitivities_of(rotor, modes, paths, n=int(index.max()) + 1)  # the same solve
     out = []
     for i, (c, k) in enumerate(zip(criticals, index)):
         sign = np.sign(found.shaft_view_hz[i, k])

@@ -14,8 +14,9 @@ geometry (a section end, a disk or bearing position moves its knot: the differen
 and the disks' plate modes recomputed (their Bessel roots move with the disk's radii: the
 difference includes that too).  The assembly is smooth in every number, so the differences are
 accurate to ~1e-10; no eigenvalue problem is differenced, so crossings cannot corrupt them.  A
-reduced solve's z = P q is its Ritz vector: the derivative is that of the reduced eigenvalue on
-the basis P held fixed, which agrees with the full problem's to the reduction's accuracy.
+reduced solve's z = P q (a Ritz vector, ~1e-3 from the full problem's eigenvector) is made the
+full problem's by one step of inverse iteration, and its eigenvalue by one Newton step, so the
+derivatives are those of the converged answer.
 
 A mode whose eigenvalue lies within NEAR_DEGENERATE of another's is near-degenerate (a crossing
 or a veering): its derivative is not defined by one mode, and it is NaN, with the reason.
@@ -29,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from ..assembly import assemble
+from ..assembly import MATRIX_FIELDS, assemble
 from ..batch import RotorBatch
 from ..model import Rotor
 from ..solve import solve
@@ -40,7 +41,6 @@ from .modes import TWO_PI, Modes
 STEP = 1e-6
 #: |lambda_i - lambda_j| below this fraction of |lambda_i + j Omega|: near-degenerate
 NEAR_DEGENERATE = 0.01
-_FIELDS = ("mass", "damping", "gyroscopic", "stiffness", "stiffness_1", "stiffness_2")
 
 
 @dataclass
@@ -136,7 +136,7 @@ def _matrix_derivatives(rotor: Rotor, paths: list[str]) -> tuple[list[torch.Tens
         spans.append(hp - hm)
     system = assemble(RotorBatch.stack(variants))
     span = torch.tensor(spans, dtype=torch.float64)[:, None, None]
-    return [(getattr(system, f)[0::2] - getattr(system, f)[1::2]) / span for f in _FIELDS], values
+    return [(getattr(system, f)[0::2] - getattr(system, f)[1::2]) / span for f in MATRIX_FIELDS], values
 
 
 def _inverse_iteration(sysm, lam: torch.Tensor, om: torch.Tensor, z: torch.Tensor, chunk: int = 4) -> torch.Tensor:
@@ -166,35 +166,38 @@ def sensitivities(rotor: Rotor, paths: Sequence[str], rpm, n: int = 10, **solve_
     at each speed of `rpm` (rev/min), for every path (`Rotor.with_values` paths; a wildcard path
     stands for each of its entries).  solve_options go to `torchrotor.solve` (cutoff_hz, ...)."""
     paths = expand_paths(rotor, paths)
-    modes = solve(rotor, rpm=rpm, **solve_options)
-    frozen = _frozen(rotor, modes)
-    dX, values = _matrix_derivatives(frozen, paths)
+    return sensitivities_of(rotor, solve(rotor, rpm=rpm, **solve_options), paths, n)
+
+
+def sensitivities_of(rotor: Rotor, modes: Modes, paths: list[str], n: int) -> Sensitivities:
+    """`sensitivities` of modes already solved for `rotor` (one rotor; paths expanded)."""
+    dX, values = _matrix_derivatives(_frozen(rotor, modes), paths)
     sysm = modes.system
     low = modes.lowest(n)
     lam, om = low.eigenvalues[0], low.omega[0].to(torch.complex128)  # (S, k), (S,)
     z = low.vectors[0]  # (S, N, k)
     if low.reduction is not None:
         z = _inverse_iteration(sysm, lam, om, z)
-    on = lambda X: X.to(torch.complex128)  # noqa: E731
-    form = lambda X: torch.einsum("srk,...rq,sqk->sk...", z, X, z)  # z^T X z: (S, k) or (S, k, P)  # noqa: E731
-    M, C0, C1 = on(sysm.mass[0]), on(sysm.damping[0]), on(sysm.gyroscopic[0])
-    K0, K1, K2 = on(sysm.stiffness[0]), on(sysm.stiffness_1[0]), on(sysm.stiffness_2[0])
-    dM, dC0, dC1, dK0, dK1, dK2 = (on(d) for d in dX)  # (P, r, r)
+
+    def form(X: torch.Tensor) -> torch.Tensor:
+        """z^T X z of every mode: (S, k) for X (N, N), (S, k, P) for X (P, N, N)."""
+        return torch.einsum("srk,...rq,sqk->sk...", z, X.to(torch.complex128), z)
+
+    fM, fC0, fC1, fK0, fK1, fK2 = (form(getattr(sysm, f)[0]) for f in MATRIX_FIELDS)
+    dM, dC0, dC1, dK0, dK1, dK2 = (form(d) for d in dX)  # (S, k, P)
     o = om[:, None]  # (S, 1)
     if low.reduction is not None:  # the eigenvalue on the improved vector: one Newton step on z^T T(lambda) z = 0
-        T = lam**2 * form(M) + lam * (form(C0) + o * form(C1)) + form(K0) + o * form(K1) + o**2 * form(K2)
-        lam = lam - T / (2 * lam * form(M) + form(C0) + o * form(C1))
-    denominator = 2 * lam * form(M) + form(C0) + o * form(C1)  # z^T (2 lambda M + C(Omega)) z
-    o, lp = o[..., None], lam[..., None]
-    numerator = lp**2 * form(dM) + lp * (form(dC0) + o * form(dC1)) + form(dK0) + o * form(dK1) + o**2 * form(dK2)
+        lam = lam - (lam**2 * fM + lam * (fC0 + o * fC1) + fK0 + o * fK1 + o**2 * fK2) / (2 * lam * fM + fC0 + o * fC1)
+    denominator = 2 * lam * fM + fC0 + o * fC1  # z^T (2 lambda M + C(Omega)) z
+    op, lp = o[..., None], lam[..., None]
+    numerator = lp**2 * dM + lp * (dC0 + op * dC1) + dK0 + op * dK1 + op**2 * dK2
     dlam = -numerator / denominator[..., None]  # (S, k, P)
     # and with the speed: d T / d Omega = lambda C1 + K1 + 2 Omega K2 (for critical speeds)
-    dlam_domega = -(lam * form(C1) + form(K1) + 2 * o[..., 0] * form(K2)) / denominator
-    lam_all = modes.eigenvalues[0]
-    return _assemble_result(rotor, paths, values, modes, low, lam_all, lam, dlam, dlam_domega)
+    dlam_domega = -(lam * fC1 + fK1 + 2 * o * fK2) / denominator
+    return _assemble_result(rotor, paths, values, modes, low, lam, dlam, dlam_domega)
 
 
-def _assemble_result(rotor, paths, values, modes: Modes, low: Modes, lam_all, lam, dlam, dlam_domega) -> Sensitivities:
+def _assemble_result(rotor, paths, values, modes: Modes, low: Modes, lam, dlam, dlam_domega) -> Sensitivities:
     om = low.omega[0]
     stationary = lam + 1j * om[:, None]  # (S, k)
     # zeta = -Re(s) / |s| with s the stationary eigenvalue: d zeta = -(Re ds |s| - Re s Re(conj(s) ds) / |s|) / |s|^2
@@ -203,8 +206,8 @@ def _assemble_result(rotor, paths, values, modes: Modes, low: Modes, lam_all, la
     dzeta = -(ds.real * r - stationary.real[..., None] * (stationary.conj()[..., None] * ds).real / r) / r**2
     df = ds.imag / TWO_PI
     # near-degenerate: another eigenvalue (of all those solved) within NEAR_DEGENERATE
-    solved = low.eigenvalues[0]  # as solved: each equals itself among lam_all
-    gap = (solved[..., :, None] - lam_all[:, None, :]).abs()  # (S, k, m)
+    solved = low.eigenvalues[0]  # as solved: each equals itself among all the modes solved
+    gap = (solved[..., :, None] - modes.eigenvalues[0][:, None, :]).abs()  # (S, k, m)
     gap = torch.where(gap == 0, torch.full_like(gap, float("inf")), gap).amin(-1)
     reasons: list[list[str | None]] = []
     bad = np.zeros(lam.shape, dtype=bool)

@@ -12,13 +12,14 @@ from .modes import Modes
 
 
 def mac(a: torch.Tensor, b: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
-    """Mass-weighted modal assurance criterion between the columns of a (N, p) and b (N, q)."""
+    """Mass-weighted modal assurance criterion between the columns of a (..., N, p) and
+    b (..., N, q): (..., p, q), batched over the leading dimensions."""
     Mc = M.to(a.dtype)
     Ma, Mb = Mc @ a, Mc @ b
-    ab = a.conj().T @ Mb
-    aa = (a.conj() * Ma).sum(0).real
-    bb = (b.conj() * Mb).sum(0).real
-    return ab.abs() ** 2 / (aa[:, None] * bb[None, :])
+    ab = a.conj().transpose(-1, -2) @ Mb
+    aa = (a.conj() * Ma).sum(-2).real
+    bb = (b.conj() * Mb).sum(-2).real
+    return ab.abs() ** 2 / (aa[..., :, None] * bb[..., None, :])
 
 
 def track(modes: Modes, member: int = 0, frequency_weight: float = 2.0) -> np.ndarray:
@@ -34,11 +35,7 @@ def track(modes: Modes, member: int = 0, frequency_weight: float = 2.0) -> np.nd
     f = modes.shaft_view_hz[member].cpu().numpy()
     Z, M = modes.mass_coordinates(member)
     S, m = f.shape
-    # the MAC of every mode at each speed with every mode at the next, all speeds at once
-    MZ = M.to(Z.dtype) @ Z
-    norms = (Z.conj() * MZ).sum(-2).real  # (S, m)
-    overlap = (Z[:-1].conj().transpose(-1, -2) @ MZ[1:]).abs() ** 2
-    macs = (overlap / (norms[:-1, :, None] * norms[1:, None, :])).cpu().numpy()
+    macs = mac(Z[:-1], Z[1:], M).cpu().numpy()  # each speed's modes against the next's, at once
     perm = np.zeros((S, m), dtype=np.int64)
     perm[0] = np.arange(m)
     for s in range(1, S):

@@ -15,10 +15,10 @@ from __future__ import annotations
 
 import torch
 
-from ..assembly import SystemMatrices
+from ..assembly import MATRIX_FIELDS, SystemMatrices
 from ..basis.refine import ceiling_from_frequencies
 from ..results.modes import sort_order
-from .screen import _MATRIX_FIELDS, _screen, _solve_members
+from .screen import _screen, _solve_members
 from .state_space import StateSpace
 from .threads import one_thread
 
@@ -151,7 +151,7 @@ class ModalReduction:
         if getattr(self, "_projected", None) is None:
             self._projected = []
             for idx, P, _ in self.groups:
-                mats = [_real_congruence(P, getattr(system, f)[idx]) for f in _MATRIX_FIELDS[1:]]
+                mats = [_real_congruence(P, getattr(system, f)[idx]) for f in MATRIX_FIELDS[1:]]
                 self._projected.append(StateSpace(None, *mats))  # P^T M P = I
         return self._projected
 

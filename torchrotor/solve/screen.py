@@ -10,7 +10,7 @@ import warnings
 
 import torch
 
-from ..assembly import SystemMatrices
+from ..assembly import MATRIX_FIELDS, SystemMatrices
 from ..batch import RotorBatch
 from ..plausibility import BURST_STRAIN, SpinStrainWarning
 from .state_space import RPM, StateSpace
@@ -56,9 +56,6 @@ def check_spin_strain(batch: RotorBatch, om: torch.Tensor) -> None:
 MAX_MASS_CONDITION = 1e13  # real rotors measured at 1e6..1e9
 
 
-_MATRIX_FIELDS = ("mass", "damping", "gyroscopic", "stiffness", "stiffness_1", "stiffness_2")
-
-
 def _screen(system: SystemMatrices):
     """Members whose matrices are not finite or whose mass matrix is not positive definite
     are reported (reason per member, None if fine) and replaced by a harmless placeholder
@@ -71,7 +68,7 @@ def _screen(system: SystemMatrices):
 
 
 def _screen_matrices(system: SystemMatrices):
-    mats = [getattr(system, f) for f in _MATRIX_FIELDS]
+    mats = [getattr(system, f) for f in MATRIX_FIELDS]
     finite = torch.stack([torch.isfinite(m).flatten(1).all(1) for m in mats]).all(0)
     eye = torch.eye(system.mass.shape[-1], dtype=system.mass.dtype, device=system.mass.device)
     M = torch.where(finite[:, None, None], system.mass, eye)
@@ -97,13 +94,13 @@ def _screen_matrices(system: SystemMatrices):
     bad = torch.tensor([r is not None for r in reasons], device=system.mass.device)[:, None, None]
     clean = [
         torch.where(bad, eye.to(m.dtype) if f == "mass" else torch.zeros((), dtype=m.dtype, device=m.device), m)
-        for f, m in zip(_MATRIX_FIELDS, mats)
+        for f, m in zip(MATRIX_FIELDS, mats)
     ]
     return clean, reasons
 
 
 def _replace_matrices(system: SystemMatrices, matrices) -> SystemMatrices:
-    return dataclasses.replace(system, **dict(zip(_MATRIX_FIELDS, matrices)))
+    return dataclasses.replace(system, **dict(zip(MATRIX_FIELDS, matrices)))
 
 
 def _solve_members(state: StateSpace, om: torch.Tensor, reasons: list, vectors: bool = True):
