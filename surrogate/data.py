@@ -1,8 +1,9 @@
 """The dataset side: Parquet shards of `torchrotor generate` as a LightningDataModule.
 
 Features are the design numbers (log of the log-uniform ones) and the speed; targets are the
-n lowest |shaft-view frequencies| (Hz).  The split is by GEOMETRY (the `sample` id), never by
-row, so no geometry's speeds leak between train, validation and test.
+branches: the n lowest forward and the n lowest backward shaft-view frequencies (Hz, signed:
+backward negative), each set ascending in |f| (branch_targets).  The split is by GEOMETRY (the
+`sample` id), never by row, so no geometry's speeds leak between train, validation and test.
 """
 
 from __future__ import annotations
@@ -15,42 +16,39 @@ import pyarrow.parquet as pq
 import torch
 from torch.utils.data import DataLoader, TensorDataset
 
-from torchrotor.dataset import DesignSpace, read_manifest
+from torchrotor.dataset import read_manifest
+
+from .targets import branch_names, branch_targets, feature_logs, feature_names, load_space
 
 
-def load_space(manifest: dict) -> DesignSpace:
-    return DesignSpace.from_worker_dict(
-        {"design_space": manifest["design_space"], "base_rotor": manifest["base_rotor"]}
-    )
-
-
-def feature_names(space: DesignSpace) -> list[str]:
-    return [*space.parameter_names, "rpm"]
-
-
-def feature_logs(space: DesignSpace) -> list[bool]:
-    """Which features enter as their logarithm (the log-uniform ones)."""
-    return [p.distribution == "log-uniform" for p in space.parameters] + [False]
-
-
-def read_rows(data_dir: str | Path, n_modes: int):
-    """(sample ids (R,), raw features (R, F), |frequencies| (R, n)) of the rows that solved."""
+def read_rows(data_dir: str | Path, n_per_whirl: int):
+    """(manifest, space, sample ids (R,), raw features (R, F), branches (R, 2n) signed Hz) of the
+    rows that solved and have n modes of each whirl direction among those the dataset keeps."""
     data_dir = Path(data_dir)
     manifest = read_manifest(data_dir)
     space = load_space(manifest)
-    if n_modes > space.outputs.modes:
-        raise ValueError(f"n_modes = {n_modes}: the dataset keeps only {space.outputs.modes} modes per row")
-    cols = ["sample", "status", *feature_names(space), *[f"f{k}_hz" for k in range(1, n_modes + 1)]]
+    M = space.outputs.modes
+    if 2 * n_per_whirl > M:
+        raise ValueError(
+            f"n_per_whirl = {n_per_whirl}: the dataset keeps only {M} modes per row (at most {M // 2} per whirl)"
+        )
+    modes = range(1, M + 1)
+    cols = ["sample", "status", *feature_names(space), *[f"f{k}_hz" for k in modes], *[f"whirl{k}" for k in modes]]
     tables = [pq.read_table(data_dir / s["file"], columns=cols) for s in manifest["shards"]]
     if not tables:
         raise ValueError(f"{data_dir}: the dataset has no shards yet")
     ok = [t.filter(t.column("status").to_numpy(zero_copy_only=False) == "ok") for t in tables]
-    sample = np.concatenate([t.column("sample").to_numpy() for t in ok])
-    X = np.column_stack([np.concatenate([t.column(c).to_numpy() for t in ok]) for c in feature_names(space)])
-    Y = np.abs(
-        np.column_stack([np.concatenate([t.column(f"f{k}_hz").to_numpy() for t in ok]) for k in range(1, n_modes + 1)])
-    )
-    return manifest, space, sample, X, Y
+
+    def column(name: str) -> np.ndarray:
+        return np.concatenate([t.column(name).to_numpy() for t in ok])
+
+    sample = column("sample")
+    X = np.column_stack([column(c) for c in feature_names(space)])
+    f = np.column_stack([column(f"f{k}_hz") for k in modes])
+    whirl = np.column_stack([column(f"whirl{k}") for k in modes])
+    Y, _ = branch_targets(f, whirl, n_per_whirl)
+    complete = np.isfinite(Y).all(-1)
+    return manifest, space, sample[complete], X[complete], Y[complete]
 
 
 def split_geometries(samples: np.ndarray, val_fraction: float, test_fraction: float, seed: int):
@@ -64,12 +62,12 @@ def split_geometries(samples: np.ndarray, val_fraction: float, test_fraction: fl
 
 
 class FrequencyData(L.LightningDataModule):
-    """Rows (design numbers, rpm) -> the n_modes lowest |shaft-view frequencies|."""
+    """Rows (design numbers, rpm) -> the branches F1..Fn, B1..Bn (n = n_per_whirl)."""
 
     def __init__(
         self,
         data_dir: str = "runs/tg",
-        n_modes: int = 10,
+        n_per_whirl: int = 5,
         batch_size: int = 512,
         val_fraction: float = 0.1,
         test_fraction: float = 0.1,
@@ -78,10 +76,11 @@ class FrequencyData(L.LightningDataModule):
     ):
         super().__init__()
         self.save_hyperparameters()
-        self.manifest, self.space, sample, X, Y = read_rows(data_dir, n_modes)
+        self.manifest, self.space, sample, X, Y = read_rows(data_dir, n_per_whirl)
         self.n_inputs = X.shape[1]
+        self.n_outputs = Y.shape[1]
         self.log_features = feature_logs(self.space)
-        self.n_modes = n_modes
+        self.n_per_whirl = n_per_whirl
         train, val, test = split_geometries(sample, val_fraction, test_fraction, seed)
         if max_train_geometries is not None:  # learning curves: fewer geometries, same val/test
             train = train[:max_train_geometries]
@@ -101,10 +100,11 @@ class FrequencyData(L.LightningDataModule):
             "base_rotor": self.manifest["base_rotor"],
             "features": feature_names(self.space),
             "log_features": feature_logs(self.space),
-            "n_modes": self.n_modes,
+            "branches": branch_names(self.n_per_whirl),
             "basis": self.manifest["basis"],
             "speeds_rpm": self.manifest["speeds_rpm"],
-            "output": "the n lowest |shaft-view frequencies| (Hz, both whirl directions), ascending",
+            "speed_spacing": self.manifest.get("speed_spacing", "grid"),
+            "output": "shaft-view Hz of the n lowest forward (F1..Fn) and backward (B1..Bn) modes, each ascending",
             "dataset_versions": self.manifest["versions"],
             "dataset_seed": self.manifest["seed"],
         }

@@ -1,96 +1,67 @@
-"""The network: an MLP from normalised design numbers to log-frequencies.
+"""Training the surrogate's network with Lightning (surrogate/network.py holds the network itself).
 
-Output parameterisation: the targets are log |f_k| of the n lowest modes, standardised per
-mode with training statistics.  Frequencies scale as powers of the design numbers
-(f ~ sqrt(k/m)), so their logarithms vary nearly linearly and on one scale for every mode, and
-a squared error in log f is a squared RELATIVE error, the metric that matters.  Sorting by
-|f| makes each target continuous across mode crossings (only its slope jumps there); a
-prediction is sorted again, so the n outputs are always ascending.
+The loss is FrequencyNetwork.loss: every ensemble member's sorted log |f| against the targets'
+(a squared relative error); the members see the same batches and differ by their initialisation.  After
+the fit, train.py calibrates the band on the validation geometries (FrequencyNetwork.calibrate).
 """
 
 from __future__ import annotations
 
 import lightning as L
 import torch
-from torch import nn
+
+from .network import FrequencyNetwork
+
+
+class EpochLines(L.Callback):
+    """Progress in a log file (where a redrawn bar is one unreadable line): a plain line at most
+    every 30 s with epochs done, the rate and the time left (torchrotor.progress.Progress)."""
+
+    def on_train_start(self, trainer, pl_module) -> None:
+        from torchrotor.progress import Progress
+
+        self.bar = Progress(trainer.max_epochs or 0, "train", "epoch", initial=trainer.current_epoch)
+
+    def on_train_epoch_end(self, trainer, pl_module) -> None:
+        self.bar.update(1)
 
 
 class FrequencySurrogate(L.LightningModule):
-    # buffers (register_buffer in __init__): normalisation statistics and which inputs are logged
-    log_mask: torch.Tensor
-    x_mean: torch.Tensor
-    x_std: torch.Tensor
-    y_mean: torch.Tensor
-    y_std: torch.Tensor
-
     def __init__(
         self,
         n_inputs: int = 10,
-        n_modes: int = 10,
-        hidden: int = 256,
-        layers: int = 4,
+        n_outputs: int = 10,
+        hidden: int = 128,
+        layers: int = 3,
+        members: int = 4,
         lr: float = 3e-3,
         weight_decay: float = 1e-6,
         log_features: list[bool] | None = None,
     ):
         super().__init__()
         self.save_hyperparameters()
-        dims = [n_inputs] + [hidden] * layers
-        blocks = []
-        for a, b in zip(dims[:-1], dims[1:]):
-            blocks += [nn.Linear(a, b), nn.SiLU()]
-        # float32 network (2x faster on a CPU, ample for a 1e-4 relative fit); float64 around it
-        self.net = nn.Sequential(*blocks, nn.Linear(dims[-1], n_modes)).to(torch.float32)
-        self.register_buffer("log_mask", torch.tensor(log_features or [False] * n_inputs))
-        self.register_buffer("x_mean", torch.zeros(n_inputs, dtype=torch.float64))
-        self.register_buffer("x_std", torch.ones(n_inputs, dtype=torch.float64))
-        self.register_buffer("y_mean", torch.zeros(n_modes, dtype=torch.float64))
-        self.register_buffer("y_std", torch.ones(n_modes, dtype=torch.float64))
+        self.network = FrequencyNetwork(n_inputs, n_outputs, hidden, layers, members, log_features)
         self.meta: dict = {}
-
-    # -- normalisation from the training statistics ----------------------------------------
-    def _features(self, x: torch.Tensor) -> torch.Tensor:
-        return torch.where(self.log_mask, torch.log(x.clamp_min(1e-300)), x)
-
-    def fit_normalisation(self, X: torch.Tensor, Y: torch.Tensor) -> None:
-        f = self._features(X)
-        self.x_mean.copy_(f.mean(0))
-        self.x_std.copy_(f.std(0).clamp_min(1e-12))
-        ly = torch.log(Y)
-        self.y_mean.copy_(ly.mean(0))
-        self.y_std.copy_(ly.std(0).clamp_min(1e-12))
 
     def setup(self, stage: str) -> None:
         dm = getattr(self.trainer, "datamodule", None) if self._trainer is not None else None
         if stage == "fit" and dm is not None:
             X, Y, _ = dm.parts["train"]
-            self.fit_normalisation(X, Y)
+            self.network.fit_normalisation(X, Y)
             self.meta = dm.meta
 
-    # -- forward ----------------------------------------------------------------------------
-    def normalised(self, x: torch.Tensor) -> torch.Tensor:
-        """Standardised log-frequencies (the training target)."""
-        z = ((self._features(x) - self.x_mean) / self.x_std).to(torch.float32)
-        return self.net(z).to(torch.float64)
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        """Frequencies (Hz), ascending, for raw features x (..., n_inputs)."""
-        f = torch.exp(self.normalised(x) * self.y_std + self.y_mean)
-        return torch.sort(f, dim=-1).values
-
-    def _target(self, y: torch.Tensor) -> torch.Tensor:
-        return (torch.log(y) - self.y_mean) / self.y_std
+    def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.network(x)
 
     def _step(self, batch, name: str):
         x, y = batch
-        loss = nn.functional.mse_loss(self.normalised(x), self._target(y))
+        loss = self.network.loss(x, y)
         self.log(f"{name}_loss", loss, prog_bar=name != "train", on_epoch=True, on_step=False, batch_size=len(x))
         if name != "train":
-            f = self(x)
-            rel = (f - y).abs() / y
+            mean, _ = self.network.log_frequencies(x)
+            rel = (torch.exp(mean) - y.abs()).abs() / y.abs()
             self.log(f"{name}_rel_median", rel.median(), on_epoch=True, batch_size=len(x))
             self.log(f"{name}_rel_max", rel.max(), on_epoch=True, reduce_fx="max", batch_size=len(x))
-            self.log(f"{name}_mae_hz", (f - y).abs().mean(), on_epoch=True, batch_size=len(x))
         return loss
 
     def training_step(self, batch, batch_idx):
@@ -112,7 +83,6 @@ class FrequencySurrogate(L.LightningModule):
     def on_save_checkpoint(self, checkpoint: dict) -> None:
         import lightning as _lightning
         import numpy
-        import torch as _torch
 
         import torchrotor
 
@@ -120,7 +90,7 @@ class FrequencySurrogate(L.LightningModule):
             **self.meta,
             "versions": {
                 "torchrotor": torchrotor.__version__,
-                "torch": _torch.__version__,
+                "torch": torch.__version__,
                 "lightning": _lightning.__version__,
                 "numpy": numpy.__version__,
             },

@@ -306,6 +306,26 @@ def test_lockstep_crossing_refinement_finds_brents_roots(damped_cross_coupled):
     assert np.abs(residual).max() < 1e-9
 
 
+def test_when_no_crossing_converges_in_lockstep_each_falls_back_to_brent(monkeypatch):
+    """When every crossing fails the lockstep iteration at once (seen on a tuner's design),
+    scipy's array newton raises instead of flagging them; each crossing then takes the bracketed
+    safeguard and lands on Brent's root."""
+    from torchrotor.results import crossings
+
+    sweep = campbell(Rotor.from_toml(PAPER_ROTOR), np.linspace(0, 3000, 16))
+    g = np.abs(sweep.shaft_view_hz) - sweep.spin_hz[:, None]
+    brackets = [(int(k), int(s), 1.0) for s, k in zip(*np.nonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0))]
+
+    def newton_that_fails_for_all(func, x0, **options):  # scipy's behaviour then
+        raise RuntimeError("all failed to converge after 12 iterations")
+
+    monkeypatch.setattr(crossings, "newton", newton_that_fails_for_all)
+    roots = np.array(crossings.refine_crossings(sweep, brackets))
+    ks, ss, orders = (np.array(v) for v in zip(*brackets))
+    branch = crossings._Branch(sweep, ks, ss, orders)
+    np.testing.assert_allclose(roots, [branch.bracketed(i) for i in range(len(brackets))], rtol=1e-10)
+
+
 def test_a_sweeps_chunking_changes_no_answer():
     """Issue 17: the default chunk (all 31 speeds in one eig call) gives what chunks of 8 did:
     the same branches, damping and mode types (1e-10), and the same critical speeds, on a damped

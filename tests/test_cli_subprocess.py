@@ -129,6 +129,36 @@ def _cases(tmp: Path) -> dict[str, dict]:
         "modes warns on GPa": ok("modes", bad["gpa"], "--rpm", "0", "-n", "2"),
         "modes --cutoff-hz full": ok("modes", r, "--modes", "3", "--cutoff-hz", "full", "--json"),
         "tables on another rotor --json": ok("tables", bad["other"], "--no-progress", "--json"),
+        # the shipped surrogate (issue 15)
+        "whatif --json": ok(
+            "whatif",
+            "--set",
+            "disk_thickness=0.22",
+            "--set",
+            "bearing_k=2.4e9",
+            "--rpm",
+            "0:3600:13",
+            "--plot",
+            str(tmp / "whatif.png"),
+            "--json",
+        ),
+        "whatif table": ok("whatif", "--set", "bearing_c=4e5", "--rpm", "0,1500,3000"),
+        "whatif --outside": ok("whatif", "--set", "disk_thickness=0.3", "--outside", "--rpm", "0", "--json"),
+        "whatif --verify": ok("whatif", "--rpm", "100,2900", "--verify", "1e-9", "--json"),
+        "whatif bad flag": fail("--set 'disk_thickness': expected NAME=VALUE", "whatif", "--set", "disk_thickness"),
+        "whatif unknown number": fail(
+            "--set disk_thicknes: not a design number of this surrogate; known: rim_radius_outer",
+            "whatif",
+            "--set",
+            "disk_thicknes=0.2",
+        ),
+        "whatif outside the domain": fail(
+            "disk_thickness = 0.3 is outside the training range [0.16, 0.24]; --outside answers anyway",
+            "whatif",
+            "--set",
+            "disk_thickness=0.3",
+        ),
+        "whatif bad file": fail("not a torchrotor surrogate file", "whatif", "--model", bad["rotor"]),
         # progress goes to stderr as plain lines when it is not a terminal (a log file, this pipe)
         "campbell progress in a log": ok("campbell", r, "--rpm", "0:1000:3", "--json"),
         "converge progress in a log": ok("converge", r, "--bending", "10", "--shear", "4", "--disk", "1", "-n", "3"),
@@ -353,6 +383,22 @@ def test_generate_writes_the_dataset(results, work):
     assert (data["samples"], data["shards"], data["rows"], data["failed_rows"]) == (2, 2, 2 * speeds, 0)
     out = work / "dataset"
     assert sorted(p.name for p in out.iterdir()) == ["_manifest.json", "shard-0-00000.parquet", "shard-0-00001.parquet"]
+
+
+def test_whatif_answers_the_shipped_model_with_its_band(results, work):
+    data = strict_json(results["whatif --json"][1].stdout)
+    f = data["frequencies_hz"]
+    assert len(data["rpm"]) == 13 and len(f) == 13 and data["branches"][:2] == ["F1", "F2"]
+    assert all(v > 0 for v in f[0][:5]) and all(v < 0 for v in f[0][5:])
+    assert all(data["in_domain"]) and not any(data["verified"]) and data["design"]["disk_thickness"] == 0.22
+    assert all(0 < b < 0.05 for row in data["band_relative_95"] for b in row)
+    assert (work / "whatif.png").stat().st_size > 10_000
+    table = results["whatif table"][1].stdout
+    assert "bearing_c = 400000" in table and "F1" in table and "B5" in table
+    outside = strict_json(results["whatif --outside"][1].stdout)
+    assert outside["in_domain"] == [False]
+    verified = strict_json(results["whatif --verify"][1].stdout)
+    assert verified["verified"] == [True, True] and verified["band_relative_95"][0][0] == 0
 
 
 def test_dataset_info(results):

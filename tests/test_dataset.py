@@ -309,11 +309,12 @@ def test_shipped_rows_agree_with_a_refined_solve_to_1e_3():
     space = ds.DesignSpace.from_toml(ROOT / "data" / "design_spaces" / "turbine_generator.toml")
     values = space.sample(2)
     table = ds.shard_table(space, [0, 1], values).to_pandas()
-    rows = table[table["rpm"].isin([0.0, 3600.0])]
+    speeds = space.speed.shard_rpm(space.sampling.seed, 0)[[0, -1]]  # stratified: the shard's lowest and highest
+    rows = table[table["rpm"].isin(speeds)]
     counts = space.solved_rotor.basis.elements_per_span
     for g, point in enumerate(values):
         rotor = space.rotor_at(point).with_basis(elements_per_span=[2 * n for n in counts], disk=8)
-        fine = tr.solve(rotor, rpm=[0.0, 3600.0], cutoff_hz=None).lowest(20).shaft_view_hz[0].numpy()
+        fine = tr.solve(rotor, rpm=speeds, cutoff_hz=None).lowest(20).shaft_view_hz[0].numpy()
         mine = rows[rows["sample"] == g]
         got = mine[[f"f{k}_hz" for k in range(1, 21)]].to_numpy(float)
         rel = np.abs(got - fine) / np.abs(fine)
@@ -444,6 +445,40 @@ def test_cli_generate_and_info(space_file, reference, tmp_path, capsys):
     assert cli_main(["dataset", "info", str(tmp_path)]) == 2
 
 
+def test_two_local_worker_processes_write_the_same_dataset(space_file, reference, tmp_path):
+    ds.generate(space_file, N_SAMPLES, tmp_path, shard_size=SHARD_SIZE, progress=False, workers=2)
+    assert files(tmp_path) == files(reference)
+    with pytest.raises(ValueError, match="workers"):
+        ds.generate(space_file, N_SAMPLES, tmp_path / "w", workers=0)
+
+
+def test_stratified_speeds_put_one_speed_in_each_cell_afresh_per_shard():
+    grid = ds.SpeedGrid(0.0, 3600.0, 12, "stratified")
+    a, b = grid.shard_rpm(0, 0), grid.shard_rpm(0, 1)
+    cell = np.floor(a / 300.0)
+    assert cell.tolist() == list(range(12)) and np.floor(b / 300.0).tolist() == list(range(12))
+    assert not np.allclose(a, b) and np.array_equal(a, grid.shard_rpm(0, 0))  # fresh per shard, reproducible
+    assert not np.allclose(a, grid.shard_rpm(1, 0))  # and per seed
+    assert np.allclose(grid.rpm, 150.0 + 300.0 * np.arange(12))  # the manifest's speeds_rpm: the cells' centres
+    plain = ds.SpeedGrid(0.0, 3600.0, 13)
+    assert np.array_equal(plain.shard_rpm(0, 5), np.linspace(0, 3600, 13))
+    with pytest.raises(RotorValidationError, match="speed.spacing"):
+        ds.SpeedGrid.from_dict({"rpm_low": 0.0, "rpm_high": 1.0, "count": 2, "spacing": "random"})
+    with pytest.raises(RotorValidationError, match="speed.rpm_high"):
+        ds.SpeedGrid.from_dict({"rpm_low": 5.0, "rpm_high": 5.0, "count": 1, "spacing": "stratified"})
+
+
+def test_a_stratified_dataset_keeps_each_rows_speed(space_file, tmp_path):
+    text = space_file.read_text().replace("[speed]", '[speed]\nspacing = "stratified"')
+    out = tmp_path / "out"
+    ds.generate(write_space(tmp_path, text), 4, out, shard_size=2, progress=False)
+    table = pd.read_parquet(out)
+    manifest = json.loads((out / "_manifest.json").read_text())
+    assert manifest["speed_spacing"] == "stratified"
+    per_shard = [set(group) for _, group in table.groupby(table["sample"] // 2)["rpm"]]
+    assert len(per_shard) == 2 and per_shard[0] != per_shard[1]
+
+
 # --- Dask ----------------------------------------------------------------------------------------
 
 
@@ -491,9 +526,10 @@ def test_a_reduced_solve_row_does_not_depend_on_its_shard_mates(tmp_path):
 
 
 def test_progress_goes_to_a_log_file_as_plain_lines(space_file, tmp_path, capsys):
-    """stderr not a terminal (a log file, CI): no bar, a plain line with the count and the rate
-    (at most every 30 s, and at the end)."""
+    """stderr not a terminal (a log file, CI): no bar, a plain line per shard with the count, the
+    rate in samples and rows and the time left."""
     ds.generate(space_file, 2, tmp_path / "d", shard_size=1, progress=True)
     lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
-    assert lines and lines[-1].endswith("s left") and ": 2/2 samples, " in lines[-1], lines
+    assert len(lines) == 2 and lines[-1].endswith("s left") and ": 2/2 samples (6 rows), " in lines[-1], lines
+    assert " rows/s, " in lines[0] and ": 1/2 samples (3 rows), " in lines[0], lines
     assert not any("\r" in ln or "it/s" in ln for ln in lines)

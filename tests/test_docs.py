@@ -304,4 +304,4 @@ def test_the_surrogate_check_prints_percentages_as_the_docs_quote_them():
         "0.000010 %",
     ]
     table = (ROOT / "docs" / "surrogate.md").read_text(encoding="utf-8")
-    assert re.search(r"^\| 1 \| [\d.]+ % \| [\d.]+ % \| [\d.]+ % \|$", table, re.MULTILINE), "the per-mode table"
+    assert re.search(r"^\| F1 \| [\d.]+ % \| [\d.]+ % \| [\d.]+ % \|$", table, re.MULTILINE), "the per-branch table"

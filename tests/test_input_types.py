@@ -423,9 +423,8 @@ def test_design_space_still_refuses_bad_numbers(where, value, rule):
 def surrogate():
     """An untrained network (its answers are arbitrary but deterministic) with a design space whose
     range ends are not exact in float32 (1.395, 1.705), as the shipped one's."""
-    pytest.importorskip("lightning")
     from surrogate import Surrogate
-    from surrogate.model import FrequencySurrogate
+    from surrogate.network import FrequencyNetwork
 
     table = json.loads(json.dumps(SPACE))
     table["parameters"][0].update(low=1.395, high=1.705)
@@ -434,12 +433,13 @@ def surrogate():
         "design_space": {**table, "base": PAPER_ROTOR.as_posix()},
         "base_rotor": space.base.to_dict(),
         "features": ["rim_radius_inner", "bearing_k", "rpm"],
-        "n_modes": 4,
+        "branches": ["F1", "F2", "B1", "B2"],
     }
     with torch.random.fork_rng():  # its own weights, whatever ran before in this process
         torch.manual_seed(0)
-        model = FrequencySurrogate(3, 4, hidden=8, layers=1, log_features=[False, True, False])
-    return Surrogate(model, meta)
+        network = FrequencyNetwork(3, 4, hidden=8, layers=1, members=2, log_features=[False, True, False])
+    network.band_scale.fill_(2.0)
+    return Surrogate(network, meta)
 
 
 QUERY = {"rim_radius_inner": [1.395, 1.5, 1.705], "bearing_k": [1.0e9, 2.5e9, 4.0e9]}

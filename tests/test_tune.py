@@ -89,3 +89,68 @@ def test_cli_tune_writes_the_tuned_rotor_and_its_figure(tmp_path):
         timeout=300,
     )
     assert bad.returncode == 2 and "--vary" in bad.stderr and "Traceback" not in bad.stderr
+
+
+# --- the surrogate's first pass (issue 14, item 3: --surrogate) ---------------------------------
+
+
+def _space_design():
+    """The shipped surrogate and its base design (all four bearings at one k), with a band 3 %
+    around that design's lowest 1X critical speed."""
+    from surrogate import Surrogate
+
+    s = Surrogate.load()
+    rotor = s.space.rotor_at(np.array([s.defaults[q.name] for q in s.space.parameters]))
+    first = tr.campbell(rotor, np.linspace(0, 3600, 25)).critical_speeds((1.0,))[0].rpm
+    return s, rotor, (0.97 * first, 1.03 * first)
+
+
+def test_the_surrogate_first_pass_starts_the_exact_search_at_a_design_that_clears_the_band():
+    from surrogate.tune import first_pass
+
+    s, rotor, band = _space_design()
+    vary = {"bearings[*].k": (1.0e9, 5.0e9)}
+    fp = first_pass(s, rotor, vary, band, margin=0.05, candidates=512)
+    assert fp.feasible > 0 and fp.slack >= 0 and len(fp.values) == 4 and len(set(fp.values.values())) == 1
+    result = tune(rotor, vary, band, margin=0.05, initial=fp.values)
+    assert result.success, result.message  # verified by the exact solver's fresh sweep
+    assert all(m.margin_percent >= 5.0 - 1e-6 for m in result.margins_after)
+    # the exact search starts at the surrogate's (tied) design and ends at a smaller change: it
+    # moves the four bearings apart, which the surrogate's space cannot
+    change = lambda values: sum(((v - p) / p) ** 2 for v, p in zip(values, result.start_values))  # noqa: E731
+    assert change(result.values) <= change([fp.values[p] for p in result.paths]) + 1e-9
+
+
+def test_the_surrogate_first_pass_refuses_what_the_surrogate_cannot_answer():
+    from surrogate.tune import first_pass
+
+    s, rotor, band = _space_design()
+    with pytest.raises(ValueError, match=r"ties bearings\[2\]\.k to bearing_k"):
+        first_pass(s, rotor, {"bearings[2].k": (1e9, 5e9)}, band, margin=0.05)
+    with pytest.raises(ValueError, match=r"sections\[0\]\.outer_radius is not a design number"):
+        first_pass(s, rotor, {"sections[0].outer_radius": (0.3, 0.4)}, band, margin=0.05)
+    paper = tr.Rotor.from_toml(PAPER_ROTOR)  # bearings 2e9, 2e9, 3e9, 3e9: not one tied k
+    with pytest.raises(ValueError, match="differ: the surrogate ties them"):
+        first_pass(s, paper, {"bearings[*].k": (1e9, 5e9)}, band, margin=0.05)
+    other = rotor.with_values({"sections[0].outer_radius": 0.99 * rotor.get("sections[0].outer_radius")})
+    with pytest.raises(ValueError, match="not a design of the surrogate's space"):
+        first_pass(s, other, {"bearings[*].k": (1e9, 5e9)}, band, margin=0.05)
+    with pytest.raises(ValueError, match="miss the surrogate's range"):
+        first_pass(s, rotor, {"bearings[*].k": (6e9, 8e9)}, band, margin=0.05)
+    with pytest.raises(ValueError, match=r"initial\['bearings\[0\]\.c'\]: not one of the varied numbers"):
+        tune(rotor, {"bearings[*].k": (1e9, 5e9)}, band, margin=0.05, initial={"bearings[0].c": 1.0})
+
+
+def test_cli_tune_with_the_shipped_surrogate_reports_its_first_pass(tmp_path):
+    _, rotor, band = _space_design()
+    rotor.to_toml(tmp_path / "design.toml")
+    exe = Path(sys.executable).parent / "torchrotor"
+    argv = [exe, "tune", tmp_path / "design.toml", "--vary", "bearings[*].k=1e9:5e9", "--margin", "5%"]
+    argv += ["--operating", f"{band[0]:.1f}:{band[1]:.1f}", "--out", tmp_path / "tuned.toml", "--surrogate"]
+    shown = subprocess.run(argv, capture_output=True, text=True, timeout=300)
+    assert shown.returncode == 0, shown.stderr
+    assert "surrogate first pass:" in shown.stdout and "clears" in shown.stdout
+    report = json.loads(subprocess.run([*argv, "--json"], capture_output=True, text=True, timeout=300).stdout)
+    assert report["success"] and report["surrogate_first_pass"]["feasible"] > 0
+    refused = subprocess.run([*argv[:4], "bearings[2].k=1e9:5e9", *argv[5:]], capture_output=True, text=True)
+    assert refused.returncode == 2 and "ties bearings[2].k to bearing_k" in refused.stderr

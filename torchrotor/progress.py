@@ -24,12 +24,15 @@ class Progress:
         initial: int = 0,
         every_s: float = 30.0,
         file: TextIO | None = None,
+        per_unit: tuple[str, int] | None = None,
     ):
+        """per_unit=("row", 13): each unit holds 13 rows; the log lines count and rate them too."""
         self.file = sys.stderr if file is None else file
         self.desc, self.unit, self.total, self.done, self.every_s = desc, unit, int(total), int(initial), every_s
         self.first = self.done
         self.start = self.last = time.monotonic()
         self.bar = None
+        self.per_unit = per_unit
         self.log = enabled and not self.file.isatty()
         if enabled and not self.log:
             from tqdm import tqdm
@@ -48,8 +51,12 @@ class Progress:
         self.last = now
         rate = (self.done - self.first) / max(now - self.start, 1e-9)
         left = (self.total - self.done) / rate if rate > 0 else float("inf")
+        extra, extra_rate = "", ""
+        if self.per_unit is not None:
+            name, k = self.per_unit
+            extra, extra_rate = f" ({k * self.done} {name}s)", f" = {k * rate:.1f} {name}s/s"
         print(
-            f"{self.desc}: {self.done}/{self.total} {self.unit}s, {rate:.2f} {self.unit}s/s, "
+            f"{self.desc}: {self.done}/{self.total} {self.unit}s{extra}, {rate:.2f} {self.unit}s/s{extra_rate}, "
             f"{now - self.start:.0f} s so far, about {left:.0f} s left",
             file=self.file,
             flush=True,

@@ -15,6 +15,7 @@ def _generate(args) -> int:
         args.out,
         shard_size=args.shard_size,
         scheduler=args.scheduler,
+        workers=args.workers,
         progress=not args.no_progress,
         seed=args.seed,
     )
@@ -95,6 +96,12 @@ def register(subparsers) -> None:
     g.add_argument(
         "--scheduler",
         help="Dask distributed scheduler address, e.g. tcp://host:8786 (workers write to --out, so it must be shared)",
+    )
+    g.add_argument(
+        "--workers",
+        type=positive_int,
+        default=1,
+        help="local processes of one thread each, solving shards side by side (default 1; 2 on 2 cores is ~2x)",
     )
     g.add_argument("--seed", type=int, help="sampling seed (default: the file's [sampling] seed)")
     g.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -98,6 +98,14 @@ def register_tune(sub, rotor_command) -> None:
         "--out", default="tuned.toml", help="the tuned rotor file (default tuned.toml); its figure beside it"
     )
     p.add_argument("--format", choices=["png", "pdf", "svg"], default="png", help="figure format (default png)")
+    p.add_argument(
+        "--surrogate",
+        nargs="?",
+        const="shipped",
+        default=None,
+        metavar="FILE",
+        help="a fast first pass with a surrogate (default: the shipped one) to start the exact search near its answer",
+    )
 
 
 def run_tune(args) -> int:
@@ -105,7 +113,17 @@ def run_tune(args) -> int:
     out = Path(args.out)
     if out.suffix != ".toml" or not out.parent.exists():
         raise ValueError(f"--out {args.out!r}: must be a .toml file in an existing folder")
-    result = tune(rotor, dict(args.vary), args.operating, orders=args.orders, margin=args.margin)
+    initial, first = None, None
+    if args.surrogate is not None:
+        from surrogate import Surrogate
+        from surrogate.tune import first_pass
+
+        model = Surrogate.load(None if args.surrogate == "shipped" else args.surrogate)
+        first = first_pass(model, rotor, dict(args.vary), args.operating, args.orders, args.margin)
+        initial = first.values
+        if not args.json:
+            print(first.summary())
+    result = tune(rotor, dict(args.vary), args.operating, orders=args.orders, margin=args.margin, initial=initial)
     result.rotor.to_toml(out)
     figure = out.with_name(f"{out.stem}_campbell.{args.format}")
     result.plot(figure)
@@ -117,6 +135,9 @@ def run_tune(args) -> int:
                 "changes": result.changes(),
                 "rotor_file": str(out),
                 "figure": str(figure),
+                "surrogate_first_pass": None
+                if first is None
+                else {"start": first.values, "candidates": first.candidates, "feasible": first.feasible},
             }
         )
         return 0 if result.success else 1

@@ -50,7 +50,8 @@ def _head(space: DesignSpace, n_samples: int, shard_size: int) -> dict[str, Any]
         "shard_size": shard_size,
         "n_shards": math.ceil(n_samples / shard_size),
         "basis": asdict(space.solved_rotor.basis),
-        "speeds_rpm": space.speed.rpm.tolist(),
+        "speeds_rpm": space.speed.rpm.tolist(),  # stratified: the cells' centres; each row has its rpm
+        "speed_spacing": space.speed.spacing,
         "outputs": {"modes": out.modes, "cutoff_hz": space.cutoff_hz, "views": list(out.views)},
         "mode_types": {"values": list(MODE_TYPES), "rule": f"{RULE}; null without strain energy"},
         "columns": space.columns,

@@ -28,6 +28,7 @@ def generate(
     scheduler: Any = None,
     progress: bool = True,
     seed: int | None = None,
+    workers: int = 1,
 ) -> dict[str, Any]:
     """Sample `n_samples` geometries of `space`, solve each at every speed and write the dataset.
 
@@ -36,7 +37,9 @@ def generate(
     matching) are kept, so rerunning a killed run finishes it.  scheduler: a Dask distributed
     address ('tcp://host:8786') or Client to run the shards on (workers write the files, so
     out_dir must be reachable from them); None runs them in this process.  seed overrides the
-    file's [sampling] seed.
+    file's [sampling] seed.  workers > 1 (without a scheduler) solves that many shards at once in
+    local processes of one thread each: one batched eig gains nothing from a second thread, two
+    one-thread processes run about twice as fast (docs/performance.md).
     Returns the manifest.
     """
     if not isinstance(space, DesignSpace):
@@ -44,6 +47,7 @@ def generate(
     if seed is not None:
         space = space.with_seed(seed)
     n_samples, shard_size = integer(n_samples, "samples", 1), integer(shard_size, "shard_size", 1)
+    workers = integer(workers, "workers", 1)
     space.check()
     out = Path(out_dir).resolve()
     out.mkdir(parents=True, exist_ok=True)
@@ -61,7 +65,16 @@ def generate(
         for s in pending
     ]
     initial = n_samples - sum(s.stop - s.start for s in pending)
-    bar = Progress(n_samples, space.name or "generate", "sample", enabled=progress, initial=initial)
+    # in a log: a line per shard, with rows/s and the time left
+    bar = Progress(
+        n_samples,
+        space.name or "generate",
+        "sample",
+        enabled=progress,
+        initial=initial,
+        every_s=0.0,
+        per_unit=("row", space.speed.count),
+    )
 
     def finished(entry: dict) -> None:
         done[entry["index"]] = entry
@@ -69,9 +82,11 @@ def generate(
         bar.update(entry["samples"][1] - entry["samples"][0])
 
     with bar:
-        if scheduler is None:
+        if scheduler is None and workers == 1:
             for job in jobs:
                 finished(write_shard(job))
+        elif scheduler is None:
+            _run_in_processes(workers, jobs, finished)
         else:
             _run_on_dask(scheduler, jobs, finished)
     return _write_manifest(out, head, done, complete=True)
@@ -89,3 +104,24 @@ def _run_on_dask(scheduler: Any, jobs: list[dict], finished: Callable[[dict], No
         client.cancel(futures)
         if client is not scheduler:
             client.close()
+
+
+def _one_thread() -> None:
+    import torch
+
+    torch.set_num_threads(1)  # one thread per process: `workers` processes share the cores
+
+
+def _run_in_processes(workers: int, jobs: list[dict], finished: Callable[[dict], None]) -> None:
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    context = multiprocessing.get_context("spawn")  # no forked torch state
+    with ProcessPoolExecutor(workers, mp_context=context, initializer=_one_thread) as pool:
+        futures = [pool.submit(write_shard, job) for job in jobs]
+        try:
+            for future in as_completed(futures):
+                finished(future.result())
+        finally:
+            for future in futures:
+                future.cancel()

@@ -91,17 +91,27 @@ class Parameter:
         return np.clip(x, self.low, self.high)
 
 
+SPACINGS = ("grid", "stratified")
+
+
 @dataclass(frozen=True)
 class SpeedGrid:
-    """`count` evenly spaced spin speeds from rpm_low to rpm_high, both included."""
+    """The spin speeds of each shard's rows, from rpm_low to rpm_high.
+
+    spacing "grid": `count` evenly spaced speeds, both ends included, the same in every shard.
+    spacing "stratified": the range cut into `count` equal cells and one speed drawn uniformly in
+    each, afresh for every shard (seeded by the sampling seed and the shard's index), so the rows
+    cover the whole range and a surrogate learns between any two speeds, not at 13 of them.
+    """
 
     rpm_low: float
     rpm_high: float
     count: int
+    spacing: str = "grid"
 
     @classmethod
     def from_dict(cls, table: Any, where: str = "speed") -> SpeedGrid:
-        check_keys(table, where, ("rpm_low", "rpm_high", "count"), ("rpm_low", "rpm_high", "count"))
+        check_keys(table, where, ("rpm_low", "rpm_high", "count", "spacing"), ("rpm_low", "rpm_high", "count"))
         low, high = real_key(table, "rpm_low", where), real_key(table, "rpm_high", where)
         if low < 0:
             raise RotorValidationError(f"{where}.rpm_low", low, "must be >= 0")
@@ -110,11 +120,28 @@ class SpeedGrid:
         count = integer_key(table, "count", where, NO_VALUE, 1)
         if count == 1 and high != low:
             raise RotorValidationError(f"{where}.count", count, "one speed needs rpm_high = rpm_low")
-        return cls(low, high, count)
+        spacing = choice_key(table, "spacing", where, cls.spacing, SPACINGS)
+        if spacing == "stratified" and not high > low:
+            raise RotorValidationError(
+                f"{where}.rpm_high", high, f"stratified speeds need rpm_high > rpm_low ({low!r})"
+            )
+        return cls(low, high, count, spacing)
 
     @property
     def rpm(self) -> np.ndarray:
-        return np.linspace(self.rpm_low, self.rpm_high, self.count)
+        """The grid (spacing "grid"); for "stratified", the centres of the cells."""
+        if self.spacing == "grid":
+            return np.linspace(self.rpm_low, self.rpm_high, self.count)
+        width = (self.rpm_high - self.rpm_low) / self.count
+        return self.rpm_low + width * (np.arange(self.count) + 0.5)
+
+    def shard_rpm(self, seed: int, shard: int) -> np.ndarray:
+        """The speeds of shard number `shard`'s rows (ascending)."""
+        if self.spacing == "grid":
+            return self.rpm
+        width = (self.rpm_high - self.rpm_low) / self.count
+        unit = np.random.default_rng([seed, shard]).random(self.count)
+        return np.minimum(self.rpm_low + width * (np.arange(self.count) + unit), self.rpm_high)
 
 
 @dataclass(frozen=True)

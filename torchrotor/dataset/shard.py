@@ -33,11 +33,13 @@ def _mode_types(modes: Modes) -> torch.Tensor:
     return torch.where(energy[..., 0].isnan(), -1, mode_types(modes, energy).to(torch.int64))
 
 
-def _solve_geometries(space: DesignSpace, rotors: list[Rotor]) -> tuple[dict[str, np.ndarray], list[str | None]]:
+def _solve_geometries(
+    space: DesignSpace, rotors: list[Rotor], rpm: np.ndarray
+) -> tuple[dict[str, np.ndarray], list[str | None]]:
     """The output arrays (geometries, speeds, modes) by column pattern, and per geometry why its
     solve failed (None if it did not; solve reports a member that fails numerically this way)."""
     out = space.outputs
-    solved = solve(rotors, rpm=torch.as_tensor(space.speed.rpm), cutoff_hz=space.cutoff_hz)
+    solved = solve(rotors, rpm=torch.as_tensor(rpm), cutoff_hz=space.cutoff_hz)
     modes = solved.lowest(out.modes)
     result = {
         "f{k}_hz": modes.shaft_view_hz,
@@ -65,13 +67,14 @@ def _reason(err: BaseException) -> str:
     return f"{type(err).__name__}: {message}" if message else type(err).__name__
 
 
-def shard_table(space: DesignSpace, samples: Sequence[int], values: np.ndarray) -> pa.Table:
-    """The rows of the geometries `samples` (global indices) at `values` (geometries, parameters).
+def shard_table(space: DesignSpace, samples: Sequence[int], values: np.ndarray, shard: int = 0) -> pa.Table:
+    """The rows of the geometries `samples` (global indices) at `values` (geometries, parameters),
+    at the speeds of shard number `shard` (SpeedGrid.shard_rpm).
 
     A geometry whose rotor or solve fails gets its reason in `status` and null results.  When a
     batched solve fails, its geometries are solved one at a time to find the failing ones.
     """
-    rpm = space.speed.rpm
+    rpm = space.speed.shard_rpm(space.sampling.seed, shard)
     G, S, n = len(samples), len(rpm), space.outputs.modes
     status = np.full((G, S), "ok", dtype=object)
     results: dict[str, np.ndarray] = {}
@@ -83,7 +86,7 @@ def shard_table(space: DesignSpace, samples: Sequence[int], values: np.ndarray) 
             status[g] = f"invalid rotor: {err}"
 
     def store(members: list[int]) -> None:
-        part, reasons = _solve_geometries(space, [rotors[g] for g in members])
+        part, reasons = _solve_geometries(space, [rotors[g] for g in members], rpm)
         for key, value in part.items():
             results.setdefault(key, np.full((G, S, n)[: value.ndim], np.nan))[members] = value
         for g, reason in zip(members, reasons):
@@ -139,7 +142,7 @@ def write_shard(job: Mapping[str, Any]) -> dict[str, Any]:
     """
     space = DesignSpace.from_worker_dict(job)
     start, stop = job["samples"]
-    table = shard_table(space, range(start, stop), np.asarray(job["values"], dtype=np.float64))
+    table = shard_table(space, range(start, stop), np.asarray(job["values"], dtype=np.float64), job["index"])
     data = _parquet_bytes(table)
     _atomic_write(Path(job["out_dir"]) / job["file"], data)
     return _entry(job["index"], job["file"], start, stop, table, data)

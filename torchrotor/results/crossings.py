@@ -47,9 +47,12 @@ def refine_crossings(sweep: Campbell, brackets: list[tuple[int, int, float]]) ->
         warnings.simplefilter("ignore", RuntimeWarning)  # unconverged members are handled below
         # Newton's iteration with the interpolant's slope at its root (a chord method): each
         # step gains the digits the slope has, four to six, so two to three re-solves
-        root, converged, _ = newton(
-            branch, guess, fprime=lambda x: slope, tol=XTOL_RPM, rtol=RTOL, maxiter=12, full_output=True
-        )
+        try:
+            root, converged, _ = newton(
+                branch, guess, fprime=lambda x: slope, tol=XTOL_RPM, rtol=RTOL, maxiter=12, full_output=True
+            )
+        except RuntimeError:  # scipy flags some failing members, but raises when all of them fail
+            root, converged = guess, np.zeros(len(guess), dtype=bool)
     out = []
     for i in range(len(brackets)):
         if bool(converged[i]) and lo[i] <= root[i] <= hi[i]:

@@ -133,9 +133,12 @@ def tune(
     orders: Iterable[float] = (1.0,),
     margin: str | float = "API684",
     max_iterations: int = 30,
+    initial: Mapping[str, float] | None = None,
 ) -> TuneResult:
     """Tune `rotor` (module docstring): vary maps a path (a wildcard path: each entry) to its
-    (low, high) bounds; operating_rpm the band (low < high, rev/min)."""
+    (low, high) bounds; operating_rpm the band (low < high, rev/min).  initial: where the search
+    starts, by path (e.g. a surrogate's first pass, surrogate.tune.first_pass); the change is
+    still measured from the rotor's own values."""
     band = floats(operating_rpm, "operating_rpm")
     if len(band) != 2 or not 0 < band[0] < band[1]:
         raise ValueError(f"operating_rpm = {operating_rpm!r}: need 0 < LOW < HIGH (rpm)")
@@ -145,7 +148,12 @@ def tune(
     paths, bounds = _bounds(rotor, vary)
     p0 = np.array([float(rotor.get(p)) for p in paths])
     scale = np.where(p0 != 0, np.abs(p0), np.array([b - a for a, b in bounds]))
-    start = np.clip(p0, [a for a, _ in bounds], [b for _, b in bounds])
+    if initial is not None:
+        unknown = sorted(set(initial) - set(paths))
+        if unknown:
+            raise ValueError(f"initial[{unknown[0]!r}]: not one of the varied numbers ({', '.join(paths)})")
+    first = np.array([float((initial or {}).get(p, v)) for p, v in zip(paths, p0)])
+    start = np.clip(first, [a for a, _ in bounds], [b for _, b in bounds])
     sweep = np.linspace(0.0, TOP_FACTOR * hi, SWEEP_SPEEDS)
     cache: dict[tuple, tuple[float, np.ndarray]] = {}
 
