@@ -113,13 +113,14 @@ class Surrogate:
             raise ValueError("give the speed: rpm=... or design['rpm']")
         cols = [as_float64(values[n], device=self.device) for n in self.features[:-1]]
         r = as_float64(rpm, device=self.device)
-        shape = torch.broadcast_shapes(*(c.shape for c in cols))
+        # numpy's rule (torch.broadcast_shapes imports sympy on first use: 0.6 s of a whatif)
+        shape = torch.Size(np.broadcast_shapes(*(tuple(c.shape) for c in cols)))
         cols = [c.expand(shape) for c in cols]
         if r.dim() and shape:  # designs x speeds
             cols = [c[..., None].expand(*shape, r.shape[-1]) for c in cols]
             r = r.expand(*shape, r.shape[-1])
         else:
-            r = r.expand(torch.broadcast_shapes(shape, r.shape))
+            r = r.expand(np.broadcast_shapes(tuple(shape), tuple(r.shape)))
             cols = [c.expand(r.shape) for c in cols]
         return torch.stack([*cols, r], dim=-1)
 

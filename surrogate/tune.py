@@ -71,7 +71,11 @@ def _design_numbers(surrogate, rotor: tr.Rotor, vary: Mapping[str, tuple[float, 
         if len(current) != 1:
             raise ValueError(f"the rotor's {', '.join(g)} differ: the surrogate ties them ({q.name})")
         values.append(current.pop())
-    if space.rotor_at(np.array(values)).to_dict() != rotor.to_dict():
+
+    def numbers(r: tr.Rotor) -> dict:  # the rotor but its basis settings
+        return {k: v for k, v in r.to_dict().items() if k != "basis"}
+
+    if numbers(space.rotor_at(np.array(values))) != numbers(rotor):
         raise ValueError(
             f"the rotor is not a design of the surrogate's space ({space.name}):"
             " it differs in more than its design numbers"

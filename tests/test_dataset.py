@@ -297,6 +297,10 @@ def test_an_invalid_design_space_is_refused_before_any_work(tmp_path, case):
 def test_the_shipped_design_space_is_valid():
     space = ds.DesignSpace.from_toml(ROOT / "data" / "design_spaces" / "turbine_generator.toml")
     space.check()
+    point = space.sample(1)[0]
+    row, design = space.rotor_at(point), space.rotor_at(point, as_solved=False)
+    assert row.basis == space.solved_rotor.basis and design.basis == space.rotor.basis  # a row's mesh; the default's
+    assert {**row.to_dict(), "basis": None} == {**design.to_dict(), "basis": None}
     assert 8 <= len(space.parameters) <= 10 and space.speed.count == 13 and space.outputs.modes == 20
     assert space.rotor.basis == tr.Rotor.from_toml(PAPER_ROTOR).basis
 

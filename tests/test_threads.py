@@ -56,6 +56,25 @@ def test_the_reduced_solve_of_a_batch_works_after_the_user_sets_threads():
     """)
 
 
+def test_a_tune_works_after_the_user_sets_threads():
+    """The sensitivities' inverse-iteration step solved one batched LU of every (crossing, mode)
+    matrix: after torch.set_num_threads (a Lightning training in the same process does it) MKL
+    failed in ZLASWP and the process hung in this tune; each matrix is now solved alone."""
+    _run(
+        """
+        import numpy as np
+        n = torch.get_num_threads()
+        torch.set_num_threads(1)
+        torch.set_num_threads(n)
+        space = tr.DesignSpace.from_toml(str(PAPER_ROTOR.parent / "design_spaces" / "turbine_generator.toml"))
+        design = space.rotor_at([1.75, 1.55, 0.2, 0.38, 0.824, 2.613, 7.971, 2e9, 6.5e5], as_solved=False)
+        result = tr.tune(design, {"bearings[*].k": (1e9, 5e9)}, (806.0, 856.0), margin=0.05, max_iterations=3,
+                         initial={f"bearings[{i}].k": 4.6e9 for i in range(4)})
+        assert len(result.margins_after) > 0
+    """.replace("PAPER_ROTOR", f"__import__('pathlib').Path({str(PAPER_ROTOR)!r})")
+    )
+
+
 def test_eig_workers_leave_the_callers_thread_settings_alone(paper_rotor):
     before = torch.get_num_threads(), [i["num_threads"] for i in threadpoolctl.threadpool_info()]
     tr.solve([paper_rotor] * 2, rpm=[0.0, 3000.0])

@@ -100,7 +100,7 @@ def _space_design():
     from surrogate import Surrogate
 
     s = Surrogate.load()
-    rotor = s.space.rotor_at(np.array([s.defaults[q.name] for q in s.space.parameters]))
+    rotor = s.space.rotor_at(np.array([s.defaults[q.name] for q in s.space.parameters]), as_solved=False)
     first = tr.campbell(rotor, np.linspace(0, 3600, 25)).critical_speeds((1.0,))[0].rpm
     return s, rotor, (0.97 * first, 1.03 * first)
 

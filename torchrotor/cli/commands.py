@@ -10,7 +10,6 @@ from ..results.campbell import campbell
 from ..results.compare import compare_rigid_flexible
 from ..results.modes import DAMPING_ROUND_OFF
 from ..results.paper import convergence_study, convergence_tables, format_study, format_table, is_paper_rotor
-from ..results.plot import plot_mode_shapes
 from ..solve import solve
 from .common import load_rotor, output_folder, print_json, progress_wanted, speed_list
 
@@ -169,6 +168,8 @@ def run_shapes(args) -> int:
         )
         return 0
     path = out / f"shapes.{args.format}"
+    from ..results.plot import plot_mode_shapes  # matplotlib only when drawing
+
     plot_mode_shapes(models, n=args.n, path=path)
     if args.json:
         print_json({"file": str(path)}, indent=None)

@@ -1,6 +1,7 @@
 """`torchrotor whatif`: the shipped surrogate (or another) answers for one design over a speed
-range in about a second, with the 95 % band and the in-domain flag; --verify re-solves exactly
-where the band is wider than asked.  `register(subparsers)` adds it to the torchrotor parser."""
+range in a few seconds from a fresh process (most of it importing torch), with the 95 % band
+and the in-domain flag; --verify re-solves exactly where the band is wider than asked.
+`register(subparsers)` adds it to the torchrotor parser."""
 
 from __future__ import annotations
 

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.stats import qmc
 
 from ..results.mode_types import SHORT_LABELS
 from ..validation import (
@@ -197,6 +196,8 @@ class Sampling:
 
     def unit_points(self, n: int, d: int) -> np.ndarray:
         """n points of [0, 1)^d.  Sobol point i depends only on the seed and i (not on n)."""
+        from scipy.stats import qmc  # on first use: scipy.stats costs 0.4 s to import
+
         if self.method == "sobol":
             with warnings.catch_warnings():
                 warnings.filterwarnings("ignore", "The balance properties of Sobol' points", UserWarning)

@@ -207,9 +207,12 @@ class DesignSpace:
         unit = self.sampling.unit_points(n, len(self.parameters))
         return np.column_stack([p.values(unit[:, j]) for j, p in enumerate(self.parameters)])
 
-    def rotor_at(self, values: Sequence[float]) -> Rotor:
-        """The rotor at one point of the box (one value per parameter, in order)."""
-        return self._at(values, self.solved_rotor)
+    def rotor_at(self, values: Sequence[float], as_solved: bool = True) -> Rotor:
+        """The rotor at one point of the box (one value per parameter, in order): on the mesh
+        fixed for the whole box, as the dataset's rows are solved; as_solved=False keeps the base
+        rotor's own basis settings (the converged default chooses its mesh per rotor: a design to
+        work on rather than a row)."""
+        return self._at(values, self.solved_rotor if as_solved else self.rotor)
 
     def check(self) -> None:
         """Refuse, before any work, a space whose ranges allow rotors that are not valid.
