@@ -129,7 +129,7 @@ class Surrogate:
         round-off of their ends: a float32 1.705 is in [1.395, 1.705]; torchrotor.validation.snap)."""
         return ~snap_tensor(as_float64(x, device=self.device), self.low, self.high)[1].any(-1)
 
-    def _refuse_outside(self, x: torch.Tensor, ok: torch.Tensor) -> None:
+    def _refuse_outside(self, x: torch.Tensor) -> None:
         bad = ~((x >= self.low) & (x <= self.high))
         j = int(bad.reshape(-1, x.shape[-1]).any(0).nonzero()[0])
         v = x.reshape(-1, x.shape[-1])[bad.reshape(-1, x.shape[-1])[:, j], j][0].item()
@@ -162,7 +162,7 @@ class Surrogate:
         x, off = snap_tensor(x, self.low, self.high)
         ok = ~off.any(-1)
         if outside == "raise" and not bool(ok.all()):
-            self._refuse_outside(x, ok)
+            self._refuse_outside(x)
         magnitude, band = self.network(x)
         sign = torch.ones(len(self.branches), dtype=torch.float64, device=self.device)
         sign[self.n_per_whirl :] = -1.0

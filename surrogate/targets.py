@@ -64,13 +64,12 @@ def exact_branches(
     with Progress(len(values), "exact solves", "sample", enabled=progress) as bar:
         for i in range(0, len(values), chunk):
             rotors = [space.rotor_at(v) for v in values[i : i + chunk]]
-            speeds = [rpm] * len(rotors) if rpm.ndim == 1 else list(rpm[i : i + chunk])
             if rpm.ndim == 1:  # one batched solve
                 solved = [tr.solve(rotors, rpm=torch.as_tensor(rpm), cutoff_hz=space.cutoff_hz).lowest(M)]
             else:  # each geometry at its own speeds
                 solved = [
                     tr.solve(r, rpm=torch.as_tensor(s), cutoff_hz=space.cutoff_hz).lowest(M)
-                    for r, s in zip(rotors, speeds)
+                    for r, s in zip(rotors, rpm[i : i + chunk])
                 ]
             f = np.concatenate([m.shaft_view_hz.cpu().numpy() for m in solved])
             w = np.concatenate([m.whirl.cpu().numpy() for m in solved])

@@ -47,13 +47,14 @@ def _design_numbers(surrogate, rotor: tr.Rotor, vary: Mapping[str, tuple[float, 
     space = surrogate.space
     groups = [expand_paths(space.rotor, list(q.paths)) for q in space.parameters]
     varied: dict[int, tuple[float, float]] = {}
+    every = set(expand_paths(rotor, list(vary)))
     for path, (low, high) in vary.items():
         for p in expand_paths(rotor, [path]):
             owner = [j for j, g in enumerate(groups) if p in g]
             if not owner:
                 raise ValueError(f"--vary {path}: {p} is not a design number of the surrogate's space")
             j = owner[0]
-            if not set(groups[j]) <= set(expand_paths(rotor, list(vary))):
+            if not set(groups[j]) <= every:
                 raise ValueError(
                     f"--vary {path}: the surrogate ties {p} to {space.parameters[j].name}"
                     f" ({', '.join(groups[j])}); vary all of them together, or tune without the surrogate"

@@ -33,7 +33,7 @@ import torch
 from ..assembly import MATRIX_FIELDS, assemble
 from ..batch import RotorBatch
 from ..model import Rotor
-from ..solve import one_thread, solve
+from ..solve import solve, solve_each
 from ..validation import RotorValidationError
 from .modes import TWO_PI, Modes
 
@@ -156,21 +156,9 @@ def _inverse_iteration(sysm, lam: torch.Tensor, om: torch.Tensor, z: torch.Tenso
         T = M * L  # T = K + lambda (C + lambda M), in place: one (c, k, N, N) tensor
         T.add_(C[:, None]).mul_(L).add_(K[:, None])
         rhs = 2 * lam[sl, None, :] * (M @ z[sl]) + C @ z[sl]  # (2 lambda M + C) z: (c, N, k)
-        w = _solve_each(T, rhs.transpose(-1, -2)).transpose(-1, -2)  # (c, N, k)
+        w = solve_each(T, rhs.transpose(-1, -2)).transpose(-1, -2)  # (c, N, k)
         out[sl] = w / torch.linalg.vector_norm(w, dim=-2, keepdim=True)
     return out
-
-
-def _solve_each(A: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    """x with A[i] x[i] = b[i] over the leading dimensions, one matrix at a time on one thread:
-    a batched LU can hang once torch.set_num_threads was called in the process (solve/threads.py,
-    pytorch/pytorch#141358; seen after a Lightning training in the same process)."""
-    flat_A, flat_b = A.reshape(-1, *A.shape[-2:]), b.reshape(-1, b.shape[-1])
-    out = torch.empty_like(flat_b)
-    with one_thread():
-        for i in range(len(flat_A)):
-            out[i] = torch.linalg.solve(flat_A[i], flat_b[i])
-    return out.reshape(b.shape)
 
 
 def sensitivities(rotor: Rotor, paths: Sequence[str], rpm, n: int = 10, **solve_options) -> Sensitivities:

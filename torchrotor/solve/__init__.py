@@ -9,7 +9,7 @@ from .reduction import ModalReduction, undamped_frequencies_hz
 from .screen import MAX_SPIN_STRAIN, check_spin_strain
 from .solver import solve
 from .state_space import RPM, StateSpace, speeds_rad_s
-from .threads import eig, one_thread
+from .threads import eig, one_thread, solve_each
 
 __all__ = [
     "MAX_SPIN_STRAIN",
@@ -20,6 +20,7 @@ __all__ = [
     "eig",
     "one_thread",
     "solve",
+    "solve_each",
     "speeds_rad_s",
     "undamped_frequencies_hz",
 ]

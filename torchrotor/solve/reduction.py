@@ -20,7 +20,7 @@ from ..basis.refine import ceiling_from_frequencies
 from ..results.modes import sort_order
 from .screen import _screen, _solve_members
 from .state_space import StateSpace
-from .threads import one_thread
+from .threads import one_thread, solve_each
 
 
 class ModalReduction:
@@ -216,8 +216,8 @@ class _SPDSolver:
         if b is not None:
             return torch.linalg.solve(self.A[b], X) if b in self._bad else torch.cholesky_solve(X, self.L[b])
         out = torch.cholesky_solve(X, self.L)
-        for i in self._bad:
-            out[i] = torch.linalg.solve(self.A[i], X[i])  # one matrix: no batched LU
+        if self._bad:
+            out[self._bad] = solve_each(self.A[self._bad], X[self._bad])  # no batched LU
         return out
 
 

@@ -69,3 +69,17 @@ def eig(A: torch.Tensor, workers: int | None = None, vectors: bool = True):
         parts = list(_POOL.map(call, flat.tensor_split(workers)))
     lam = torch.cat([p[0] for p in parts]).reshape(A.shape[:-1])
     return lam, torch.cat([p[1] for p in parts]).reshape(A.shape) if vectors else None
+
+
+def solve_each(A: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """x with A[i] x[i] = b[i] over the leading dimensions (A (..., n, n), b (..., n) or
+    (..., n, k)), one matrix at a time on one thread: a batched LU (torch.linalg.solve on a batch)
+    can hang on the CPU once torch.set_num_threads was called in the process (pytorch/pytorch#141358;
+    a Lightning training in the process does it)."""
+    flat_A = A.reshape(-1, *A.shape[-2:])
+    flat_b = b.reshape(len(flat_A), *b.shape[A.dim() - 2 :])
+    out = torch.empty_like(flat_b)
+    with one_thread():
+        for i in range(len(flat_A)):
+            out[i] = torch.linalg.solve(flat_A[i], flat_b[i])
+    return out.reshape(b.shape)
