@@ -111,6 +111,31 @@ def _cases(tmp: Path) -> dict[str, dict]:
         "shapes --json": ok("shapes", r, "-n", "3", "--out", str(tmp / "shapes"), "--json"),
         "converge --json": ok("converge", r, "--bending", "10,12", "--shear", "4", "--disk", "1", "-n", "5", "--json"),
         "compare --json": ok("compare", r, "-n", "5", "--json"),
+        "response --json": ok(
+            "response",
+            r,
+            "--unbalance",
+            "disk=1,me=0.01",
+            "--unbalance",
+            "x=15,me=0.02,phase=90",
+            "--rpm",
+            "800:1200:41",
+            "--stations",
+            "4.399,12.151",
+            "--operating",
+            "2850:3150",
+            "--out",
+            str(tmp / "response"),
+            "--json",
+        ),
+        "ucs --json": ok("ucs", r, "--stiffness", "1e8:1e11:7", "-n", "3", "--out", str(tmp / "ucs"), "--json"),
+        "response unbalance off the shaft": fail(
+            "unbalance position = 30.0 m: off the shaft", "response", r, "--unbalance", "x=30,me=0.01"
+        ),
+        "response bad --unbalance": fail("--unbalance 'disc=1,me=0.01'", "response", r, "--unbalance", "disc=1,me=0.01"),
+        "response without --unbalance": fail("--unbalance", "response", r),
+        "ucs bad --stiffness": fail("--stiffness '1e9:1e8:5'", "ucs", r, "--stiffness", "1e9:1e8:5"),
+        "ucs bad --bearings": fail("bearings = [7]: this rotor has bearings 0..3", "ucs", r, "--bearings", "7"),
         "generate --json": ok(
             "generate",
             str(SPACE),
@@ -404,3 +429,31 @@ def test_whatif_answers_the_shipped_model_with_its_band(results, work):
 def test_dataset_info(results):
     report = strict_json(results["dataset info --json"][1].stdout)
     assert report["complete"] and report["samples"] == 2 and report["corrupt_shards"] == []
+
+
+def test_response_and_ucs_json_agree_with_the_python_api(results, work):
+    import numpy as np
+
+    import torchrotor as tr
+
+    _, proc = results["response --json"]
+    out = strict_json(proc.stdout)
+    rotor = tr.Rotor.from_toml(ROTOR)
+    unb = [tr.Unbalance(0.01, disk=1), tr.Unbalance(0.02, 90.0, position=15.0)]
+    resp = tr.unbalance_response(rotor, unb, np.linspace(800, 1200, 41), [4.399, 12.151])
+    peaks = resp.peaks()
+    assert [p["station"] for p in out["peaks"]] == [p.station for p in peaks], _report("response", proc)
+    for row, pk in zip(out["peaks"], peaks):
+        assert abs(row["rpm"] - pk.rpm) < 1e-6 * pk.rpm and row["ok"] is True  # far below 2850 rpm
+    assert len(out["response"]) == 41 * 2 and {Path(f).name for f in out["files"]} == {
+        "response.csv",
+        "peaks.csv",
+        "bode.png",
+        "polar.png",
+    }
+    _, proc = results["ucs --json"]
+    out = strict_json(proc.stdout)
+    ucs = tr.critical_speed_map(rotor, np.logspace(8, 11, 7), 3)
+    got = np.array([[row[f"mode_{m}_rpm"] for m in (1, 2, 3)] for row in out["map"]])
+    np.testing.assert_allclose(got, ucs.critical_rpm, rtol=1e-9)
+    assert len(out["at_bearing_stiffness"]) == 6  # 2e9 and 3e9 N/m, three modes each

@@ -20,8 +20,10 @@ from .results.compare import compare_rigid_flexible
 from .results.critical_sensitivities import CriticalSpeedSensitivity, critical_speed_sensitivities
 from .results.mode_types import MODE_TYPES, mode_types
 from .results.modes import Modes
+from .results.response import Unbalance, UnbalanceResponse, unbalance_response
 from .results.sensitivities import Sensitivities, sensitivities
 from .results.tune import TuneResult, tune
+from .results.ucs import CriticalSpeedMap, critical_speed_map
 from .solve import solve
 from .validation import RotorValidationError
 
@@ -47,6 +49,7 @@ __all__ = [
     "Basis",
     "Bearing",
     "Campbell",
+    "CriticalSpeedMap",
     "CriticalSpeedSensitivity",
     "DesignSpace",
     "Disk",
@@ -59,9 +62,12 @@ __all__ = [
     "Sensitivities",
     "SystemMatrices",
     "TuneResult",
+    "Unbalance",
+    "UnbalanceResponse",
     "assemble",
     "campbell",
     "compare_rigid_flexible",
+    "critical_speed_map",
     "critical_speed_sensitivities",
     "dataset_info",
     "generate",
@@ -70,4 +76,5 @@ __all__ = [
     "sensitivities",
     "solve",
     "tune",
+    "unbalance_response",
 ]

@@ -11,7 +11,7 @@ import warnings
 
 from .. import __version__
 from ..validation import RotorValidationError
-from . import commands, dataset_commands, sensitivity_commands, whatif_command
+from . import commands, dataset_commands, response_commands, sensitivity_commands, whatif_command
 from .common import ArgumentParser, cutoff, int_list, orders, positive, positive_int, speed, speed_list, speed_range
 
 
@@ -153,6 +153,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     sensitivity_commands.register(sub, _rotor_command)
     sensitivity_commands.register_tune(sub, _rotor_command)
+    response_commands.register(sub, _rotor_command)
     dataset_commands.register(sub)
     whatif_command.register(sub)
     return p

@@ -6,6 +6,20 @@ from __future__ import annotations
 import csv
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Generic, Protocol, TypeVar
+
+
+class Resonance(Protocol):
+    """What a separation margin needs of a resonance: its speed and its amplification factor
+    (a CriticalSpeed from the eigen-solution, or a ResponsePeak from the unbalance response)."""
+
+    rpm: float
+
+    @property
+    def amplification_factor(self) -> float: ...
+
+
+R = TypeVar("R", bound=Resonance)
 
 
 @dataclass
@@ -27,10 +41,10 @@ class CriticalSpeed:
 
 
 @dataclass
-class Margin:
+class Margin(Generic[R]):
     """API 684 separation margin of one critical speed from an operating range."""
 
-    critical: CriticalSpeed
+    critical: R
     margin_percent: float  # distance to the operating range, % of the nearer limit (0 inside)
     required_percent: float  # API 684 separation margin for this AF (0 if AF < 2.5)
     inside_range: bool
@@ -43,7 +57,7 @@ class Margin:
         )
 
 
-def api684_margin(critical: CriticalSpeed, lo: float, hi: float) -> Margin:
+def api684_margin(critical: R, lo: float, hi: float) -> Margin[R]:
     """The separation margin of `critical` from the operating range [lo, hi] rpm, and API 684's
     requirement: below the range (N_min - N_c)/N_min, above it (N_c - N_max)/N_max (%); required
     for AF >= 2.5: 17 (1 - 1/(AF - 1.5)) % below, 10 + 17 (1 - 1/(AF - 1.5)) % above."""

@@ -1,0 +1,263 @@
+"""Unbalance response: the steady synchronous deflection of the shaft under rotating unbalances.
+
+An unbalance m e (kg m) at x_u, at angle phi on the shaft, spins with it: in the inertial frame
+it is the force m e Omega^2 e^{j (Omega t + phi)} on U = V + j W.  In the rotating frame of
+eq. (17) that force is the constant m e Omega^2 e^{j phi}, so the steady response is STATIC
+there (docs/response.md):
+
+    (K0 + Omega K1 + Omega^2 K2) Z = Omega^2 sum_u m_u e_u e^{j phi_u} Phi(x_u),
+
+Phi = [Phi1 Phi2] at x_u (the shaft's total deflection, as the bearings' virtual work).  The
+shaft at a station x then whirls on a forward circle, U(x, t) = (Phi(x)^T Z) e^{j Omega t}:
+amplitude |Phi^T Z| (0-peak, m) and phase arg(Phi^T Z) from the unbalance's reference mark.
+This holds for isotropic supports (the complex form of eq. 17).  The full assembled system is
+solved (no modal truncation): one complex solve per speed, with the speed-independent
+matrices built once per geometry.  Peaks, half-power amplification factors and API 684
+separation margins are in results/response_peaks.py.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from ..assembly import SystemMatrices, assemble
+from ..batch import RotorBatch
+from ..model import Rotor
+from ..solve.state_space import speeds_rad_s
+from ..solve.threads import solve_each
+from ..validation import as_float64_numpy, floats, integer, real, speeds_per_member
+
+#: speeds solved at once: K(Omega) for all of them is (B, chunk, N, N) complex
+CHUNK = 64
+
+
+@dataclass(frozen=True)
+class Unbalance:
+    """A rotating unbalance m e (kg m) at angle `phase_deg` from the shaft's reference mark, on
+    the shaft at `position` (m from its left end) or at disk `disk` (0-based: its mid-plane)."""
+
+    magnitude: float  #: m e, kg m, > 0
+    phase_deg: float = 0.0  #: angle of the heavy spot from the reference mark, degrees
+    position: float | None = None  #: m along the shaft; or give `disk`
+    disk: int | None = None  #: 0-based disk index; or give `position`
+
+    def __post_init__(self) -> None:
+        me = real(self.magnitude, "unbalance magnitude")
+        if not (math.isfinite(me) and me > 0):
+            raise ValueError(f"unbalance magnitude = {self.magnitude!r}: must be a finite m e > 0, kg m")
+        if not math.isfinite(real(self.phase_deg, "unbalance phase_deg")):
+            raise ValueError(f"unbalance phase_deg = {self.phase_deg!r}: must be finite, degrees")
+        if (self.position is None) == (self.disk is None):
+            raise ValueError(f"unbalance position = {self.position!r}, disk = {self.disk!r}: give exactly one of them")
+        if self.disk is not None:
+            integer(self.disk, "unbalance disk", minimum=0)
+        else:
+            real(self.position, "unbalance position")
+
+    def x(self, rotor: Rotor) -> float:
+        """Its axial position on `rotor`, m; refused by name where it is off the shaft."""
+        if self.disk is not None:
+            if self.disk >= len(rotor.disks):
+                raise ValueError(f"unbalance disk = {self.disk}: this rotor has disks 0..{len(rotor.disks) - 1}")
+            return float(rotor.disks[self.disk].position)
+        x = float(self.position)  # type: ignore[arg-type]
+        if not 0.0 <= x <= rotor.length:
+            raise ValueError(f"unbalance position = {x!r} m: off the shaft, which spans [0, {rotor.length:g}] m")
+        return x
+
+
+def default_stations(rotor: Rotor) -> tuple[list[float], list[str]]:
+    """Where a response is reported unless asked: each disk's and each bearing's position."""
+    xs = [float(d.position) for d in rotor.disks] + [float(b.position) for b in rotor.bearings]
+    names = [f"disk {i}" for i in range(len(rotor.disks))] + [f"bearing {i}" for i in range(len(rotor.bearings))]
+    return xs, names
+
+
+@dataclass
+class UnbalanceResponse:
+    """Steady response of B rotors at S speeds and P stations: `response` (B, S, P) complex,
+    the phasor of the shaft's deflection (m) on its forward circular orbit."""
+
+    rpm: np.ndarray  #: (S,) rev/min
+    stations_m: np.ndarray  #: (P,) axial positions, m
+    station_names: list[str]
+    response: np.ndarray  #: (B, S, P) complex, m
+    unbalances: tuple[Unbalance, ...]
+    solver: ResponseSolver = field(repr=False)
+    _peaks: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def system(self) -> SystemMatrices:
+        return self.solver.system
+
+    @property
+    def amplitude_m(self) -> np.ndarray:
+        """(B, S, P) 0-peak amplitude of the orbit, m (its radius: a circle)."""
+        return np.abs(self.response)
+
+    @property
+    def phase_deg(self) -> np.ndarray:
+        """(B, S, P) angle of the deflection from the reference mark, degrees in (-180, 180]."""
+        return np.degrees(np.angle(self.response))
+
+    @property
+    def phase_lag_deg(self) -> np.ndarray:
+        """(B, S, P) the phase lag behind the unbalance's force, unwrapped along speed (0 at low speed,
+        through about 90 at an isolated critical, toward 180 above it): what a Bode plot shows."""
+        # angle of the force's phasor over the response's; 0 where there is no response (at rest:
+        # the static limit is in phase with the force)
+        q = np.where(self.response == 0, 1.0, self._force_phase() * np.conj(self.response))
+        return np.degrees(np.unwrap(np.angle(q), axis=1))
+
+    def _force_phase(self) -> complex:
+        f = sum(u.magnitude * np.exp(1j * math.radians(u.phase_deg)) for u in self.unbalances)
+        return complex(f) if abs(f) > 0 else 1.0 + 0j
+
+    def at(self, rpm, member: int = 0) -> np.ndarray:
+        """The response (S, P) complex of one member at other speeds rpm (S,) (a fresh solve)."""
+        return self.solver(as_float64_numpy(rpm).reshape(-1))[member]
+
+    def peaks(self, member: int = 0):
+        """Every resonance peak of each station's amplitude (results.response_peaks)."""
+        from .response_peaks import find_peaks
+
+        if member not in self._peaks:
+            self._peaks[member] = find_peaks(self, member)
+        return self._peaks[member]
+
+    def peak_table(self, operating: tuple[float, float] | None = None, member: int = 0) -> list[dict]:
+        """One dict per peak: station, x_m, rpm, amplitude_m, rpm_half_power, amplification_factor
+        and, with an operating range (min, max) rpm, its API 684 margin (margin_percent,
+        required_percent, inside_operating_range, ok)."""
+        from .response_peaks import peak_rows
+
+        return peak_rows(self.peaks(member), operating)
+
+    def rows(self, member: int = 0) -> list[dict]:
+        """One dict per (speed, station): rpm, station, x_m, amplitude_m, phase_deg, phase_lag_deg."""
+        amp, ph, lag = self.amplitude_m[member], self.phase_deg[member], self.phase_lag_deg[member]
+        return [
+            dict(
+                rpm=float(r),
+                station=name,
+                x_m=float(x),
+                amplitude_m=float(amp[s, p]),
+                phase_deg=float(ph[s, p]),
+                phase_lag_deg=float(lag[s, p]),
+            )
+            for s, r in enumerate(self.rpm)
+            for p, (x, name) in enumerate(zip(self.stations_m, self.station_names))
+        ]
+
+    def write_csv(self, path, member: int = 0) -> Path:
+        from .critical_speeds import write_csv
+
+        return write_csv(path, self.rows(member))
+
+    def plot_bode(self, path=None, member: int = 0, operating=None):
+        from .response_plot import plot_bode
+
+        return plot_bode(self, path, member, operating)
+
+    def plot_polar(self, path=None, member: int = 0):
+        from .response_plot import plot_polar
+
+        return plot_polar(self, path, member)
+
+
+def _station_shapes(system: SystemMatrices, x: torch.Tensor) -> torch.Tensor:
+    """Phi = [Phi1; Phi2] at x (B, P): (B, NS, P), the shaft's total deflection per coordinate."""
+    return torch.cat([system.basis.bending(x, 0), system.basis.shear(x, 0)], dim=1)
+
+
+class ResponseSolver:
+    """The response (B, S, P) of a system to unbalances at stations, for any speeds: the force
+    (per unit Omega^2) and the stations' shapes are built once, each call is one solve per speed."""
+
+    def __init__(self, system: SystemMatrices, unbalances: Sequence[Unbalance], stations_m):
+        self.system = system
+        batch, L = system.batch, system.layout
+        B, dev = len(batch), system.mass.device
+        xu = torch.tensor([[u.x(r) for u in unbalances] for r in batch.rotors], dtype=torch.float64, device=dev)
+        me = torch.tensor(
+            [u.magnitude * np.exp(1j * math.radians(u.phase_deg)) for u in unbalances],
+            dtype=torch.complex128,
+            device=dev,
+        )
+        self.force = torch.zeros(B, L.n, dtype=torch.complex128, device=dev)
+        self.force[:, : L.n_shaft] = _station_shapes(system, xu).to(torch.complex128) @ me
+        xs = torch.as_tensor(np.asarray(stations_m, dtype=np.float64), device=dev).expand(B, -1)
+        self.stations = _station_shapes(system, xs).to(torch.complex128)  # (B, NS, P)
+        self._memo: dict[tuple[int, float], np.ndarray] = {}
+
+    def __call__(self, rpm: np.ndarray) -> np.ndarray:
+        """(B, S, P) complex response at rpm (S,)."""
+        om = speeds_per_member(speeds_rad_s(rpm, None), len(self.system.batch), self.force.device)
+        ns = self.system.layout.n_shaft
+        out = []
+        for start in range(0, om.shape[1], CHUNK):
+            w = om[:, start : start + CHUNK]
+            _, _, K = self.system.at(w)  # (B, s, N, N) rotating-frame stiffness at each speed
+            rhs = (w.to(torch.complex128) ** 2)[..., None] * self.force[:, None, :]
+            Z = solve_each(K, rhs[..., None])[..., 0]  # (B, s, N)
+            out.append(torch.einsum("bip,bsi->bsp", self.stations, Z[..., :ns]))
+        return torch.cat(out, dim=1).cpu().numpy()
+
+    def one(self, rpm: float, member: int) -> np.ndarray:
+        """(P,) the response of one member at one speed, remembered (a peak's refinement asks for
+        the same speeds at every station: bounded Brent starts from the same points)."""
+        key = (member, float(rpm))
+        if key not in self._memo:
+            self._memo[key] = self(np.array([rpm]))[member, 0]
+        return self._memo[key]
+
+
+def unbalance_response(
+    rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices,
+    unbalances: Unbalance | Sequence[Unbalance],
+    rpm,
+    stations=None,
+    device="cpu",
+) -> UnbalanceResponse:
+    """The steady response to `unbalances` of one rotor, rotors of one layout, or a batch, at every
+    speed of rpm (S,) rev/min, at `stations` (axial positions, m; default: each disk and bearing).
+
+    Isotropic supports (the complex form of eq. 17).  Everything is checked before any work:
+    an unbalance off the shaft or at a disk the rotor lacks, a station off the shaft, speeds that
+    are negative, not finite or not increasing."""
+    if isinstance(rotors, SystemMatrices):
+        system = rotors
+    else:
+        batch = rotors if isinstance(rotors, RotorBatch) else RotorBatch.stack(rotors, device=device)
+        system = None
+    unb = (unbalances,) if isinstance(unbalances, Unbalance) else tuple(unbalances)
+    if not unb or not all(isinstance(u, Unbalance) for u in unb):
+        raise ValueError(f"unbalances = {unbalances!r}: give one or more torchrotor.Unbalance")
+    rotor0 = (system.batch if system is not None else batch).rotors
+    for each in rotor0:
+        for u in unb:
+            u.x(each)
+    r = as_float64_numpy(floats(rpm, "rpm")).reshape(-1)
+    if r.size == 0 or not np.isfinite(r).all() or (r < 0).any() or (np.diff(r) <= 0).any():
+        raise ValueError(f"rpm = {r.tolist()[:8]}: must be finite, >= 0 and increasing")
+    if stations is None:
+        xs, names = default_stations(rotor0[0])
+    else:
+        xs = floats(stations, "stations")
+        names = [f"x = {x:g} m" for x in xs]
+    if not xs:
+        raise ValueError("stations: this rotor has no disks or bearings; give the stations (m)")
+    for x in xs:
+        for each in rotor0:
+            if not 0.0 <= x <= each.length:
+                raise ValueError(f"station x = {x!r} m: off the shaft, which spans [0, {each.length:g}] m")
+    if system is None:
+        system = assemble(batch)
+    solver = ResponseSolver(system, unb, xs)
+    return UnbalanceResponse(r, np.asarray(xs, dtype=np.float64), names, solver(r), unb, solver)

@@ -1,0 +1,137 @@
+"""The undamped critical speed map: the critical speeds of the lowest modes against a swept bearing
+stiffness, as engineers read it (log-log, with the bearings' actual stiffness drawn on it).
+
+A forward synchronous critical speed is a speed Omega at which a mode whirls forward at Omega: in
+the rotating frame of eq. (17) it stands still, so the undamped rotating-frame stiffness is
+singular there (docs/response.md):
+
+    (K0 + Omega^2 K2) Z = 0   <=>   (-K2) Z = mu K0 Z,  Omega = 1 / sqrt(mu)  (mu > 0),
+
+a symmetric generalised eigenproblem per stiffness (K0 positive definite on supports with k > 0),
+solved exactly, with the gyroscopic and spin-stiffening terms of K2 and no speed grid; a mode
+with mu <= 0 (a disk-dominated tilt whose frequency rises faster than the spin) has no forward
+synchronous critical.  gyroscopic=False gives the classical planar map instead: the undamped
+natural frequencies at rest, K0 Z = w^2 M Z.  Every stiffness of the sweep is one member of
+one batch: one assembly, one batched eigh.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from ..assembly import assemble
+from ..batch import RotorBatch
+from ..model import Rotor
+from ..solve.threads import one_thread
+from ..validation import as_float64_numpy, floats, integer
+
+TWO_PI = 2 * math.pi
+
+
+@dataclass
+class CriticalSpeedMap:
+    """Critical speeds (K stiffnesses, n modes) in rpm of `rotor` with the bearings `swept` all at
+    each stiffness (N/m), undamped and without cross-coupling; NaN where a mode has none."""
+
+    rotor: Rotor
+    stiffness: np.ndarray  #: (K,) N/m
+    critical_rpm: np.ndarray  #: (K, n_modes) rev/min, ascending per stiffness
+    swept: tuple[int, ...]  #: the bearings set to each stiffness (0-based)
+    gyroscopic: bool
+    operating: tuple[float, float] | None = None
+
+    @property
+    def bearing_stiffness(self) -> dict[int, float]:
+        """Each swept bearing's own direct stiffness k, N/m (where the map is read)."""
+        return {i: float(self.rotor.bearings[i].k) for i in self.swept}
+
+    def at_stiffness(self, k: float) -> np.ndarray:
+        """(n_modes,) critical speeds at stiffness k (interpolated log-log on the sweep; NaN outside it)."""
+        lk, lr = np.log(self.stiffness), np.log(self.critical_rpm)
+        x = math.log(k) if k > 0 else -math.inf
+        if not lk[0] <= x <= lk[-1]:
+            return np.full(self.critical_rpm.shape[1], np.nan)
+        return np.exp([np.interp(x, lk, lr[:, m]) for m in range(lr.shape[1])])
+
+    def actual(self) -> list[tuple[float, float]]:
+        """(stiffness, rpm) where each swept bearing's own stiffness meets each mode's line."""
+        return [
+            (k, float(r)) for k in sorted(set(self.bearing_stiffness.values())) for r in self.at_stiffness(k) if r == r
+        ]
+
+    def rows(self) -> list[dict]:
+        """One dict per stiffness: stiffness_n_per_m and mode_1_rpm ... mode_n_rpm."""
+        return [
+            {"stiffness_n_per_m": float(k), **{f"mode_{m + 1}_rpm": float(r) for m, r in enumerate(row)}}
+            for k, row in zip(self.stiffness, self.critical_rpm)
+        ]
+
+    def write_csv(self, path):
+        from .critical_speeds import write_csv
+
+        return write_csv(path, self.rows())
+
+    def plot(self, path=None):
+        from .response_plot import plot_ucs
+
+        return plot_ucs(self, path)
+
+
+def _default_stiffness(rotor: Rotor, swept: Sequence[int]) -> np.ndarray:
+    ks = [rotor.bearings[i].k for i in swept if rotor.bearings[i].k > 0]
+    lo, hi = (min(ks) / 100, max(ks) * 100) if ks else (1e6, 1e11)
+    return np.logspace(math.log10(lo), math.log10(hi), 41)
+
+
+def critical_speed_map(
+    rotor: Rotor,
+    stiffness=None,
+    n_modes: int = 4,
+    bearings: Sequence[int] | None = None,
+    gyroscopic: bool = True,
+    operating: tuple[float, float] | None = None,
+    device="cpu",
+) -> CriticalSpeedMap:
+    """The undamped critical speed map of `rotor`: the `n_modes` lowest forward synchronous critical
+    speeds (gyroscopic=True) or natural frequencies at rest (False) with the `bearings` (default
+    all) set to each stiffness of `stiffness` (N/m, increasing, > 0; default 41 log-spaced values
+    from 1/100 to 100 x the bearings' own), every bearing undamped and without cross-coupling."""
+    if not isinstance(rotor, Rotor):
+        raise ValueError(f"rotor = {rotor!r}: give one torchrotor.Rotor")
+    n_modes = integer(n_modes, "n_modes", minimum=1)
+    nb = len(rotor.bearings)
+    swept = tuple(range(nb)) if bearings is None else tuple(integer(b, "bearings", minimum=0) for b in bearings)
+    if not swept or any(b >= nb for b in swept):
+        raise ValueError(f"bearings = {bearings!r}: this rotor has bearings 0..{nb - 1}")
+    k = _default_stiffness(rotor, swept) if stiffness is None else as_float64_numpy(floats(stiffness, "stiffness"))
+    if k.size == 0 or not np.isfinite(k).all() or (k <= 0).any() or (np.diff(k) <= 0).any():
+        raise ValueError(f"stiffness = {k.tolist()[:8]}: must be finite, > 0 N/m and increasing")
+    if operating is not None:
+        lo, hi = floats(operating, "operating")
+        if not 0 <= lo <= hi:
+            raise ValueError(f"operating = {operating!r}: must be (min, max) rpm with 0 <= min <= max")
+        operating = (lo, hi)
+    undamped = {f"bearings[{i}].{f}": 0.0 for i in range(nb) for f in ("k_cross", "c", "c_cross")}
+    members = [rotor.with_values({**undamped, **{f"bearings[{i}].k": float(kk) for i in swept}}) for kk in k]
+    system = assemble(RotorBatch.stack(members, device=device))
+    K0 = system.stiffness.real
+    K0 = 0.5 * (K0 + K0.transpose(-1, -2))
+    with one_thread():
+        L, info = torch.linalg.cholesky_ex(K0)
+        if bool((info != 0).any()):
+            raise ValueError("the rotor is not held by its bearings at some stiffness (K0 is singular): give k > 0")
+        other = -system.stiffness_2.real if gyroscopic else system.mass
+        Y = torch.linalg.solve_triangular(L, other, upper=False)
+        A = torch.linalg.solve_triangular(L, Y.transpose(-1, -2), upper=False).transpose(-1, -2)
+        mu = torch.linalg.eigvalsh(0.5 * (A + A.transpose(-1, -2))).flip(-1)  # descending: lowest speeds first
+    scale = mu.abs().amax(-1, keepdim=True)
+    omega = torch.where(mu > 1e-12 * scale, mu.clamp_min(1e-300).rsqrt(), torch.full_like(mu, math.nan))
+    rpm = (omega * 60 / TWO_PI).cpu().numpy()[:, :n_modes]
+    if rpm.shape[1] < n_modes:
+        rpm = np.pad(rpm, ((0, 0), (0, n_modes - rpm.shape[1])), constant_values=np.nan)
+    return CriticalSpeedMap(rotor, k, rpm, swept, bool(gyroscopic), operating)
