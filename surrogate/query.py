@@ -67,7 +67,9 @@ class Surrogate:
         self.high = torch.tensor(highs, dtype=torch.float64, device=self.device)
         rotor = self.space.rotor
         self.defaults = {
-            p.name: float(rotor.get(p.paths[0]) if "[*]" not in p.paths[0] else rotor.get(p.paths[0])[0])
+            p.name: 1.0
+            if p.scale
+            else float(rotor.get(p.paths[0]) if "[*]" not in p.paths[0] else rotor.get(p.paths[0])[0])
             for p in self.space.parameters
         }
 

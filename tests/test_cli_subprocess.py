@@ -62,6 +62,7 @@ def _bad_files(tmp: Path) -> dict[str, str]:
             ("garbled", "garbled_dataset"),
             ("gpa", "gpa_rotor.toml"),
             ("other", "other_rotor.toml"),
+            ("anisotropic", "anisotropic_rotor.toml"),
         )
     }
 
@@ -82,6 +83,8 @@ def _write_bad_files(tmp: Path) -> None:
     # a valid rotor that is not the paper's (softer bearings): `tables` has no paper numbers for it
     assert "k = 2.0e9" in text
     bad["other"].write_text(text.replace("k = 2.0e9", "k = 1.0e9"))
+    # a valid rotor on anisotropic bearings (k_yy = 1.5 k_xx): swept in the stationary real form
+    bad["anisotropic"].write_text(text.replace("k = 2.0e9", "k = 2.0e9\nk_yy = 3.0e9"))
 
 
 def _cases(tmp: Path) -> dict[str, dict]:
@@ -108,6 +111,7 @@ def _cases(tmp: Path) -> dict[str, dict]:
             "--no-progress",
             "--json",
         ),
+        "campbell anisotropic --json": ok("campbell", bad["anisotropic"], "--rpm", "0:1000:11", "--json"),
         "shapes --json": ok("shapes", r, "-n", "3", "--out", str(tmp / "shapes"), "--json"),
         "converge --json": ok("converge", r, "--bending", "10,12", "--shear", "4", "--disk", "1", "-n", "5", "--json"),
         "compare --json": ok("compare", r, "-n", "5", "--json"),
@@ -132,7 +136,9 @@ def _cases(tmp: Path) -> dict[str, dict]:
         "response unbalance off the shaft": fail(
             "unbalance position = 30.0 m: off the shaft", "response", r, "--unbalance", "x=30,me=0.01"
         ),
-        "response bad --unbalance": fail("--unbalance 'disc=1,me=0.01'", "response", r, "--unbalance", "disc=1,me=0.01"),
+        "response bad --unbalance": fail(
+            "--unbalance 'disc=1,me=0.01'", "response", r, "--unbalance", "disc=1,me=0.01"
+        ),
         "response without --unbalance": fail("--unbalance", "response", r),
         "ucs bad --stiffness": fail("--stiffness '1e9:1e8:5'", "ucs", r, "--stiffness", "1e9:1e8:5"),
         "ucs bad --bearings": fail("bearings = [7]: this rotor has bearings 0..3", "ucs", r, "--bearings", "7"),
@@ -383,6 +389,21 @@ def test_campbell_writes_its_files(results, work):
     for row in data["critical_speeds"]:
         assert {"margin_percent", "required_percent", "ok"} <= set(row)
     assert (out / "critical_speeds.csv").read_text().startswith("rpm,order,branch,whirl")
+
+
+def test_campbell_of_anisotropic_supports_is_the_python_sweep(results, work):
+    import numpy as np
+
+    import torchrotor as tr
+
+    _, proc = results["campbell anisotropic --json"]
+    out = strict_json(proc.stdout)
+    rotor = tr.Rotor.from_toml(_bad_files(work)["anisotropic"])
+    assert rotor.bearings[0].anisotropic
+    want = tr.campbell(rotor, np.linspace(0, 1000, 11)).critical_speeds()
+    assert len(want) >= 2 and [r["branch"] for r in out["critical_speeds"]] == [c.branch for c in want]
+    for row, c in zip(out["critical_speeds"], want):
+        assert abs(row["rpm"] - c.rpm) < 1e-9 * c.rpm and row["whirl"] == c.whirl
 
 
 def test_shapes_writes_its_figure(results, work):

@@ -72,7 +72,7 @@ NEVER_RUN = [
     # ROSS's own environment (an installer too): the comparison then runs in the test venv,
     # where it says that ROSS is not installed and stops
     (r"\bbash scripts/setup_ross\.sh\b", "bash -n scripts/setup_ross.sh"),
-    (r"\.venv-ross/bin/python benchmarks/ross_compare\.py", "python benchmarks/ross_compare.py"),
+    (r"\.venv-ross/bin/python benchmarks/(ross_\w+\.py)", r"python benchmarks/\1"),
 ]
 # TORCHROTOR_DOCS_SMALL: the documented sizes -> small ones (pattern, replacement, what).
 SMALL_REWRITES = [

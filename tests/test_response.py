@@ -226,5 +226,6 @@ def test_response_and_ucs_figures_and_files(tmp_path):
     for f in ("bode.png", "polar.png", "ucs.png"):
         assert (tmp_path / f).stat().st_size > 10_000
     lines = (tmp_path / "response.csv").read_text().splitlines()
-    assert lines[0] == "rpm,station,x_m,amplitude_m,phase_deg,phase_lag_deg" and len(lines) == 1 + 59 * 2
+    assert lines[0] == "rpm,station,x_m,amplitude_m,phase_deg,phase_lag_deg,amplitude_x_m,amplitude_y_m"
+    assert len(lines) == 1 + 59 * 2
     assert (tmp_path / "ucs.csv").read_text().splitlines()[0] == "stiffness_n_per_m,mode_1_rpm,mode_2_rpm"

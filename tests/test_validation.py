@@ -192,7 +192,7 @@ WRONG_TYPES = [
     ("disks[0].material.poisson_ratio", "0.34", "must be a number"),
     # [[bearings]]
     ("bearings[0].position", {}, "must be a number"),
-    ("bearings[0].k", [1e8, 2e8], "must be a number"),
+    ("bearings[0].k", [1e8, 2e8], "a table of values needs its speeds"),  # a list is a table against speed
     ("bearings[0].k_cross", "0", "must be a number"),
     ("bearings[0].c", True, "must be a number"),
     ("bearings[0].c_cross", datetime.datetime(2024, 1, 1, 12, 0), "must be a number"),
@@ -377,7 +377,11 @@ def test_unknown_key(tmp_path, field, suggestion):
 def test_unknown_key_without_a_close_match_lists_the_keys(tmp_path):
     err, message = load_error(tmp_path, mutated("bearings[0].colour", "red"))
     check(
-        err, message, "bearings[0].colour", NO_VALUE, "unknown key (expected one of: position, k, k_cross, c, c_cross)"
+        err,
+        message,
+        "bearings[0].colour",
+        NO_VALUE,
+        "unknown key (expected one of: position, k, k_cross, c, c_cross, rpm, outside, k_yy, k_yx, c_yy, c_yx)",
     )
 
 

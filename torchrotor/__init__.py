@@ -22,6 +22,7 @@ from .results.mode_types import MODE_TYPES, mode_types
 from .results.modes import Modes
 from .results.response import Unbalance, UnbalanceResponse, unbalance_response
 from .results.sensitivities import Sensitivities, sensitivities
+from .results.stationary_modes import StationaryModes, stationary_modes
 from .results.tune import TuneResult, tune
 from .results.ucs import CriticalSpeedMap, critical_speed_map
 from .solve import solve
@@ -60,6 +61,7 @@ __all__ = [
     "RotorValidationError",
     "Section",
     "Sensitivities",
+    "StationaryModes",
     "SystemMatrices",
     "TuneResult",
     "Unbalance",
@@ -75,6 +77,7 @@ __all__ = [
     "read_dataset",
     "sensitivities",
     "solve",
+    "stationary_modes",
     "tune",
     "unbalance_response",
 ]

@@ -94,6 +94,55 @@ def shaft_blocks(layout: DofLayout, shaft: ShaftMatrices, disks: DiskMatrices):
 MATRIX_FIELDS = ("mass", "damping", "gyroscopic", "stiffness", "stiffness_1", "stiffness_2")
 
 
+def at_speeds(C0, C1, K0, K1, K2, omega: torch.Tensor, tables: BearingTables | None = None):
+    """C(Omega) = C0 + Omega C1 and K(Omega) = K0 + Omega K1 + Omega^2 K2 (B, S, n, n) at speeds
+    omega (B, S) rad/s, plus the tabulated bearings' terms: eq. (17)'s speed dependence, written
+    once for the assembled matrices and for any congruence or projection of them."""
+    om = omega.to(torch.complex128)[..., None, None]
+    C = C0[:, None] + om * C1[:, None]
+    K = K0[:, None] + om * K1[:, None] + om**2 * K2[:, None]
+    if tables is not None:
+        wC, wK = tables.weights(omega)
+        units = tables.units.to(torch.complex128)
+        C = C + torch.einsum("bsk,bkij->bsij", wC, units)
+        K = K + torch.einsum("bsk,bkij->bsij", wK, units)
+    return C, K
+
+
+@dataclass(frozen=True)
+class BearingTables:
+    """Bearings whose coefficients are tabulated against speed: at each speed eq. (17) gets, per
+    bearing b, the difference between its coefficients there and those the speed-independent
+    matrices carry (RotorBatch.bearing_k etc.: each table's mean), on its unit matrix
+    U_b = Phi_b^T Phi_b (as `bearings.py` weights every bearing):
+
+        C += (dc - j dc_x) U_b,   K += (dk - j dk_x + Omega (dc_x + j dc)) U_b.
+
+    `units` (B', n_bearings, n, n) may be any congruence or projection of the assembled ones
+    (transformed); `members` says which members of the batch they belong to (None: all)."""
+
+    units: torch.Tensor
+    batch: RotorBatch
+    members: tuple[int, ...] | None = None
+
+    def transformed(self, f, members: tuple[int, ...] | None = None) -> BearingTables:
+        """The same tables on f(units) (a congruence, a projection), for `members` of this one's."""
+        mine = self.members if self.members is not None else tuple(range(len(self.batch)))
+        return BearingTables(f(self.units), self.batch, mine if members is None else tuple(mine[i] for i in members))
+
+    def weights(self, omega: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(wC, wK) (B', S, n_bearings) complex at speeds omega (B', S) rad/s."""
+        idx = list(self.members) if self.members is not None else list(range(len(self.batch)))
+        b = self.batch
+        reference = torch.stack([b.bearing_k, b.bearing_k_cross, b.bearing_c, b.bearing_c_cross], -1)[idx]
+        full = torch.zeros(len(b), omega.shape[1], dtype=omega.dtype, device=omega.device)
+        full[idx] = omega
+        d = (b.bearing_coefficients(full)[idx] - reference[:, None]).to(torch.complex128)
+        dk, dkx, dc, dcx = d.unbind(-1)
+        om = omega.to(torch.complex128)[..., None]
+        return dc - 1j * dcx, dk - 1j * dkx + om * (dcx + 1j * dc)
+
+
 @dataclass(frozen=True)
 class SystemMatrices:
     """Eq. (17) for a batch of rotors, split by the power of Omega (B, N, N), with the
@@ -111,13 +160,16 @@ class SystemMatrices:
     bearings: BearingMatrices
     basis: ShaftBasis
     batch: RotorBatch
+    #: bearings tabulated against speed (None: every coefficient constant, in the six matrices)
+    bearing_tables: BearingTables | None = None
 
     def at(self, omega: torch.Tensor):
         """(M, C, K) at spin speeds omega (rad/s), shape (B, S) or (S,) -> (B, S, N, N)."""
-        om = speeds_per_member(omega, len(self.batch), self.mass.device)[..., None, None].to(torch.complex128)
+        om = speeds_per_member(omega, len(self.batch), self.mass.device)
         M = self.mass[:, None].to(torch.complex128).expand(-1, om.shape[1], -1, -1)
-        C = self.damping[:, None] + om * self.gyroscopic[:, None]
-        K = self.stiffness[:, None] + om * self.stiffness_1[:, None] + om**2 * self.stiffness_2[:, None]
+        C, K = at_speeds(
+            self.damping, self.gyroscopic, self.stiffness, self.stiffness_1, self.stiffness_2, om, self.bearing_tables
+        )
         return M, C, K
 
     def disk_radial_shapes(self, disk: int, r) -> torch.Tensor:
@@ -146,6 +198,13 @@ class SystemMatrices:
         Mt, Rd, Rp, Ks, G = map(ex, (Mt, Rd, Rp, Ks, G))
         MD, KDe, KDc = (ex(_blockdiag(t)) for t in (dk.mass, dk.elastic, dk.centrifugal))
         Kk, Kx, Cc, Cx = (ex(t) for t in (br.stiffness, br.cross_stiffness, br.damping, br.cross_damping))
+        if self.bearing_tables is not None:  # each tabulated coefficient's difference from its mean, per speed
+            b = self.batch
+            reference = torch.stack([b.bearing_k, b.bearing_k_cross, b.bearing_c, b.bearing_c_cross], -1)
+            d = b.bearing_coefficients(om[..., 0, 0]) - reference[:, None]  # (B, S, n_bearings, 4)
+            Kk, Kx, Cc, Cx = (
+                X + torch.einsum("bsk,bkij->bsij", d[..., i], br.units) for i, X in enumerate((Kk, Kx, Cc, Cx))
+            )
         z = lambda: Mt.new_zeros(B, S, n2, n2)  # noqa: E731
         M, N, P, K, C = z(), z(), z(), z(), z()
         GT = G.transpose(-1, -2)
@@ -228,4 +287,5 @@ def assemble(batch: RotorBatch, shaft_basis=None, n_disk_modes: int | None = Non
         bearings=bearings,
         basis=basis,
         batch=batch,
+        bearing_tables=BearingTables(big(bearings.units), batch) if batch.speed_dependent_bearings else None,
     )

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+import numpy as np
 import torch
 
 from .model import Rotor, annulus_area, annulus_second_moment, plate_mass, plate_polar_inertia
@@ -57,10 +59,35 @@ class RotorBatch:
         self.disk_youngs = _t([[m.youngs_modulus for m in ms] for ms in dm], dev).reshape(shape)
         self.disk_poisson = _t([[m.poisson_ratio for m in ms] for ms in dm], dev).reshape(shape)
         nb = len(R[0].bearings)
-        brg = [[(b.position, b.k, b.k_cross, b.c, b.c_cross) for b in r.bearings] for r in R]
+        brg = [[(b.position, *b.reference) for b in r.bearings] for r in R]
         bshape = (len(R), nb)
         cols = _t(brg, dev).unbind(-1) if nb else [torch.zeros(bshape, dtype=torch.float64, device=dev)] * 5
         self.bearing_position, self.bearing_k, self.bearing_k_cross, self.bearing_c, self.bearing_c_cross = cols
+        #: True where some bearing's coefficients are tabulated against speed (bearing_k etc. then
+        #: hold each table's mean, and `bearing_coefficients` the values at each speed)
+        self.speed_dependent_bearings = any(b.tabulated for r in R for b in r.bearings)
+        #: (B, n_bearings, 4) the anisotropic parts (dk, dk_x, dc, dc_x) that act on conj(U); zero if isotropic
+        self.bearing_anisotropy = _t([[b.anisotropy for b in r.bearings] for r in R], dev).reshape(len(R), nb, 4)
+        self.anisotropic_bearings = any(b.anisotropic for r in R for b in r.bearings)
+
+    def check_bearing_speeds(self, omega: torch.Tensor) -> None:
+        """Refuse speeds (B, S) rad/s outside a tabulated bearing's table (its outside = 'refuse')."""
+        if not self.speed_dependent_bearings:
+            return
+        rpm = (omega * (60 / (2 * math.pi))).cpu().numpy()
+        for b, r in enumerate(self.rotors):
+            for i, bearing in enumerate(r.bearings):
+                if bearing.tabulated:
+                    bearing.table().check(rpm[b], f"bearings[{i}]")
+
+    def bearing_coefficients(self, omega: torch.Tensor) -> torch.Tensor:
+        """(B, S, n_bearings, 4): k, k_cross, c, c_cross of every bearing at speeds omega (B, S) rad/s."""
+        rpm = (omega * (60 / (2 * math.pi))).cpu().numpy()
+        out = np.zeros((*rpm.shape, self.n_bearings, 4))
+        for b, r in enumerate(self.rotors):
+            for i, bearing in enumerate(r.bearings):
+                out[b, :, i] = bearing.table()(rpm[b]).T
+        return torch.as_tensor(out, device=omega.device)
 
     @classmethod
     def stack(cls, rotors: Sequence[Rotor] | Rotor, device="cpu") -> RotorBatch:

@@ -125,11 +125,12 @@ def run_campbell(args) -> int:
             }
         )
         return 0
-    n_f = sum(1 for k in range(len(c.labels)) if c.in_window(args.window)[k] and c.whirl[0, k] > 0)
-    n_b = sum(1 for k in range(len(c.labels)) if c.in_window(args.window)[k] and c.whirl[0, k] < 0)
+    seen = [label[0] for label, inside in zip(c.labels, c.in_window(args.window)) if inside]
+    mixed = f", {seen.count('M')} mixed" if "M" in seen else ""
     print(
-        f"{rotor.name or args.rotor}: {len(c.rpm)} speeds {c.rpm[0]:g}-{c.rpm[-1]:g} rpm; "
-        f"{n_f} forward and {n_b} backward branches within +-{args.window:g} Hz"
+        f"{rotor.name or args.rotor}: {len(c.rpm)} speeds {c.rpm[0]:g}-{c.rpm[-1]:g} rpm"
+        f"{' (anisotropic supports: the stationary real form)' if c.form == 'stationary' else ''}; "
+        f"{seen.count('F')} forward{mixed} and {seen.count('B')} backward branches within +-{args.window:g} Hz"
     )
     print(f"critical speeds (crossings with {', '.join(f'{o:g}X' for o in args.orders)}):")
     for r in rows:

@@ -48,17 +48,25 @@ _RESERVED = re.compile(r"(sample|rpm|status|f\d+_.*|whirl\d+|zeta\d+|type\d+)\Z"
 
 @dataclass(frozen=True)
 class Parameter:
-    """One sampled number, written to every rotor path in `paths` (a tied group)."""
+    """One sampled number, written to every rotor path in `paths` (a tied group); with scale = true
+    it multiplies the base rotor's value at each path instead (a number, or every entry of a
+    bearing's table against speed: `paths = ["bearings[0].k"]` scales that bearing's k(rpm))."""
 
     name: str
     paths: tuple[str, ...]
     low: float
     high: float
     distribution: str = "uniform"
+    scale: bool = False
 
     @classmethod
     def from_dict(cls, table: Any, where: str) -> Parameter:
-        check_keys(table, where, ("name", "paths", "low", "high", "distribution"), ("name", "paths", "low", "high"))
+        check_keys(
+            table, where, ("name", "paths", "low", "high", "distribution", "scale"), ("name", "paths", "low", "high")
+        )
+        scale = table.get("scale", False)
+        if not isinstance(scale, bool):
+            raise RotorValidationError(f"{where}.scale", scale, "must be true or false")
         name = table["name"]
         if not isinstance(name, str) or not _NAME.match(name):
             raise RotorValidationError(f"{where}.name", name, "must be an identifier (letters, digits, _)")
@@ -78,7 +86,7 @@ class Parameter:
         distribution = choice_key(table, "distribution", where, "uniform", DISTRIBUTIONS)
         if distribution == "log-uniform" and low <= 0:
             raise RotorValidationError(f"{where}.low", low, "must be > 0 for a log-uniform distribution")
-        return cls(name, tuple(paths), low, high, distribution)
+        return cls(name, tuple(paths), low, high, distribution, scale)
 
     def values(self, unit: np.ndarray) -> np.ndarray:
         """Map points of [0, 1) to the range (clipped, so round-off never leaves it)."""

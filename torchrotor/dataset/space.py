@@ -149,7 +149,17 @@ class DesignSpace:
     def _at(self, values: Sequence[float] | np.ndarray, rotor: Rotor | None = None) -> Rotor:
         """`rotor` (default: the base with [basis] applied) with the parameters set to `values`."""
         rotor = self.rotor if rotor is None else rotor
-        return rotor.with_values({path: float(v) for p, v in zip(self.parameters, values) for path in p.paths})
+        changes: dict[str, Any] = {}
+        for p, v in zip(self.parameters, values):
+            for path in p.paths:
+                if not p.scale:
+                    changes[path] = float(v)
+                    continue
+                for concrete in _concrete_paths(rotor, path):  # each entry times v: numbers and tables
+                    base = rotor.get(concrete)
+                    scaled = [float(v) * x for x in base] if isinstance(base, (list, tuple)) else float(v) * base
+                    changes[concrete] = scaled
+        return rotor.with_values(changes)
 
     def _box_points(self):
         """The points `check` validates: every corner, or (many parameters) a sparse set; and
@@ -181,9 +191,17 @@ class DesignSpace:
                     value = rotor.get(path)
                 except RotorValidationError as err:
                     raise RotorValidationError(where, path, f"not a path of the base rotor ({err})") from None
-                values = value if isinstance(value, tuple) else (value,)
+                values = value if isinstance(value, tuple) else (value,)  # a wildcard's entries
                 if not values:
                     raise RotorValidationError(where, path, "names no entries in the base rotor")
+                if p.scale:  # a table's entries count as numbers: each is scaled
+                    values = tuple(x for v in values for x in (v if isinstance(v, (list, tuple)) else (v,)))
+                elif any(isinstance(v, (list, tuple)) for v in values):
+                    raise RotorValidationError(
+                        where,
+                        path,
+                        "names a table against speed: set scale = true to scale it (a number would replace it)",
+                    )
                 if any(isinstance(v, bool) or not isinstance(v, numbers.Real) for v in values if v is not None):
                     raise RotorValidationError(where, path, "must name a number")
                 for concrete in _concrete_paths(rotor, path):

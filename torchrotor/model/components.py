@@ -7,11 +7,14 @@ All quantities are SI: m, kg/m^3, Pa, N/m, N s/m.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
 
 from ..validation import RotorValidationError, non_negative_field, number_field, positive_field
+from .speed_tables import COEFFICIENTS, SpeedTable, is_table, outside_field, speed_field, table_field
 
 MAX_BEARING_STIFFNESS = 1e14  # N/m; journal bearings are 1e7..1e10, a rigid support 1e12
 MAX_BEARING_DAMPING = 1e12  # N s/m; journal bearings are 1e4..1e7
@@ -144,36 +147,137 @@ class Disk:
         return self.polar_inertia(material) / 2.0
 
 
+@functools.lru_cache(maxsize=4096)
+def _speed_table(bearing: Bearing) -> SpeedTable:
+    """A bearing's interpolants, made once (a sweep asks at every chunk of speeds)."""
+    if bearing.tabulated:
+        return SpeedTable(bearing)
+    # constants: a two-point table; any k_yy ... given are isotropic here (equal to k ...)
+    isotropic = dataclasses.replace(bearing, k_yy=None, k_yx=None, c_yy=None, c_yx=None)
+    return SpeedTable(dataclasses.replace(isotropic, rpm=(0.0, 1.0), outside="hold"))
+
+
 @dataclass(frozen=True)
 class Bearing:
-    """Isotropic journal bearing: direct and cross-coupled stiffness and damping."""
+    """Isotropic journal bearing: direct and cross-coupled stiffness and damping, constant or
+    tabulated against speed (give `rpm` and any coefficient as a list of one value per speed;
+    interpolated by PCHIP, torchrotor/model/speed_tables.py)."""
 
     position: float  #: m, within [0, shaft length]
-    k: float  #: N/m, direct stiffness >= 0
-    k_cross: float = 0.0  #: N/m, cross-coupled stiffness (any sign)
-    c: float = 0.0  #: N s/m, direct damping >= 0
-    c_cross: float = 0.0  #: N s/m, cross-coupled damping (any sign)
+    k: float | tuple[float, ...]  #: N/m, direct stiffness >= 0
+    k_cross: float | tuple[float, ...] = 0.0  #: N/m, cross-coupled stiffness (any sign)
+    c: float | tuple[float, ...] = 0.0  #: N s/m, direct damping >= 0
+    c_cross: float | tuple[float, ...] = 0.0  #: N s/m, cross-coupled damping (any sign)
+    rpm: tuple[float, ...] | None = None  #: rev/min, the speeds of the tables (increasing); None: constants
+    #: speeds beyond the table: "refuse" (an error; None means this too) or "hold" (the end values)
+    outside: str | None = None
+    #: anisotropic supports (None: isotropic, k_yy = k, k_yx = -k_cross, c_yy = c, c_yx = -c_cross);
+    #: k and k_cross are then k_xx and k_xy, c and c_cross c_xx and c_xy.  Constants only.
+    k_yy: float | None = None  #: N/m, >= 0
+    k_yx: float | None = None  #: N/m
+    c_yy: float | None = None  #: N s/m, >= 0
+    c_yx: float | None = None  #: N s/m
 
     def __post_init__(self) -> None:
         number_field(self, "position")
-        non_negative_field(self, "k")
-        number_field(self, "k_cross")
-        non_negative_field(self, "c")
-        number_field(self, "c_cross")
-        # Far beyond any bearing.  Past them float64 cannot tell the damped modes' growth rates
-        # from round-off: the paper rotor (both bases, 0-3600 rpm) was reported unstable with
-        # k = 1e16 N/m or c = 1e13 N s/m, and was right up to 1e15 and 1e12.
-        for name, limit in (
-            ("k", MAX_BEARING_STIFFNESS),
-            ("k_cross", MAX_BEARING_STIFFNESS),
-            ("c", MAX_BEARING_DAMPING),
-            ("c_cross", MAX_BEARING_DAMPING),
-        ):
-            if abs(getattr(self, name)) > limit:
+        outside_field(self)
+        limits = {
+            "k": MAX_BEARING_STIFFNESS,
+            "k_cross": MAX_BEARING_STIFFNESS,
+            "c": MAX_BEARING_DAMPING,
+            "c_cross": MAX_BEARING_DAMPING,
+        }
+        if self.rpm is None:
+            for name in COEFFICIENTS:
+                if is_table(getattr(self, name)):
+                    raise RotorValidationError(
+                        name, getattr(self, name), "a table of values needs its speeds: give rpm = [...] (rev/min)"
+                    )
+        else:
+            n = len(speed_field(self))
+            for name in COEFFICIENTS:
+                table_field(self, name, n, non_negative=name in ("k", "c"), limit=limits[name])
+        for name in COEFFICIENTS:
+            if is_table(getattr(self, name)):
+                continue
+            (non_negative_field if name in ("k", "c") else number_field)(self, name)
+            # Far beyond any bearing.  Past them float64 cannot tell the damped modes' growth rates
+            # from round-off: the paper rotor (both bases, 0-3600 rpm) was reported unstable with
+            # k = 1e16 N/m or c = 1e13 N s/m, and was right up to 1e15 and 1e12.
+            if abs(getattr(self, name)) > limits[name]:
                 raise RotorValidationError(
                     name,
                     getattr(self, name),
-                    f"must be at most {limit:g} N/m in magnitude (a rigid support is about 1e12 N/m)"
+                    f"must be at most {limits[name]:g} N/m in magnitude (a rigid support is about 1e12 N/m)"
                     if name.startswith("k")
-                    else f"must be at most {limit:g} N s/m in magnitude",
+                    else f"must be at most {limits[name]:g} N s/m in magnitude",
                 )
+
+        given = [name for name in ANISOTROPIC if getattr(self, name) is not None]
+        if given and self.tabulated:
+            raise RotorValidationError(
+                given[0], getattr(self, given[0]), "anisotropic coefficients are constants: no rpm table"
+            )
+        for name in given:
+            (non_negative_field if name.endswith("yy") else number_field)(self, name)
+            limit = MAX_BEARING_STIFFNESS if name.startswith("k") else MAX_BEARING_DAMPING
+            if abs(getattr(self, name)) > limit:
+                raise RotorValidationError(name, getattr(self, name), f"must be at most {limit:g} in magnitude")
+
+    @property
+    def stiffness_matrix(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """[[k_xx, k_xy], [k_yx, k_yy]], N/m (constant coefficients)."""
+        k, kx = float(self.k), float(self.k_cross)  # type: ignore[arg-type]
+        return ((k, kx), (-kx if self.k_yx is None else self.k_yx, k if self.k_yy is None else self.k_yy))
+
+    @property
+    def damping_matrix(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """[[c_xx, c_xy], [c_yx, c_yy]], N s/m (constant coefficients)."""
+        c, cx = float(self.c), float(self.c_cross)  # type: ignore[arg-type]
+        return ((c, cx), (-cx if self.c_yx is None else self.c_yx, c if self.c_yy is None else self.c_yy))
+
+    @property
+    def anisotropic(self) -> bool:
+        """True where the supports differ between directions: k_xx != k_yy or k_xy != -k_yx (or c)."""
+        if self.tabulated:
+            return False
+        return any(_split(A)[1] != (0.0, 0.0) for A in (self.stiffness_matrix, self.damping_matrix))
+
+    @property
+    def anisotropy(self) -> tuple[float, float, float, float]:
+        """(dk, dk_x, dc, dc_x): the anisotropic parts b = dk + j dk_x of stiffness and damping that
+        act on conj(U) (solve/stationary.py); zero for isotropic supports."""
+        if self.tabulated:
+            return (0.0, 0.0, 0.0, 0.0)
+        (_, bk), (_, bc) = _split(self.stiffness_matrix), _split(self.damping_matrix)
+        return (*bk, *bc)
+
+    @property
+    def tabulated(self) -> bool:
+        """True where the coefficients are given against speed (`rpm`)."""
+        return self.rpm is not None
+
+    def table(self) -> SpeedTable:
+        """The coefficients as functions of speed (constants where not tabulated)."""
+        return _speed_table(self)
+
+    @property
+    def reference(self) -> tuple[float, float, float, float]:
+        """k, k_cross, c, c_cross as the speed-independent matrices carry them: the constants, or
+        each table's mean (the solve adds each table's difference from it at every speed); for
+        anisotropic supports their isotropic part a = k - j k_cross (solve/stationary.py)."""
+        if self.anisotropic:
+            (ak, _), (ac, _) = _split(self.stiffness_matrix), _split(self.damping_matrix)
+            return (ak[0], ak[1], ac[0], ac[1])
+        return self.table().reference  # type: ignore[return-value]
+
+
+#: the anisotropic coefficients of a Bearing
+ANISOTROPIC = ("k_yy", "k_yx", "c_yy", "c_yx")
+
+
+def _split(A) -> tuple[tuple[float, float], tuple[float, float]]:
+    """A real 2x2 support matrix on (v, w) as a U + b conj(U) on U = v + j w: ((Re a, -Im a), (Re b, Im b)),
+    i.e. the isotropic part as (k, k_cross) of eq. (11) and the anisotropic part as (dk, dk_x)."""
+    (xx, xy), (yx, yy) = A
+    return ((xx + yy) / 2, (xy - yx) / 2), ((xx - yy) / 2, (yx + xy) / 2)

@@ -3,7 +3,9 @@
 A sweep solves one rotor at S speeds, then follows each mode from speed to speed (MAC of the
 mass-weighted mode shapes, with the predicted frequency as the fallback where shapes mix at
 crossings and veerings), so every branch is one continuous line with one label; each point carries its mode type
-(torchrotor.results.mode_types).
+(torchrotor.results.mode_types).  Anisotropic supports are swept in the stationary real form
+(results.stationary_modes): the same branches, views, critical speeds and margins, the whirl of
+an elliptical orbit being its dominant circle's (or mixed, M, where the stations disagree).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from .critical_speeds import CriticalSpeed, Margin, api684_margin, table, write_
 from .crossings import refine_crossings
 from .mode_types import MODE_TYPES, mode_types
 from .modes import Modes
+from .stationary_modes import StationaryModes, stationary_modes
 from .tracking import track
 
 
@@ -43,7 +46,7 @@ class Campbell:
     unstable: np.ndarray
     labels: list[str]
     system: SystemMatrices = field(repr=False)
-    modes: Modes = field(repr=False)
+    modes: Modes | StationaryModes = field(repr=False)
     perm: np.ndarray = field(repr=False)  # (S, K): branch k is mode perm[s, k] of `modes`
     _refined: dict = field(default_factory=dict, repr=False, compare=False)  # (k, s, order) -> rpm
 
@@ -58,6 +61,34 @@ class Campbell:
         """Eq. (21) along the branches, (S, K, 2): Modes.disk_view_hz, tracked."""
         view = self.modes.disk_view_hz[0].cpu().numpy()  # (S, m, 2)
         return np.take_along_axis(view, self.perm[..., None], axis=1)
+
+    @property
+    def form(self) -> str:
+        """'complex' (eq. 17's N-coordinate form: isotropic supports) or 'stationary' (the real 2N form)."""
+        return "stationary" if isinstance(self.modes, StationaryModes) else "complex"
+
+    @property
+    def tracking_hz(self) -> np.ndarray:
+        """(S, K) the modes' tracking_hz along the branches (what the crossings' re-solves follow)."""
+        return np.take_along_axis(self.modes.tracking_hz[0].cpu().numpy(), self.perm, axis=1)
+
+    def whirl_name(self, code: int) -> str:
+        """'forward' (+1), 'backward' (-1), or for 0: 'mixed' (an orbit whose stations disagree,
+        stationary form) or 'none' (a mode that does not whirl, complex form)."""
+        return {1: "forward", -1: "backward"}.get(int(code), "mixed" if self.form == "stationary" else "none")
+
+    def resolve(self, rpm: np.ndarray, vectors: bool = True) -> Modes | StationaryModes:
+        """The sweep's rotor solved again at other speeds, as the sweep was: its system, its
+        reduction, its form (crossings are refined by these re-solves)."""
+        if isinstance(self.modes, StationaryModes):
+            return stationary_modes(self.system, rpm=rpm, vectors=vectors)
+        red = self.modes.reduction
+        solved_as = (
+            {"cutoff_hz": None}
+            if red is None
+            else {"cutoff_hz": red.cutoff_hz, "margin": red.margin, "enrich": red.enrich}
+        )
+        return solve(self.system, rpm=rpm, vectors=vectors, **solved_as)
 
     def branch(self, label: str) -> int:
         """Column of the branch called `label` (e.g. 'F3': the third forward branch)."""
@@ -99,7 +130,7 @@ class Campbell:
             )
             t = (rpm - self.rpm[s]) / (self.rpm[s + 1] - self.rpm[s])
             lerp = lambda a: float((1 - t) * a[s, k] + t * a[s + 1, k])  # noqa: E731
-            whirl = "forward" if self.whirl[s, k] > 0 else "backward"
+            whirl = self.whirl_name(self.whirl[s, k])
             mode_type = MODE_TYPES[int(self.mode_type[s, k])]
             out.append(
                 CriticalSpeed(rpm, n, self.labels[k], whirl, mode_type, n * rpm / 60.0, lerp(self.damping_ratio))
@@ -138,9 +169,7 @@ class Campbell:
                         "rotating_hz": float(self.rotating_hz[s, k]),
                         "disk_view_plus_hz": float(dv[s, k, 0]),
                         "disk_view_minus_hz": float(dv[s, k, 1]),
-                        "whirl": "forward"
-                        if self.whirl[s, k] > 0
-                        else ("backward" if self.whirl[s, k] < 0 else "none"),
+                        "whirl": self.whirl_name(self.whirl[s, k]),
                         "damping_ratio": float(self.damping_ratio[s, k]),
                         "mode_type": MODE_TYPES[int(self.mode_type[s, k])],
                         "unstable": bool(self.unstable[s, k]),
@@ -194,11 +223,14 @@ def campbell(
     progress: bool = False,
     margin: float = 2.0,
     enrich: bool = True,
+    form: str = "auto",
 ) -> Campbell:
     """Sweep `rotor` over `rpm` (rev/min), track the branches and classify the modes.
 
     cutoff_hz, margin, enrich: the solve's (`torchrotor.solve`); the critical speeds' re-solves
-    use the same.
+    use the same.  form: 'complex' (eq. 17, isotropic supports), 'stationary' (the real 2N form
+    of any supports, on the full basis: cutoff_hz, margin and enrich do not apply) or 'auto'
+    (stationary where a bearing is anisotropic, else complex).
 
     The speed-independent matrices are built once; speeds are solved in chunks of `chunk`
     (default: as many as keep the chunk's full state matrices within CHUNK_BYTES, at least 8;
@@ -213,29 +245,34 @@ def campbell(
     )
     if rpm.ndim != 1 or rpm.size < 2 or not np.all(np.isfinite(rpm)) or np.any(np.diff(rpm) <= 0):
         raise ValueError(f"rpm = {rpm.tolist()[:6]}...: need at least two finite, increasing speeds")
-    system = assemble(RotorBatch.stack(rotor))
+    if form not in ("auto", "complex", "stationary"):
+        raise ValueError(f"form = {form!r}: must be 'auto', 'complex' or 'stationary'")
+    batch = RotorBatch.stack(rotor)
+    stationary = form == "stationary" or form == "auto" and batch.anisotropic_bearings
+    system = assemble(batch)
     if chunk is None:  # fewer, larger eig calls: the batch splits evenly over the cores
-        chunk = max(8, CHUNK_BYTES // (16 * (2 * system.layout.n) ** 2))
-    parts = []
+        chunk = max(8, CHUNK_BYTES // (16 * (4 if stationary else 2) ** 2 * system.layout.n**2))
+    parts: list = []
     chunks = [rpm[i : i + chunk] for i in range(0, rpm.size, chunk)]
     with Progress(rpm.size, "campbell", "speed", enabled=progress) as bar:
         for c in chunks:
-            parts.append(solve(system, rpm=torch.as_tensor(c), cutoff_hz=cutoff_hz, margin=margin, enrich=enrich))
+            if stationary:
+                parts.append(stationary_modes(system, rpm=c))
+            else:
+                parts.append(solve(system, rpm=c, cutoff_hz=cutoff_hz, margin=margin, enrich=enrich))
             bar.update(c.size)
-    lam, om = torch.cat([p.eigenvalues for p in parts], 1), torch.cat([p.omega for p in parts], 1)
-    if parts[0].reduction is not None:  # the same reduction for every chunk: kept unexpanded
-        q = torch.cat([typing.cast(torch.Tensor, p._coordinates) for p in parts], 1)
-        modes = Modes(lam, None, om, system, reduction=parts[0].reduction, _coordinates=q)
-    else:
-        modes = Modes(lam, torch.cat([p.vectors for p in parts], 1), om, system)
+    modes = _joined(parts, system)
     perm = track(modes)
     take = lambda a: np.take_along_axis(a[0].cpu().numpy(), perm, axis=1)  # noqa: E731
     f0 = take(modes.shaft_view_hz)
     whirl = take(modes.whirl)
     # label branches by whirl and order of |frequency| at the first speed: F1, F2, ..., B1, ...
+    # (stationary form: by the whirl most of the sweep has: at rest an anisotropic support's
+    # orbits are all straight lines, M for mixed)
+    labelled = np.sign(whirl.sum(0)) if stationary else whirl[0]
     labels = [""] * f0.shape[1]
-    for sign, name in ((1, "F"), (-1, "B"), (0, "R")):
-        ks = [k for k in np.argsort(np.abs(f0[0])) if np.sign(whirl[0, k]) == sign]
+    for sign, name in ((1, "F"), (-1, "B"), (0, "M" if stationary else "R")):
+        ks = [k for k in np.argsort(np.abs(f0[0])) if np.sign(labelled[k]) == sign]
         for i, k in enumerate(ks):
             labels[k] = f"{name}{i + 1}"
     out = Campbell(
@@ -245,7 +282,7 @@ def campbell(
         take(modes.rotating_hz),
         take(modes.damping_ratio),
         whirl,
-        take(mode_types(modes)).astype(np.int8),
+        take(modes.mode_types() if isinstance(modes, StationaryModes) else mode_types(modes)).astype(np.int8),
         take(modes.unstable),
         labels,
         system,
@@ -253,3 +290,17 @@ def campbell(
         perm,
     )
     return out
+
+
+def _joined(parts: list, system: SystemMatrices) -> Modes | StationaryModes:
+    """The chunks' modes as one result over all the speeds (dimension 1)."""
+    cat = lambda name: torch.cat([getattr(p, name) for p in parts], 1)  # noqa: E731
+    if isinstance(parts[0], StationaryModes):
+        return StationaryModes(
+            cat("eigenvalues"), cat("omega"), cat("forward_fraction"), cat("whirl"), system, cat("coordinates")
+        )
+    lam, om = cat("eigenvalues"), cat("omega")
+    if parts[0].reduction is not None:  # the same reduction for every chunk: kept unexpanded
+        q = torch.cat([typing.cast(torch.Tensor, p._coordinates) for p in parts], 1)
+        return Modes(lam, None, om, system, reduction=parts[0].reduction, _coordinates=q)
+    return Modes(lam, cat("vectors"), om, system)

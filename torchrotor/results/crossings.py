@@ -8,8 +8,8 @@ iteration, two or three iterations), the branch picked at the first re-solve by 
 start) and the predicted frequency, at the later ones by its frequency alone where that is
 unambiguous (eigenvalues without vectors: about half the eig's time).  A crossing that leaves
 its bracket or does not converge falls back to Brent's method on its bracket alone
-(scipy.optimize.brentq), so the answer is the same root.  Every re-solve uses the sweep's own
-system and reduction (built once, kept on them).
+(scipy.optimize.brentq), so the answer is the same root.  Every re-solve is the sweep's own
+(Campbell.resolve: its system, reduction and form, built once, kept on them).
 """
 
 from __future__ import annotations
@@ -20,7 +20,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.optimize import brentq, newton
 
-from ..solve import solve
 from .tracking import mac
 
 if TYPE_CHECKING:
@@ -86,12 +85,6 @@ class _Branch:
 
     def __init__(self, sweep: Campbell, ks, ss, orders):
         self.sweep, self.ks, self.ss, self.orders = sweep, ks, ss, orders
-        red = sweep.modes.reduction
-        self.solved_as = (
-            {"cutoff_hz": None}
-            if red is None
-            else {"cutoff_hz": red.cutoff_hz, "margin": red.margin, "enrich": red.enrich}
-        )
         X, self.M = sweep.modes.mass_coordinates(0)
         self.last: dict[int, float] = {}  # crossing -> its branch's signed frequency at the last re-solve
         self.ref = [X[int(s), :, int(sweep.perm[int(s), int(k)])] for k, s in zip(ks, ss)]
@@ -109,16 +102,16 @@ class _Branch:
         out = np.array([np.nan if v is None else v for v in known])
         todo = np.nonzero(np.isnan(out))[0].tolist()
         if todo and all(i in self.last for i in todo):  # followed: eigenvalues alone, if they tell
-            m = solve(self.sweep.system, rpm=rpm[todo], vectors=False, **self.solved_as)
-            f0 = m.shaft_view_hz[0].cpu().numpy()
+            m = self.sweep.resolve(rpm[todo], vectors=False)
+            f0 = m.tracking_hz[0].cpu().numpy()
             picked = np.array([self._follow(i, f0[j]) for j, i in enumerate(todo)])
             if not np.isnan(picked).any():
                 out[todo] = np.abs(picked) - self.orders[todo] * rpm[todo] / 60.0
                 return out
         if todo:
-            m = solve(self.sweep.system, rpm=rpm[todo], **self.solved_as)
+            m = self.sweep.resolve(rpm[todo])
             X = m.mass_coordinates(0)[0]
-            f0 = m.shaft_view_hz[0].cpu().numpy()  # (n, modes)
+            f0 = m.tracking_hz[0].cpu().numpy()  # (n, modes)
             for j, i in enumerate(todo):
                 out[i] = self._pick(i, float(rpm[i]), f0[j], X[j])
         return out
@@ -127,14 +120,14 @@ class _Branch:
         """This crossing's branch among the modes at rpm: shape (MAC) and predicted frequency."""
         sw, s, k = self.sweep, int(self.ss[i]), int(self.ks[i])
         t = (rpm - sw.rpm[s]) / (sw.rpm[s + 1] - sw.rpm[s])
-        pred = (1 - t) * sw.shaft_view_hz[s, k] + t * sw.shaft_view_hz[s + 1, k]
+        pred = (1 - t) * sw.tracking_hz[s, k] + t * sw.tracking_hz[s + 1, k]
         shape = 1 - mac(self.ref[i][:, None], X, self.M)[0].cpu().numpy()
         score = shape + 2 * np.abs(f0 - pred) / (abs(pred) + 1)
         self.last[i] = float(f0[int(score.argmin())])
         return float(abs(self.last[i]) - self.orders[i] * rpm / 60.0)
 
     def _follow(self, i: int, f0: np.ndarray) -> float:
-        """The branch picked by its frequency alone (signed shaft view, whirl included): the one
+        """The branch picked by its frequency alone (tracking_hz: whirl included in the complex form): the one
         nearest to where it was at the last re-solve, if that is unambiguous (the secant's steps
         shrink fast: the branch moves far less than the distance to any other mode), else NaN."""
         d = np.sort(np.abs(f0 - self.last[i]))
@@ -151,8 +144,8 @@ class _Branch:
             known = self._known(i, x)
             if known is not None:
                 return known
-            m = solve(self.sweep.system, rpm=[x], **self.solved_as)
-            return self._pick(i, x, m.shaft_view_hz[0, 0].cpu().numpy(), m.mass_coordinates(0)[0][0])
+            m = self.sweep.resolve(np.array([x]))
+            return self._pick(i, x, m.tracking_hz[0, 0].cpu().numpy(), m.mass_coordinates(0)[0][0])
 
         try:
             return float(brentq(g, lo, hi, xtol=XTOL_RPM, rtol=RTOL))

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import torch
 
-from ..assembly import SystemMatrices, assemble
+from ..assembly import MATRIX_FIELDS, SystemMatrices, assemble, at_speeds
 from ..basis import ShaftBasis
 from ..basis.local import LocalShaftBasis
 from ..basis.paper import PaperShaftBasis
@@ -76,26 +76,19 @@ def embedding(system: SystemMatrices, richer: SystemMatrices) -> tuple[torch.Ten
 
 
 def _blocks(richer: SystemMatrices, rows: torch.Tensor, cols: torch.Tensor):
-    """The (rows, cols) blocks of V+'s speed-split matrices, for combining at each speed."""
-    pick = lambda X: X[:, rows][:, :, cols].to(torch.complex128)  # noqa: E731
-    return [
-        pick(X)
-        for X in (
-            richer.mass,
-            richer.damping,
-            richer.gyroscopic,
-            richer.stiffness,
-            richer.stiffness_1,
-            richer.stiffness_2,
-        )
-    ]
+    """The (rows, cols) blocks of V+'s speed-split matrices (and of its tabulated bearings' unit
+    matrices, or None), for combining at each speed."""
+    pick = lambda X: X[..., rows, :][..., cols].to(torch.complex128)  # noqa: E731
+    mats = [pick(getattr(richer, f)) for f in MATRIX_FIELDS]
+    tables = richer.bearing_tables
+    return mats, None if tables is None else tables.transformed(pick)
 
 
 def _at(blocks, om: torch.Tensor):
     """M, C(Omega), K(Omega) of one block at speeds om (B,)."""
-    M, C0, C1, K0, K1, K2 = blocks
-    om = om.to(torch.complex128)[:, None, None]
-    return M, C0 + om * C1, K0 + om * K1 + om**2 * K2
+    (M, C0, C1, K0, K1, K2), tables = blocks
+    C, K = at_speeds(C0, C1, K0, K1, K2, om[:, None], tables)
+    return M, C[:, 0], K[:, 0]
 
 
 def _hierarchy_blocks(system: SystemMatrices):
@@ -166,6 +159,8 @@ def reduction_errors(
         X.to(torch.complex128) @ P
         for X in (M, system.damping, system.gyroscopic, system.stiffness, system.stiffness_1, system.stiffness_2)
     )
+    tables = system.bearing_tables
+    UP = None if tables is None else tables.units.to(torch.complex128) @ P[:, None]  # (B, n_bearings, N, r)
     B, S, _, m = coordinates.shape
     out = torch.empty(B, S, m, dtype=torch.float64, device=coordinates.device)
     for s in range(S):
@@ -173,7 +168,12 @@ def reduction_errors(
         y = coordinates[:, s]  # (B, r, m)
         lam = eigenvalues[:, s, None, :]
         Mz, Cz = MP @ y, C0P @ y + om * (C1P @ y)
-        r = lam**2 * Mz + lam * Cz + (K0P @ y + om * (K1P @ y) + om**2 * (K2P @ y))
+        Kz = K0P @ y + om * (K1P @ y) + om**2 * (K2P @ y)
+        if tables is not None:  # the tabulated bearings at this speed (at_speeds' terms, on P y)
+            wC, wK = (w[:, 0] for w in tables.weights(omega[:, s : s + 1]))
+            Uy = torch.einsum("bknr,brm->bknm", UP, y)
+            Cz, Kz = Cz + torch.einsum("bk,bknm->bnm", wC, Uy), Kz + torch.einsum("bk,bknm->bnm", wK, Uy)
+        r = lam**2 * Mz + lam * Cz + Kz
         x = torch.complex(shifted(r.real), shifted(r.imag))
         energy = (r.conj() * x).sum(-2).real  # (B, m), >= 0
         slope = ((P @ y) * (2 * lam * Mz + Cz)).sum(-2).abs()

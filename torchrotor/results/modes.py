@@ -38,6 +38,30 @@ def _whirl(f0: torch.Tensor) -> torch.Tensor:
     return torch.sign(torch.where(f0.abs() <= ZERO_TOL * scale, 0.0, f0))
 
 
+def disk_view(rotating_hz: torch.Tensor, spin_hz: torch.Tensor, rigid_disks: bool) -> torch.Tensor:
+    """Eq. (21) (..., 2): |omega| + Omega and ||omega| - Omega| from the rotating-frame frequency
+    omega (..., m) and the spin (..., 1), Hz; rigid disks: |omega + Omega| twice (the shaft view)."""
+    if rigid_disks:
+        f = (rotating_hz + spin_hz).abs()
+        return torch.stack([f, f], dim=-1)
+    w = rotating_hz.abs()
+    return torch.stack([w + spin_hz, (w - spin_hz).abs()], dim=-1)
+
+
+def damping_ratio(lam: torch.Tensor) -> torch.Tensor:
+    """-Re(lambda) / |lambda| of stationary-frame eigenvalues."""
+    return -lam.real / lam.abs().clamp_min(torch.finfo(torch.float64).tiny)
+
+
+def growing(lam: torch.Tensor) -> torch.Tensor:
+    """Re(lambda) > 0 beyond round-off, for stationary-frame eigenvalues (..., m): see
+    Modes.unstable."""
+    scale = lam.abs().nan_to_num(0.0).amax(-1, keepdim=True)
+    near_zero = lam.abs() <= ZERO_TOL * scale
+    tol = torch.where(near_zero, ZERO_TOL * scale, DAMPING_ROUND_OFF * lam.abs())
+    return lam.real > tol
+
+
 def _unit_phase_fixed(Z: torch.Tensor) -> torch.Tensor:
     """Each column of Z (..., N, m) at unit norm, its largest coordinate real and positive."""
     Z = Z / torch.linalg.vector_norm(Z, dim=-2, keepdim=True)
@@ -176,6 +200,12 @@ class Modes:
         return self.rotating_hz + self.spin_hz
 
     @property
+    def tracking_hz(self) -> torch.Tensor:
+        """What branches are followed by between speeds (results.tracking): the signed shaft
+        view, as a forward and a backward mode of one shape differ only in it."""
+        return self.shaft_view_hz
+
+    @property
     def whirl(self) -> torch.Tensor:
         """+1 forward, -1 backward (sign of shaft_view_hz), 0 for a non-whirling mode
         (|f| below ZERO_TOL of the largest |f| at that member and speed)."""
@@ -187,11 +217,7 @@ class Modes:
 
         Rigid disks (ND = 0) have no deflection of their own to see: their disk view is the
         shaft view (the paper, section 5.1), |shaft_view_hz| in both columns."""
-        if self.system.layout.n_disk_modes == 0:
-            f = self.shaft_view_hz.abs()
-            return torch.stack([f, f], dim=-1)
-        w = self.rotating_hz.abs()
-        return torch.stack([w + self.spin_hz, (w - self.spin_hz).abs()], dim=-1)
+        return disk_view(self.rotating_hz, self.spin_hz, self.system.layout.n_disk_modes == 0)
 
     @property
     def stationary_eigenvalues(self) -> torch.Tensor:
@@ -201,8 +227,7 @@ class Modes:
     @property
     def damping_ratio(self) -> torch.Tensor:
         """-Re(lambda) / |lambda_stationary| (the real part is the same in both frames)."""
-        lam = self.stationary_eigenvalues
-        return -lam.real / lam.abs().clamp_min(torch.finfo(torch.float64).tiny)
+        return damping_ratio(self.stationary_eigenvalues)
 
     @property
     def log_decrement(self) -> torch.Tensor:
@@ -217,11 +242,7 @@ class Modes:
         ~sqrt(eps)) must exceed ZERO_TOL of the largest |lambda| instead.  (Bearing stiffness
         and damping are capped, rotor.MAX_BEARING_*, where this stops telling round-off from
         growth.)"""
-        lam = self.stationary_eigenvalues
-        scale = lam.abs().nan_to_num(0.0).amax(-1, keepdim=True)
-        near_zero = lam.abs() <= ZERO_TOL * scale
-        tol = torch.where(near_zero, ZERO_TOL * scale, DAMPING_ROUND_OFF * lam.abs())
-        return self.eigenvalues.real > tol
+        return growing(self.stationary_eigenvalues)
 
     # -- energies (energies.py) -------------------------------------------------------------
     def disk_moment_balance(self) -> torch.Tensor:

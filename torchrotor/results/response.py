@@ -10,7 +10,9 @@ there (docs/response.md):
 Phi = [Phi1 Phi2] at x_u (the shaft's total deflection, as the bearings' virtual work).  The
 shaft at a station x then whirls on a forward circle, U(x, t) = (Phi(x)^T Z) e^{j Omega t}:
 amplitude |Phi^T Z| (0-peak, m) and phase arg(Phi^T Z) from the unbalance's reference mark.
-This holds for isotropic supports (the complex form of eq. 17).  The full assembled system is
+This holds for isotropic supports (the complex form of eq. 17); anisotropic supports are driven
+in the stationary real form instead (ResponseSolver), and the orbit is an ellipse, its forward
+and backward parts reported apart.  The full assembled system is
 solved (no modal truncation): one complex solve per speed, with the speed-independent
 matrices built once per geometry.  Peaks, half-power amplification factors and API 684
 separation margins are in results/response_peaks.py.
@@ -30,6 +32,7 @@ from ..assembly import SystemMatrices, assemble
 from ..batch import RotorBatch
 from ..model import Rotor
 from ..solve.state_space import speeds_rad_s
+from ..solve.stationary import stationary_real_form
 from ..solve.threads import solve_each
 from ..validation import as_float64_numpy, floats, integer, real, speeds_per_member
 
@@ -81,13 +84,15 @@ def default_stations(rotor: Rotor) -> tuple[list[float], list[str]]:
 
 @dataclass
 class UnbalanceResponse:
-    """Steady response of B rotors at S speeds and P stations: `response` (B, S, P) complex,
-    the phasor of the shaft's deflection (m) on its forward circular orbit."""
+    """Steady response of B rotors at S speeds and P stations.  `xy` (B, S, P, 2) holds the
+    phasors of the deflections v, w (m): v(t) = Re(xy[..., 0] e^{j Omega t}), likewise w; the
+    orbit U = v + j w is `response` e^{j Omega t} + `backward` e^{-j Omega t}, a forward circle
+    for isotropic supports (backward = 0) and an ellipse for anisotropic ones."""
 
     rpm: np.ndarray  #: (S,) rev/min
     stations_m: np.ndarray  #: (P,) axial positions, m
     station_names: list[str]
-    response: np.ndarray  #: (B, S, P) complex, m
+    xy: np.ndarray  #: (B, S, P, 2) complex phasors of v and w, m
     unbalances: tuple[Unbalance, ...]
     solver: ResponseSolver = field(repr=False)
     _peaks: dict = field(default_factory=dict, repr=False, compare=False)
@@ -97,9 +102,26 @@ class UnbalanceResponse:
         return self.solver.system
 
     @property
+    def response(self) -> np.ndarray:
+        """(B, S, P) complex, m: the forward part of the orbit, (v + j w) / 2 of the phasors (for
+        isotropic supports the whole orbit: a circle of this radius and phase)."""
+        return (self.xy[..., 0] + 1j * self.xy[..., 1]) / 2
+
+    @property
+    def backward(self) -> np.ndarray:
+        """(B, S, P) complex, m: the backward part, (conj v + j conj w) / 2 (zero for isotropic supports)."""
+        return (self.xy[..., 0].conj() + 1j * self.xy[..., 1].conj()) / 2
+
+    @property
     def amplitude_m(self) -> np.ndarray:
-        """(B, S, P) 0-peak amplitude of the orbit, m (its radius: a circle)."""
-        return np.abs(self.response)
+        """(B, S, P) 0-peak amplitude of the orbit, m: its major semi-axis |forward| + |backward|
+        (a circle's radius for isotropic supports)."""
+        return _major(self.xy)
+
+    @property
+    def amplitude_xy_m(self) -> np.ndarray:
+        """(B, S, P, 2) 0-peak amplitudes of v and w (what x and y probes read), m."""
+        return np.abs(self.xy)
 
     @property
     def phase_deg(self) -> np.ndarray:
@@ -120,7 +142,7 @@ class UnbalanceResponse:
         return complex(f) if abs(f) > 0 else 1.0 + 0j
 
     def at(self, rpm, member: int = 0) -> np.ndarray:
-        """The response (S, P) complex of one member at other speeds rpm (S,) (a fresh solve)."""
+        """The phasors (S, P, 2) of v and w of one member at other speeds rpm (S,) (a fresh solve)."""
         return self.solver(as_float64_numpy(rpm).reshape(-1))[member]
 
     def peaks(self, member: int = 0):
@@ -140,8 +162,10 @@ class UnbalanceResponse:
         return peak_rows(self.peaks(member), operating)
 
     def rows(self, member: int = 0) -> list[dict]:
-        """One dict per (speed, station): rpm, station, x_m, amplitude_m, phase_deg, phase_lag_deg."""
+        """One dict per (speed, station): rpm, station, x_m, amplitude_m (major semi-axis),
+        phase_deg, phase_lag_deg (of the forward part), amplitude_x_m, amplitude_y_m (the probes')."""
         amp, ph, lag = self.amplitude_m[member], self.phase_deg[member], self.phase_lag_deg[member]
+        xy = self.amplitude_xy_m[member]
         return [
             dict(
                 rpm=float(r),
@@ -150,6 +174,8 @@ class UnbalanceResponse:
                 amplitude_m=float(amp[s, p]),
                 phase_deg=float(ph[s, p]),
                 phase_lag_deg=float(lag[s, p]),
+                amplitude_x_m=float(xy[s, p, 0]),
+                amplitude_y_m=float(xy[s, p, 1]),
             )
             for s, r in enumerate(self.rpm)
             for p, (x, name) in enumerate(zip(self.stations_m, self.station_names))
@@ -176,9 +202,18 @@ def _station_shapes(system: SystemMatrices, x: torch.Tensor) -> torch.Tensor:
     return torch.cat([system.basis.bending(x, 0), system.basis.shear(x, 0)], dim=1)
 
 
+def _major(xy: np.ndarray) -> np.ndarray:
+    """The major semi-axis |forward| + |backward| of orbits with phasors xy (..., 2) of v and w."""
+    v, w = xy[..., 0], xy[..., 1]
+    return (np.abs(v + 1j * w) + np.abs(v.conj() + 1j * w.conj())) / 2
+
+
 class ResponseSolver:
-    """The response (B, S, P) of a system to unbalances at stations, for any speeds: the force
-    (per unit Omega^2) and the stations' shapes are built once, each call is one solve per speed."""
+    """The response (B, S, P, 2) of a system to unbalances at stations, for any speeds: the force
+    (per unit Omega^2) and the stations' shapes are built once, each call is one solve per speed.
+    Isotropic supports: the static solve in the rotating frame (module docstring), v = z,
+    w = -j z.  Anisotropic ones: the stationary real form (solve/stationary.py) driven at Omega,
+    (-Omega^2 M2 + j Omega D2 + K2) [x; y] = Omega^2 [f; -j f], f the unbalances' force vector."""
 
     def __init__(self, system: SystemMatrices, unbalances: Sequence[Unbalance], stations_m):
         self.system = system
@@ -197,24 +232,32 @@ class ResponseSolver:
         self._memo: dict[tuple[int, float], np.ndarray] = {}
 
     def __call__(self, rpm: np.ndarray) -> np.ndarray:
-        """(B, S, P) complex response at rpm (S,)."""
+        """(B, S, P, 2) complex phasors of v and w at rpm (S,)."""
         om = speeds_per_member(speeds_rad_s(rpm, None), len(self.system.batch), self.force.device)
-        ns = self.system.layout.n_shaft
+        ns, n = self.system.layout.n_shaft, self.system.layout.n
         out = []
         for start in range(0, om.shape[1], CHUNK):
             w = om[:, start : start + CHUNK]
-            _, _, K = self.system.at(w)  # (B, s, N, N) rotating-frame stiffness at each speed
-            rhs = (w.to(torch.complex128) ** 2)[..., None] * self.force[:, None, :]
-            Z = solve_each(K, rhs[..., None])[..., 0]  # (B, s, N)
-            out.append(torch.einsum("bip,bsi->bsp", self.stations, Z[..., :ns]))
+            rhs = (w.to(torch.complex128) ** 2)[..., None] * self.force[:, None, :]  # (B, s, N)
+            if self.system.batch.anisotropic_bearings:
+                M2, D2, K2 = stationary_real_form(self.system, w)
+                o = w.to(torch.complex128)[..., None, None]
+                q = solve_each(K2 - o**2 * M2 + 1j * o * D2, torch.cat([rhs, -1j * rhs], -1)[..., None])[..., 0]
+                x, y = q[..., :n], q[..., n:]
+            else:
+                _, _, K = self.system.at(w)  # (B, s, N, N) rotating-frame stiffness at each speed
+                x = solve_each(K, rhs[..., None])[..., 0]  # (B, s, N): the orbit z, v = z
+                y = -1j * x  # w = Im(z e^{j Omega t}) = Re(-j z e^{j Omega t})
+            v = torch.einsum("bip,bsi->bsp", self.stations, x[..., :ns])
+            out.append(torch.stack([v, torch.einsum("bip,bsi->bsp", self.stations, y[..., :ns])], -1))
         return torch.cat(out, dim=1).cpu().numpy()
 
-    def one(self, rpm: float, member: int) -> np.ndarray:
-        """(P,) the response of one member at one speed, remembered (a peak's refinement asks for
-        the same speeds at every station: bounded Brent starts from the same points)."""
+    def amplitude(self, rpm: float, member: int) -> np.ndarray:
+        """(P,) the major semi-axis at one speed of one member, remembered (a peak's refinement
+        asks for the same speeds at every station: bounded Brent starts from the same points)."""
         key = (member, float(rpm))
         if key not in self._memo:
-            self._memo[key] = self(np.array([rpm]))[member, 0]
+            self._memo[key] = _major(self(np.array([rpm]))[member, 0])
         return self._memo[key]
 
 
@@ -257,6 +300,8 @@ def unbalance_response(
         for each in rotor0:
             if not 0.0 <= x <= each.length:
                 raise ValueError(f"station x = {x!r} m: off the shaft, which spans [0, {each.length:g}] m")
+    the_batch = system.batch if system is not None else batch
+    the_batch.check_bearing_speeds(speeds_per_member(speeds_rad_s(r, None), len(the_batch), the_batch.device))
     if system is None:
         system = assemble(batch)
     solver = ResponseSolver(system, unb, xs)

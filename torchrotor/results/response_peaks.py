@@ -17,7 +17,6 @@ import math
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING
 
-import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from .critical_speeds import Margin, api684_margin
@@ -67,7 +66,7 @@ def find_peaks(resp: UnbalanceResponse, member: int = 0) -> list[ResponsePeak]:
         amp = resp.amplitude_m[member, :, p]
 
         def f(r: float, p: int = p) -> float:
-            return float(np.abs(resp.solver.one(r, member)[p]))
+            return float(resp.solver.amplitude(r, member)[p])
 
         for s in range(1, len(rpm) - 1):
             if not (amp[s - 1] < amp[s] >= amp[s + 1]):

@@ -75,8 +75,11 @@ def plot_ucs(ucs: CriticalSpeedMap, path=None):
     for i, k in ucs.bearing_stiffness.items():
         ax.axvline(k, color="k", ls="--", lw=0.8)
         ax.annotate(f"bearing {i}", (k, ax.get_ylim()[0]), rotation=90, fontsize=7, va="bottom", ha="right")
-    for k, r in ucs.actual():
-        ax.plot(k, r, "ko", ms=4)
+    for i, (rpm, curve) in ucs.bearing_curves.items():
+        ax.loglog(curve, rpm, "k--", lw=0.9)
+        ax.annotate(f"bearing {i}", (curve[-1], rpm[-1]), fontsize=7, ha="left", va="center")
+    for k_at, r in ucs.actual():
+        ax.plot(k_at, r, "ko", ms=4)
     if ucs.operating is not None:
         ax.axhspan(*ucs.operating, color="0.9", zorder=0)
     ax.set_xlabel("bearing stiffness (N/m)")

@@ -171,6 +171,12 @@ def sensitivities(rotor: Rotor, paths: Sequence[str], rpm, n: int = 10, **solve_
 
 def sensitivities_of(rotor: Rotor, modes: Modes, paths: list[str], n: int) -> Sensitivities:
     """`sensitivities` of modes already solved for `rotor` (one rotor; paths expanded)."""
+    tabulated = [i for i, b in enumerate(rotor.bearings) if b.tabulated]
+    if tabulated:
+        raise ValueError(
+            f"bearings[{tabulated[0]}] has coefficients tabulated against speed (rpm = ...): sensitivities,"
+            " critical-speed sensitivities and tune need constant bearing coefficients (not yet for tables)"
+        )
     dX, values = _matrix_derivatives(_frozen(rotor, modes), paths)
     sysm = modes.system
     low = modes.lowest(n)

@@ -3,12 +3,17 @@ Campbell diagrams (and the refinement of critical speeds) use."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import torch
 from scipy.optimize import linear_sum_assignment
 
 from ..validation import integer, real
 from .modes import Modes
+
+if TYPE_CHECKING:
+    from .stationary_modes import StationaryModes
 
 
 def mac(a: torch.Tensor, b: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
@@ -22,17 +27,18 @@ def mac(a: torch.Tensor, b: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
     return ab.abs() ** 2 / (aa[..., :, None] * bb[..., None, :])
 
 
-def track(modes: Modes, member: int = 0, frequency_weight: float = 2.0) -> np.ndarray:
+def track(modes: Modes | StationaryModes, member: int = 0, frequency_weight: float = 2.0) -> np.ndarray:
     """Permutation (S, m): column k follows one branch through the speeds.
 
     Neighbouring speeds are matched by the assignment that minimises
-    (1 - MAC) + w |f_predicted - f| / (|f_predicted| + 1 Hz), f the signed shaft-view
-    frequency and f_predicted its linear extrapolation along the branch.  The MAC term keeps
-    branches through veerings; the frequency term decides crossings, where two shapes
-    mix, and separates a forward mode from the backward mode of the same shape.
+    (1 - MAC) + w |f_predicted - f| / (|f_predicted| + 1 Hz), f the modes' tracking_hz (the
+    signed shaft view in the complex form) and f_predicted its linear extrapolation along the
+    branch.  The MAC term keeps branches through veerings; the frequency term decides crossings,
+    where two shapes mix, and (complex form) separates a forward mode from the backward mode of
+    the same shape.
     """
     member, frequency_weight = integer(member, "member"), real(frequency_weight, "frequency_weight")
-    f = modes.shaft_view_hz[member].cpu().numpy()
+    f = modes.tracking_hz[member].cpu().numpy()
     Z, M = modes.mass_coordinates(member)
     S, m = f.shape
     macs = mac(Z[:-1], Z[1:], M).cpu().numpy()  # each speed's modes against the next's, at once

@@ -47,8 +47,21 @@ class CriticalSpeedMap:
 
     @property
     def bearing_stiffness(self) -> dict[int, float]:
-        """Each swept bearing's own direct stiffness k, N/m (where the map is read)."""
-        return {i: float(self.rotor.bearings[i].k) for i in self.swept}
+        """Each swept bearing's own constant direct stiffness k, N/m (where the map is read); a
+        bearing tabulated against speed is in `bearing_curves` instead."""
+        return {i: float(self.rotor.bearings[i].k) for i in self.swept if not self.rotor.bearings[i].tabulated}  # type: ignore[arg-type]
+
+    @property
+    def bearing_curves(self) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+        """Each swept bearing tabulated against speed: (rpm, k) on its table's range (interpolated,
+        200 points), drawn on the map as a curve."""
+        out = {}
+        for i in self.swept:
+            b = self.rotor.bearings[i]
+            if b.tabulated:
+                rpm = np.linspace(b.rpm[0], b.rpm[-1], 200)  # type: ignore[index]
+                out[i] = (rpm, b.table()(rpm)[0])
+        return out
 
     def at_stiffness(self, k: float) -> np.ndarray:
         """(n_modes,) critical speeds at stiffness k (interpolated log-log on the sweep; NaN outside it)."""
@@ -59,10 +72,21 @@ class CriticalSpeedMap:
         return np.exp([np.interp(x, lk, lr[:, m]) for m in range(lr.shape[1])])
 
     def actual(self) -> list[tuple[float, float]]:
-        """(stiffness, rpm) where each swept bearing's own stiffness meets each mode's line."""
-        return [
+        """(stiffness, rpm) where each swept bearing's own stiffness meets each mode's line: at its
+        constant k, or where its k(rpm) curve crosses the line (a critical speed at the bearing's
+        stiffness at that speed)."""
+        points = [
             (k, float(r)) for k in sorted(set(self.bearing_stiffness.values())) for r in self.at_stiffness(k) if r == r
         ]
+        for rpm, k in self.bearing_curves.values():
+            lines = np.stack([self.at_stiffness(kk) for kk in k])  # (200, n_modes): each mode at k(rpm)
+            gap = lines - rpm[:, None]
+            for m in range(lines.shape[1]):
+                g = gap[:, m]
+                for s in np.nonzero(np.isfinite(g[:-1]) & np.isfinite(g[1:]) & (np.sign(g[:-1]) != np.sign(g[1:])))[0]:
+                    t = g[s] / (g[s] - g[s + 1])  # linear between the curve's points
+                    points.append((float(k[s] + t * (k[s + 1] - k[s])), float(rpm[s] + t * (rpm[s + 1] - rpm[s]))))
+        return points
 
     def rows(self) -> list[dict]:
         """One dict per stiffness: stiffness_n_per_m and mode_1_rpm ... mode_n_rpm."""
@@ -83,7 +107,7 @@ class CriticalSpeedMap:
 
 
 def _default_stiffness(rotor: Rotor, swept: Sequence[int]) -> np.ndarray:
-    ks = [rotor.bearings[i].k for i in swept if rotor.bearings[i].k > 0]
+    ks = [k for i in swept for k in np.atleast_1d(rotor.bearings[i].k) if k > 0]
     lo, hi = (min(ks) / 100, max(ks) * 100) if ks else (1e6, 1e11)
     return np.logspace(math.log10(lo), math.log10(hi), 41)
 
@@ -116,8 +140,18 @@ def critical_speed_map(
         if not 0 <= lo <= hi:
             raise ValueError(f"operating = {operating!r}: must be (min, max) rpm with 0 <= min <= max")
         operating = (lo, hi)
+    held = [i for i, b in enumerate(rotor.bearings) if (b.tabulated or b.anisotropic) and i not in swept]
+    if held:
+        raise ValueError(
+            f"bearings[{held[0]}] is tabulated against speed or anisotropic but not swept: sweep it too"
+            " (bearings=...) or give it a constant, isotropic k (the map's supports are isotropic and read at no speed)"
+        )
     undamped = {f"bearings[{i}].{f}": 0.0 for i in range(nb) for f in ("k_cross", "c", "c_cross")}
-    members = [rotor.with_values({**undamped, **{f"bearings[{i}].k": float(kk) for i in swept}}) for kk in k]
+    # the swept ones: constant and isotropic
+    constant = {f"bearings[{i}].{f}": None for i in swept for f in ("rpm", "outside", "k_yy", "k_yx", "c_yy", "c_yx")}
+    members = [
+        rotor.with_values({**undamped, **constant, **{f"bearings[{i}].k": float(kk) for i in swept}}) for kk in k
+    ]
     system = assemble(RotorBatch.stack(members, device=device))
     K0 = system.stiffness.real
     K0 = 0.5 * (K0 + K0.transpose(-1, -2))

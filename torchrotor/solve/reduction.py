@@ -150,9 +150,15 @@ class ModalReduction:
         """Each group's projected eq. (17), P^T (.) P (speed-independent: made once)."""
         if getattr(self, "_projected", None) is None:
             self._projected = []
+            tables = system.bearing_tables
             for idx, P, _ in self.groups:
                 mats = [_real_congruence(P, getattr(system, f)[idx]) for f in MATRIX_FIELDS[1:]]
-                self._projected.append(StateSpace(None, *mats))  # P^T M P = I
+                projected = None
+                if tables is not None:  # P^T U_b P of each bearing, for this group's members
+                    members = tuple(idx.tolist())
+                    projected = tables.transformed(lambda U: _real_congruence(P[:, None], U[idx]), members)
+                C0, C1, K0, K1, K2 = mats
+                self._projected.append(StateSpace(None, C0, C1, K0, K1, K2, tables=projected))  # P^T M P = I
         return self._projected
 
     @property

@@ -54,6 +54,8 @@ def solve(
     batch = rotors.batch if isinstance(rotors, SystemMatrices) else _as_batch(rotors, device)
     om = speeds_per_member(speeds_rad_s(rpm, omega), len(batch), batch.device)  # checked before any work
     check_spin_strain(batch, om)
+    batch.check_bearing_speeds(om)  # a tabulated bearing refuses speeds outside its table (by its choice)
+    check_isotropic(batch)
     if isinstance(cutoff_hz, str) and cutoff_hz == "auto":
         cutoff_hz = "ceiling" if batch.basis.chosen else None
     elif (
@@ -68,7 +70,9 @@ def solve(
     matrices, reasons = _screen(system)
     reduction = None
     if cutoff_hz is None:
-        lam, Z, reasons = _solve_members(StateSpace(*matrices), om, reasons, bool(vectors))
+        M, C0, C1, K0, K1, K2 = matrices
+        state = StateSpace(M, C0, C1, K0, K1, K2, tables=system.bearing_tables)
+        lam, Z, reasons = _solve_members(state, om, reasons, bool(vectors))
     else:
         work = system if not any(reasons) else _replace_matrices(system, matrices)
         reduction = _reduction(work, cutoff_hz, margin, reasons, bool(enrich))
@@ -76,6 +80,17 @@ def solve(
     modes = Modes.from_eig(lam, Z, om, system, reduction)
     modes.failure_reasons = tuple(reasons)
     return modes
+
+
+def check_isotropic(batch: RotorBatch) -> None:
+    """The complex form of eq. (17) needs isotropic supports: refuse anisotropic ones by name."""
+    if batch.anisotropic_bearings:
+        i = next(i for r in batch.rotors for i, b in enumerate(r.bearings) if b.anisotropic)
+        raise ValueError(
+            f"bearings[{i}] is anisotropic (k_yy, k_yx, c_yy or c_yx): the complex form of eq. (17) holds for"
+            " isotropic supports only; solve it with tr.stationary_modes (the stationary real form; tr.campbell"
+            " sweeps it in that form)"
+        )
 
 
 def _reduction(system: SystemMatrices, cutoff_hz, margin: float, reasons: list, enrich: bool) -> ModalReduction:

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import torch
 
-from ..assembly import SystemMatrices
+from ..assembly import BearingTables, SystemMatrices, at_speeds
+from ..validation.inputs import as_float64
 from .threads import eig
 
 RPM = 2 * torch.pi / 60.0
@@ -19,13 +20,17 @@ RPM = 2 * torch.pi / 60.0
 class StateSpace:
     """Speed-independent pieces of the state matrix of M Z'' + C(Omega) Z' + K(Omega) Z = 0."""
 
-    def __init__(self, mass, damping, gyroscopic, stiffness, stiffness_1, stiffness_2):
+    def __init__(
+        self, mass, damping, gyroscopic, stiffness, stiffness_1, stiffness_2, tables: BearingTables | None = None
+    ):
         """mass None: M = I (a reduction's M-orthonormal coordinates), so the congruence and
-        Z = L^-T y are identities."""
+        Z = L^-T y are identities.  tables: bearings tabulated against speed, on the same
+        coordinates as the matrices (transformed here like them)."""
         self.chol = None if mass is None else torch.linalg.cholesky(mass).to(torch.complex128)
         t = (lambda X: X.to(torch.complex128)) if mass is None else self._congruence
         self.C0, self.C1 = t(damping), t(gyroscopic)
         self.K0, self.K1, self.K2 = t(stiffness), t(stiffness_1), t(stiffness_2)
+        self.tables = None if tables is None else tables.transformed(lambda U: t(U.to(torch.complex128)))
 
     @property
     def n(self) -> int:
@@ -36,19 +41,25 @@ class StateSpace:
     def of(cls, system: SystemMatrices) -> StateSpace:
         """The state space of an assembled eq. (17)."""
         return cls(
-            system.mass, system.damping, system.gyroscopic, system.stiffness, system.stiffness_1, system.stiffness_2
+            system.mass,
+            system.damping,
+            system.gyroscopic,
+            system.stiffness,
+            system.stiffness_1,
+            system.stiffness_2,
+            system.bearing_tables,
         )
 
     def _congruence(self, X: torch.Tensor) -> torch.Tensor:
-        """L^{-1} X L^{-T}."""
-        Y = torch.linalg.solve_triangular(self.chol, X, upper=False)
-        return torch.linalg.solve_triangular(self.chol, Y.transpose(-1, -2), upper=False).transpose(-1, -2)
+        """L^{-1} X L^{-T} (X (B, n, n) or (B, k, n, n): k matrices per member)."""
+        assert self.chol is not None
+        L = self.chol if X.dim() == self.chol.dim() else self.chol[:, None]
+        Y = torch.linalg.solve_triangular(L, X, upper=False)
+        return torch.linalg.solve_triangular(L, Y.transpose(-1, -2), upper=False).transpose(-1, -2)
 
     def matrix(self, omega: torch.Tensor) -> torch.Tensor:
         """State matrices (B, S, 2N, 2N) at spin speeds omega (B, S) in rad/s."""
-        om = omega.to(torch.complex128)[..., None, None]
-        C = self.C0[:, None] + om * self.C1[:, None]
-        K = self.K0[:, None] + om * self.K1[:, None] + om**2 * self.K2[:, None]
+        C, K = at_speeds(self.C0, self.C1, self.K0, self.K1, self.K2, omega, self.tables)
         B, S, N = C.shape[0], C.shape[1], C.shape[-1]
         A = C.new_zeros(B, S, 2 * N, 2 * N)
         A[..., :N, N:] = torch.eye(N, dtype=C.dtype, device=C.device)
@@ -62,6 +73,7 @@ class StateSpace:
         for name in ("chol", "C0", "C1", "K0", "K1", "K2"):
             value = getattr(self, name)
             setattr(one, name, None if value is None else value[b : b + 1])
+        one.tables = None if self.tables is None else self.tables.transformed(lambda U: U[b : b + 1], (b,))
         return one
 
     def coordinates(self, y: torch.Tensor) -> torch.Tensor:
@@ -83,5 +95,5 @@ def speeds_rad_s(rpm=None, omega=None) -> torch.Tensor:
     if (rpm is None) == (omega is None):
         raise ValueError("give exactly one of rpm= (rev/min) or omega= (rad/s)")
     if rpm is not None:
-        return torch.as_tensor(rpm, dtype=torch.float64) * RPM
-    return torch.as_tensor(omega, dtype=torch.float64)
+        return as_float64(rpm) * RPM
+    return as_float64(omega)

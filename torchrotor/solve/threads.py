@@ -68,7 +68,9 @@ def eig(A: torch.Tensor, workers: int | None = None, vectors: bool = True):
             _POOL = ThreadPoolExecutor(workers, thread_name_prefix="torchrotor-eig", initializer=_one_openmp_thread)
         parts = list(_POOL.map(call, flat.tensor_split(workers)))
     lam = torch.cat([p[0] for p in parts]).reshape(A.shape[:-1])
-    return lam, torch.cat([p[1] for p in parts]).reshape(A.shape) if vectors else None
+    if not vectors:
+        return lam, None
+    return lam, torch.cat([p[1] for p in parts if p[1] is not None]).reshape(A.shape)
 
 
 def solve_each(A: torch.Tensor, b: torch.Tensor) -> torch.Tensor:

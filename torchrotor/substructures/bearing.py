@@ -23,6 +23,7 @@ class BearingMatrices:
     cross_stiffness: torch.Tensor  # k_cross
     damping: torch.Tensor  # c
     cross_damping: torch.Tensor  # c_cross
+    units: torch.Tensor  # (B, n_bearings, NS, NS): Phi_b^T Phi_b of each bearing (speed-dependent coefficients)
 
 
 def bearing_matrices(batch: RotorBatch, basis) -> BearingMatrices:
@@ -38,4 +39,5 @@ def bearing_matrices(batch: RotorBatch, basis) -> BearingMatrices:
         weighted(batch.bearing_k_cross),
         weighted(batch.bearing_c),
         weighted(batch.bearing_c_cross),
+        torch.einsum("bik,bjk->bkij", phi, phi),
     )

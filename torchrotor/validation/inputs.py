@@ -75,6 +75,8 @@ def as_float64(values: Any, device: Any = None) -> torch.Tensor:
     float64 tensor on `device` (the tensor's own device if None)."""
     if isinstance(values, torch.Tensor):
         return values.detach().to(device=values.device if device is None else device, dtype=torch.float64)
+    if isinstance(values, np.ndarray) and not values.flags.writeable:
+        values = values.copy()  # e.g. pandas' to_numpy() over Arrow: torch warns on read-only memory
     return torch.as_tensor(values, dtype=torch.float64, device=device)
 
 

@@ -1,0 +1,169 @@
+"""Modes of the stationary real form (solve/stationary.py): any supports, anisotropic included.
+
+Each physical mode is one eigenvalue lambda = -sigma + j w (w >= 0) of the real 2N form with
+its coordinates q = [x; y].  The motion W(t) = x(t) + j y(t) of every coordinate is the sum of a
+forward circle f e^{j w t} and a backward one g e^{-j w t}, f = (x + j y)/2, g = (conj x + j
+conj y)/2: an ellipse.  `forward_fraction` is the forward part's share of the mass-weighted
+motion, |f|_M^2 / (|f|_M^2 + |g|_M^2): 1 for a forward circle, 0 for a backward one, 1/2 for a
+straight line.  `whirl` is +1 (forward) where every station along the shaft whirls forward
+(|f(x)| > |g(x)|), -1 where every one whirls backward, 0 (mixed) where they differ or the
+orbit is a line.  The shaft view is w signed by the dominant part (eq. 18's sign: forward > 0);
+the rotating-frame frequency (shaft view - Omega), the disk view (eq. 21) and the mode type are
+the dominant circle's: for isotropic supports, where every orbit is a circle, they are the
+complex form's (tested to 1e-8).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import torch
+
+from ..assembly import SystemMatrices, assemble
+from ..batch import RotorBatch
+from ..solve.state_space import speeds_rad_s
+from ..solve.stationary import solve_stationary
+from ..validation import integer, speeds_per_member
+from .mode_types import mode_types
+from .modes import Modes, damping_ratio, disk_view, growing
+
+TWO_PI = 2 * torch.pi
+#: stations along the shaft where the whirl direction is read
+WHIRL_STATIONS = 64
+#: a forward_fraction this close to 1/2 is a straight line up to round-off
+LINE_TOL = 1e-6
+
+
+@dataclass
+class StationaryModes:
+    """Modes at B rotors x S speeds, (B, S, m) each, ordered by frequency."""
+
+    eigenvalues: torch.Tensor  #: stationary frame, Im >= 0
+    omega: torch.Tensor  #: (B, S) rad/s
+    forward_fraction: torch.Tensor
+    whirl: torch.Tensor  #: +1 forward, -1 backward, 0 mixed
+    system: SystemMatrices
+    #: (B, S, 2N, m) real-form coordinates q = [x; y] of each mode (None: solved without vectors)
+    coordinates: torch.Tensor | None = field(repr=False)
+
+    @property
+    def frequency_hz(self) -> torch.Tensor:
+        """Damped natural frequency w / 2 pi, Hz (>= 0)."""
+        return self.eigenvalues.imag / TWO_PI
+
+    @property
+    def spin_hz(self) -> torch.Tensor:
+        """Spin speed Omega / 2 pi (B, S, 1), Hz."""
+        return self.omega[..., None] / TWO_PI
+
+    @property
+    def shaft_view_hz(self) -> torch.Tensor:
+        """The frequency signed by the dominant whirl (forward > 0), Hz; a straight-line orbit
+        (forward_fraction within LINE_TOL of 1/2: round-off decides) counts forward."""
+        ff = self.forward_fraction
+        signed = torch.where(ff >= 0.5 - LINE_TOL, 1.0, -1.0) * self.frequency_hz
+        return torch.where(ff.isnan(), torch.nan, signed)  # solved without vectors: no whirl
+
+    @property
+    def tracking_hz(self) -> torch.Tensor:
+        """What branches are followed by between speeds (results.tracking): the frequency
+        unsigned, as an orbit's whirl may change along a branch (a line at rest, an ellipse at
+        speed) and its direction is in the 2N shape that the MAC compares."""
+        return self.frequency_hz
+
+    @property
+    def rotating_hz(self) -> torch.Tensor:
+        """The dominant circle's frequency in the rotating frame, shaft view - spin (eq. 18 read
+        backwards), Hz: what the complex form's rotating_hz is for isotropic supports."""
+        return self.shaft_view_hz - self.spin_hz
+
+    @property
+    def damping_ratio(self) -> torch.Tensor:
+        return damping_ratio(self.eigenvalues)
+
+    @property
+    def unstable(self) -> torch.Tensor:
+        """Re(lambda) > 0 beyond round-off (Modes.unstable's rule)."""
+        return growing(self.eigenvalues)
+
+    @property
+    def disk_view_hz(self) -> torch.Tensor:
+        """Eq. (21) (..., 2) of the dominant circle: |omega| + Omega and ||omega| - Omega|, Hz."""
+        return disk_view(self.rotating_hz, self.spin_hz, self.system.layout.n_disk_modes == 0)
+
+    def _shapes(self) -> torch.Tensor:
+        if self.coordinates is None:
+            raise ValueError("these modes were solved with vectors=False: solve again with vectors=True for shapes")
+        return self.coordinates
+
+    def mode_types(self) -> torch.Tensor:
+        """Mode type codes (B, S, m) (results.mode_types) of each mode's dominant circle."""
+        f, g = _circles(self._shapes())
+        dominant = torch.where((self.shaft_view_hz >= 0)[..., None, :], f, g)
+        return mode_types(Modes(self.eigenvalues, dominant, self.omega, self.system))
+
+    def mass_coordinates(self, member: int = 0) -> tuple[torch.Tensor, torch.Tensor]:
+        """(q (S, 2N, m), M2 (2N, 2N)) of member's modes, for mass-weighted comparisons (MAC)."""
+        M = self.system.mass[member]
+        return self._shapes()[member], torch.block_diag(M, M)
+
+    def lowest(self, n: int) -> StationaryModes:
+        """The n lowest modes by frequency."""
+        n = integer(n, "n", minimum=1)
+        pick = lambda t: t[..., :n]  # noqa: E731
+        return StationaryModes(
+            pick(self.eigenvalues),
+            self.omega,
+            pick(self.forward_fraction),
+            pick(self.whirl),
+            self.system,
+            None if self.coordinates is None else pick(self.coordinates),
+        )
+
+
+def _circles(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """The forward and backward circles f, g (B, S, N, m) of coordinates q = [x; y] (B, S, 2N, m)."""
+    N = q.shape[-2] // 2
+    x, y = q[..., :N, :], q[..., N:, :]
+    return (x + 1j * y) / 2, (x.conj() + 1j * y.conj()) / 2
+
+
+def _whirl(system: SystemMatrices, q: torch.Tensor):
+    """(forward_fraction, whirl) (B, S, m) of coordinates q (B, S, 2N, m)."""
+    f, g = _circles(q)
+    M = system.mass.to(q.dtype)[:, None]
+    energy = lambda v: (v.conj() * (M @ v)).sum(-2).real  # noqa: E731
+    ef, eg = energy(f), energy(g)
+    fraction = ef / (ef + eg).clamp_min(1e-300)
+    L = system.layout
+    xs = torch.linspace(0, 1, WHIRL_STATIONS, dtype=torch.float64, device=q.device)
+    xs = xs[None] * system.batch.length[:, None]
+    phi = torch.cat([system.basis.bending(xs), system.basis.shear(xs)], 1).to(q.dtype)  # (B, NS, P)
+    uf = torch.einsum("bip,bsim->bsmp", phi, f[..., : L.n_shaft, :]).abs()
+    ug = torch.einsum("bip,bsim->bsmp", phi, g[..., : L.n_shaft, :]).abs()
+    seen = (uf + ug) > 1e-3 * (uf + ug).amax(-1, keepdim=True)
+    tol = 1e-6 * (uf + ug)
+    forward = ((uf > ug + tol) | ~seen).all(-1)
+    backward = ((ug > uf + tol) | ~seen).all(-1)
+    whirl = torch.where(forward, 1, torch.where(backward, -1, 0))
+    return fraction, whirl
+
+
+def stationary_modes(rotors, rpm=None, omega=None, device="cpu", vectors: bool = True) -> StationaryModes:
+    """The modes of one rotor or rotors of one layout, any supports (anisotropic included), at
+    every speed, from the stationary real form (solve/stationary.py): the full problem, no
+    reduction (for isotropic supports `torchrotor.solve` is the fast path and agrees to 1e-9).
+    vectors=False: frequencies and damping alone (about half the time; no whirl, NaN shaft view)."""
+    system = rotors if isinstance(rotors, SystemMatrices) else assemble(RotorBatch.stack(rotors, device=device))
+    om = speeds_per_member(speeds_rad_s(rpm, omega), len(system.batch), system.mass.device)
+    system.batch.check_bearing_speeds(om)
+    lam, q = solve_stationary(system, om, vectors=vectors)
+    # one of each conjugate pair: Im >= 0, the 2N of them, by frequency
+    order = torch.argsort(lam.imag, dim=-1, descending=True)[..., : lam.shape[-1] // 2].flip(-1)
+    lam = torch.gather(lam, -1, order)
+    if q is None:
+        unknown = torch.full(lam.shape, torch.nan, dtype=torch.float64, device=lam.device)
+        return StationaryModes(lam, om, unknown, torch.zeros_like(unknown, dtype=torch.int64), system, None)
+    q = torch.gather(q, -1, order[..., None, :].expand(-1, -1, q.shape[-2], -1))
+    fraction, whirl = _whirl(system, q)
+    return StationaryModes(lam, om, fraction, whirl, system, q)

@@ -1,0 +1,87 @@
+"""Eq. (17) in the stationary frame and real 2N coordinates: the form anisotropic supports need.
+
+The complex N-coordinate form holds only for isotropic supports: a bearing with k_xx != k_yy or
+k_xy != -k_yx acts on the conjugate of the deflection too, and in the rotating frame its force
+is periodic in time.  In the stationary frame it is constant.  With W = e^{j Omega t} Z (every
+coordinate of eq. 17: shaft and disks' one-nodal-diameter modes alike) eq. (17) becomes
+
+    M W'' + (C - 2 j Omega M) W' + (K - j Omega C - Omega^2 M) W
+        + sum_b Phi_b^T (b_c,b Phi_b W' conj + b_k,b Phi_b W conj) = 0,
+
+C = C(Omega), K = K(Omega) of eq. (17) carrying each bearing's isotropic part a, and b its
+anisotropic part: a real 2x2 matrix A acting on (v, w) is a U + b conj(U) on U = v + j w with
+
+    a = ((A_xx + A_yy) + j (A_yx - A_xy)) / 2,   b = ((A_xx - A_yy) + j (A_yx + A_xy)) / 2
+
+(isotropic: A_yy = A_xx = k, A_xy = -A_yx = k_cross gives a = k - j k_cross, b = 0, eq. 11).
+In real coordinates q = [x; y], W = x + j y, a complex matrix X on W is [[Xr, -Xi], [Xi, Xr]]
+and on conj(W) it is [[Xr, Xi], [Xi, -Xr]]: M2 q'' + D2 q' + K2 q = 0, all real and constant
+in time.  Its eigenvalues are the stationary ones (lambda + j Omega of the rotating frame where
+the supports are isotropic: tested to 1e-9), each physical mode with its conjugate.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from ..assembly import SystemMatrices
+from ..validation import speeds_per_member
+from .threads import eig
+
+
+def _blocks(X: torch.Tensor) -> torch.Tensor:
+    """[[Xr, -Xi], [Xi, Xr]]: a complex matrix acting on W = x + j y, in q = [x; y]."""
+    Xr, Xi = X.real, X.imag
+    return torch.cat([torch.cat([Xr, -Xi], -1), torch.cat([Xi, Xr], -1)], -2)
+
+
+def _conjugate_blocks(X: torch.Tensor) -> torch.Tensor:
+    """[[Xr, Xi], [Xi, -Xr]]: a complex matrix acting on conj(W) = x - j y, in q = [x; y]."""
+    Xr, Xi = X.real, X.imag
+    return torch.cat([torch.cat([Xr, Xi], -1), torch.cat([Xi, -Xr], -1)], -2)
+
+
+def anisotropic_parts(system: SystemMatrices) -> tuple[torch.Tensor, torch.Tensor]:
+    """(B_k, B_c) (B, N, N) complex: sum_b b_b U_b of the bearings' anisotropic stiffness and damping."""
+    batch, L = system.batch, system.layout
+    d = batch.bearing_anisotropy.to(torch.complex128)  # (B, n_bearings, 4): dk, dk_x, dc, dc_x
+    units = system.bearings.units.to(torch.complex128)  # (B, n_bearings, NS, NS)
+    pad = L.n - L.n_shaft
+    Bk = torch.einsum("bk,bkij->bij", d[..., 0] + 1j * d[..., 1], units)
+    Bc = torch.einsum("bk,bkij->bij", d[..., 2] + 1j * d[..., 3], units)
+    return tuple(torch.nn.functional.pad(X, (0, pad, 0, pad)) for X in (Bk, Bc))  # type: ignore[return-value]
+
+
+def stationary_real_form(system: SystemMatrices, omega) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """(M2, D2, K2) (B, S, 2N, 2N) real at speeds omega (B, S) or (S,) rad/s (module docstring)."""
+    om = speeds_per_member(omega, len(system.batch), system.mass.device)
+    M, C, K = system.at(om)
+    o = om.to(torch.complex128)[..., None, None]
+    Cs = C - 2j * o * M
+    Ks = K - 1j * o * C - o**2 * M
+    Bk, Bc = (X[:, None] for X in anisotropic_parts(system))
+    M2 = _blocks(M).real if M.is_complex() else _blocks(M.to(torch.complex128))
+    D2 = _blocks(Cs) + _conjugate_blocks(Bc.expand_as(Cs))
+    K2 = _blocks(Ks) + _conjugate_blocks(Bk.expand_as(Ks))
+    return M2, D2, K2
+
+
+def solve_stationary(system: SystemMatrices, omega: torch.Tensor, vectors: bool = True):
+    """Eigenvalues (B, S, 4N) of the stationary real form and its coordinates q (B, S, 2N, 4N)
+    (None: vectors=False), at speeds omega (B, S) rad/s; each mode appears with its conjugate."""
+    M2, D2, K2 = stationary_real_form(system, omega)
+    L = torch.linalg.cholesky(M2)
+    cong = lambda X: torch.linalg.solve_triangular(  # noqa: E731  L^-1 X L^-T
+        L, torch.linalg.solve_triangular(L, X, upper=False).transpose(-1, -2), upper=False
+    ).transpose(-1, -2)
+    Dt, Kt = cong(D2), cong(K2)
+    n = M2.shape[-1]
+    A = M2.new_zeros(*M2.shape[:-2], 2 * n, 2 * n)
+    A[..., :n, n:] = torch.eye(n, dtype=A.dtype, device=A.device)
+    A[..., n:, :n] = -Kt
+    A[..., n:, n:] = -Dt
+    lam, vec = eig(A, vectors=vectors)
+    if vec is None:
+        return lam, None
+    q = torch.linalg.solve_triangular(L.transpose(-1, -2).to(vec.dtype), vec[..., :n, :], upper=True)
+    return lam, q
