@@ -77,12 +77,15 @@ def ross_rotor(rotor: tr.Rotor, element_m: float):
         )
         for i, d in enumerate(rotor.disks)
     ]
-    bearings = [
-        rs.BearingElement(
-            n=node(b.position), kxx=b.k, kxy=b.k_cross, kyx=-b.k_cross, cxx=b.c, cxy=b.c_cross, cyx=-b.c_cross
+    bearings = []
+    for b in rotor.bearings:  # the full 2x2 matrices: anisotropic supports too
+        (kxx, kxy), (kyx, kyy) = b.stiffness_matrix
+        (cxx, cxy), (cyx, cyy) = b.damping_matrix
+        bearings.append(
+            rs.BearingElement(
+                n=node(b.position), kxx=kxx, kxy=kxy, kyx=kyx, kyy=kyy, cxx=cxx, cxy=cxy, cyx=cyx, cyy=cyy
+            )
         )
-        for b in rotor.bearings
-    ]
     return rs.Rotor(shaft, disks, bearings)
 
 

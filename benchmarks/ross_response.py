@@ -32,6 +32,10 @@ isotropic bearings with the file's k and c).  Compared:
     ROSS's synchronous=True (forward whirl at the spin, after Rouch) is torchrotor's default,
     gyroscopic=True.  Both pairings are printed, and the cross pairing's size for scale.
 (c) wall time, one run each after a small warm-up of each side.
+(d) "[anisotropic]": the same unbalance with every bearing's k_yy = `--kyy-ratio` x its k_xx
+    (ROSS's BearingElement with kyy; torchrotor's stationary real form): both phasors x and y
+    and the major semi-axis of the elliptical orbit over the sweep, and the peaks of the major
+    semi-axis (torchrotor's peaks() against a spline of ROSS's refined sweep, as in (a)).
 What the differences come from ("[mesh]"): ROSS again with elements of half the size, and the
 Richardson extrapolation of the two (its elements converge like h^2), at the unbalanced disk's
 peaks and the sweep's worst speed, and on the map's three stiffest values.  "[phase]": an
@@ -110,6 +114,7 @@ def main() -> None:
     ap.add_argument("--me", type=float, default=0.01, help="unbalance m e, kg m")
     ap.add_argument("--floor", type=float, default=1e-2, help="amplitudes compared: above this x the station's max")
     ap.add_argument("--stiffness", type=float, nargs=3, default=(7, 11, 9), help="log10 start, stop and count, N/m")
+    ap.add_argument("--kyy-ratio", type=float, default=1.5, help="(d): every bearing's k_yy / k_xx (1: skip (d))")
     args = ap.parse_args()
     try:
         import ross
@@ -259,6 +264,55 @@ def main() -> None:
     )
     cross = np.abs(maps["tr", True] / maps["ross", False] - 1).max()
     print(f"   (the other pairing, gyroscopic=True vs ROSS's default at rest, differs by up to {cross:.1e})")
+    if args.kyy_ratio != 1.0:
+        anisotropic(args, rotor, unbalance, rpm, xs, names)
+
+
+def major_semi_axis(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The ellipse's major semi-axis from the x and y phasors: |f| + |g|, f, g its circles."""
+    return (np.abs(x + 1j * y) + np.abs(x.conj() + 1j * y.conj())) / 2
+
+
+def anisotropic(args, rotor, unbalance, rpm: np.ndarray, xs: list[float], names: list[str]) -> None:
+    """(d): the response on bearings with k_yy = kyy_ratio x k_xx, both sides, over the sweep."""
+    import dataclasses
+
+    from ross_compare import ross_rotor
+
+    import torchrotor as tr
+
+    aniso = rotor.replace(bearings=tuple(dataclasses.replace(b, k_yy=args.kyy_ratio * b.k) for b in rotor.bearings))
+    model = ross_rotor(aniso, args.element)
+    nodes = np.asarray(model.nodes_pos)
+    node_index = [int(np.argmin(np.abs(nodes - x))) for x in xs]
+    (_, X, Y), t_ross = timed(lambda: ross_phasors(model, node_index, node_index[args.disk], args.me, rpm))
+    resp, t_tr = timed(lambda: tr.unbalance_response(aniso, unbalance, rpm, stations=xs))
+    V, W = resp.xy[0, ..., 0], resp.xy[0, ..., 1]
+    a_ross, a_tr = major_semi_axis(X, Y), resp.amplitude_m[0]
+    live = a_ross > args.floor * a_ross.max(axis=0)
+    rel = lambda mine, ross: np.where(live, np.abs(mine / np.where(live, ross, 1) - 1), 0).max()  # noqa: E731
+    print(
+        f"[anisotropic] every bearing k_yy = {args.kyy_ratio:g} k_xx; sweep: ROSS {t_ross:.1f} s, torchrotor"
+        f" {t_tr:.3f} s; where ROSS's major semi-axis > {args.floor:g} x the station's max:"
+        f" major semi-axis {rel(a_tr, a_ross):.2e}, x phasor {rel(V, X):.2e}, y phasor {rel(W, Y):.2e}"
+    )
+    extra, _ = windows(a_ross, rpm, args.refine)
+    _, Xe, Ye = ross_phasors(model, node_index, node_index[args.disk], args.me, extra)
+    order = np.argsort(np.r_[rpm, extra])
+    grid = np.r_[rpm, extra][order]
+    fine = np.r_[a_ross, major_semi_axis(Xe, Ye)][order]
+    worst = {"rpm": 0.0, "amp": 0.0}
+    peaks = resp.peaks()
+    for pk in peaks:
+        p = resp.station_names.index(pk.station)
+        nc, top, _ = spline_peak(grid, fine[:, p], pk.rpm)
+        worst["rpm"] = max(worst["rpm"], abs(pk.rpm / nc - 1))
+        worst["amp"] = max(worst["amp"], abs(pk.amplitude_m / top - 1))
+    near = ", ".join(str(r) for r in sorted({round(p.rpm) for p in peaks}))
+    print(
+        f"   {len(peaks)} peaks of the major semi-axis (near {near} rpm): N_c {worst['rpm']:.1e},"
+        f" amplitude {worst['amp']:.1e} (ROSS refined on {extra.size} more speeds)"
+    )
 
 
 if __name__ == "__main__":
