@@ -34,8 +34,9 @@ isotropic bearings with the file's k and c).  Compared:
 (c) wall time, one run each after a small warm-up of each side.
 (d) "[anisotropic]": the same unbalance with every bearing's k_yy = `--kyy-ratio` x its k_xx
     (ROSS's BearingElement with kyy; torchrotor's stationary real form): both phasors x and y
-    and the major semi-axis of the elliptical orbit over the sweep, and the peaks of the major
-    semi-axis (torchrotor's peaks() against a spline of ROSS's refined sweep, as in (a)).
+    and the major semi-axis of the elliptical orbit over the sweep.  Not its peaks: their
+    half-power bands are finer than the sweep, and a refined ROSS re-run as in (a) does not fit
+    24 GB beside the first (ROSS caches every response it solves on its model).
 What the differences come from ("[mesh]"): ROSS again with elements of half the size, and the
 Richardson extrapolation of the two (its elements converge like h^2), at the unbalanced disk's
 peaks and the sweep's worst speed, and on the map's three stiffest values.  "[phase]": an
@@ -167,6 +168,7 @@ def main() -> None:
     ross_lag = r_ross.data_phase(probe=[ross.Probe(disk_node, 0.0, tag="p")], phase_units="deg")["p"].to_numpy()
     tr_lag = np.mod(resp.phase_lag_deg[0, :, args.disk], 360)
     lag_diff = np.abs((ross_lag - tr_lag + 180) % 360 - 180)[live[:, args.disk]].max()
+    del r_ross  # ROSS's full response at every speed: GBs (and (d) makes another)
     print(f"[response] sweep: ROSS {t_ross:.2f} s, torchrotor {t_tr:.3f} s (+ peaks() {t_peaks:.2f} s)")
     print(
         f"   amplitude, max rel. difference where > {args.floor:g} x the station's max: {rel_amp.max():.2e}"
@@ -228,6 +230,7 @@ def main() -> None:
     r90 = model.run_unbalance_response(disk_node, args.me, np.pi / 2, check * np.pi / 30)
     X90 = r90.forced_resp[[model.number_dof * i for i in node_index]].T
     Z90 = tr.unbalance_response(rotor, tr.Unbalance(args.me, 90.0, disk=args.disk), check, stations=xs).response[0]
+    del r90
     print(
         f"[phase] unbalance at 90 deg over at 0: ROSS |x90 / x0 - j| <= {np.abs(X90 / X_c - 1j).max():.0e},"
         f" torchrotor {np.abs(Z90 / phasor(check) - 1j).max():.0e}"
@@ -285,33 +288,21 @@ def anisotropic(args, rotor, unbalance, rpm: np.ndarray, xs: list[float], names:
     model = ross_rotor(aniso, args.element)
     nodes = np.asarray(model.nodes_pos)
     node_index = [int(np.argmin(np.abs(nodes - x))) for x in xs]
-    (_, X, Y), t_ross = timed(lambda: ross_phasors(model, node_index, node_index[args.disk], args.me, rpm))
+    (r, X, Y), t_ross = timed(lambda: ross_phasors(model, node_index, node_index[args.disk], args.me, rpm))
+    del r
     resp, t_tr = timed(lambda: tr.unbalance_response(aniso, unbalance, rpm, stations=xs))
     V, W = resp.xy[0, ..., 0], resp.xy[0, ..., 1]
     a_ross, a_tr = major_semi_axis(X, Y), resp.amplitude_m[0]
-    live = a_ross > args.floor * a_ross.max(axis=0)
-    rel = lambda mine, ross: np.where(live, np.abs(mine / np.where(live, ross, 1) - 1), 0).max()  # noqa: E731
+
+    def rel(mine: np.ndarray, ross: np.ndarray) -> float:
+        """The largest |mine / ross - 1| where |ross| > floor x its station's largest."""
+        live = np.abs(ross) > args.floor * np.abs(ross).max(axis=0)
+        return float(np.where(live, np.abs(mine / np.where(live, ross, 1) - 1), 0).max())
+
     print(
         f"[anisotropic] every bearing k_yy = {args.kyy_ratio:g} k_xx; sweep: ROSS {t_ross:.1f} s, torchrotor"
-        f" {t_tr:.3f} s; where ROSS's major semi-axis > {args.floor:g} x the station's max:"
-        f" major semi-axis {rel(a_tr, a_ross):.2e}, x phasor {rel(V, X):.2e}, y phasor {rel(W, Y):.2e}"
-    )
-    extra, _ = windows(a_ross, rpm, args.refine)
-    _, Xe, Ye = ross_phasors(model, node_index, node_index[args.disk], args.me, extra)
-    order = np.argsort(np.r_[rpm, extra])
-    grid = np.r_[rpm, extra][order]
-    fine = np.r_[a_ross, major_semi_axis(Xe, Ye)][order]
-    worst = {"rpm": 0.0, "amp": 0.0}
-    peaks = resp.peaks()
-    for pk in peaks:
-        p = resp.station_names.index(pk.station)
-        nc, top, _ = spline_peak(grid, fine[:, p], pk.rpm)
-        worst["rpm"] = max(worst["rpm"], abs(pk.rpm / nc - 1))
-        worst["amp"] = max(worst["amp"], abs(pk.amplitude_m / top - 1))
-    near = ", ".join(str(r) for r in sorted({round(p.rpm) for p in peaks}))
-    print(
-        f"   {len(peaks)} peaks of the major semi-axis (near {near} rpm): N_c {worst['rpm']:.1e},"
-        f" amplitude {worst['amp']:.1e} (ROSS refined on {extra.size} more speeds)"
+        f" {t_tr:.3f} s; where each is > {args.floor:g} x the station's max: major semi-axis"
+        f" {rel(a_tr, a_ross):.2e}, x phasor {rel(V, X):.2e}, y phasor {rel(W, Y):.2e}"
     )
 
 
