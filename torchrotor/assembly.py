@@ -132,12 +132,7 @@ class BearingTables:
 
     def weights(self, omega: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(wC, wK) (B', S, n_bearings) complex at speeds omega (B', S) rad/s."""
-        idx = list(self.members) if self.members is not None else list(range(len(self.batch)))
-        b = self.batch
-        reference = torch.stack([b.bearing_k, b.bearing_k_cross, b.bearing_c, b.bearing_c_cross], -1)[idx]
-        full = torch.zeros(len(b), omega.shape[1], dtype=omega.dtype, device=omega.device)
-        full[idx] = omega
-        d = (b.bearing_coefficients(full)[idx] - reference[:, None]).to(torch.complex128)
+        d = self.batch.bearing_coefficient_changes(omega, self.members).to(torch.complex128)
         dk, dkx, dc, dcx = d.unbind(-1)
         om = omega.to(torch.complex128)[..., None]
         return dc - 1j * dcx, dk - 1j * dkx + om * (dcx + 1j * dc)
@@ -199,9 +194,7 @@ class SystemMatrices:
         MD, KDe, KDc = (ex(_blockdiag(t)) for t in (dk.mass, dk.elastic, dk.centrifugal))
         Kk, Kx, Cc, Cx = (ex(t) for t in (br.stiffness, br.cross_stiffness, br.damping, br.cross_damping))
         if self.bearing_tables is not None:  # each tabulated coefficient's difference from its mean, per speed
-            b = self.batch
-            reference = torch.stack([b.bearing_k, b.bearing_k_cross, b.bearing_c, b.bearing_c_cross], -1)
-            d = b.bearing_coefficients(om[..., 0, 0]) - reference[:, None]  # (B, S, n_bearings, 4)
+            d = self.batch.bearing_coefficient_changes(om[..., 0, 0])  # (B, S, n_bearings, 4)
             Kk, Kx, Cc, Cx = (
                 X + torch.einsum("bsk,bkij->bsij", d[..., i], br.units) for i, X in enumerate((Kk, Kx, Cc, Cx))
             )

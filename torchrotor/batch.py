@@ -64,7 +64,7 @@ class RotorBatch:
         cols = _t(brg, dev).unbind(-1) if nb else [torch.zeros(bshape, dtype=torch.float64, device=dev)] * 5
         self.bearing_position, self.bearing_k, self.bearing_k_cross, self.bearing_c, self.bearing_c_cross = cols
         #: True where some bearing's coefficients are tabulated against speed (bearing_k etc. then
-        #: hold each table's mean, and `bearing_coefficients` the values at each speed)
+        #: hold each table's mean, and `bearing_coefficient_changes` the differences at each speed)
         self.speed_dependent_bearings = any(b.tabulated for r in R for b in r.bearings)
         #: (B, n_bearings, 4) the anisotropic parts (dk, dk_x, dc, dc_x) that act on conj(U); zero if isotropic
         self.bearing_anisotropy = _t([[b.anisotropy for b in r.bearings] for r in R], dev).reshape(len(R), nb, 4)
@@ -74,20 +74,24 @@ class RotorBatch:
         """Refuse speeds (B, S) rad/s outside a tabulated bearing's table (its outside = 'refuse')."""
         if not self.speed_dependent_bearings:
             return
-        rpm = (omega * (60 / (2 * math.pi))).cpu().numpy()
+        rpm = _rpm(omega)
         for b, r in enumerate(self.rotors):
             for i, bearing in enumerate(r.bearings):
                 if bearing.tabulated:
                     bearing.table().check(rpm[b], f"bearings[{i}]")
 
-    def bearing_coefficients(self, omega: torch.Tensor) -> torch.Tensor:
-        """(B, S, n_bearings, 4): k, k_cross, c, c_cross of every bearing at speeds omega (B, S) rad/s."""
-        rpm = (omega * (60 / (2 * math.pi))).cpu().numpy()
+    def bearing_coefficient_changes(self, omega: torch.Tensor, members: Sequence[int] | None = None) -> torch.Tensor:
+        """(B', S, n_bearings, 4): k, k_cross, c, c_cross of every bearing at speeds omega (B', S)
+        rad/s less the speed-independent ones (bearing_k etc.: each table's mean), for `members`
+        (None: all B)."""
+        idx = list(range(len(self.rotors))) if members is None else list(members)
+        rpm = _rpm(omega)
         out = np.zeros((*rpm.shape, self.n_bearings, 4))
-        for b, r in enumerate(self.rotors):
-            for i, bearing in enumerate(r.bearings):
-                out[b, :, i] = bearing.table()(rpm[b]).T
-        return torch.as_tensor(out, device=omega.device)
+        for row, b in enumerate(idx):
+            for i, bearing in enumerate(self.rotors[b].bearings):
+                out[row, :, i] = bearing.table()(rpm[row]).T
+        reference = torch.stack([self.bearing_k, self.bearing_k_cross, self.bearing_c, self.bearing_c_cross], -1)
+        return torch.as_tensor(out, device=omega.device) - reference[idx][:, None]
 
     @classmethod
     def stack(cls, rotors: Sequence[Rotor] | Rotor, device="cpu") -> RotorBatch:
@@ -139,3 +143,8 @@ class RotorBatch:
     def disk_diametral_inertia(self) -> torch.Tensor:
         """J_y = J_x / 2 (thin plate)."""
         return self.disk_polar_inertia / 2
+
+
+def _rpm(omega: torch.Tensor) -> np.ndarray:
+    """Speeds in rad/s as rev/min, on the CPU (the bearings' tables are in rpm)."""
+    return (omega * (60 / (2 * math.pi))).cpu().numpy()

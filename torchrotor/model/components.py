@@ -153,8 +153,9 @@ def _speed_table(bearing: Bearing) -> SpeedTable:
     if bearing.tabulated:
         return SpeedTable(bearing)
     # constants: a two-point table; any k_yy ... given are isotropic here (equal to k ...)
-    isotropic = dataclasses.replace(bearing, k_yy=None, k_yx=None, c_yy=None, c_yx=None)
-    return SpeedTable(dataclasses.replace(isotropic, rpm=(0.0, 1.0), outside="hold"))
+    return SpeedTable(
+        dataclasses.replace(bearing, rpm=(0.0, 1.0), outside="hold", k_yy=None, k_yx=None, c_yy=None, c_yx=None)
+    )
 
 
 @dataclass(frozen=True)
@@ -181,12 +182,6 @@ class Bearing:
     def __post_init__(self) -> None:
         number_field(self, "position")
         outside_field(self)
-        limits = {
-            "k": MAX_BEARING_STIFFNESS,
-            "k_cross": MAX_BEARING_STIFFNESS,
-            "c": MAX_BEARING_DAMPING,
-            "c_cross": MAX_BEARING_DAMPING,
-        }
         if self.rpm is None:
             for name in COEFFICIENTS:
                 if is_table(getattr(self, name)):
@@ -196,33 +191,27 @@ class Bearing:
         else:
             n = len(speed_field(self))
             for name in COEFFICIENTS:
-                table_field(self, name, n, non_negative=name in ("k", "c"), limit=limits[name])
-        for name in COEFFICIENTS:
+                table_field(self, name, n, non_negative=name in NON_NEGATIVE, limit=_limit(name))
+        given = [name for name in ANISOTROPIC if getattr(self, name) is not None]
+        for name in (*COEFFICIENTS, *given):
             if is_table(getattr(self, name)):
                 continue
-            (non_negative_field if name in ("k", "c") else number_field)(self, name)
+            (non_negative_field if name in NON_NEGATIVE else number_field)(self, name)
             # Far beyond any bearing.  Past them float64 cannot tell the damped modes' growth rates
             # from round-off: the paper rotor (both bases, 0-3600 rpm) was reported unstable with
             # k = 1e16 N/m or c = 1e13 N s/m, and was right up to 1e15 and 1e12.
-            if abs(getattr(self, name)) > limits[name]:
+            if abs(getattr(self, name)) > _limit(name):
                 raise RotorValidationError(
                     name,
                     getattr(self, name),
-                    f"must be at most {limits[name]:g} N/m in magnitude (a rigid support is about 1e12 N/m)"
+                    f"must be at most {_limit(name):g} N/m in magnitude (a rigid support is about 1e12 N/m)"
                     if name.startswith("k")
-                    else f"must be at most {limits[name]:g} N s/m in magnitude",
+                    else f"must be at most {_limit(name):g} N s/m in magnitude",
                 )
-
-        given = [name for name in ANISOTROPIC if getattr(self, name) is not None]
         if given and self.tabulated:
             raise RotorValidationError(
                 given[0], getattr(self, given[0]), "anisotropic coefficients are constants: no rpm table"
             )
-        for name in given:
-            (non_negative_field if name.endswith("yy") else number_field)(self, name)
-            limit = MAX_BEARING_STIFFNESS if name.startswith("k") else MAX_BEARING_DAMPING
-            if abs(getattr(self, name)) > limit:
-                raise RotorValidationError(name, getattr(self, name), f"must be at most {limit:g} in magnitude")
 
     @property
     def stiffness_matrix(self) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -274,6 +263,13 @@ class Bearing:
 
 #: the anisotropic coefficients of a Bearing
 ANISOTROPIC = ("k_yy", "k_yx", "c_yy", "c_yx")
+#: the direct coefficients, which must not be negative
+NON_NEGATIVE = ("k", "c", "k_yy", "c_yy")
+
+
+def _limit(name: str) -> float:
+    """The largest magnitude a bearing coefficient may have: MAX_BEARING_STIFFNESS or _DAMPING."""
+    return MAX_BEARING_STIFFNESS if name.startswith("k") else MAX_BEARING_DAMPING
 
 
 def _split(A) -> tuple[tuple[float, float], tuple[float, float]]:

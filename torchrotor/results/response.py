@@ -32,7 +32,7 @@ from ..assembly import SystemMatrices, assemble
 from ..batch import RotorBatch
 from ..model import Rotor
 from ..solve.state_space import speeds_rad_s
-from ..solve.stationary import stationary_real_form
+from ..solve.stationary import circles, stationary_real_form
 from ..solve.threads import solve_each
 from ..validation import as_float64_numpy, floats, integer, real, speeds_per_member
 
@@ -105,12 +105,12 @@ class UnbalanceResponse:
     def response(self) -> np.ndarray:
         """(B, S, P) complex, m: the forward part of the orbit, (v + j w) / 2 of the phasors (for
         isotropic supports the whole orbit: a circle of this radius and phase)."""
-        return (self.xy[..., 0] + 1j * self.xy[..., 1]) / 2
+        return circles(self.xy[..., 0], self.xy[..., 1])[0]
 
     @property
     def backward(self) -> np.ndarray:
         """(B, S, P) complex, m: the backward part, (conj v + j conj w) / 2 (zero for isotropic supports)."""
-        return (self.xy[..., 0].conj() + 1j * self.xy[..., 1].conj()) / 2
+        return circles(self.xy[..., 0], self.xy[..., 1])[1]
 
     @property
     def amplitude_m(self) -> np.ndarray:
@@ -204,8 +204,8 @@ def _station_shapes(system: SystemMatrices, x: torch.Tensor) -> torch.Tensor:
 
 def _major(xy: np.ndarray) -> np.ndarray:
     """The major semi-axis |forward| + |backward| of orbits with phasors xy (..., 2) of v and w."""
-    v, w = xy[..., 0], xy[..., 1]
-    return (np.abs(v + 1j * w) + np.abs(v.conj() + 1j * w.conj())) / 2
+    forward, backward = circles(xy[..., 0], xy[..., 1])
+    return np.abs(forward) + np.abs(backward)
 
 
 class ResponseSolver:

@@ -22,7 +22,7 @@ import torch
 from ..assembly import SystemMatrices, assemble
 from ..batch import RotorBatch
 from ..solve.state_space import speeds_rad_s
-from ..solve.stationary import solve_stationary
+from ..solve.stationary import circles, solve_stationary
 from ..validation import integer, speeds_per_member
 from .mode_types import mode_types
 from .modes import Modes, damping_ratio, disk_view, growing
@@ -124,8 +124,7 @@ class StationaryModes:
 def _circles(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """The forward and backward circles f, g (B, S, N, m) of coordinates q = [x; y] (B, S, 2N, m)."""
     N = q.shape[-2] // 2
-    x, y = q[..., :N, :], q[..., N:, :]
-    return (x + 1j * y) / 2, (x.conj() + 1j * y.conj()) / 2
+    return circles(q[..., :N, :], q[..., N:, :])
 
 
 def _whirl(system: SystemMatrices, q: torch.Tensor):

@@ -27,6 +27,7 @@ import torch
 from ..assembly import assemble
 from ..batch import RotorBatch
 from ..model import Rotor
+from ..model.components import ANISOTROPIC
 from ..solve.threads import one_thread
 from ..validation import as_float64_numpy, floats, integer
 
@@ -148,7 +149,7 @@ def critical_speed_map(
         )
     undamped = {f"bearings[{i}].{f}": 0.0 for i in range(nb) for f in ("k_cross", "c", "c_cross")}
     # the swept ones: constant and isotropic
-    constant = {f"bearings[{i}].{f}": None for i in swept for f in ("rpm", "outside", "k_yy", "k_yx", "c_yy", "c_yx")}
+    constant = {f"bearings[{i}].{f}": None for i in swept for f in ("rpm", "outside", *ANISOTROPIC)}
     members = [
         rotor.with_values({**undamped, **constant, **{f"bearings[{i}].k": float(kk) for i in swept}}) for kk in k
     ]

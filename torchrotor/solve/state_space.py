@@ -17,6 +17,22 @@ from .threads import eig
 RPM = 2 * torch.pi / 60.0
 
 
+def congruence(L: torch.Tensor, X: torch.Tensor) -> torch.Tensor:
+    """L^{-1} X L^{-T} for a lower-triangular L (..., n, n) and X of the same leading dimensions."""
+    Y = torch.linalg.solve_triangular(L, X, upper=False)
+    return torch.linalg.solve_triangular(L, Y.transpose(-1, -2), upper=False).transpose(-1, -2)
+
+
+def companion(C: torch.Tensor, K: torch.Tensor) -> torch.Tensor:
+    """The first-order state matrix [[0, I], [-K, -C]] (..., 2n, 2n) of y'' + C y' + K y = 0."""
+    N = C.shape[-1]
+    A = C.new_zeros(*C.shape[:-2], 2 * N, 2 * N)
+    A[..., :N, N:] = torch.eye(N, dtype=C.dtype, device=C.device)
+    A[..., N:, :N] = -K
+    A[..., N:, N:] = -C
+    return A
+
+
 class StateSpace:
     """Speed-independent pieces of the state matrix of M Z'' + C(Omega) Z' + K(Omega) Z = 0."""
 
@@ -53,19 +69,11 @@ class StateSpace:
     def _congruence(self, X: torch.Tensor) -> torch.Tensor:
         """L^{-1} X L^{-T} (X (B, n, n) or (B, k, n, n): k matrices per member)."""
         assert self.chol is not None
-        L = self.chol if X.dim() == self.chol.dim() else self.chol[:, None]
-        Y = torch.linalg.solve_triangular(L, X, upper=False)
-        return torch.linalg.solve_triangular(L, Y.transpose(-1, -2), upper=False).transpose(-1, -2)
+        return congruence(self.chol if X.dim() == self.chol.dim() else self.chol[:, None], X)
 
     def matrix(self, omega: torch.Tensor) -> torch.Tensor:
         """State matrices (B, S, 2N, 2N) at spin speeds omega (B, S) in rad/s."""
-        C, K = at_speeds(self.C0, self.C1, self.K0, self.K1, self.K2, omega, self.tables)
-        B, S, N = C.shape[0], C.shape[1], C.shape[-1]
-        A = C.new_zeros(B, S, 2 * N, 2 * N)
-        A[..., :N, N:] = torch.eye(N, dtype=C.dtype, device=C.device)
-        A[..., N:, :N] = -K
-        A[..., N:, N:] = -C
-        return A
+        return companion(*at_speeds(self.C0, self.C1, self.K0, self.K1, self.K2, omega, self.tables))
 
     def member(self, b: int) -> StateSpace:
         """The same state space for batch member b alone (a batch of one)."""

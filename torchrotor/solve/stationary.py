@@ -26,6 +26,7 @@ import torch
 
 from ..assembly import SystemMatrices
 from ..validation import speeds_per_member
+from .state_space import companion, congruence
 from .threads import eig
 
 
@@ -39,6 +40,12 @@ def _conjugate_blocks(X: torch.Tensor) -> torch.Tensor:
     """[[Xr, Xi], [Xi, -Xr]]: a complex matrix acting on conj(W) = x - j y, in q = [x; y]."""
     Xr, Xi = X.real, X.imag
     return torch.cat([torch.cat([Xr, Xi], -1), torch.cat([Xi, -Xr], -1)], -2)
+
+
+def circles(x, y):
+    """The forward and backward circles (f, g) of a motion with phasors x, y (numpy or torch):
+    x + j y = f e^{j w t} + g e^{-j w t}, f = (x + j y) / 2, g = (conj x + j conj y) / 2."""
+    return (x + 1j * y) / 2, (x.conj() + 1j * y.conj()) / 2
 
 
 def anisotropic_parts(system: SystemMatrices) -> tuple[torch.Tensor, torch.Tensor]:
@@ -60,7 +67,7 @@ def stationary_real_form(system: SystemMatrices, omega) -> tuple[torch.Tensor, t
     Cs = C - 2j * o * M
     Ks = K - 1j * o * C - o**2 * M
     Bk, Bc = (X[:, None] for X in anisotropic_parts(system))
-    M2 = _blocks(M).real if M.is_complex() else _blocks(M.to(torch.complex128))
+    M2 = _blocks(M)  # real: M's imaginary part is zero
     D2 = _blocks(Cs) + _conjugate_blocks(Bc.expand_as(Cs))
     K2 = _blocks(Ks) + _conjugate_blocks(Bk.expand_as(Ks))
     return M2, D2, K2
@@ -71,17 +78,9 @@ def solve_stationary(system: SystemMatrices, omega: torch.Tensor, vectors: bool 
     (None: vectors=False), at speeds omega (B, S) rad/s; each mode appears with its conjugate."""
     M2, D2, K2 = stationary_real_form(system, omega)
     L = torch.linalg.cholesky(M2)
-    cong = lambda X: torch.linalg.solve_triangular(  # noqa: E731  L^-1 X L^-T
-        L, torch.linalg.solve_triangular(L, X, upper=False).transpose(-1, -2), upper=False
-    ).transpose(-1, -2)
-    Dt, Kt = cong(D2), cong(K2)
-    n = M2.shape[-1]
-    A = M2.new_zeros(*M2.shape[:-2], 2 * n, 2 * n)
-    A[..., :n, n:] = torch.eye(n, dtype=A.dtype, device=A.device)
-    A[..., n:, :n] = -Kt
-    A[..., n:, n:] = -Dt
-    lam, vec = eig(A, vectors=vectors)
+    lam, vec = eig(companion(congruence(L, D2), congruence(L, K2)), vectors=vectors)
     if vec is None:
         return lam, None
+    n = M2.shape[-1]
     q = torch.linalg.solve_triangular(L.transpose(-1, -2).to(vec.dtype), vec[..., :n, :], upper=True)
     return lam, q
