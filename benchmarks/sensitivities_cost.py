@@ -23,7 +23,7 @@ sys.path.insert(0, str(ROOT))
 
 import torchrotor as tr  # noqa: E402
 
-PATHS = ["disks[*].thickness", "bearings[*].k", "sections[3].outer_radius", "material.youngs_modulus"]
+PATHS = ["disks[each].thickness", "bearings[each].k", "sections[3].outer_radius", "material.youngs_modulus"]
 
 
 def main(argv=None) -> None:

@@ -4,6 +4,7 @@ every answer, and exact re-solves where the band is wider than asked (verify=Tru
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -11,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from torchrotor.validation import as_float64, as_float64_numpy, snap_tensor
+from torchrotor.validation import as_float64, real_values, snap_tensor, speeds
 
 from .files import SHIPPED, read
 from .network import FrequencyNetwork
@@ -19,6 +20,10 @@ from .targets import exact_branches, load_space
 
 #: verify=True re-solves a query whose band (relative half-width) exceeds this, by default
 VERIFY_TOLERANCE = 1e-3
+#: how designs meet speeds (Surrogate.predict's pairing=)
+PAIRINGS = ("outer", "paired")
+#: queries an implicit outer product (pairing=None) may make; above it, pairing="outer" must be explicit
+OUTER_LIMIT = 1_000_000
 
 
 class DomainError(ValueError):
@@ -27,13 +32,15 @@ class DomainError(ValueError):
 
 @dataclass
 class Prediction:
-    """What Surrogate.predict answers; `...` is the query's shape (designs x speeds)."""
+    """What Surrogate.predict answers; `...` is the query's shape: designs' shape + speeds' shape
+    where `pairing` is "outer", their broadcast (numpy's rule) where it is "paired"."""
 
     frequencies_hz: torch.Tensor  #: (..., 2n) shaft view, signed: F1..Fn forward (> 0), B1..Bn backward (< 0)
     band: torch.Tensor  #: (..., 2n) relative half-width of the 95 % band (0 where verified)
     in_domain: torch.Tensor  #: (...) False where some input is outside the training ranges
     verified: torch.Tensor  #: (...) True where the exact solver answered (predict(verify=True))
     branches: tuple[str, ...]  #: the branch names, F1..Fn, B1..Bn
+    pairing: str = "outer"  #: "outer" (every design at every speed) or "paired" (design i at speed i)
 
     @property
     def forward_hz(self) -> torch.Tensor:
@@ -85,26 +92,31 @@ class Surrogate:
         """How many branches of each whirl direction the network predicts."""
         return len(self.branches) // 2
 
-    def inputs(self, design: Mapping[str, object] | torch.Tensor, rpm=None) -> torch.Tensor:
+    def inputs(self, design: Mapping[str, object] | torch.Tensor, rpm=None, pairing: str | None = None) -> torch.Tensor:
         """Raw feature tensor (..., F) from a dict of design numbers (missing ones take the base
-        rotor's value; arrays broadcast) and speeds, or from a tensor already in feature order."""
+        rotor's value; arrays broadcast) and speeds, or from a tensor already in feature order
+        (..., F) or of the design numbers alone (..., F-1) with speeds; `pairing` as `predict`'s."""
+        return self._query(design, rpm, pairing)[0]
+
+    def _query(self, design, rpm, pairing: str | None) -> tuple[torch.Tensor, str]:
+        """(features (..., F), the pairing applied) of a query; every number checked by name."""
+        if pairing is not None and pairing not in PAIRINGS:
+            raise ValueError(f"pairing = {pairing!r}: must be 'outer', 'paired' or None (see Surrogate.predict)")
         if isinstance(design, (torch.Tensor, np.ndarray)):
-            x = as_float64(design, device=self.device)
-            if x.shape[-1] == len(self.features) - 1 and rpm is not None:
-                # designs (..., F-1) times speeds (S,) -> (..., S, F)
-                r = as_float64(rpm, device=self.device).reshape(-1)
-                x = torch.cat(
-                    [
-                        x[..., None, :].expand(*x.shape[:-1], r.numel(), x.shape[-1]),
-                        r.expand(*x.shape[:-1], r.numel())[..., None],
-                    ],
-                    dim=-1,
-                )
-            if x.shape[-1] != len(self.features):
+            self._refuse_nan_columns(design)
+            x = real_values(design, "design", self.device)
+            if x.dim() == 0 or x.shape[-1] not in (len(self.features) - 1, len(self.features)):
                 raise ValueError(
-                    f"a tensor query needs {len(self.features)} columns ({', '.join(self.features)}), got {x.shape[-1]}"
+                    f"a tensor query needs {len(self.features)} columns ({', '.join(self.features)}),"
+                    f" or {len(self.features) - 1} with rpm=; got shape {tuple(x.shape)}"
                 )
-            return x
+            if x.shape[-1] == len(self.features):
+                if rpm is not None:
+                    raise ValueError(f"rpm = {rpm!r}: this tensor has its speed column already (its last, rpm)")
+                return x, "paired"
+            if rpm is None:
+                raise ValueError(f"give the speed: a tensor of the design numbers ({x.shape[-1]} columns) needs rpm=")
+            return _combine(list(x.unbind(-1)), speeds(rpm, "rpm", device=self.device), pairing)
         unknown = set(design) - set(self.features)
         if unknown:
             raise ValueError(f"unknown design numbers {sorted(unknown)}; known: {', '.join(self.features)}")
@@ -113,18 +125,24 @@ class Surrogate:
             rpm = design.get("rpm")
         if rpm is None:
             raise ValueError("give the speed: rpm=... or design['rpm']")
-        cols = [as_float64(values[n], device=self.device) for n in self.features[:-1]]
-        r = as_float64(rpm, device=self.device)
+        cols = [real_values(values[n], n, self.device) for n in self.features[:-1]]
         # numpy's rule (torch.broadcast_shapes imports sympy on first use: 0.6 s of a whatif)
-        shape = torch.Size(np.broadcast_shapes(*(tuple(c.shape) for c in cols)))
-        cols = [c.expand(shape) for c in cols]
-        if r.dim() and shape:  # designs x speeds
-            cols = [c[..., None].expand(*shape, r.shape[-1]) for c in cols]
-            r = r.expand(*shape, r.shape[-1])
-        else:
-            r = r.expand(np.broadcast_shapes(tuple(shape), tuple(r.shape)))
-            cols = [c.expand(r.shape) for c in cols]
-        return torch.stack([*cols, r], dim=-1)
+        try:
+            shape = torch.Size(np.broadcast_shapes(*(tuple(c.shape) for c in cols)))
+        except ValueError:
+            shapes = ", ".join(f"{n} {tuple(c.shape)}" for n, c in zip(self.features, cols) if c.dim())
+            raise ValueError(f"the design numbers' arrays do not broadcast together: {shapes}") from None
+        return _combine([c.expand(shape) for c in cols], speeds(rpm, "rpm", device=self.device), pairing)
+
+    def _refuse_nan_columns(self, table) -> None:
+        """A NaN in a tensor query, named by its column (the feature) and its query's index."""
+        try:
+            x = as_float64(table, device="cpu")
+        except (TypeError, ValueError, RuntimeError):
+            return  # not numbers: real_values names it
+        if x.dim() and x.shape[-1] in (len(self.features) - 1, len(self.features)) and bool(x.isnan().any()):
+            at = x.isnan().nonzero()[0].tolist()
+            raise ValueError(f"{self.features[at[-1]]} = nan: NaN (not a number), in query {tuple(at[:-1])}")
 
     def domain(self, x: torch.Tensor) -> torch.Tensor:
         """(...,) True where every feature of x (..., F) lies within the training ranges (up to the
@@ -148,8 +166,18 @@ class Surrogate:
         outside: str = "raise",
         verify: bool = False,
         tolerance: float = VERIFY_TOLERANCE,
+        pairing: str | None = None,
     ) -> Prediction:
-        """The branches for a dict {name: value or array} (+ rpm) or a (..., F) tensor.
+        """The branches for a dict {name: value or array} (+ rpm), a (..., F-1) tensor of design
+        numbers (+ rpm) or a (..., F) tensor of whole queries.
+
+        pairing: how an array of designs (shape D) meets an array of speeds (shape S).
+        "outer": every design at every speed, shape D + S; "paired": design i at speed i, the
+        two broadcast by numpy's rule (equal shapes pair element by element).  None (default):
+        the outer product where that is the only reading (one design, one speed, or shapes that
+        do not broadcast), up to OUTER_LIMIT queries; refused, naming both readings, where both
+        exist (1000 designs and 1000 speeds: 1000 pairs or 1e6 queries?) or the outer product
+        is larger.  `Prediction.pairing` says which was made.
 
         outside='raise' refuses a query outside the training ranges (DomainError naming the
         number and its range); outside='flag' answers and returns in_domain beside it.
@@ -159,7 +187,7 @@ class Surrogate:
             raise ValueError(f"outside = {outside!r}: must be 'raise' or 'flag'")
         if not (isinstance(tolerance, (int, float)) and tolerance > 0):
             raise ValueError(f"tolerance = {tolerance!r}: must be a positive relative band (e.g. 1e-3)")
-        x = self.inputs(design, rpm)
+        x, pairing = self._query(design, rpm, pairing)
         # values just past a range's end by round-off (float32 inputs) are moved onto it
         x, off = snap_tensor(x, self.low, self.high)
         ok = ~off.any(-1)
@@ -173,7 +201,7 @@ class Surrogate:
         if verify:
             verified = (band.amax(-1) > tolerance) | ~ok
             self._resolve(x, f, band, verified)
-        return Prediction(f, band, ok, verified, self.branches)
+        return Prediction(f, band, ok, verified, self.branches, pairing)
 
     def _resolve(self, x: torch.Tensor, f: torch.Tensor, band: torch.Tensor, which: torch.Tensor) -> None:
         """Overwrite f and band (in place) with the exact solver's answer where `which`."""
@@ -199,7 +227,7 @@ class Surrogate:
         rpm = (
             np.linspace(self.space.speed.rpm_low, self.space.speed.rpm_high, 61)
             if rpm is None
-            else as_float64_numpy(rpm)
+            else speeds(rpm, "rpm").numpy()
         )
         p = self.predict(dict(design or {}), rpm=torch.as_tensor(rpm))
         if path is not None:
@@ -207,3 +235,32 @@ class Surrogate:
 
             plot_campbell(self, rpm, p, path)
         return rpm, p
+
+
+def _combine(cols: list[torch.Tensor], rpm: torch.Tensor, pairing: str | None) -> tuple[torch.Tensor, str]:
+    """Design columns (each of shape D) and speeds (shape S) as features (..., F), and the pairing
+    applied (Surrogate.predict's rule)."""
+    D, S = tuple(cols[0].shape), tuple(rpm.shape)
+    try:
+        paired = tuple(np.broadcast_shapes(D, S))
+    except ValueError:
+        paired = None
+    if pairing is None and D and S:
+        n_d, n_s = math.prod(D), math.prod(S)
+        if n_d > 1 and n_s > 1 and paired is not None:
+            raise ValueError(
+                f"designs of shape {D} and speeds of shape {S}: pass pairing='paired' (design i at speed i,"
+                f" shape {paired}) or pairing='outer' (every design at every speed, shape {D + S})"
+            )
+        if n_d * n_s > OUTER_LIMIT:
+            raise ValueError(
+                f"{n_d} designs x {n_s} speeds make {n_d * n_s} queries (more than {OUTER_LIMIT}):"
+                " pass pairing='outer' to make them all"
+            )
+    if pairing == "paired":
+        if paired is None:
+            raise ValueError(f"pairing='paired': designs of shape {D} and speeds of shape {S} do not broadcast")
+        return torch.stack([*(c.expand(paired) for c in cols), rpm.expand(paired)], dim=-1), "paired"
+    shape = D + S  # the outer product (one design or one speed: the same as pairing them)
+    cols = [c.reshape(D + (1,) * len(S)).expand(shape) for c in cols]
+    return torch.stack([*cols, rpm.reshape((1,) * len(D) + S).expand(shape)], dim=-1), "outer"

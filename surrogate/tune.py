@@ -19,7 +19,7 @@ import torch
 from scipy.stats import qmc
 
 import torchrotor as tr
-from torchrotor.results.sensitivities import expand_paths
+from torchrotor.results.sensitivities import concrete_paths, expand_paths
 from torchrotor.results.tune import SWEEP_SPEEDS, TOP_FACTOR, _check_margin, required_margins
 
 #: speeds per candidate at which the surrogate's branches are crossed with the excitation lines
@@ -45,11 +45,11 @@ class FirstPass:
 def _design_numbers(surrogate, rotor: tr.Rotor, vary: Mapping[str, tuple[float, float]]):
     """(indices of the varied design numbers, their boxes, all design numbers' values at `rotor`)."""
     space = surrogate.space
-    groups = [expand_paths(space.rotor, list(q.paths)) for q in space.parameters]
+    groups = [concrete_paths(space.rotor, list(q.paths)) for q in space.parameters]
     varied: dict[int, tuple[float, float]] = {}
-    every = set(expand_paths(rotor, list(vary)))
+    every = set(concrete_paths(rotor, list(vary)))
     for path, (low, high) in vary.items():
-        for p in expand_paths(rotor, [path]):
+        for p in concrete_paths(rotor, [path]):
             owner = [j for j, g in enumerate(groups) if p in g]
             if not owner:
                 raise ValueError(f"--vary {path}: {p} is not a design number of the surrogate's space")
@@ -136,8 +136,9 @@ def first_pass(
     ok = slack >= 0
     best = int(np.argmin(np.where(ok, change, np.inf))) if ok.any() else int(np.argmax(slack))
     space = surrogate.space
-    values = {}
-    for j in varied:
-        for p in expand_paths(rotor, list(space.parameters[j].paths)):
-            values[p] = float(points[best, j])
+    values = {}  # by tr.tune's paths: a tied one, or each entry
+    groups = [concrete_paths(space.rotor, list(q.paths)) for q in space.parameters]
+    for p in expand_paths(rotor, list(vary)):
+        j = next(j for j, g in enumerate(groups) if concrete_paths(rotor, [p])[0] in g)
+        values[p] = float(points[best, j])
     return FirstPass(values, candidates, int(ok[1:].sum()), float(min(slack[best], 1.0)))

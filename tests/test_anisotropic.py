@@ -11,6 +11,7 @@ import torch
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Material, Rotor, Section
 from torchrotor.results.response import ResponseSolver
+from torchrotor.solve.stationary import circles
 
 STIFF = Material(7800.0, 2.1e17, 0.3)  # a rigid shaft
 L, R = 1.0, 0.05
@@ -184,3 +185,38 @@ def test_coefficients_given_for_both_directions_but_equal_are_the_isotropic_bear
     rotors = [paper_rotor.replace(bearings=(x, *paper_rotor.bearings[1:])) for x in (spelt, plain)]
     a, c = (tr.solve(r, rpm=[0.0, 3000.0]).lowest(10).shaft_view_hz for r in rotors)
     assert torch.equal(a, c)
+
+
+def _whirl_on_a_grid(modes, n_points: int) -> np.ndarray:
+    """The whirl rule (a point counts where its orbit is >= 1 % of the largest) read at n_points
+    equally spaced stations: +1, -1 or 0 (mixed) for each mode (B, S, m)."""
+    system = modes.system
+    ns, n = system.layout.n_shaft, system.layout.n
+    q = modes.coordinates
+    f, g = circles(q[..., :ns, :], q[..., n : n + ns, :])
+    x = torch.linspace(0, 1, n_points, dtype=torch.float64)[None] * system.batch.length[:, None]
+    phi = torch.cat([system.basis.bending(x), system.basis.shear(x)], 1).to(q.dtype)
+    uf, ug = (torch.einsum("bip,bsim->bsmp", phi, v).abs() for v in (f, g))
+    counts = (uf + ug) >= 1e-2 * (uf + ug).amax(-1, keepdim=True)
+    tol = 1e-6 * (uf + ug)
+    forward = ((uf > ug + tol) | ~counts).all(-1)
+    backward = ((ug > uf + tol) | ~counts).all(-1)
+    return torch.where(forward, 1, torch.where(backward, -1, 0)).numpy()
+
+
+def test_a_thin_zone_of_opposite_whirl_makes_a_mode_mixed(paper_rotor):
+    """Issue 24 item 11: on the paper's rotor with k_yy = 3e9 at 1000 rpm a forward mode has a
+    zone of backward whirl of 2 % of its largest amplitude, 0.13 m long, that 64 stations miss
+    but 5000 find. The whirl is read from the shape functions on every element: the same
+    reading as 5000 stations for each of the 20 lowest modes; that mode is mixed, mostly forward.
+    On isotropic supports every mode stays forward or backward, the complex form's sign."""
+    modes = tr.stationary_modes(paper_rotor.with_values({"bearings[*].k_yy": 3.0e9}), rpm=[1000.0]).lowest(20)
+    coarse, dense = _whirl_on_a_grid(modes, 64)[0, 0], _whirl_on_a_grid(modes, 5000)[0, 0]
+    missed = np.nonzero(coarse != dense)[0]
+    assert len(missed) >= 1 and (dense[missed] == 0).all()  # a thin zone: mixed, read as pure at 64
+    np.testing.assert_array_equal(modes.whirl[0, 0].numpy(), dense)
+    assert (modes.forward_fraction[0, 0, missed] > 0.99).all()  # mixed, mostly forward
+    isotropic = tr.stationary_modes(paper_rotor, rpm=[1000.0]).lowest(20)
+    assert (isotropic.whirl != 0).all()
+    want = np.sign(tr.solve(paper_rotor, rpm=[1000.0], cutoff_hz=None).lowest(20).shaft_view_hz.numpy())
+    np.testing.assert_array_equal(np.sort(isotropic.whirl[0, 0].numpy()), np.sort(want[0, 0]))

@@ -157,7 +157,18 @@ def _cases(tmp: Path) -> dict[str, dict]:
         "--version": ok("--version"),
         "campbell follows --operating": ok("campbell", r, "--operating", "400:800", "--no-progress", "--json"),
         "shapes --json alone": ok("shapes", r, "-n", "3", "--json"),
-        "modes warns on GPa": ok("modes", bad["gpa"], "--rpm", "0", "-n", "2"),
+        "modes refuses GPa": fail(
+            "gpa_rotor.toml: material.youngs_modulus = 190 Pa: softer than any structural material; it looks like GPa",
+            "modes",
+            bad["gpa"],
+            "--rpm",
+            "0",
+            "-n",
+            "2",
+        ),
+        "modes warns on GPa": ok(
+            "modes", bad["gpa"], "--rpm", "0", "-n", "2", "--accept-unusual", "--allow-unresolved"
+        ),
         "modes --cutoff-hz full": ok("modes", r, "--modes", "3", "--cutoff-hz", "full", "--json"),
         "tables on another rotor --json": ok("tables", bad["other"], "--no-progress", "--json"),
         # the shipped surrogate (issue 15)
@@ -169,8 +180,8 @@ def _cases(tmp: Path) -> dict[str, dict]:
             "bearing_k=2.4e9",
             "--rpm",
             "0:3600:13",
-            "--plot",
-            str(tmp / "whatif.png"),
+            "--out",
+            str(tmp / "whatif"),
             "--json",
         ),
         "whatif table": ok("whatif", "--set", "bearing_c=4e5", "--rpm", "0,1500,3000"),
@@ -197,7 +208,7 @@ def _cases(tmp: Path) -> dict[str, dict]:
         "modes bad flag": fail("'-5': expected a spin speed in rpm", "modes", r, "--rpm", "-5"),
         "tables bad flag": fail("unrecognized arguments: -n 3", "tables", r, "-n", "3"),
         "campbell bad flag": fail(
-            "--rpm '0:3000:1': expected START:STOP:COUNT (COUNT >= 2)",
+            "--rpm '0:3000:1': expected one speed, a comma list or START:STOP:COUNT (COUNT >= 2)",
             "campbell",
             r,
             "--rpm",
@@ -304,13 +315,13 @@ def test_the_default_speed_range_follows_the_operating_range(results, work):
     out = strict_json(proc.stdout)
     assert len(out["rpm"]) == 31 and out["rpm"][0] == 0.0 and out["rpm"][-1] == 1000.0, _report("campbell", proc)
     # --json without --out writes nothing (the process runs in `work`)
-    assert out["files"] == [] and not (work / "campbell_out").exists()
+    assert out["files"] == [] and not (work / "out" / "campbell").exists()
 
 
 def test_shapes_json_without_out_writes_nothing(results, work):
     _, proc = results["shapes --json alone"]
     out = strict_json(proc.stdout)
-    assert out["file"] is None and not (work / "shapes_out").exists(), _report("shapes", proc)
+    assert out["file"] is None and not (work / "out" / "shapes").exists(), _report("shapes", proc)
     assert [len(m["forward_hz"]) for m in out["models"]] == [3, 3]
 
 
@@ -322,7 +333,8 @@ def test_version(results):
 
 
 def test_a_rotor_in_the_wrong_units_warns_on_one_line(results):
-    """It still solves (exit 0); each warning is one line naming the file and the field."""
+    """Refused by name unless accepted (modes refuses GPa); accepted, it solves (exit 0 with
+    --allow-unresolved) and each warning is one line naming the file and the field."""
     _, proc = results["modes warns on GPa"]
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("torchrotor: warning: "), _report("GPa", proc)
@@ -438,9 +450,13 @@ def test_whatif_answers_the_shipped_model_with_its_band(results, work):
     assert all(v > 0 for v in f[0][:5]) and all(v < 0 for v in f[0][5:])
     assert all(data["in_domain"]) and not any(data["verified"]) and data["design"]["disk_thickness"] == 0.22
     assert all(0 < b < 0.05 for row in data["band_relative_95"] for b in row)
-    assert (work / "whatif.png").stat().st_size > 10_000
+    assert data["files"] == [str(work / "whatif" / "campbell.png"), str(work / "whatif" / "whatif.csv")]
+    assert (work / "whatif" / "campbell.png").stat().st_size > 10_000
     table = results["whatif table"][1].stdout
     assert "bearing_c = 400000" in table and "F1" in table and "B5" in table
+    # without --out: into out/whatif, one row per speed in the CSV
+    assert "wrote out/whatif/campbell.png, out/whatif/whatif.csv" in table
+    assert len((work / "out" / "whatif" / "whatif.csv").read_text().splitlines()) == 1 + 3
     outside = strict_json(results["whatif --outside"][1].stdout)
     assert outside["in_domain"] == [False]
     verified = strict_json(results["whatif --verify"][1].stdout)

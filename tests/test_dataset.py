@@ -246,6 +246,10 @@ INVALID = {
         r".*no such entry \(there are 4 disks\)",
     ),
     "misspelt field": (SPACE.replace('"disks[*].thickness"', '"disks[*].thicknes"'), r"paths\[0\].*unknown key"),
+    "[each] in a design number": (
+        SPACE.replace('"disks[*].thickness"', '"disks[each].thickness"'),
+        r"parameters\[0\]\.paths\[0\] = 'disks\[each\]\.thickness': a design number is one value: \[\*\] sets",
+    ),
     "one path as a bare string": (
         SPACE.replace('["disks[*].thickness"]', '"disks[*].thickness"'),
         r"parameters\[0\]\.paths = 'disks\[\*\]\.thickness': must be a non-empty list",

@@ -17,6 +17,9 @@ The rules
   copy per page, so nothing in the checkout is written.  A page's blocks run in order in its
   copy: a block may use what an earlier block of the SAME page wrote (a dataset, a checkpoint),
   and every page works on its own, for a reader who starts there.  Pages run two at a time.
+* What the blocks write lands where .gitignore keeps it out of the repository (out/, runs/), and
+  no block writes over a file of the checkout (test_doc_blocks_run checks the scratch copy after
+  each page: by default no command writes into the repository root or over committed files).
 * Pages that write a dataset to the same directory must write the same one (design space,
   sample count, shard size): a directory holds one dataset and a different one is refused
   there, so a reader who follows two pages in one checkout would be stopped
@@ -200,9 +203,40 @@ class Ran:
     proc: subprocess.CompletedProcess
 
 
-def run_page(path: Path, root: Path) -> list[Ran]:
-    """Every runnable block of the page, in order, in a fresh scratch copy; stops at a failure."""
+def _files(root: Path) -> dict[str, tuple[int, int]]:
+    """(size, mtime) of every file under root by relative path (the .venv link not followed)."""
+    out = {}
+    for folder, _, names in os.walk(root):
+        for name in names:
+            p = Path(folder, name)
+            if not p.is_symlink():
+                st = p.stat()
+                out[p.relative_to(root).as_posix()] = (st.st_size, st.st_mtime_ns)
+    return out
+
+
+def not_ignored(paths: list[str]) -> list[str]:
+    """Those of `paths` (relative to the checkout) that the checkout's .gitignore does not ignore."""
+    if not paths:
+        return []
+    proc = subprocess.run(
+        ["git", "check-ignore", "--no-index", "--stdin", "-v", "-n"],
+        cwd=ROOT,
+        input="\n".join(paths) + "\n",
+        capture_output=True,
+        text=True,
+    )
+    if proc.returncode not in (0, 1):  # not a git checkout: nothing to check against
+        pytest.skip(f"git check-ignore: {proc.stderr.strip()}")
+    return [line.split("\t", 1)[1] for line in proc.stdout.splitlines() if line.startswith("::")]
+
+
+def run_page(path: Path, root: Path) -> tuple[list[Ran], list[str]]:
+    """Every runnable block of the page, in order, in a fresh scratch copy (stops at a failure),
+    and the files they wrote or changed there that .gitignore does not ignore, or that the
+    checkout has (written over)."""
     cwd = make_scratch(root)
+    before = _files(cwd)
     done = []
     for block in parse(path):
         if block.runs:
@@ -215,7 +249,8 @@ def run_page(path: Path, root: Path) -> list[Ran]:
             done.append(Ran(block, text, rewritten, proc))
             if proc.returncode != 0:
                 break
-    return done
+    changed = [p for p, st in _files(cwd).items() if before.get(p) != st]
+    return done, [p for p in changed if p in before] + not_ignored([p for p in changed if p not in before])
 
 
 @pytest.fixture(scope="session")
@@ -241,7 +276,7 @@ def test_every_fence_names_its_language():
 @pytest.mark.parametrize("path", DOCS, ids=[str(p.relative_to(ROOT)) for p in DOCS])
 def test_doc_blocks_run(path, pages):
     expected = sum(b.runs for b in parse(path))
-    done = pages[path].result()
+    done, stray = pages[path].result()
     for r in done:
         report = (
             f"{r.block} exited {r.proc.returncode}\n--- ran ---\n{r.text}--- stdout ---\n"
@@ -252,6 +287,7 @@ def test_doc_blocks_run(path, pages):
             want = missing_output(r.block.expected, r.proc.stdout)
             assert want is None, f"{r.block}: the documented output line\n  {want}\nis not in the output\n{report}"
     assert len(done) == expected
+    assert not stray, f"{path.name}: its commands wrote outside out/ (not in .gitignore) or over the checkout: {stray}"
 
 
 def _datasets(block: Block) -> list[tuple[str, tuple]]:

@@ -470,8 +470,10 @@ def test_surrogate_takes_one_number_of_any_type(surrogate, kind):
 def test_surrogate_still_refuses_queries_beyond_round_off(surrogate):
     from surrogate import DomainError
 
-    for value in (1.7051, np.float32(1.706), 1.3949, float("nan")):
+    for value in (1.7051, np.float32(1.706), 1.3949):
         with pytest.raises(DomainError, match="rim_radius_inner"):
             surrogate.predict({"rim_radius_inner": value}, rpm=0.0)
+    with pytest.raises(ValueError, match=r"^rim_radius_inner = nan: NaN \(not a number\)$"):  # named NaN, not a range
+        surrogate.predict({"rim_radius_inner": float("nan")}, rpm=0.0, outside="flag")
     p = surrogate.predict({"rim_radius_inner": np.array([1.705, 1.706], dtype=np.float32)}, rpm=0.0, outside="flag")
     assert p.in_domain.tolist() == [True, False]

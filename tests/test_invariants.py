@@ -122,7 +122,7 @@ def test_order_of_disks_and_bearings_changes_nothing(paper, paper_modes):
     modes = tr.solve(shuffled, rpm=RPM)
     for speed in range(len(RPM)):
         assert_same_spectrum(modes.eigenvalues[0, speed], paper_modes.eigenvalues[0, speed], rtol=1e-10)
-    # the energy split moves with the disks: disk_1 of one is disk_4 of the other
+    # the energy split moves with the disks: disk_0 of one is disk_3 of the other
     fwd, ref = modes.lowest(6, "forward"), paper_modes.lowest(6, "forward")
     e, e_ref = fwd.strain_energy_fractions()[0, 2], ref.strain_energy_fractions()[0, 2]
     assert torch.allclose(e[:, 3:].flip(-1), e_ref[:, 3:], atol=1e-7)
@@ -228,7 +228,7 @@ def test_rotor_file_round_trip(data, tmp_path_factory):
     assert again.to_toml_string() == text  # a fixed point
     path = tmp_path_factory.mktemp("rt") / "rotor.toml"
     rotor.to_toml(path)
-    assert Rotor.from_toml(path) == rotor
+    assert Rotor.from_toml(path, accept_unusual=True, quiet=True) == rotor  # any valid rotor, plausible or not
 
 
 ILL_CONDITIONED = {  # found by hypothesis: a soft thin tube beside a thick section, w from 1.2 to 1e5 1/s

@@ -265,3 +265,23 @@ def test_batch_members_with_different_knot_counts_are_refused(paper_rotor):
     tr.solve(merged, rpm=[0.0])  # alone: fine
     with pytest.raises(ValueError, match=r"rotors\[1\] has 14 distinct knots .* rotors\[0\] has 15"):
         tr.solve([base, merged], rpm=[0.0])
+
+
+def test_extra_knots_split_their_span_and_are_checked_by_name(paper_rotor):
+    """basis.extra_knots (where a load acts, issue 24 item 11): each is a knot; duplicates and one
+    on a knot already (x = 0) merge; elements given per span of the rotor's own knots are shared
+    by length between the pieces (span [4.399, 6.185] m of 4 elements cut at 5.3: ceil of 2.02
+    and 1.98)."""
+    counts = (1,) * 4 + (4,) + (1,) * 9
+    rotor = _local(paper_rotor, counts).with_basis(extra_knots=[5.3, 5.3, 0.0])
+    assert rotor.basis.extra_knots == (0.0, 5.3)
+    assert Rotor.from_toml_string(rotor.to_toml_string()) == rotor
+    basis = LocalShaftBasis(tr.RotorBatch.stack(rotor))
+    assert basis.knots[0, 4:7].tolist() == [4.399, 5.3, 6.185] and basis.knots.shape[1] == 16
+    assert basis.elements_per_span == (1,) * 4 + (3, 2) + (1,) * 9
+    for bad, message in (
+        ([float("nan")], r"basis.extra_knots\[0\] = nan: must be a finite position"),
+        ([30.0], "must lie on the"),
+    ):
+        with pytest.raises(tr.RotorValidationError, match=message):
+            rotor.with_basis(extra_knots=bad)

@@ -47,7 +47,7 @@ def test_disk_dominated_mode_on_a_rigid_shaft_has_the_plate_shape():
     modes = tr.solve(rotor, rpm=[0.0])
     first = modes.lowest(1, "forward")
     shares = first.strain_energy_fractions()[0, 0, 0]
-    assert shares[first.part_names.index("disk_1")] > 0.999  # the disk holds the strain energy
+    assert shares[first.part_names.index("disk_0")] > 0.999  # the disk holds the strain energy
     r = np.linspace(a, b, 30)
     w = first.disk_deflection(0, r)[0, 0, 0].numpy()
     plate = modes.system.disks.modes[0][0].radial(r)[0]  # the first clamped-free mode

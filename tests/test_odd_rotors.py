@@ -308,8 +308,8 @@ def test_two_identical_disks_give_two_independent_disk_modes():
     energy = modes.strain_energy_fractions()[0, 0][pair]
     parts = modes.part_names
     # between them the two modes hold all of each disk's strain energy
+    assert torch.allclose(energy[:, parts.index("disk_0")].sum(), torch.tensor(1.0, dtype=torch.float64), atol=1e-4)
     assert torch.allclose(energy[:, parts.index("disk_1")].sum(), torch.tensor(1.0, dtype=torch.float64), atol=1e-4)
-    assert torch.allclose(energy[:, parts.index("disk_2")].sum(), torch.tensor(1.0, dtype=torch.float64), atol=1e-4)
     assert (modes.residual()[0, 0, pair] < 1e-10).all()
 
 

@@ -1,5 +1,6 @@
-"""Numbers that look like the wrong units warn, and so do speeds past what real rotors survive
-(issue 12, item 5); nothing here is refused that solved before."""
+"""Numbers that look like the wrong units, or beyond the model, are refused by name with the unit
+they look like unless accepted explicitly (issue 24, item 3; then they warn, as in issue 12), and
+speeds past what real rotors survive warn."""
 
 import warnings
 
@@ -7,7 +8,15 @@ import pytest
 from conftest import PAPER_ROTOR
 
 import torchrotor as tr
-from torchrotor.plausibility import BURST_STRAIN, SpinStrainWarning, UnitsWarning, unit_findings
+from torchrotor.plausibility import (
+    BURST_STRAIN,
+    SpinStrainWarning,
+    UnitsWarning,
+    UnusualValueError,
+    findings,
+    support_scales,
+    unit_findings,
+)
 
 
 def _scaled_lengths(rotor: tr.Rotor, f: float) -> tr.Rotor:
@@ -48,11 +57,14 @@ def test_millimetres_gpa_and_grams_per_cubic_centimetre_are_named(paper, tmp_pat
     mpa = paper.with_value("disks[2].material", {"density": 7700.0, "youngs_modulus": 1.9e5, "poisson_ratio": 0.3})
     (one,) = unit_findings(mpa)
     assert one.startswith("disks[2].material.youngs_modulus = 190000 Pa") and "MPa" in one
-    # loading such a file warns, with the file's name; it still loads and solves (nothing refused)
+    # loading such a file is refused by name, with the file's name and how to accept it
     path = tmp_path / "gpa.toml"
     paper.with_value("material.youngs_modulus", 190.0).to_toml(path)
+    with pytest.raises(UnusualValueError, match=r"gpa\.toml: material\.youngs_modulus = 190 Pa: .*GPa.*accept_unusual"):
+        tr.Rotor.from_toml(path)
+    # accepted explicitly, it warns and loads
     with pytest.warns(UnitsWarning, match=r"gpa\.toml: material\.youngs_modulus = 190 Pa.*GPa"):
-        rotor = tr.Rotor.from_toml(path)
+        rotor = tr.Rotor.from_toml(path, accept_unusual=True)
     assert rotor.material.youngs_modulus == 190.0
 
 
@@ -71,3 +83,56 @@ def test_spin_strain_warns_past_burst_and_names_the_worst_part(paper):
         tr.solve(rotor, rpm=[rpm_at(2 * BURST_STRAIN)])
     with pytest.raises(ValueError, match=r"disks\[0\] would strain by .* outside the small-strain model"):
         tr.solve(rotor, rpm=[rpm_at(1.5)])
+
+
+def test_support_scales_are_the_shafts_closed_forms(paper):
+    """48 EI / L^3 of the whole shaft (EI averaged along it) and sqrt(that x the rotor's mass),
+    against the same numbers computed here from the paper's dimensions."""
+    import math
+
+    E, rho, L = 19.0e10, 7700.0, 23.599
+    # (length, outer, inner) of the six sections; disks (rim, hub, thickness)
+    sections = [
+        (0.230, 0.769, 0.0),
+        (9.896, 0.380, 0.075),
+        (0.980, 0.769, 0.0),
+        (3.738, 0.380, 0.115),
+        (5.182, 0.824, 0.115),
+        (3.573, 0.380, 0.0),
+    ]
+    ei = sum(E * math.pi / 4 * (ro**4 - ri**4) * le for le, ro, ri in sections) / L
+    mass = sum(rho * math.pi * (ro**2 - ri**2) * le for le, ro, ri in sections)
+    mass += sum(rho * math.pi * (b**2 - 0.380**2) * 0.2 for b in (1.75, 1.55, 1.55, 1.75))
+    k, c = support_scales(paper)
+    assert k == pytest.approx(48 * ei / L**3, rel=1e-12)
+    assert c == pytest.approx(math.sqrt(48 * ei / L**3 * mass), rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    "path, value, says",
+    [
+        ("bearings[0].k", 2.5, r"bearings\[0\]\.k = 2\.5 N/m: 3e-08 of the shaft's bending stiffness scale.*GN/m\?"),
+        ("bearings[0].k", 2500.0, r"bearings\[0\]\.k = 2500 N/m: 3e-05 .*MN/m\?"),
+        ("bearings[2].c", 0.65, r"bearings\[2\]\.c = 0\.65 N s/m: 2e-07 of the shaft's damping scale"),
+        ("disks[1].thickness", 1.5, r"disks\[1\]\.thickness = 1\.5 m: 1\.3 x its radial width.*thin-plate"),
+    ],
+)
+def test_supports_and_thick_disks_are_refused_by_name(paper, tmp_path, path, value, says):
+    wrong = paper.with_value(path, value)
+    (finding,) = findings(wrong)
+    assert finding.field == path and finding.value == value
+    file = tmp_path / "rotor.toml"
+    wrong.to_toml(file)
+    with pytest.raises(UnusualValueError, match=says):
+        tr.Rotor.from_toml(file)
+    with pytest.warns(UnitsWarning, match=says):
+        tr.Rotor.from_toml(file, accept_unusual=True)
+
+
+def test_real_supports_pass(paper):
+    """Free (k = 0, c = 0) and soft supports well above 1e-4 of the shaft's scale are no finding,
+    nor is a thick disk of a rigid-disk model (its thickness sets only mass and inertia)."""
+    k, c = support_scales(paper)
+    assert findings(paper.with_values({"bearings[*].k": 0.0, "bearings[*].c": 0.0})) == []
+    assert findings(paper.with_values({"bearings[*].k": 2e-4 * k, "bearings[*].c": 2e-4 * c})) == []
+    assert findings(paper.with_value("disks[0].thickness", 1.0).rigid_disks()) == []

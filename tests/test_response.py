@@ -1,6 +1,7 @@
 """Unbalance response, half-power amplification factors, API 684 margins and the undamped critical
 speed map (issue 16), against closed forms and against the eigen-solution (campbell)."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -8,6 +9,7 @@ import pytest
 
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
+from torchrotor.assembly import assemble
 from torchrotor.results.response_peaks import peak_margins, peak_rows
 from torchrotor.testing import STEEL
 
@@ -127,7 +129,7 @@ def test_response_of_a_batch_equals_each_rotor_alone(paper_rotor):
         (dict(unbalances=tr.Unbalance(1e-4, position=2.0)), "off the shaft"),
         (dict(unbalances=tr.Unbalance(1e-4, disk=3)), "has disks"),
         (dict(rpm=[100.0, 50.0]), "increasing"),
-        (dict(rpm=[-1.0, 50.0]), ">= 0"),
+        (dict(rpm=[-1.0, 50.0]), r"rpm = \[-1\.0, 50\.0\]: speeds must not be negative, got -1 rpm"),
         (dict(stations=[1.5]), "off the shaft"),
         (dict(unbalances=[]), "one or more"),
     ],
@@ -229,3 +231,31 @@ def test_response_and_ucs_figures_and_files(tmp_path):
     assert lines[0] == "rpm,station,x_m,amplitude_m,phase_deg,phase_lag_deg,amplitude_x_m,amplitude_y_m"
     assert len(lines) == 1 + 59 * 2
     assert (tmp_path / "ucs.csv").read_text().splitlines()[0] == "stiffness_n_per_m,mode_1_rpm,mode_2_rpm"
+
+
+def _with_section_break(rotor, x):
+    """The same rotor with its section at x cut in two there (the same properties either side)."""
+    cut = []
+    for s in rotor.sections:
+        cut += [dataclasses.replace(s, end=x), dataclasses.replace(s, start=x)] if s.start < x < s.end else [s]
+    return rotor.replace(sections=tuple(cut))
+
+
+def test_an_unbalance_between_knots_is_made_a_knot_of_the_basis(paper_rotor):
+    """Issue 24 item 11: an unbalance's position becomes a knot of the local basis. The reference
+    is the same rotor with a section break there (a knot by its own geometry): the same response,
+    at the load and elsewhere. A system assembled without that knot smears the load over its
+    element: off at the load by ~1e-3 of the peak (elsewhere within 1e-5), and it warns."""
+    rotor = paper_rotor.rigid_disks()
+    x = 5.3  # inside the span between disk 0 (2.613 m) and the coupling (10.126 m)
+    u = tr.Unbalance(1e-2, position=x)
+    rpm, stations = np.linspace(500, 3500, 16), [x, 2.613, 12.0, 20.0]
+    ref = tr.unbalance_response(_with_section_break(rotor, x), u, rpm, stations).xy[0]
+    resp = tr.unbalance_response(rotor, u, rpm, stations)
+    assert x in resp.system.basis.knots[0].tolist() and rotor.basis.extra_knots is None
+    scale = np.abs(ref).max(axis=(0, 2))  # each station's largest amplitude
+    np.testing.assert_array_less(np.abs(resp.xy[0] - ref).max(axis=(0, 2)), 1e-9 * scale)
+    with pytest.warns(UserWarning, match=r"unbalance position = 5.3 m falls inside an element"):
+        smeared = tr.unbalance_response(assemble(tr.RotorBatch.stack(rotor)), u, rpm, stations).xy[0]
+    error = np.abs(smeared - ref).max(axis=(0, 2)) / scale
+    assert error[0] > 1e-4 and (error[1:] < 1e-5).all()

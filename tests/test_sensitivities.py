@@ -84,10 +84,20 @@ def test_near_degenerate_modes_are_nan_with_a_reason(computed):
     assert np.isnan(computed.df_dp).any()
 
 
-def test_wildcards_expand_and_bad_paths_are_refused_by_name(rotor):
-    s = tr.sensitivities(rotor, ["bearings[*].k"], rpm=[1000.0], n=4)
+def test_each_expands_star_ties_and_bad_paths_are_refused_by_name(rotor):
+    """'[each]' is one number per entry; '[*]' one number on every entry, whose derivative is the
+    sum of the entries' (to 1e-6: both are central differences of the same assembly); a tied path
+    whose entries differ is refused, naming the [each] form."""
+    s = tr.sensitivities(rotor, ["bearings[each].k"], rpm=[1000.0], n=4)
     assert s.paths == [f"bearings[{i}].k" for i in range(4)]
     assert s.df_dp.shape == (1, 4, 4) and s.normalized.shape == (1, 4, 4)
+    tied = tr.sensitivities(rotor, ["disks[*].thickness", "disks[each].thickness"], rpm=[1000.0], n=4)
+    assert tied.paths == ["disks[*].thickness"] + [f"disks[{i}].thickness" for i in range(4)]
+    ok = ~np.isnan(tied.df_dp[..., 0])
+    assert ok.any()
+    np.testing.assert_allclose(tied.df_dp[..., 0][ok], tied.df_dp[..., 1:].sum(-1)[ok], rtol=1e-6)
+    with pytest.raises(tr.RotorValidationError, match=r"bearings\[\*\]\.k = .*these differ.*bearings\[each\]\.k"):
+        tr.sensitivities(rotor, ["bearings[*].k"], rpm=[0.0])
     with pytest.raises(tr.RotorValidationError, match="bearings"):
         tr.sensitivities(rotor, ["bearings[9].k"], rpm=[0.0])
     with pytest.raises(tr.RotorValidationError, match=r"sections\[0\].shear_coefficient"):
@@ -106,7 +116,7 @@ def test_cli_runs_as_a_console_script_and_refuses_a_bad_path():
 
     exe = Path(sys.executable).parent / "torchrotor"
     ok = subprocess.run(
-        [exe, "sensitivities", PAPER_ROTOR, "--paths", "disks[*].thickness", "--rpm", "0,3000", "-n", "3", "--json"],
+        [exe, "sensitivities", PAPER_ROTOR, "--paths", "disks[each].thickness", "--rpm", "0,3000", "-n", "3", "--json"],
         capture_output=True,
         text=True,
         timeout=300,

@@ -68,7 +68,7 @@ def test_a_tune_works_after_the_user_sets_threads():
         torch.set_num_threads(n)
         space = tr.DesignSpace.from_toml(str(PAPER_ROTOR.parent / "design_spaces" / "turbine_generator.toml"))
         design = space.rotor_at([1.75, 1.55, 0.2, 0.38, 0.824, 2.613, 7.971, 2e9, 6.5e5], as_solved=False)
-        result = tr.tune(design, {"bearings[*].k": (1e9, 5e9)}, (806.0, 856.0), margin=0.05, max_iterations=3,
+        result = tr.tune(design, {"bearings[each].k": (1e9, 5e9)}, (806.0, 856.0), margin=0.05, max_iterations=3,
                          initial={f"bearings[{i}].k": 4.6e9 for i in range(4)})
         assert len(result.margins_after) > 0
     """.replace("PAPER_ROTOR", f"__import__('pathlib').Path({str(PAPER_ROTOR)!r})")

@@ -2,6 +2,7 @@
 smallest change, says when the bounds do not allow it, and refuses bad input by name."""
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -72,13 +73,16 @@ def test_cli_tune_writes_the_tuned_rotor_and_its_figure(tmp_path):
     value, the before/after figure is written, --json is strict JSON; exit 1 when the bounds
     do not allow the margin, 2 for a bad --vary."""
     exe = Path(sys.executable).parent / "torchrotor"
-    out = tmp_path / "tuned.toml"
+    out = tmp_path / "tuned"  # --out is a folder: tuned.toml and its figure go in it
     argv = [exe, "tune", PAPER_ROTOR, "--vary", "bearings[2].k=2e9:6e9", "--operating", "1050:1110", "--margin", "2%"]
     ok = subprocess.run([*argv, "--out", out, "--json"], capture_output=True, text=True, timeout=300)
     assert ok.returncode == 0, ok.stderr
     report = json.loads(ok.stdout, parse_constant=lambda c: (_ for _ in ()).throw(ValueError(c)))
-    assert report["success"] and (tmp_path / "tuned_campbell.png").stat().st_size > 10_000
-    assert tr.Rotor.from_toml(out).get("bearings[2].k") == pytest.approx(report["changes"][0]["after"])
+    assert report["files"] == [str(out / "tuned.toml"), str(out / "tuned_campbell.png")]
+    assert report["success"] and (out / "tuned_campbell.png").stat().st_size > 10_000
+    assert tr.Rotor.from_toml(out / "tuned.toml").get("bearings[2].k") == pytest.approx(report["changes"][0]["after"])
+    old = subprocess.run([*argv, "--out", tmp_path / "tuned.toml"], capture_output=True, text=True, timeout=300)
+    assert old.returncode == 2 and "--out" in old.stderr and "a folder" in old.stderr
     tight = [exe, "tune", PAPER_ROTOR, "--vary", "bearings[2].k=2.9e9:3.1e9", "--operating", "1050:1110"]
     blocked = subprocess.run([*tight, "--margin", "2%", "--out", out], capture_output=True, text=True, timeout=300)
     assert blocked.returncode == 1 and "no design within the bounds" in blocked.stdout
@@ -109,7 +113,7 @@ def test_the_surrogate_first_pass_starts_the_exact_search_at_a_design_that_clear
     from surrogate.tune import first_pass
 
     s, rotor, band = _space_design()
-    vary = {"bearings[*].k": (1.0e9, 5.0e9)}
+    vary = {"bearings[each].k": (1.0e9, 5.0e9)}  # each bearing on its own
     fp = first_pass(s, rotor, vary, band, margin=0.05, candidates=512)
     assert fp.feasible > 0 and fp.slack >= 0 and len(fp.values) == 4 and len(set(fp.values.values())) == 1
     result = tune(rotor, vary, band, margin=0.05, initial=fp.values)
@@ -139,6 +143,8 @@ def test_the_surrogate_first_pass_refuses_what_the_surrogate_cannot_answer():
         first_pass(s, rotor, {"bearings[*].k": (6e9, 8e9)}, band, margin=0.05)
     with pytest.raises(ValueError, match=r"initial\['bearings\[0\]\.c'\]: not one of the varied numbers"):
         tune(rotor, {"bearings[*].k": (1e9, 5e9)}, band, margin=0.05, initial={"bearings[0].c": 1.0})
+    with pytest.raises(tr.RotorValidationError, match=r"bearings\[\*\]\.k = .*these differ.*bearings\[each\]\.k"):
+        tune(paper, {"bearings[*].k": (1e9, 5e9)}, band, margin=0.05)  # one tied k, but the bearings differ
 
 
 def test_cli_tune_with_the_shipped_surrogate_reports_its_first_pass(tmp_path):
@@ -146,11 +152,16 @@ def test_cli_tune_with_the_shipped_surrogate_reports_its_first_pass(tmp_path):
     rotor.to_toml(tmp_path / "design.toml")
     exe = Path(sys.executable).parent / "torchrotor"
     argv = [exe, "tune", tmp_path / "design.toml", "--vary", "bearings[*].k=1e9:5e9", "--margin", "5%"]
-    argv += ["--operating", f"{band[0]:.1f}:{band[1]:.1f}", "--out", tmp_path / "tuned.toml", "--surrogate"]
+    argv += ["--operating", f"{band[0]:.1f}:{band[1]:.1f}", "--out", tmp_path / "tuned", "--surrogate"]
     shown = subprocess.run(argv, capture_output=True, text=True, timeout=300)
-    assert shown.returncode == 0, shown.stderr
-    assert "surrogate first pass:" in shown.stdout and "clears" in shown.stdout
-    report = json.loads(subprocess.run([*argv, "--json"], capture_output=True, text=True, timeout=300).stdout)
-    assert report["success"] and report["surrogate_first_pass"]["feasible"] > 0
+    assert shown.returncode == 0, shown.stderr  # 0: the verified margins hold
+    first = re.search(r"surrogate first pass: (\d+) of (\d+) candidate designs clear the band", shown.stdout)
+    assert first and int(first[1]) > 0, shown.stdout
+    assert "every critical speed clears" in shown.stdout
+    # bearings[*].k is one tied number: one change, and the four bearings stay equal
+    (change,) = [line.split() for line in shown.stdout.splitlines() if line.startswith("bearings")]
+    assert change[0] == "bearings[*].k"
+    tuned = tr.Rotor.from_toml(tmp_path / "tuned" / "tuned.toml").get("bearings[*].k")
+    assert len(set(tuned)) == 1 and tuned[0] == pytest.approx(float(change[2]), rel=1e-5)  # printed to 6 digits
     refused = subprocess.run([*argv[:4], "bearings[2].k=1e9:5e9", *argv[5:]], capture_output=True, text=True)
     assert refused.returncode == 2 and "ties bearings[2].k to bearing_k" in refused.stderr

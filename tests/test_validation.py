@@ -481,7 +481,8 @@ def small_rotor():
     ids=["rpm_nan", "rpm_inf", "omega_-inf", "omega_BS_nan"],
 )
 def test_non_finite_speeds_are_refused(small_rotor, kw):
-    with pytest.raises(ValueError, match=r"^speeds must be finite, got \[.*(nan|inf)"):
+    refused = r"^(rpm|omega) = .*(nan|inf).*: (NaN \(not a number\) at index|speeds must be finite)"
+    with pytest.raises(ValueError, match=refused):
         tr.solve(small_rotor, **kw)
 
 
@@ -502,9 +503,9 @@ def test_speeds_are_checked_before_any_work(small_rotor, monkeypatch):
         raise AssertionError("assembled before the speeds were checked")
 
     monkeypatch.setattr(solve_module, "assemble", no_assembly)
-    with pytest.raises(ValueError, match="speeds must be finite"):
+    with pytest.raises(ValueError, match=r"rpm = \[nan\]: NaN \(not a number\) at index 0"):
         tr.solve(small_rotor, rpm=[math.nan])
-    with pytest.raises(ValueError, match=r"speeds must not be negative, got \[-314\.1"):
+    with pytest.raises(ValueError, match=r"rpm = \[0\.0, -3000\.0\]: speeds must not be negative, got -3000 rpm"):
         tr.solve(small_rotor, rpm=[0.0, -3000.0])
     with pytest.raises(
         ValueError,

@@ -1,8 +1,10 @@
 """Local shaft admissible functions: piecewise polynomials on a mesh of the shaft.
 
-Knots sit at every section boundary, disk and bearing; each span between knots is split into
-equal elements, as many as `elements_per_span` says for that span (basis/refine.py chooses them
-for a tolerance when the rotor file does not).  On an element of length h, t = (x - x_e)/h in [0, 1]:
+Knots sit at every section boundary, disk, bearing and extra knot (`basis.extra_knots`: where a
+load acts, so that the shear force's jump there falls on a node); each span between knots is
+split into equal elements, as many as `elements_per_span` says for that span (basis/refine.py
+chooses them for a tolerance when the rotor file does not).  On an element of length h,
+t = (x - x_e)/h in [0, 1]:
 
   bending v1 (degree p1, C1): the Hermite cubics (dofs v1 and h_n v1' at each node) plus
       p1 - 3 bubbles whose t-curvature is the Legendre polynomial P_j(2t - 1), j = 2..p1 - 2
@@ -88,32 +90,50 @@ def section_under(batch, points: torch.Tensor) -> torch.Tensor:
     return sec.clamp(0, batch.section_start.shape[1] - 1)
 
 
-def shaft_knots(batch) -> torch.Tensor:
-    """Section boundaries, disk and bearing positions of every member, sorted (B, K).
+def _knots(start: np.ndarray, length: float, points) -> np.ndarray:
+    """Section starts, the shaft's end and `points`, each merged into a knot within the axial tolerance."""
+    knots = list(start) + [length]
+    tol = AXIAL_TOLERANCE * length
+    for p in sorted(points):
+        if min(abs(p - k) for k in knots) > tol:
+            knots.append(p)
+    return np.sort(knots)
 
-    A disk or bearing within the axial tolerance of another knot is merged into it.  Every
-    member must end up with the same number of knots, since that fixes the basis size.
+
+def shaft_knots(batch, extra: bool = True) -> torch.Tensor:
+    """Section boundaries, disk and bearing positions and the basis's `extra_knots` (extra=False:
+    not those) of every member, sorted (B, K).
+
+    A point within the axial tolerance of another knot is merged into it.  Every member must
+    end up with the same number of knots, since that fixes the basis size.
     """
     starts = batch.section_start.cpu().numpy()
     lengths = batch.length.cpu().numpy()
     points = torch.cat([batch.disk_position, batch.bearing_position], dim=1).cpu().numpy()
-    rows = []
-    for b in range(len(lengths)):
-        knots = list(starts[b]) + [lengths[b]]
-        tol = AXIAL_TOLERANCE * lengths[b]
-        for p in sorted(points[b]):
-            if min(abs(p - k) for k in knots) > tol:
-                knots.append(p)
-        rows.append(np.sort(knots))
+    more = list(batch.basis.extra_knots or ()) if extra else []
+    rows = [_knots(starts[b], lengths[b], list(points[b]) + more) for b in range(len(lengths))]
     counts = [len(r) for r in rows]
     for b, n in enumerate(counts):
         if n != counts[0]:
             raise ValueError(
                 f"basis.family = 'local': rotors[{b}] has {n} distinct knots (section boundaries, disks, "
-                f"bearings) but rotors[0] has {counts[0]}, so their bases differ in size: a disk or bearing "
-                f"coincides with another knot in one of them. Solve such rotors in separate batches."
+                f"bearings, extra_knots) but rotors[0] has {counts[0]}, so their bases differ in size: a disk, "
+                f"bearing or extra knot coincides with another knot in one of them. Solve such rotors in "
+                f"separate batches."
             )
     return torch.tensor(np.stack(rows), dtype=torch.float64, device=batch.length.device)
+
+
+def split_counts(batch, counts: tuple[int, ...], knots: torch.Tensor) -> tuple[int, ...]:
+    """Elements per span of `knots` (B, K) from `counts`, given per span of the rotor's own knots
+    (without `extra_knots`): an own span cut by extra knots shares its elements by length, each
+    piece at least one (the largest any member needs)."""
+    own = shaft_knots(batch, extra=False)
+    mid = (knots[:, 1:] + knots[:, :-1]) / 2
+    parent = (torch.searchsorted(own.contiguous(), mid.contiguous(), right=True) - 1).clamp(0, own.shape[1] - 2)
+    n = torch.tensor(counts, dtype=torch.float64, device=knots.device)[parent]
+    share = (knots[:, 1:] - knots[:, :-1]) / torch.gather(own[:, 1:] - own[:, :-1], 1, parent)
+    return tuple(int(v) for v in torch.ceil(n * share - 1e-6).clamp_min(1).amax(0).tolist())
 
 
 class LocalShaftBasis:
@@ -138,10 +158,12 @@ class LocalShaftBasis:
             raise ValueError("LocalShaftBasis needs elements per span (basis.refine chooses them)")
         if isinstance(counts, int):
             counts = (counts,) * spans
+        elif batch.basis.extra_knots and len(counts) == shaft_knots(batch, extra=False).shape[1] - 1 != spans:
+            counts = split_counts(batch, tuple(counts), knots)  # given per span of the rotor's own knots
         if len(counts) != spans:
             raise ValueError(
                 f"basis.elements_per_span = {list(counts)}: names {len(counts)} spans, "
-                f"the rotor has {spans} (between section boundaries, disks and bearings)"
+                f"the rotor has {spans} (between section boundaries, disks, bearings and extra_knots)"
             )
         self.elements_per_span = tuple(int(n) for n in counts)
         self.bending_degree, self.shear_degree = bending_degree, shear_degree

@@ -26,6 +26,9 @@ def run_modes(args) -> int:
         rotor = rotor.with_basis(modes=shown)
     modes = solve(rotor, rpm=[args.rpm], cutoff_hz=args.cutoff_hz)
     rows = modes.table(0, 0, n=args.n, whirl=whirl)
+    unresolved = [r["mode"] for r in rows if not r["resolved"]]
+    unstable = [r["mode"] for r in rows if not r["stable"]]
+    status = 1 if unresolved and not args.allow_unresolved else 0
     if args.json:
         print_json(
             {
@@ -33,26 +36,53 @@ def run_modes(args) -> int:
                 "rpm": args.rpm,
                 "basis": modes.basis_dict(),
                 "frequencies": "damped natural frequencies, Hz",
+                "stable": not unstable,
+                "resolved": not unresolved,
                 "modes": rows,
             }
         )
-        return 0
-    print(f"{rotor.name or args.rotor}: {args.rpm:g} rpm")
-    print(modes.basis_summary(max(r["error_estimate"] for r in rows) if rows else None))
+        _say_unresolved(unresolved, args)
+        return status
+    print(
+        f"{rotor.name or args.rotor}: {args.rpm:g} rpm"
+        + (f": UNSTABLE (modes {_numbers(unstable)})" if unstable else "")
+    )
+    finite = [r["error_estimate"] for r in rows if r["resolved"]]
+    print(modes.basis_summary(max(finite) if finite else None))
     print("damped natural frequencies (Hz): shaft view eq. (18), rotating frame, disk view eq. (21)")
     print(
         f"{'mode':>4} {'shaft':>10} {'whirl':>5} {'rotating':>10} {'disk +':>10} {'disk -':>10}"
         f" {'zeta':>9} {'log dec':>9}  largest strain energy"
     )
     for r in rows:
+        if not r["resolved"] and not args.allow_unresolved:
+            print(f"{r['mode']:4d}  not resolved by the basis (error estimate inf): no answer")
+            continue
         part, share = max(r["strain_energy"].items(), key=lambda kv: kv[1] if kv[1] == kv[1] else -1)
         largest = f"{part} {100 * share:.0f} %" if share == share else "- (no strain energy: a rigid-body mode)"
+        marks = ("  UNSTABLE" if not r["stable"] else "") + ("  UNRESOLVED" if not r["resolved"] else "")
         print(
             f"{r['mode']:4d} {r['shaft_view_hz']:10.4f} {WHIRL[r['whirl']]:>5} {r['rotating_hz']:10.4f}"
             f" {r['disk_view_hz'][0]:10.4f} {r['disk_view_hz'][1]:10.4f} {_damping(r['damping_ratio'], r)}"
-            f" {_damping(r['log_decrement'], r)}  {largest}"
+            f" {_damping(r['log_decrement'], r)}  {largest}{marks}"
         )
-    return 0
+    _say_unresolved(unresolved, args)
+    return status
+
+
+def _numbers(modes: list[int]) -> str:
+    return ", ".join(map(str, modes))
+
+
+def _say_unresolved(unresolved: list[int], args) -> None:
+    """Why modes without an answer were left out (stderr), and how to get them."""
+    if unresolved and not args.allow_unresolved:
+        print(
+            f"torchrotor: modes {_numbers(unresolved)} are beyond what the basis resolves (an infinite error"
+            " estimate): not answers. Refine the basis ([basis] in the rotor file, or --cutoff-hz full), check the"
+            " rotor's units, or pass --allow-unresolved to print them (marked UNRESOLVED) and exit 0",
+            file=sys.stderr,
+        )
 
 
 def _damping(value: float, row: dict) -> str:
@@ -125,12 +155,13 @@ def run_campbell(args) -> int:
             }
         )
         return 0
-    seen = [label[0] for label, inside in zip(c.labels, c.in_window(args.window)) if inside]
+    seen = [label[0] for label, inside in zip(c.labels, c.in_window(args.window, args.orders)) if inside]
     mixed = f", {seen.count('M')} mixed" if "M" in seen else ""
     print(
         f"{rotor.name or args.rotor}: {len(c.rpm)} speeds {c.rpm[0]:g}-{c.rpm[-1]:g} rpm"
         f"{' (anisotropic supports: the stationary real form)' if c.form == 'stationary' else ''}; "
-        f"{seen.count('F')} forward{mixed} and {seen.count('B')} backward branches within +-{args.window:g} Hz"
+        f"{seen.count('F')} forward{mixed} and {seen.count('B')} backward branches"
+        f" within +-{c.window(args.window, args.orders):.4g} Hz"
     )
     print(f"critical speeds (crossings with {', '.join(f'{o:g}X' for o in args.orders)}):")
     for r in rows:
@@ -180,9 +211,9 @@ def run_shapes(args) -> int:
 
 
 def run_converge(args) -> int:
+    from ..results.paper import study_title  # here: the module's imports are other commands' too
 
     rotor = load_rotor(args)
-    b = rotor.basis
     study = convergence_study(
         rotor, args.rpm, args.n, args.bending, args.shear, args.disk, progress=progress_wanted(args)
     )
@@ -195,6 +226,7 @@ def run_converge(args) -> int:
                         "bending": r.sizes[0],
                         "shear": r.sizes[1],
                         "disk": r.sizes[2],
+                        "basis": r.basis,
                         "frequencies_hz": r.frequencies_hz,
                     }
                     for r in rows
@@ -205,13 +237,7 @@ def run_converge(args) -> int:
         return 0
     for title, rows in study.items():
         if rows:
-            print(
-                format_study(
-                    f"Convergence in {title} (others as in the file: {b.bending}/{b.shear}/{b.n_disk_modes})",
-                    rows,
-                    args.digits,
-                )
-            )
+            print(format_study(study_title(title, rows), rows, args.digits))
             print()
     return 0
 

@@ -7,6 +7,7 @@ Used by `torchrotor` and `python -m surrogate.check`.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 from pathlib import Path
@@ -14,7 +15,18 @@ from pathlib import Path
 import numpy as np
 
 from ..model import Rotor
+from ..plausibility import check_plausible
 from ..validation import bounded, integer
+
+
+@contextlib.contextmanager
+def needs_extra(extra: str, command: str):
+    """Imports inside this block come with `extra`; without it, a one-line error naming the
+    extra to install (a ValueError: `main` prints it and exits 2), not a traceback."""
+    try:
+        yield
+    except ImportError as err:
+        raise ValueError(f'{command} needs the [{extra}] extra: pip install "torchrotor[{extra}]" ({err})') from None
 
 
 def json_safe(obj):
@@ -68,8 +80,12 @@ def positive_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"{text!r}: expected a positive integer") from None
 
 
+#: the --rpm forms of every command that takes several speeds (speed_list)
+SPEEDS_HELP = "speeds, rev/min: one (3000), a comma list (0,1500,3000) or START:STOP:COUNT (0:3000:31)"
+
+
 def speed_list(text: str) -> list[float]:
-    """'0:3000:31' (start:stop:count, inclusive) or '0,1500,3000' (rev/min)."""
+    """'3000' (one speed), '0,1500,3000' (a list) or '0:3000:31' (start:stop:count, inclusive), rev/min."""
     try:
         if ":" in text:
             a, b, n = text.split(":")
@@ -80,7 +96,7 @@ def speed_list(text: str) -> list[float]:
         return [number(v) for v in text.split(",")]
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"--rpm {text!r}: expected START:STOP:COUNT (COUNT >= 2) or a comma list, speeds finite and >= 0"
+            f"--rpm {text!r}: expected one speed, a comma list or START:STOP:COUNT (COUNT >= 2), speeds finite and >= 0"
         ) from None
 
 
@@ -119,21 +135,32 @@ def cutoff(text: str) -> float | str | None:
 
 
 def load_rotor(args) -> Rotor:
-    """The rotor file of a subcommand, with --rigid-disks and --paper-shear-scaling applied."""
-    rotor = Rotor.from_toml(args.rotor)
+    """The rotor file of a subcommand, with --rigid-disks and --paper-shear-scaling applied; a number
+    that looks like a unit mistake is refused by name unless --accept-unusual (then it warns)."""
+    rotor = Rotor.from_toml(args.rotor, accept_unusual=True, quiet=True)  # checked below, as modified
     if getattr(args, "rigid_disks", False):
         rotor = rotor.rigid_disks()
     if getattr(args, "paper_shear_scaling", False):
         rotor = rotor.replace(paper_shear_scaling=True)
+    check_plausible(rotor, getattr(args, "accept_unusual", False), args.rotor)
     return rotor
 
 
+#: where a command writes when --out is not given: out/<command> (ignored by the repository's .gitignore)
+DEFAULT_OUT = "out"
+
+
+def default_folder(command: str) -> str:
+    """The folder a command writes to without --out: out/<command>, never the current folder itself."""
+    return f"{DEFAULT_OUT}/{command}"
+
+
 def output_folder(args) -> Path | None:
-    """The output folder, made before any work so that a bad --out costs nothing; None with --json
-    and no --out (nothing is written)."""
+    """The output folder (--out, default out/<command>), made before any work so that a bad --out
+    costs nothing; None with --json and no --out (nothing is written)."""
     if args.json and args.out is None:
         return None
-    out = Path(args.out if args.out is not None else f"{args.command}_out")
+    out = Path(args.out if args.out is not None else default_folder(args.command))
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:

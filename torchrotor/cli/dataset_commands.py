@@ -3,11 +3,12 @@ torchrotor parser."""
 
 from __future__ import annotations
 
-from ..dataset import generate, info
-from .common import positive_int, print_json
+from .common import needs_extra, positive_int, print_json
 
 
 def _generate(args) -> int:
+    with needs_extra("datasets", "generate"):
+        from ..dataset import generate
 
     manifest = generate(
         args.space,
@@ -40,6 +41,15 @@ def _generate(args) -> int:
     return 0
 
 
+def _solved_as(cutoff_hz) -> str:
+    """How the rows were solved, from the manifest's outputs.cutoff_hz (solve's cutoff_hz)."""
+    if cutoff_hz is None:
+        return "rows solved on the full basis"
+    if cutoff_hz == "ceiling":
+        return "rows solved on its reduction at each rotor's frequency ceiling"
+    return f"rows solved on its reduction at {cutoff_hz:g} Hz"
+
+
 def format_info(report: dict) -> str:
     """`dataset info` as text."""
     lines = [
@@ -47,14 +57,21 @@ def format_info(report: dict) -> str:
         f"rows      {report['rows']} of {report['expected_rows']}",
         f"shards    {report['shards']} of {report['expected_shards']}",
         f"samples   {report['samples']} ({report['sampling']}, seed {report['seed']})",
-        f"basis     {report['basis']['bending']}/{report['basis']['shear']}/{report['basis']['disk']}"
-        f" ({report['basis']['family']}), {report['modes']} modes per row",
+        f"basis     {report['basis_label']}; {_solved_as(report['cutoff_hz'])}; {report['modes']} modes per row",
     ]
     for kind in ("missing", "corrupt"):
         if report[f"{kind}_shards"]:
             lines.append(f"{kind:9} shards {', '.join(map(str, report[f'{kind}_shards']))}")
     speed = report["speed"]
-    lines.append(f"speed     {speed['rpm_low']:g} .. {speed['rpm_high']:g} rpm, {speed['count']} speeds")
+    each = (
+        f"one drawn in each of {speed['count']} equal cells per shard (stratified)"
+        if speed["spacing"] == "stratified"
+        else f"a grid of {speed['count']} in every shard"
+    )
+    lines.append(
+        f"speed     {speed['rpm_low']:g} .. {speed['rpm_high']:g} rpm, {speed['count']} speeds per geometry, {each};"
+        f" {speed['distinct']} distinct speeds in the rows"
+    )
     lines.append("parameter ranges (declared; observed in the rows present):")
     width = max(len(p["name"]) for p in report["parameters"])
     for p in report["parameters"]:
@@ -72,6 +89,8 @@ def format_info(report: dict) -> str:
 
 
 def _info(args) -> int:
+    with needs_extra("datasets", "dataset info"):
+        from ..dataset import info
 
     report = info(args.dir, verify=args.verify)
     if args.json:

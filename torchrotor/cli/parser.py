@@ -12,7 +12,19 @@ import warnings
 from .. import __version__
 from ..validation import RotorValidationError
 from . import commands, dataset_commands, response_commands, sensitivity_commands, whatif_command
-from .common import ArgumentParser, cutoff, int_list, orders, positive, positive_int, speed, speed_list, speed_range
+from .common import (
+    SPEEDS_HELP,
+    ArgumentParser,
+    cutoff,
+    default_folder,
+    int_list,
+    orders,
+    positive,
+    positive_int,
+    speed,
+    speed_list,
+    speed_range,
+)
 
 
 def _rotor_command(
@@ -39,6 +51,12 @@ def _rotor_command(
     if n is not None:
         p.add_argument("-n", "--modes", dest="n", type=positive_int, default=n, help=f"how many {n_what} (default {n})")
     p.add_argument("--paper-shear-scaling", action="store_true", help="kGA * S^2, as the paper's Table 2 behaves")
+    p.add_argument(
+        "--accept-unusual",
+        action="store_true",
+        help="solve a rotor whose numbers look like unit mistakes or lie beyond the model (refused otherwise;"
+        " each is then a warning)",
+    )
     if rigid:
         p.add_argument("--rigid-disks", action="store_true", help="ND = 0: the flexible-shaft/rigid-disk model")
     if reduces:
@@ -59,7 +77,7 @@ def _rotor_command(
         p.add_argument(
             "--out",
             default=None,
-            help=f"output folder (default {name}_out; with --json and no --out nothing is written)",
+            help=f"output folder (default {default_folder(name)}; with --json and no --out nothing is written)",
         )
         p.add_argument("--format", choices=["png", "pdf", "svg"], default="png", help="figure format (default png)")
     p.add_argument("--json", action="store_true", help="machine-readable output (strict JSON on stdout)")
@@ -69,7 +87,14 @@ def _rotor_command(
 
 def build_parser() -> argparse.ArgumentParser:
 
-    p = ArgumentParser(prog="torchrotor", description=__doc__)
+    p = ArgumentParser(
+        prog="torchrotor",
+        description="Coupled shaft/disk natural frequencies of spinning rotors (Timoshenko shaft, elastic disks,"
+        " journal bearings): modes, Campbell diagrams, critical speeds, unbalance response, datasets and a"
+        " surrogate. A rotor file is TOML in SI units (docs/rotor-file.md).",
+        epilog="Start with: torchrotor modes data/turbine_generator.toml --rpm 3000. Each command has its own"
+        " --help. Bad input exits with status 2 and a one-line message.",
+    )
     p.add_argument("--version", action="version", version=f"torchrotor {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     m = _rotor_command(
@@ -86,6 +111,12 @@ def build_parser() -> argparse.ArgumentParser:
         choices=["forward", "backward", "both"],
         default="forward",
         help="which modes to list (default forward; 'both' lists by |frequency|)",
+    )
+    m.add_argument(
+        "--allow-unresolved",
+        action="store_true",
+        help="print modes beyond what the basis resolves (marked UNRESOLVED) and exit 0; without it they are"
+        " left out and the exit status is 1",
     )
     _rotor_command(
         sub,
@@ -111,10 +142,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--rpm",
         type=speed_list,
         default=None,
-        help="START:STOP:COUNT or a list (default 31 speeds up to 1.25 x the top of --operating, else 0:3000:31)",
+        help=f"{SPEEDS_HELP} (default 31 speeds up to 1.25 x the top of --operating, else 0:3000:31)",
     )
     c.add_argument("--orders", type=orders, default=[1.0], help="excitation orders, e.g. 1,2 (default 1)")
-    c.add_argument("--window", type=positive, default=300.0, help="frequency window, Hz (default 300)")
+    c.add_argument(
+        "--window",
+        type=positive,
+        default=None,
+        help="frequency window, Hz (default: framing the crossings with the --orders lines over the sweep)",
+    )
     c.add_argument("--operating", type=speed_range, default=None, help="operating range MIN:MAX rpm: API 684 margins")
 
     _rotor_command(
@@ -164,6 +200,15 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
     print(f"torchrotor: warning: {message}", file=sys.stderr)
 
 
+def _kept(args) -> str:
+    """What an interrupted command kept, and how to resume it."""
+    if args.command == "generate":
+        return f"the shards already written to {args.out} are kept: run the same command again to resume"
+    if args.command == "tune":
+        return "nothing was written (the iterations above show how far the search got)"
+    return "nothing was written (results are written when the work is done)"
+
+
 def main(argv=None) -> int:
 
     args = build_parser().parse_args(argv)
@@ -171,6 +216,9 @@ def main(argv=None) -> int:
         with warnings.catch_warnings():
             warnings.showwarning = _one_line_warning
             return args.run(args)
+    except KeyboardInterrupt:  # Ctrl-C: one line, what was kept and how to go on; no traceback
+        print(f"torchrotor {args.command}: interrupted; {_kept(args)}", file=sys.stderr)
+        return 130
     except BrokenPipeError:  # `torchrotor ... | head`: the reader left, not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0

@@ -12,7 +12,7 @@ from ..results.critical_speeds import write_csv
 from ..results.response import Unbalance, unbalance_response
 from ..results.response_peaks import peak_rows
 from ..results.ucs import critical_speed_map
-from .common import load_rotor, number, output_folder, print_json, speed_list, speed_range
+from .common import SPEEDS_HELP, load_rotor, number, output_folder, print_json, speed_list, speed_range
 
 UNBALANCE_HELP = "disk=I,me=KG_M[,phase=DEG] or x=M,me=KG_M[,phase=DEG]; repeat for several"
 
@@ -70,7 +70,7 @@ def register(sub, rotor_command) -> None:
         files=True,
     )
     p.add_argument("--unbalance", type=unbalance, action="append", required=True, help=UNBALANCE_HELP)
-    p.add_argument("--rpm", type=speed_list, default=None, help="START:STOP:COUNT or a list (default 0:3600:361)")
+    p.add_argument("--rpm", type=speed_list, default=None, help=f"{SPEEDS_HELP} (default 0:3600:361)")
     p.add_argument("--stations", type=stations, default=None, help="positions, m (default: each disk and bearing)")
     p.add_argument("--operating", type=speed_range, default=None, help="operating range MIN:MAX rpm: API 684 margins")
 
@@ -87,7 +87,8 @@ def register(sub, rotor_command) -> None:
         "--stiffness",
         type=stiffness_range,
         default=None,
-        help="LOW:HIGH:COUNT N/m (default 1/100 to 100 x the bearings')",
+        help="LOW:HIGH:COUNT N/m, log-spaced (default 41 values from 1/100 of the swept bearings' smallest k"
+        " to 100 x their largest)",
     )
     u.add_argument("--bearings", default=None, help="comma list of the bearings swept, 0-based (default all)")
     u.add_argument("--planar", action="store_true", help="natural frequencies at rest (no gyroscopics)")

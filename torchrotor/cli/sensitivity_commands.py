@@ -9,7 +9,21 @@ from pathlib import Path
 
 from ..results.sensitivities import sensitivities
 from ..results.tune import tune
-from .common import load_rotor, number, orders, print_json, speed_list, speed_range
+from .common import (
+    SPEEDS_HELP,
+    load_rotor,
+    needs_extra,
+    number,
+    orders,
+    output_folder,
+    print_json,
+    progress_wanted,
+    speed_list,
+    speed_range,
+)
+
+#: the tuned rotor file, in --out
+TUNED = "tuned.toml"
 
 
 def register(sub, rotor_command) -> None:
@@ -25,9 +39,10 @@ def register(sub, rotor_command) -> None:
     p.add_argument(
         "--paths",
         required=True,
-        help="comma list of rotor-file paths, e.g. 'disks[*].thickness,bearings[*].k' (a wildcard: each entry)",
+        help="comma list of rotor-file paths, e.g. 'disks[*].thickness,bearings[each].k'"
+        " ([*]: one number on every entry; [each]: each entry on its own)",
     )
-    p.add_argument("--rpm", type=speed_list, default=[0.0], help="speeds, rev/min: 3000, 0,1500,3000 or 0:3000:7")
+    p.add_argument("--rpm", type=speed_list, default=[0.0], help=f"{SPEEDS_HELP} (default 0)")
 
 
 def run_sensitivities(args) -> int:
@@ -86,18 +101,22 @@ def register_tune(sub, rotor_command) -> None:
         "move every critical speed out of the operating band by its separation margin, smallest change",
         run_tune,
         one_speed=False,
-        files=False,
+        files=True,
+        progress=True,
     )
-    p.add_argument("--vary", type=_vary, action="append", required=True, help="PATH=LOW:HIGH (repeat for more)")
+    p.add_argument(
+        "--vary",
+        type=_vary,
+        action="append",
+        required=True,
+        help="PATH=LOW:HIGH (repeat for more; 'bearings[*].k': one k on every bearing,"
+        " 'bearings[each].k': each bearing's on its own)",
+    )
     p.add_argument("--operating", type=speed_range, required=True, help="operating band MIN:MAX, rpm")
     p.add_argument("--orders", type=orders, default=[1.0], help="excitation orders, e.g. 1,2 (default 1)")
     p.add_argument(
         "--margin", type=_margin, default="API684", help="API684 (default), a percentage (15%%) or a fraction"
     )
-    p.add_argument(
-        "--out", default="tuned.toml", help="the tuned rotor file (default tuned.toml); its figure beside it"
-    )
-    p.add_argument("--format", choices=["png", "pdf", "svg"], default="png", help="figure format (default png)")
     p.add_argument(
         "--surrogate",
         nargs="?",
@@ -110,31 +129,45 @@ def register_tune(sub, rotor_command) -> None:
 
 def run_tune(args) -> int:
     rotor = load_rotor(args)
-    out = Path(args.out)
-    if out.suffix != ".toml" or not out.parent.exists():
-        raise ValueError(f"--out {args.out!r}: must be a .toml file in an existing folder")
+    if args.out is not None and Path(args.out).suffix == ".toml":
+        raise ValueError(f"--out {args.out!r}: a folder (the tuned rotor is written into it as {TUNED})")
+    paths = [path for path, _ in args.vary]
+    twice = next((p for i, p in enumerate(paths) if p in paths[:i]), None)
+    if twice is not None:
+        raise ValueError(f"--vary {twice}: given twice; vary each path once")
+    out = output_folder(args)
     initial, first = None, None
     if args.surrogate is not None:
-        from surrogate import Surrogate
-        from surrogate.tune import first_pass
+        with needs_extra("surrogate", "tune --surrogate"):
+            from surrogate import Surrogate
+            from surrogate.tune import first_pass
 
         model = Surrogate.load(None if args.surrogate == "shipped" else args.surrogate)
         first = first_pass(model, rotor, dict(args.vary), args.operating, args.orders, args.margin)
         initial = first.values
         if not args.json:
             print(first.summary())
-    result = tune(rotor, dict(args.vary), args.operating, orders=args.orders, margin=args.margin, initial=initial)
-    result.rotor.to_toml(out)
-    figure = out.with_name(f"{out.stem}_campbell.{args.format}")
-    result.plot(figure)
+    result = tune(
+        rotor,
+        dict(args.vary),
+        args.operating,
+        orders=args.orders,
+        margin=args.margin,
+        initial=initial,
+        progress=progress_wanted(args),
+    )
+    rotor_file = figure = None
+    if out is not None:
+        rotor_file, figure = out / TUNED, out / f"tuned_campbell.{args.format}"
+        result.rotor.to_toml(rotor_file)
+        result.plot(figure)
     if args.json:
         print_json(
             {
                 "success": result.success,
                 "message": result.message,
                 "changes": result.changes(),
-                "rotor_file": str(out),
-                "figure": str(figure),
+                "files": [] if out is None else [str(rotor_file), str(figure)],
                 "surrogate_first_pass": None
                 if first is None
                 else {"start": first.values, "candidates": first.candidates, "feasible": first.feasible},
@@ -146,5 +179,5 @@ def run_tune(args) -> int:
     for c in result.changes():
         lo, hi = c["bounds"]
         print(f"{c['path']:<28} {c['before']:12.6g} {c['after']:12.6g} {c['change_percent']:8.2f}%  {lo:g}:{hi:g}")
-    print(f"wrote {out} and {figure}")
+    print(f"wrote {rotor_file} and {figure}")
     return 0 if result.success else 1

@@ -12,6 +12,8 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
+from ..model import Basis
+from ..results.modes_report import basis_label
 from .files import read_manifest, shard_name
 from .space import DesignSpace
 
@@ -59,6 +61,17 @@ def info(out_dir: str | os.PathLike, verify: bool = False) -> dict[str, Any]:
         data = table[column].to_numpy()
         return [float(data.min()), float(data.max())] if len(data) else [None, None]
 
+    # the basis as the rows were solved (a chosen mesh fixed for the whole box)
+    basis = Basis(**{k: v for k, v in manifest["basis"].items() if k in Basis.__dataclass_fields__})
+    n_disks = len(manifest["base_rotor"].get("disks", []))
+    spans = basis.elements_per_span
+    counts: tuple[int, ...] = (
+        (int(basis.bending), int(basis.shear))
+        if basis.family == "paper"
+        else (spans if isinstance(spans, tuple) else (int(spans or 1),))
+    )
+    chosen_for = space.rotor.basis.tolerance if space.rotor.basis.chosen else None
+
     return {
         "directory": os.fspath(out),
         "complete": manifest["complete"] and not missing and not corrupt,
@@ -72,6 +85,8 @@ def info(out_dir: str | os.PathLike, verify: bool = False) -> dict[str, Any]:
         "sampling": manifest["sampling"],
         "samples": manifest["n_samples"],
         "basis": manifest["basis"],
+        "basis_label": basis_label(basis.family, counts, n_disks, basis.n_disk_modes, chosen_for),
+        "cutoff_hz": manifest["outputs"]["cutoff_hz"],
         "modes": manifest["outputs"]["modes"],
         "parameters": [
             {
@@ -87,7 +102,9 @@ def info(out_dir: str | os.PathLike, verify: bool = False) -> dict[str, Any]:
         "speed": {
             "rpm_low": space.speed.rpm_low,
             "rpm_high": space.speed.rpm_high,
-            "count": space.speed.count,
+            "count": space.speed.count,  # per geometry
+            "spacing": space.speed.spacing,
+            "distinct": int(len(np.unique(table["rpm"].to_numpy()))),  # in the rows present
             "observed": observed("rpm"),
         },
         "failed_rows": int(sum(f["rows"] for f in failures)),

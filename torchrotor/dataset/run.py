@@ -107,9 +107,14 @@ def _run_on_dask(scheduler: Any, jobs: list[dict], finished: Callable[[dict], No
 
 
 def _one_thread() -> None:
+    import signal
+
     import torch
 
     torch.set_num_threads(1)  # one thread per process: `workers` processes share the cores
+    # Ctrl-C is the parent's to handle (it keeps the shards written and says how to resume): a
+    # worker finishes its shard instead of printing a traceback
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _run_in_processes(workers: int, jobs: list[dict], finished: Callable[[dict], None]) -> None:

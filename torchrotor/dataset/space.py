@@ -187,6 +187,10 @@ class DesignSpace:
                 where = f"parameters[{i}].paths[{j}]"
                 if path.split(".")[0].split("[")[0] == "basis":
                     raise RotorValidationError(where, path, "the basis is fixed per dataset (set it in [basis])")
+                if "[each]" in path:
+                    raise RotorValidationError(
+                        where, path, "a design number is one value: [*] sets it on every entry ([each]: one each)"
+                    )
                 try:
                     value = rotor.get(path)
                 except RotorValidationError as err:

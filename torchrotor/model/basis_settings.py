@@ -7,7 +7,16 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from ..validation import RotorValidationError, integer_field, is_integer, number_field, positive_field, to_int
+from ..validation import (
+    RotorValidationError,
+    integer_field,
+    is_integer,
+    is_number,
+    number_field,
+    positive_field,
+    to_float,
+    to_int,
+)
 
 FAMILIES = ("paper", "local")
 MAX_SHAFT_FUNCTIONS = 400
@@ -22,10 +31,10 @@ class Basis:
     """The shaft and disk admissible functions, and how converged they must be.
 
     family = "local" (default): piecewise polynomials on a mesh with knots at every section
-    change, disk and bearing (docs/local-basis.md).  With `elements_per_span` and `disk` unset
-    (None) both are chosen for the rotor so that its `modes` lowest modes (or every mode up to
-    `max_frequency_hz`) are within `tolerance` (relative) of the continuum model; each mode's
-    error estimate is `Modes.error_estimate()`.  family = "paper": the paper's free-free beam
+    change, disk, bearing and `extra_knots` (docs/local-basis.md).  With `elements_per_span` and
+    `disk` unset (None) both are chosen for the rotor so that its `modes` lowest modes (or every
+    mode up to `max_frequency_hz`) are within `tolerance` (relative) of the continuum model; each
+    mode's error estimate is `Modes.error_estimate()`.  family = "paper": the paper's free-free beam
     functions and cosines (section 4.1), NS1 = `bending`, NS2 = `shear`, ND = `disk` (2 if unset),
     for reproducing its tables; it converges only like 1/NS1 on a stepped shaft.
     """
@@ -39,6 +48,9 @@ class Basis:
     tolerance: float = 1e-4  #: relative error the chosen local basis aims at, in (0, 1)
     modes: int = 20  #: how many of the lowest modes the chosen basis converges
     max_frequency_hz: float | None = None  #: converge every mode up to this frequency instead
+    #: local family: knots besides the section boundaries, disks and bearings, m from the left end
+    #: (where a load acts: `unbalance_response` adds its unbalances' positions); None: none
+    extra_knots: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
         # upper bounds: far past convergence, well inside memory and the plate-mode root scan
@@ -70,6 +82,15 @@ class Basis:
         integer_field(self, "modes", 1, MAX_CONVERGED_MODES)
         if self.max_frequency_hz is not None:
             positive_field(self, "max_frequency_hz")
+        knots: Any = self.extra_knots
+        if knots is not None:
+            if isinstance(knots, (str, bytes)) or not hasattr(knots, "__iter__"):
+                raise RotorValidationError("extra_knots", knots, "must be a list of positions along the shaft, m")
+            for i, x in enumerate(knots):
+                if not is_number(x) or not math.isfinite(to_float(x)):
+                    raise RotorValidationError(f"extra_knots[{i}]", x, "must be a finite position along the shaft, m")
+            # sorted and unique, so that equal sets of knots are equal settings; () is no knots
+            object.__setattr__(self, "extra_knots", tuple(sorted({to_float(x) for x in knots})) or None)
 
     @property
     def n_disk_modes(self) -> int:

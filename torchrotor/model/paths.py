@@ -1,5 +1,11 @@
-"""Paths into a rotor: 'sections[2].outer_radius', 'disks[1].material.density', 'bearings[*].k'
-(every bearing): the grammar `Rotor.get`, `Rotor.with_values` and design spaces use."""
+"""Paths into a rotor: 'sections[2].outer_radius', 'disks[1].material.density', 'bearings[*].k',
+'bearings[each].k': the grammar `Rotor.get`, `Rotor.with_values`, design spaces, `tune` and
+`sensitivities` use.  Entries count from 0, as in Python.
+
+'[*]' is one number on every entry (tied): `with_values` sets it on all of them, a design space,
+`tune --vary` and `sensitivities --paths` treat it as one number.  '[each]' is each entry on its
+own: `with_values` takes one value per entry (a list), `tune` and `sensitivities` one number per
+entry (as listing 'bearings[0].k', 'bearings[1].k', ...)."""
 
 from __future__ import annotations
 
@@ -9,7 +15,9 @@ from typing import Any
 from ..validation import NO_VALUE, RotorValidationError, join
 from .tables import children, field_names, unknown_key
 
-SEGMENT = re.compile(r"([A-Za-z_]\w*)(?:\[(\d+|\*)\])?")
+SEGMENT = re.compile(r"([A-Za-z_]\w*)(?:\[(\d+|\*|each)\])?")
+#: one number on every entry / each entry on its own
+TIED, EACH = "[*]", "[each]"
 
 
 def resolve(tree: dict[str, Any], root: type, path: str) -> list[tuple[Any, Any, str]]:
@@ -33,14 +41,16 @@ def resolve(tree: dict[str, Any], root: type, path: str) -> list[tuple[Any, Any,
             child, is_array = children(cls).get(key, (None, False))
             if index is None:
                 if is_array and not last:
-                    raise RotorValidationError(where, NO_VALUE, f"needs an index, e.g. {key}[0] or {key}[*]")
+                    raise RotorValidationError(
+                        where, NO_VALUE, f"needs an index, e.g. {key}[0], {key}[*] or {key}[each]"
+                    )
                 slots.append((table, key, where, None if is_array else child))
                 continue
             if not is_array:
                 raise RotorValidationError(f"{where}[{index}]", NO_VALUE, f"{key} is not an array")
             items = table.get(key, [])
             indices: range | list[int]
-            if index == "*":
+            if index in ("*", "each"):
                 indices = range(len(items))
             elif int(index) < len(items):
                 indices = [int(index)]
@@ -60,6 +70,23 @@ def resolve(tree: dict[str, Any], root: type, path: str) -> list[tuple[Any, Any,
                 raise RotorValidationError(where, NO_VALUE, "not set (the rotor's default applies)")
             nodes.append((value, child, where))
     raise AssertionError("unreachable")
+
+
+def several(path: str) -> bool:
+    """Whether `path` names every entry of an array ('[*]' or '[each]')."""
+    return TIED in path or EACH in path
+
+
+def slot_values(path: str, value: Any, count: int) -> list[Any]:
+    """The value of each of the `count` slots `path` names: `value` on every one, or for an
+    '[each]' path one value per entry, in order (a list or tuple of `count`)."""
+    if EACH not in path:
+        return [value] * count
+    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__len__") or len(value) != count:
+        raise RotorValidationError(
+            path, value, f"[each] takes one value per entry ({count}), e.g. a list; [*] sets one value on all"
+        )
+    return list(value)
 
 
 def read_path(obj: Any, field: str) -> Any:

@@ -15,12 +15,12 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
-from ..plausibility import warn_units
+from ..plausibility import check_plausible
 from ..validation import NO_VALUE, RotorValidationError, is_number, snap, to_float, within
 from .basis_settings import Basis
-from .checks import axial_tolerance, check_disks, check_representable, check_sections, place_on_shaft
+from .checks import axial_tolerance, check_disks, check_on_shaft, check_representable, check_sections, place_on_shaft
 from .components import Bearing, Disk, Material, Section
-from .paths import read, resolve
+from .paths import read, resolve, several, slot_values
 from .tables import dump_toml, from_table, to_dict
 
 
@@ -83,6 +83,8 @@ class Rotor:
         check_sections(self)
         check_disks(self)
         place_on_shaft(self, "bearings")
+        for i, x in enumerate(self.basis.extra_knots or ()):
+            check_on_shaft(self, f"basis.extra_knots[{i}]", x)
         check_representable(self)
 
     # --- geometry and materials ---
@@ -169,13 +171,14 @@ class Rotor:
         return self.with_basis(disk=0)
 
     def get(self, path: str) -> Any:
-        """The value at `path`, e.g. 'sections[2].outer_radius'; a tuple for wildcard paths ('bearings[*].k').
+        """The value at `path`, e.g. 'sections[2].outer_radius'; a tuple of every entry's value for
+        'bearings[*].k' and 'bearings[each].k'.
 
         An optional field that is not set (a section's shear_coefficient) reads as None.
         """
         slots = resolve(self.to_dict(), Rotor, path)
         values = tuple(read(container, key) for container, key, _ in slots)
-        return values if "[*]" in path else values[0]
+        return values if several(path) else values[0]
 
     def with_value(self, path: str, value: Any) -> Rotor:
         """A validated copy with the value at `path` replaced (all entries for a wildcard path).
@@ -185,14 +188,18 @@ class Rotor:
         return self.with_values({path: value})
 
     def with_values(self, changes: Mapping[str, Any]) -> Rotor:
-        """A copy with several paths replaced, validated once after all changes (so tied changes work)."""
+        """A copy with several paths replaced, validated once after all changes (so tied changes work).
+
+        'bearings[*].k': one value set on every bearing; 'bearings[each].k': one value per bearing
+        (a list, in order)."""
         tree = self.to_dict()
         for path, value in changes.items():
-            for container, key, _ in resolve(tree, Rotor, path):
-                if value is None and isinstance(container, dict):
+            slots = resolve(tree, Rotor, path)
+            for (container, key, _), one in zip(slots, slot_values(path, value, len(slots))):
+                if one is None and isinstance(container, dict):
                     container.pop(key, None)
                 else:
-                    container[key] = value
+                    container[key] = one
         return Rotor.from_dict(tree)
 
     # --- dict and TOML ---
@@ -232,8 +239,11 @@ class Rotor:
         return cls.from_dict(data)
 
     @classmethod
-    def from_toml(cls, path: str | os.PathLike) -> Rotor:
-        """Load a rotor file; errors are prefixed by the file name."""
+    def from_toml(cls, path: str | os.PathLike, accept_unusual: bool = False, quiet: bool = False) -> Rotor:
+        """Load a rotor file; errors are prefixed by the file name.  A number that looks like a unit
+        mistake (mm for m, GPa for Pa, N/m for GN/m) or lies beyond the model (a disk too thick for a
+        thin plate) is refused by name (UnusualValueError), unless accept_unusual=True: then each is a
+        UnitsWarning (none with quiet=True)."""
         with open(path, "rb") as file:
             raw = file.read()
         try:
@@ -242,5 +252,6 @@ class Rotor:
             raise RotorValidationError("", NO_VALUE, f"not valid TOML ({err})", source=os.fspath(path)) from None
         except RotorValidationError as err:
             raise err.in_file(path) from None
-        warn_units(rotor, os.fspath(path))  # numbers that look like mm, GPa or g/cm^3
+        if not quiet:  # numbers that look like mm, GPa, g/cm^3 or N/m for GN/m
+            check_plausible(rotor, accept_unusual, os.fspath(path))
         return rotor

@@ -23,9 +23,9 @@ from ..batch import RotorBatch
 from ..model import Rotor
 from ..progress import Progress
 from ..solve import solve
-from ..validation import as_float64_numpy, floats, integer, real
+from ..validation import floats, integer, real, speeds
 from .critical_speeds import CriticalSpeed, Margin, api684_margin, table, write_csv
-from .crossings import refine_crossings
+from .crossings import refine_crossings, refine_onset
 from .mode_types import MODE_TYPES, mode_types
 from .modes import Modes
 from .stationary_modes import StationaryModes, stationary_modes
@@ -94,9 +94,19 @@ class Campbell:
         """Column of the branch called `label` (e.g. 'F3': the third forward branch)."""
         return self.labels.index(label)
 
-    def in_window(self, window_hz: float) -> np.ndarray:
-        """Branches whose |shaft-view frequency| enters [0, window_hz] somewhere."""
-        return (np.abs(self.shaft_view_hz) <= real(window_hz, "window_hz")).any(axis=0)
+    def auto_window_hz(self, orders: Iterable[float] = (1.0,)) -> float:
+        """The window that frames the crossings with the lines `orders`: 1.3 x the highest of
+        them over the sweep (max order x top spin speed, Hz), where every critical speed lies."""
+        return 1.3 * max(floats(orders, "orders")) * float(np.abs(self.rpm).max()) / 60.0
+
+    def window(self, window_hz: float | None, orders: Iterable[float] = (1.0,)) -> float:
+        """window_hz checked, or None: `auto_window_hz(orders)`."""
+        return self.auto_window_hz(orders) if window_hz is None else real(window_hz, "window_hz")
+
+    def in_window(self, window_hz: float | None = None, orders: Iterable[float] = (1.0,)) -> np.ndarray:
+        """Branches whose |shaft-view frequency| enters [0, window_hz] somewhere (None: the
+        window framing the crossings with `orders`, `auto_window_hz`)."""
+        return (np.abs(self.shaft_view_hz) <= self.window(window_hz, orders)).any(axis=0)
 
     # -- critical speeds and margins ----------------------------------------------------------
     def critical_speeds(
@@ -149,10 +159,15 @@ class Campbell:
             raise ValueError(f"operating range = {operating_rpm}: must be 0 <= min <= max (rpm)")
         return [api684_margin(c, *bounds) for c in self.critical_speeds(orders, window_hz)]
 
-    def instability_onset_rpm(self) -> float | None:
-        """The lowest swept speed at which some mode has a positive real part, or None."""
+    def instability_onset_rpm(self, refine: bool = True) -> float | None:
+        """The lowest speed at which some mode has a positive real part, or None: between the last
+        stable and the first unstable sweep point, refined to where the least damped mode's damping
+        crosses zero (crossings.refine_onset; refine=False: that first unstable sweep point)."""
         bad = self.unstable.any(axis=1)
-        return float(self.rpm[np.argmax(bad)]) if bad.any() else None
+        if not bad.any():
+            return None
+        s = int(np.argmax(bad))
+        return refine_onset(self, s) if refine and s > 0 else float(self.rpm[s])
 
     # -- output -----------------------------------------------------------------------------------
     def rows(self) -> list[dict]:
@@ -187,9 +202,13 @@ class Campbell:
         margins = self.separation_margins(operating_rpm, orders, window_hz) if operating_rpm else None
         return table(criticals, margins)
 
-    def write(self, out_dir, orders=(1.0,), window_hz: float = 300.0, operating_rpm=None, format: str = "png"):
+    def write(
+        self, out_dir, orders=(1.0,), window_hz: float | None = None, operating_rpm=None, format: str = "png"
+    ) -> list[Path]:
         """campbell.csv (every branch at every speed), campbell_shaft.FORMAT (Fig. 6),
-        campbell_disk.FORMAT (Fig. 7) and critical_speeds.csv in out_dir; returns their paths."""
+        campbell_disk.FORMAT (Fig. 7) and critical_speeds.csv in out_dir; returns their paths.
+        window_hz None: the window framing the crossings (`auto_window_hz`); operating_rpm
+        (min, max): the band shaded and, in the shaft view, the critical speeds marked."""
         out = Path(out_dir)
         files = [
             out / "campbell.csv",
@@ -198,17 +217,27 @@ class Campbell:
             out / "critical_speeds.csv",
         ]
         self.to_csv(files[0])
-        self.plot("shaft", orders, window_hz, files[1])
-        self.plot("disk", orders, window_hz, files[2])
+        self.plot("shaft", orders, window_hz, files[1], operating_rpm=operating_rpm)
+        self.plot("disk", orders, window_hz, files[2], operating_rpm=operating_rpm)
         write_csv(files[3], self.critical_speed_table(orders, window_hz, operating_rpm))
         return files
 
-    def plot(self, view: str = "shaft", orders: Sequence[float] = (1.0,), window_hz: float = 300.0, path=None, ax=None):
+    def plot(
+        self,
+        view: str = "shaft",
+        orders: Sequence[float] = (1.0,),
+        window_hz: float | None = None,
+        path=None,
+        ax=None,
+        operating_rpm=None,
+    ):
         """The Campbell diagram: view 'shaft' (Fig. 6, forward above zero) or 'disk' (Fig. 7),
-        with the excitation lines `orders`, within +-window_hz; saved to `path` if given."""
+        with the excitation lines `orders`, within +-window_hz (None: framing the crossings), the
+        operating band and the critical speeds' API 684 verdicts where operating_rpm is given;
+        saved to `path` if given."""
         from .plot import plot_campbell  # matplotlib is imported on the first plot, not with the solver
 
-        return plot_campbell(self, view=view, orders=orders, window_hz=window_hz, path=path, ax=ax)
+        return plot_campbell(self, view, orders, window_hz, path, ax, operating_rpm)
 
 
 #: a sweep's default chunk: speeds whose full complex state matrices fit in this many bytes
@@ -236,7 +265,7 @@ def campbell(
     (default: as many as keep the chunk's full state matrices within CHUNK_BYTES, at least 8;
     progress=True: a bar on a terminal, plain lines in a log file).
     """
-    rpm = as_float64_numpy(rpm)
+    rpm = speeds(rpm, "rpm").numpy()  # refused by name: a bool, a string, none, NaN, negative
     chunk = None if chunk is None else integer(chunk, "chunk", 1)
     cutoff_hz = (
         cutoff_hz

@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.optimize import brentq, newton
 
+from .modes import DAMPING_ROUND_OFF
 from .tracking import mac
 
 if TYPE_CHECKING:
@@ -152,3 +153,20 @@ class _Branch:
         except ValueError:  # the re-solved branch does not bracket: the linear estimate
             g0, g1 = g(lo), g(hi)
             return lo - g0 * (hi - lo) / (g1 - g0)
+
+
+def refine_onset(sweep: Campbell, s: int) -> float:
+    """The speed (rpm) between sweep points s - 1 (every mode decays) and s (some mode grows) at
+    which the least damped mode's damping ratio crosses zero: Brent's method on the bracket, each
+    value one values-only re-solve as the sweep was solved.  The bracket's end if the re-solves do
+    not change sign across it (round-off at the threshold)."""
+
+    def least_damping(rpm: float) -> float:
+        zeta = sweep.resolve(np.array([rpm]), vectors=False).damping_ratio[0, 0].numpy()
+        # an undamped mode's +-1e-15 is neutral, as Modes.unstable counts it: not a crossing
+        return float(np.nanmin(np.where(np.abs(zeta) < DAMPING_ROUND_OFF, DAMPING_ROUND_OFF, zeta)))
+
+    lo, hi = float(sweep.rpm[s - 1]), float(sweep.rpm[s])
+    if not least_damping(lo) > 0 > least_damping(hi):
+        return hi
+    return float(brentq(least_damping, lo, hi, xtol=XTOL_RPM, rtol=RTOL))

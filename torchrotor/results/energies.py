@@ -18,8 +18,8 @@ if TYPE_CHECKING:
 
 
 def part_names(modes: Modes) -> list[str]:
-    """Names of the last axis of strain_energy_fractions()."""
-    return ["shaft_bending", "shaft_shear", "bearings"] + [f"disk_{i + 1}" for i in range(modes.system.layout.n_disks)]
+    """Names of the last axis of strain_energy_fractions(); disks count from 0, as everywhere (disk_0 is disks[0])."""
+    return ["shaft_bending", "shaft_shear", "bearings"] + [f"disk_{i}" for i in range(modes.system.layout.n_disks)]
 
 
 def _on_rows(modes: Modes, rows: slice) -> tuple[torch.Tensor | None, torch.Tensor]:

@@ -3,7 +3,9 @@ JSON) and the basis they were solved on; a part of `Modes`."""
 
 from __future__ import annotations
 
+import math
 import typing
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from ..basis.local import LocalShaftBasis
@@ -23,6 +25,7 @@ def table(modes: Modes, member: int = 0, speed: int = 0, n: int = 15, whirl: str
     idx = (member, speed)
     fr = sel.strain_energy_fractions()[idx]
     est = sel.error_estimate()
+    unstable = sel.unstable[idx]
     rows = []
     for k in range(sel.n_modes):
         w = int(sel.whirl[idx][k])
@@ -37,6 +40,9 @@ def table(modes: Modes, member: int = 0, speed: int = 0, n: int = 15, whirl: str
                 "log_decrement": float(sel.log_decrement[idx][k]),
                 "strain_energy": {name: float(v) for name, v in zip(modes.part_names, fr[k])},
                 "error_estimate": float(est[idx][k]),
+                # growing beyond round-off (Modes.unstable); a mode the basis does not resolve has an infinite estimate
+                "stable": not bool(unstable[k]),
+                "resolved": math.isfinite(float(est[idx][k])),
             }
         )
     return rows
@@ -65,19 +71,33 @@ def basis_dict(modes: Modes) -> dict:
     return out
 
 
-def basis_summary(modes: Modes, error_estimate: float | None = None) -> str:
-    """One line for a report header: the basis, its size and (if given) the error estimate."""
+def basis_label(
+    family: str, counts: Sequence[int], n_disks: int, n_disk_modes: int, chosen_for: float | None = None
+) -> str:
+    """A basis as every report names it: "paper basis NS1/NS2 = 26/10, ND = 2" or "local basis, 1-2
+    elements per span, chosen for 0.0001, ND = 5".  counts: (NS1, NS2) of the paper family, the
+    elements per span of the local one; chosen_for: the tolerance a chosen mesh was chosen for."""
+    disks = "" if not n_disks else (", rigid disks" if n_disk_modes == 0 else f", ND = {n_disk_modes}")
+    if family == "paper":
+        return f"paper basis NS1/NS2 = {counts[0]}/{counts[1]}{disks}"
+    mesh = f"{min(counts)}-{max(counts)}" if min(counts) != max(counts) else f"{counts[0]}"
+    how = "" if chosen_for is None else f", chosen for {chosen_for:g}"
+    return f"local basis, {mesh} elements per span{how}{disks}"
+
+
+def solved_basis_label(modes: Modes) -> str:
+    """`basis_label` of the basis these modes were solved on."""
     sysm, L = modes.system, modes.system.layout
     b = sysm.batch.basis
-    disks = "" if not L.n_disks else (", rigid disks" if L.n_disk_modes == 0 else f", ND = {L.n_disk_modes}")
-    if b.family == "paper":
-        head = f"paper basis NS1/NS2 = {L.n_bending}/{L.n_shear}{disks}"
-    else:
-        counts = typing.cast(LocalShaftBasis, sysm.basis).elements_per_span
-        mesh = f"{min(counts)}-{max(counts)}" if min(counts) != max(counts) else f"{counts[0]}"
-        how = f", chosen for {b.tolerance:g}" if b.chosen else ""
-        head = f"local basis, {mesh} elements per span{how}{disks}"
-    line = f"basis: {head}, {L.n} complex DOF"
+    paper = b.family == "paper"
+    counts = (L.n_bending, L.n_shear) if paper else typing.cast(LocalShaftBasis, sysm.basis).elements_per_span
+    return basis_label(b.family, counts, L.n_disks, L.n_disk_modes, b.tolerance if b.chosen else None)
+
+
+def basis_summary(modes: Modes, error_estimate: float | None = None) -> str:
+    """One line for a report header: the basis, its size and (if given) the error estimate."""
+    L = modes.system.layout
+    line = f"basis: {solved_basis_label(modes)}, {L.n} complex DOF"
     if modes.reduction is not None:
         sizes = modes.reduction.sizes
         lo, hi = int(sizes.min()), int(sizes.max())

@@ -12,6 +12,7 @@ from ..model import Rotor
 from ..progress import Progress
 from ..solve import solve
 from ..validation import integer, real
+from .modes_report import solved_basis_label
 
 # (NS1, NS2, ND) -> the paper's 15 lowest frequencies at rest (Hz), as printed.
 TABLE_1 = {
@@ -242,9 +243,20 @@ def format_table(rows: list[TableRow], digits: int = 3) -> str:
 
 @dataclass
 class StudyRow:
-    sizes: tuple[int, int, int]  # (NS1, NS2, ND) of the basis solved
-    dof: int  # real degrees of freedom of that basis
+    sizes: tuple[int, int, int]  # (NS1, NS2, ND) as solved: shaft bending and shear functions, disk functions
+    dof: int  # real degrees of freedom of that basis, all of them solved (the full problem, no reduction)
     frequencies_hz: list[float]  # n lowest forward shaft-view frequencies
+    basis: str = ""  # the basis solved, as reports name it (modes_report.basis_label)
+    family: str = ""  # "paper" or "local"
+    elements_per_span: tuple[int, ...] | None = None  # a local basis's mesh as solved
+
+    @property
+    def short_basis(self) -> str:
+        """The basis column of the table: "paper", or "local" with its elements per span."""
+        if self.elements_per_span is None:
+            return self.family
+        lo, hi = min(self.elements_per_span), max(self.elements_per_span)
+        return f"local {lo}-{hi}" if lo != hi else f"local {lo}"
 
 
 def convergence_study(
@@ -258,12 +270,14 @@ def convergence_study(
 ) -> dict[str, list[StudyRow]]:
     """The paper's study (Tables 1-3) on any rotor and speed: the n lowest forward frequencies as
     NS1, NS2 and ND vary one at a time, the others as in the rotor file.  NS1 and NS2 size the
-    paper's basis, so those two studies use it whatever the file's family."""
+    paper's basis, so those two studies use it whatever the file's family; the ND study keeps
+    the file's basis (the converged local one by default).  Every row is the full problem on its
+    basis (no reduction) and carries the basis as solved: its sizes, DOF and label."""
     rpm, n = real(rpm, "rpm"), integer(n, "n", 1)
     settings = {
         "bending functions NS1 (paper basis)": [dict(family="paper", bending=v) for v in bending],
         "shear functions NS2 (paper basis)": [dict(family="paper", shear=v) for v in shear],
-        "disk functions ND": [dict(disk=v) for v in disk] if rotor.disks else [],
+        "disk functions ND (the rotor's basis)": [dict(disk=v) for v in disk] if rotor.disks else [],
     }
     # every variant is built (validated) before the first solve
     studies = {title: [rotor.with_basis(**kw) for kw in variants] for title, variants in settings.items()}
@@ -272,18 +286,40 @@ def convergence_study(
         for title, variants in studies.items():
             rows = []
             for r in variants:
-                f = solve(r, rpm=[rpm]).lowest(n, "forward").shaft_view_hz[0, 0].tolist()
-                b = r.basis
-                nd = b.n_disk_modes
-                rows.append(StudyRow((b.bending, b.shear, nd), 2 * (b.bending + b.shear + len(r.disks) * nd), f))
+                modes = solve(r, rpm=[rpm], cutoff_hz=None)  # the basis itself, not a reduction of it
+                f = modes.lowest(n, "forward").shaft_view_hz[0, 0].tolist()
+                L = modes.system.layout
+                mesh = getattr(modes.system.basis, "elements_per_span", None)
+                rows.append(
+                    StudyRow(
+                        (L.n_bending, L.n_shear, L.n_disk_modes),
+                        2 * L.n,
+                        f,
+                        solved_basis_label(modes),
+                        r.basis.family,
+                        None if mesh is None else tuple(int(k) for k in mesh),
+                    )
+                )
                 bar.update()
             out[title] = rows
     return out
 
 
+def study_title(title: str, rows: list[StudyRow]) -> str:
+    """`Convergence in <title>`, with the other sizes every row shares as solved (e.g. NS2 = 10, ND = 2)."""
+    names = ("NS1", "NS2", "ND")
+    varied = [k for k, name in enumerate(names) if name in title.split()]
+    same = [
+        f"{names[k]} = {rows[0].sizes[k]}" for k in range(3) if k not in varied and len({r.sizes[k] for r in rows}) == 1
+    ]
+    return f"Convergence in {title}" + (f"; every row: {', '.join(same)}" if same else "")
+
+
 def format_study(title: str, rows: list[StudyRow], digits: int = 3) -> str:
-    """The paper's convergence layout: a '*' marks a value unchanged (to `digits`) from the row above."""
-    lines = [title, f"{'DOF':>4} {'NS1':>4} {'NS2':>4} {'ND':>3}  frequencies (Hz), * = unchanged"]
+    """The paper's convergence layout: a '*' marks a value unchanged (to `digits`) from the row above;
+    each row labelled by the basis it solved (NS1, NS2: its shaft bending and shear functions)."""
+    width = max([5, *(len(r.short_basis) for r in rows)])
+    lines = [title, f"{'DOF':>4} {'NS1':>4} {'NS2':>4} {'ND':>3}  {'basis':<{width}}  frequencies (Hz), * = unchanged"]
     prev = None
     for row in rows:
         cells = []
@@ -291,6 +327,9 @@ def format_study(title: str, rows: list[StudyRow], digits: int = 3) -> str:
             txt = f"{v:.{digits}f}"
             same = prev is not None and k < len(prev) and f"{prev[k]:.{digits}f}" == txt
             cells.append(f"{txt + ('*' if same else ' '):>{digits + 6}}")
-        lines.append(f"{row.dof:4d} {row.sizes[0]:4d} {row.sizes[1]:4d} {row.sizes[2]:3d}  " + "".join(cells))
+        lines.append(
+            f"{row.dof:4d} {row.sizes[0]:4d} {row.sizes[1]:4d} {row.sizes[2]:3d}  {row.short_basis:<{width}}  "
+            + "".join(cells)
+        )
         prev = row.frequencies_hz
     return "\n".join(lines)

@@ -21,6 +21,7 @@ separation margins are in results/response_peaks.py.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,11 +31,11 @@ import torch
 
 from ..assembly import SystemMatrices, assemble
 from ..batch import RotorBatch
-from ..model import Rotor
+from ..model import AXIAL_TOLERANCE, Rotor
 from ..solve.state_space import speeds_rad_s
 from ..solve.stationary import circles, stationary_real_form
 from ..solve.threads import solve_each
-from ..validation import as_float64_numpy, floats, integer, real, speeds_per_member
+from ..validation import floats, integer, real, speeds, speeds_per_member
 
 #: speeds solved at once: K(Omega) for all of them is (B, chunk, N, N) complex
 CHUNK = 64
@@ -95,7 +96,10 @@ class UnbalanceResponse:
     xy: np.ndarray  #: (B, S, P, 2) complex phasors of v and w, m
     unbalances: tuple[Unbalance, ...]
     solver: ResponseSolver = field(repr=False)
+    #: (S0,) the speeds asked for, where `rpm` holds more (a `refined()` response); None: `rpm` itself
+    requested_rpm: np.ndarray | None = field(default=None, repr=False)
     _peaks: dict = field(default_factory=dict, repr=False, compare=False)
+    _refined: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def system(self) -> SystemMatrices:
@@ -143,7 +147,7 @@ class UnbalanceResponse:
 
     def at(self, rpm, member: int = 0) -> np.ndarray:
         """The phasors (S, P, 2) of v and w of one member at other speeds rpm (S,) (a fresh solve)."""
-        return self.solver(as_float64_numpy(rpm).reshape(-1))[member]
+        return self.solver(speeds(rpm, "rpm").numpy().reshape(-1))[member]
 
     def peaks(self, member: int = 0):
         """Every resonance peak of each station's amplitude (results.response_peaks)."""
@@ -152,6 +156,24 @@ class UnbalanceResponse:
         if member not in self._peaks:
             self._peaks[member] = find_peaks(self, member)
         return self._peaks[member]
+
+    def refined(self, member: int = 0) -> UnbalanceResponse:
+        """This response with speeds added through every resonance of `member`'s stations and
+        re-solved (every member at them), until each half-power band holds BAND_INTERVALS
+        intervals (results.response_peaks.refine_sweep): its drawn peaks are within 0.1 % of the
+        refined `peaks()`, its polar loops smooth; `requested_rpm` holds this sweep's speeds.
+        What the Bode and polar plots draw; remembered."""
+        from .response_peaks import refine_sweep
+
+        if member not in self._refined:
+            rpm, xy = refine_sweep(self.solver, self.rpm, self.xy, lambda xy: _major(xy[member : member + 1]))
+            out = self
+            if rpm.size > self.rpm.size:
+                out = UnbalanceResponse(rpm, self.stations_m, self.station_names, xy, self.unbalances, self.solver)
+                out.requested_rpm = self.rpm
+                out._peaks[member] = self.peaks(member)  # the same peaks (each refined by re-solving already)
+            self._refined[member] = out
+        return self._refined[member]
 
     def peak_table(self, operating: tuple[float, float] | None = None, member: int = 0) -> list[dict]:
         """One dict per peak: station, x_m, rpm, amplitude_m, rpm_half_power, amplification_factor
@@ -195,6 +217,39 @@ class UnbalanceResponse:
         from .response_plot import plot_polar
 
         return plot_polar(self, path, member)
+
+
+def _load_positions(unbalances: Sequence[Unbalance]) -> list[float]:
+    """The positions (m) of the unbalances placed by `position` (a disk's is a knot already)."""
+    return [float(u.position) for u in unbalances if u.position is not None]
+
+
+def with_load_knots(batch: RotorBatch, unbalances: Sequence[Unbalance]) -> RotorBatch:
+    """The batch with every unbalance's position a knot of its local basis (`basis.extra_knots`):
+    inside an element the jump of the shear force at the load is smeared over the element."""
+    xs = _load_positions(unbalances)
+    if batch.basis.family != "local" or not xs:
+        return batch
+    rotors = [r.with_basis(extra_knots=(*(r.basis.extra_knots or ()), *xs)) for r in batch.rotors]
+    return RotorBatch.stack(rotors, device=batch.device)
+
+
+def check_load_knots(system: SystemMatrices, unbalances: Sequence[Unbalance]) -> SystemMatrices:
+    """An assembled system is used as it is: warn where a load falls inside an element of its
+    local basis (the response there is then off by up to ~1e-4; give the rotors' basis
+    `extra_knots` at the loads, as `unbalance_response` does when it assembles the system)."""
+    nodes = getattr(system.basis, "nodes", None)
+    if nodes is None:
+        return system
+    tol = AXIAL_TOLERANCE * system.batch.length
+    for x in _load_positions(unbalances):
+        if ((nodes - x).abs().amin(1) > tol).any():
+            warnings.warn(
+                f"unbalance position = {x:g} m falls inside an element of the given system's local basis: "
+                f"assemble it from rotor.with_basis(extra_knots=[{x:g}]) for the response at the load",
+                stacklevel=3,
+            )
+    return system
 
 
 def _station_shapes(system: SystemMatrices, x: torch.Tensor) -> torch.Tensor:
@@ -270,6 +325,7 @@ def unbalance_response(
 ) -> UnbalanceResponse:
     """The steady response to `unbalances` of one rotor, rotors of one layout, or a batch, at every
     speed of rpm (S,) rev/min, at `stations` (axial positions, m; default: each disk and bearing).
+    (`UnbalanceResponse.refined()`: the same with speeds added through every resonance, as drawn.)
 
     Isotropic supports (the complex form of eq. 17).  Everything is checked before any work:
     an unbalance off the shaft or at a disk the rotor lacks, a station off the shaft, speeds that
@@ -286,7 +342,7 @@ def unbalance_response(
     for each in rotor0:
         for u in unb:
             u.x(each)
-    r = as_float64_numpy(floats(rpm, "rpm")).reshape(-1)
+    r = speeds(rpm, "rpm").numpy().reshape(-1)
     if r.size == 0 or not np.isfinite(r).all() or (r < 0).any() or (np.diff(r) <= 0).any():
         raise ValueError(f"rpm = {r.tolist()[:8]}: must be finite, >= 0 and increasing")
     if stations is None:
@@ -302,7 +358,6 @@ def unbalance_response(
                 raise ValueError(f"station x = {x!r} m: off the shaft, which spans [0, {each.length:g}] m")
     the_batch = system.batch if system is not None else batch
     the_batch.check_bearing_speeds(speeds_per_member(speeds_rad_s(r, None), len(the_batch), the_batch.device))
-    if system is None:
-        system = assemble(batch)
+    system = assemble(with_load_knots(batch, unb)) if system is None else check_load_knots(system, unb)
     solver = ResponseSolver(system, unb, xs)
     return UnbalanceResponse(r, np.asarray(xs, dtype=np.float64), names, solver(r), unb, solver)

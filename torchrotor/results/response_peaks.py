@@ -13,10 +13,12 @@ sweep, the AF is NaN (sweep further).
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING
 
+import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from .critical_speeds import Margin, api684_margin
@@ -44,14 +46,24 @@ class ResponsePeak:
         return d
 
 
-def _side(amp, rpm, s: int, thr: float, step: int, f, lo_hi) -> float | None:
-    """The half-power speed on one side of the peak at sweep index s (step -1 left, +1 right):
-    NaN if the sweep ends first, None if the curve rises above the peak first (a ripple)."""
+def _walk(amp, s: int, thr: float, step: int) -> int | None:
+    """From the sweep's peak at index s (step -1 left, +1 right): the index of the first speed
+    where the amplitude is down to thr, -1 or len(amp) if the sweep ends first, None if the curve
+    rises above the peak first (a ripple, not a resonance)."""
     i = s + step
-    while 0 <= i < len(rpm) and amp[i] > thr:
+    while 0 <= i < len(amp) and amp[i] > thr:
         if amp[i] > amp[s]:
             return None
         i += step
+    return i
+
+
+def _side(amp, rpm, s: int, thr: float, step: int, f, lo_hi) -> float | None:
+    """The half-power speed on one side of the peak at sweep index s (step -1 left, +1 right):
+    NaN if the sweep ends first, None if the curve rises above the peak first (a ripple)."""
+    i = _walk(amp, s, thr, step)
+    if i is None:
+        return None
     if not 0 <= i < len(rpm):
         return math.nan
     a, b = sorted((rpm[i], lo_hi))
@@ -85,6 +97,86 @@ def find_peaks(resp: UnbalanceResponse, member: int = 0) -> list[ResponsePeak]:
             af = nc / (n2 - n1) if not (math.isnan(n1) or math.isnan(n2)) else math.nan
             peaks.append(ResponsePeak(name, float(x), nc, top, (n1, n2), af))
     return peaks
+
+
+#: the refined sweep holds at least this many intervals across each resonance's half-power band
+#: (the drawn peak then within ~0.1 % of the true one) and across its flank, down to FLANK of the
+#: peak (the polar loop drawn smoothly); a band with fewer than 2/3 of them is refined
+BAND_INTERVALS = 40
+FLANK = 0.25
+ROUNDS = 5
+
+
+def _brackets(rpm: np.ndarray, amp: np.ndarray) -> list[tuple[int, int, int]]:
+    """(i, j, intervals) per resonance peak of one station's amplitude on a sweep and per level
+    (half-power, FLANK): the sweep's speeds rpm[i] < rpm[j] just outside where the amplitude
+    exceeds the level x the sweep's peak (they bracket the true band: the true peak is no lower),
+    at the sweep's ends where it ends first; ripples and humps falling on neither side skipped."""
+    out = []
+    for s in map(int, np.flatnonzero((amp[1:-1] > amp[:-2]) & (amp[1:-1] >= amp[2:])) + 1):
+        for level in (HALF_POWER, FLANK):
+            i, j = _walk(amp, s, level * amp[s], -1), _walk(amp, s, level * amp[s], +1)
+            if i is None or j is None or (i < 0 and j >= len(amp)):
+                break
+            i, j = max(i, 0), min(j, len(amp) - 1)
+            out.append((i, j, j - i))
+    return out
+
+
+def _new_speeds(rpm: np.ndarray, spans: list[tuple[float, float, float]]) -> np.ndarray:
+    """Speeds spaced h over each span (a, b, h), finest first, each kept only where no speed of
+    the sweep or already kept lies within h / 2."""
+    taken = sorted(rpm.tolist())
+    new = []
+    for a, b, h in sorted(spans, key=lambda span: span[2]):
+        for r in np.linspace(a, b, int(math.ceil((b - a) / h)) + 1)[1:-1]:
+            k = bisect.bisect_left(taken, r)
+            if (
+                min(abs(r - taken[k - 1]) if k else math.inf, abs(taken[k] - r) if k < len(taken) else math.inf)
+                >= h / 2
+            ):
+                taken.insert(k, float(r))
+                new.append(float(r))
+    return np.array(sorted(new))
+
+
+def refine_sweep(solve, rpm: np.ndarray, xy: np.ndarray, amplitude) -> tuple[np.ndarray, np.ndarray]:
+    """The sweep rpm (S,), phasors xy (B, S, P, 2) with speeds added through every resonance
+    (`_brackets` of each member's and station's amplitude(xy) (B, S, P)), solve(rpm) (B, s, P, 2)
+    re-solving there, until each bracket holds 2/3 of BAND_INTERVALS (at most ROUNDS rounds)."""
+    for _ in range(ROUNDS):
+        amp = amplitude(xy)
+        spans = [
+            (rpm[i], rpm[j], (rpm[j] - rpm[i]) / BAND_INTERVALS)
+            for b in range(amp.shape[0])
+            for p in range(amp.shape[2])
+            for i, j, n in _brackets(rpm, amp[b, :, p])
+            if n < 2 * BAND_INTERVALS // 3
+        ]
+        new = _new_speeds(rpm, spans)
+        if new.size == 0:
+            break
+        order = np.argsort(np.concatenate([rpm, new]), kind="stable")
+        rpm = np.concatenate([rpm, new])[order]
+        xy = np.concatenate([xy, solve(new)], axis=1)[:, order]
+    return rpm, xy
+
+
+def resonances(peaks: list[ResponsePeak]) -> list[list[ResponsePeak]]:
+    """The peaks grouped by resonance: a peak joins the group before it (by speed) where it lies in
+    that group's half-power band (or, the band open, within 1 % of its speed); each group's
+    largest peak first."""
+    groups: list[list[ResponsePeak]] = []
+    for pk in sorted(peaks, key=lambda pk: pk.rpm):
+        if groups:
+            top = max(groups[-1], key=lambda q: q.amplitude_m)
+            lo, hi = top.rpm_half_power
+            lo, hi = (top.rpm * 0.99 if math.isnan(lo) else lo), (top.rpm * 1.01 if math.isnan(hi) else hi)
+            if lo <= pk.rpm <= hi:
+                groups[-1].append(pk)
+                continue
+        groups.append([pk])
+    return [sorted(g, key=lambda q: -q.amplitude_m) for g in groups]
 
 
 def peak_margins(peaks: list[ResponsePeak], operating: tuple[float, float]) -> list[Margin | None]:

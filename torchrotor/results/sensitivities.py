@@ -33,6 +33,7 @@ import torch
 from ..assembly import MATRIX_FIELDS, assemble
 from ..batch import RotorBatch
 from ..model import Rotor
+from ..model.paths import EACH, TIED, resolve
 from ..solve import solve, solve_each
 from ..validation import RotorValidationError
 from .modes import TWO_PI, Modes
@@ -89,22 +90,41 @@ class Sensitivities:
         return out
 
 
+def concrete_paths(rotor: Rotor, paths: Sequence[str]) -> list[str]:
+    """Every slot the paths name, one concrete path each ('bearings[*].k' and 'bearings[each].k'
+    -> 'bearings[0].k', 'bearings[1].k', ...)."""
+    tree = rotor.to_dict()
+    return [where for path in paths for _, _, where in resolve(tree, Rotor, path)]
+
+
+def number_at(rotor: Rotor, path: str) -> float:
+    """The number at a concrete path, or the one number of a tied path ('[*]': its entries must
+    hold one value); a RotorValidationError names the path otherwise."""
+    value = rotor.get(path)
+    if TIED in path:
+        if len(set(value)) != 1:
+            raise RotorValidationError(
+                path,
+                value,
+                "[*] is one number on every entry, and these differ; vary each on its own with"
+                f" {path.replace(TIED, EACH)}, or set them equal first",
+            )
+        value = value[0]
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise RotorValidationError(path, value, "is not a number: it has no derivative")
+    return float(value)
+
+
 def expand_paths(rotor: Rotor, paths: Sequence[str]) -> list[str]:
-    """Each path, a wildcard one as one path per entry ('disks[*].thickness' -> 'disks[0].thickness', ...);
-    every one must hold a number (a RotorValidationError names the path otherwise)."""
+    """The numbers `paths` name, one path per number: a concrete path is one, a tied path
+    ('disks[*].thickness': one value on every entry) is one, an '[each]' path is one per entry
+    ('disks[each].thickness' -> 'disks[0].thickness', ...); each must hold a number (a
+    RotorValidationError names the path otherwise)."""
     if isinstance(paths, str) or not all(isinstance(p, str) for p in paths):
         raise ValueError(f"paths = {paths!r}: must be a list of paths such as 'disks[0].thickness'")
-    out: list[str] = []
-    for path in paths:
-        values = rotor.get(path)
-        if "[*]" in path:
-            out.extend(path.replace("[*]", f"[{i}]", 1) for i in range(len(values)))
-        else:
-            out.append(path)
+    out = [q for p in paths for q in (concrete_paths(rotor, [p]) if EACH in p else [p])]
     for path in out:
-        value = rotor.get(path)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise RotorValidationError(path, value, "is not a number: it has no derivative")
+        number_at(rotor, path)
     return out
 
 
@@ -119,7 +139,7 @@ def _frozen(rotor: Rotor, modes: Modes) -> Rotor:
 def _matrix_derivatives(rotor: Rotor, paths: list[str]) -> tuple[list[torch.Tensor], np.ndarray]:
     """dX/dp (P, N, N) of each speed-independent matrix, by central differences of the assembly
     (one-sided where a step would leave the field's valid range), and the values p (P,)."""
-    values = np.array([float(rotor.get(p)) for p in paths])
+    values = np.array([number_at(rotor, p) for p in paths])
     steps = STEP * np.where(values != 0, np.abs(values), 1.0)
     variants, spans = [], []
     for path, p, h in zip(paths, values, steps):
@@ -163,8 +183,9 @@ def _inverse_iteration(sysm, lam: torch.Tensor, om: torch.Tensor, z: torch.Tenso
 
 def sensitivities(rotor: Rotor, paths: Sequence[str], rpm, n: int = 10, **solve_options) -> Sensitivities:
     """d f / d p and d zeta / d p of the n lowest modes (by |shaft-view frequency|) of `rotor`
-    at each speed of `rpm` (rev/min), for every path (`Rotor.with_values` paths; a wildcard path
-    stands for each of its entries).  solve_options go to `torchrotor.solve` (cutoff_hz, ...)."""
+    at each speed of `rpm` (rev/min), for every path (`Rotor.with_values` paths; '[*]' is one
+    number on every entry, '[each]' one per entry: `expand_paths`).  solve_options go to
+    `torchrotor.solve` (cutoff_hz, ...)."""
     paths = expand_paths(rotor, paths)
     return sensitivities_of(rotor, solve(rotor, rpm=rpm, **solve_options), paths, n)
 

@@ -5,12 +5,14 @@ its coordinates q = [x; y].  The motion W(t) = x(t) + j y(t) of every coordinate
 forward circle f e^{j w t} and a backward one g e^{-j w t}, f = (x + j y)/2, g = (conj x + j
 conj y)/2: an ellipse.  `forward_fraction` is the forward part's share of the mass-weighted
 motion, |f|_M^2 / (|f|_M^2 + |g|_M^2): 1 for a forward circle, 0 for a backward one, 1/2 for a
-straight line.  `whirl` is +1 (forward) where every station along the shaft whirls forward
-(|f(x)| > |g(x)|), -1 where every one whirls backward, 0 (mixed) where they differ or the
-orbit is a line.  The shaft view is w signed by the dominant part (eq. 18's sign: forward > 0);
-the rotating-frame frequency (shaft view - Omega), the disk view (eq. 21) and the mode type are
-the dominant circle's: for isotropic supports, where every orbit is a circle, they are the
-complex form's (tested to 1e-8).
+straight line.  `whirl` is +1 (forward) where the shaft whirls forward (|f(x)| > |g(x)|)
+wherever its orbit is at least 1 % of the largest, -1 where it whirls backward there, 0 (mixed)
+where a zone of such an orbit whirls the other way or the orbit is a line (read from the shape
+functions on every element, so that a thin zone is not missed: results/whirl.py).  The shaft
+view is w signed by the dominant part (eq. 18's sign: forward > 0); the rotating-frame
+frequency (shaft view - Omega), the disk view (eq. 21) and the mode type are the dominant
+circle's: for isotropic supports, where every orbit is a circle, they are the complex form's
+(tested to 1e-8).
 """
 
 from __future__ import annotations
@@ -26,10 +28,11 @@ from ..solve.stationary import circles, solve_stationary
 from ..validation import integer, speeds_per_member
 from .mode_types import mode_types
 from .modes import Modes, damping_ratio, disk_view, growing
+from .whirl import whirl_direction
 
 TWO_PI = 2 * torch.pi
-#: stations along the shaft where the whirl direction is read
-WHIRL_STATIONS = 64
+#: speeds whose whirl is read at once: the readings are (B, speeds, m, points)
+WHIRL_CHUNK = 8
 #: a forward_fraction this close to 1/2 is a straight line up to round-off
 LINE_TOL = 1e-6
 
@@ -134,17 +137,8 @@ def _whirl(system: SystemMatrices, q: torch.Tensor):
     energy = lambda v: (v.conj() * (M @ v)).sum(-2).real  # noqa: E731
     ef, eg = energy(f), energy(g)
     fraction = ef / (ef + eg).clamp_min(1e-300)
-    L = system.layout
-    xs = torch.linspace(0, 1, WHIRL_STATIONS, dtype=torch.float64, device=q.device)
-    xs = xs[None] * system.batch.length[:, None]
-    phi = torch.cat([system.basis.bending(xs), system.basis.shear(xs)], 1).to(q.dtype)  # (B, NS, P)
-    uf = torch.einsum("bip,bsim->bsmp", phi, f[..., : L.n_shaft, :]).abs()
-    ug = torch.einsum("bip,bsim->bsmp", phi, g[..., : L.n_shaft, :]).abs()
-    seen = (uf + ug) > 1e-3 * (uf + ug).amax(-1, keepdim=True)
-    tol = 1e-6 * (uf + ug)
-    forward = ((uf > ug + tol) | ~seen).all(-1)
-    backward = ((ug > uf + tol) | ~seen).all(-1)
-    whirl = torch.where(forward, 1, torch.where(backward, -1, 0))
+    chunks = zip(f.split(WHIRL_CHUNK, 1), g.split(WHIRL_CHUNK, 1))
+    whirl = torch.cat([whirl_direction(system, fc, gc) for fc, gc in chunks], 1)
     return fraction, whirl
 
 

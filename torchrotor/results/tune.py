@@ -15,7 +15,8 @@ result is verified by a fresh sweep and its refined critical speeds.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+import sys
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,12 +27,15 @@ from ..validation import floats
 from .campbell import Campbell, campbell
 from .critical_sensitivities import critical_speed_sensitivities
 from .critical_speeds import CriticalSpeed, Margin, required_separation_percent
-from .sensitivities import expand_paths
+from .sensitivities import expand_paths, number_at
 
 #: the sweep for critical speeds reaches this multiple of the band's top (API 684's largest
 #: required margin above the band is 27 %)
 TOP_FACTOR = 1.6
 SWEEP_SPEEDS = 33
+#: the search stops once the worst slack is at least -FEASIBLE and the size of the change moved by
+#: at most SETTLED (relative) in the last iteration
+FEASIBLE, SETTLED = 1e-9, 1e-6
 
 
 @dataclass
@@ -76,6 +80,15 @@ class TuneResult:
         ]
 
 
+def _reporter(progress: bool | Callable[[str], None]) -> Callable[[str], None] | None:
+    """A line printer for tune's progress: stderr, flushed (on a terminal and in a log alike)."""
+    if callable(progress):
+        return progress
+    if progress:
+        return lambda line: print(line, file=sys.stderr, flush=True)
+    return None
+
+
 def _check_margin(margin) -> str | float:
     """'API684' or a fraction in [0, 1)."""
     if isinstance(margin, str):
@@ -109,7 +122,7 @@ def _side(critical: CriticalSpeed, lo: float, hi: float, margin) -> tuple[float,
 def _verdict(critical: CriticalSpeed, lo: float, hi: float, margin) -> tuple[bool, float]:
     """(clears its required margin, the margin on its side of the band as a fraction)."""
     slack, _, required = _side(critical, lo, hi, margin)
-    return slack >= -1e-9, required
+    return slack >= -FEASIBLE, required
 
 
 def _bounds(rotor: Rotor, vary: Mapping[str, tuple[float, float]]) -> tuple[list[str], list[tuple[float, float]]]:
@@ -134,11 +147,15 @@ def tune(
     margin: str | float = "API684",
     max_iterations: int = 30,
     initial: Mapping[str, float] | None = None,
+    progress: bool | Callable[[str], None] = False,
 ) -> TuneResult:
-    """Tune `rotor` (module docstring): vary maps a path (a wildcard path: each entry) to its
+    """Tune `rotor` (module docstring): vary maps a path ('[*]': one tied number, '[each]': each entry) to its
     (low, high) bounds; operating_rpm the band (low < high, rev/min).  initial: where the search
     starts, by path (e.g. a surrogate's first pass, surrogate.tune.first_pass); the change is
-    still measured from the rotor's own values."""
+    still measured from the rotor's own values.  progress: True prints one line per iteration of
+    the search on stderr (the worst critical's slack against its required margin and the size of the
+    change), or a callable takes each line."""
+    report = _reporter(progress)
     band = floats(operating_rpm, "operating_rpm")
     if len(band) != 2 or not 0 < band[0] < band[1]:
         raise ValueError(f"operating_rpm = {operating_rpm!r}: need 0 < LOW < HIGH (rpm)")
@@ -146,7 +163,7 @@ def tune(
     orders = floats(orders, "orders")
     margin = _check_margin(margin)
     paths, bounds = _bounds(rotor, vary)
-    p0 = np.array([float(rotor.get(p)) for p in paths])
+    p0 = np.array([number_at(rotor, p) for p in paths])
     scale = np.where(p0 != 0, np.abs(p0), np.array([b - a for a, b in bounds]))
     if initial is not None:
         unknown = sorted(set(initial) - set(paths))
@@ -155,23 +172,42 @@ def tune(
     first = np.array([float((initial or {}).get(p, v)) for p, v in zip(paths, p0)])
     start = np.clip(first, [a for a, _ in bounds], [b for _, b in bounds])
     sweep = np.linspace(0.0, TOP_FACTOR * hi, SWEEP_SPEEDS)
-    cache: dict[tuple, tuple[float, np.ndarray]] = {}
+    cache: dict[tuple, tuple[float, np.ndarray, CriticalSpeed | None]] = {}
 
     def design(p: np.ndarray) -> Rotor:
         return rotor.with_values(dict(zip(paths, (float(v) for v in p))))
 
-    def worst(u: np.ndarray) -> tuple[float, np.ndarray]:
+    def worst(u: np.ndarray) -> tuple[float, np.ndarray, CriticalSpeed | None]:
         key = tuple(np.round(u, 14))
         if key not in cache:
             p = p0 + u * scale
             found = critical_speed_sensitivities(design(p), paths, sweep, orders)
             sides = [(_side(c.critical, lo, hi, margin), c) for c in found if c.reason is None]
             if not sides:
-                cache[key] = (1.0, np.zeros_like(u))
+                cache[key] = (1.0, np.zeros_like(u), None)
             else:
                 (g, dg_dn, _), c = min(sides, key=lambda t: t[0][0])
-                cache[key] = (g, dg_dn * c.drpm_dp * scale)
+                cache[key] = (g, dg_dn * c.drpm_dp * scale, c.critical)
         return cache[key]
+
+    def iteration(u: np.ndarray) -> None:
+        g, _, critical = worst(u)
+        size = float(np.sqrt(u @ u))
+        if report is not None:
+            if critical is None:
+                which = "no critical speed of these orders in the sweep"
+            else:
+                which = (
+                    f"worst {critical.branch} {critical.order:g}X at {critical.rpm:.2f} rpm,"
+                    f" {100 * g:+.4f} % against its required margin"
+                )
+            report(f"tune: iteration {len(steps) + 1}: {which}; change {100 * size:.4f} % (normalised)")
+        settled = bool(steps) and g >= -FEASIBLE and abs(size - steps[-1]) <= SETTLED * max(size, 1e-12)
+        steps.append(size)
+        if settled:  # feasible and the change no longer moves: SLSQP would polish round-off for many iterations
+            raise StopIteration
+
+    steps: list[float] = []
 
     u0 = (start - p0) / scale
     ubounds = [((a - q) / s, (b - q) / s) for (a, b), q, s in zip(bounds, p0, scale)]
@@ -182,8 +218,12 @@ def tune(
         bounds=ubounds,
         constraints=[{"type": "ineq", "fun": lambda u: worst(u)[0], "jac": lambda u: worst(u)[1]}],
         method="SLSQP",
+        callback=iteration,
         options={"maxiter": max_iterations, "ftol": 1e-10},
     )
+    if report is not None:
+        how = "settled" if result.status == 99 else result.message  # 99: stopped by `iteration`
+        report(f"tune: {result.nit} iterations ({how}); verifying by a fresh sweep")
     values = np.clip(p0 + result.x * scale, [a for a, _ in bounds], [b for _, b in bounds])
     tuned = design(values)
     sweeps = (campbell(rotor, sweep), campbell(tuned, sweep))

@@ -125,7 +125,8 @@ def critical_speed_map(
     """The undamped critical speed map of `rotor`: the `n_modes` lowest forward synchronous critical
     speeds (gyroscopic=True) or natural frequencies at rest (False) with the `bearings` (default
     all) set to each stiffness of `stiffness` (N/m, increasing, > 0; default 41 log-spaced values
-    from 1/100 to 100 x the bearings' own), every bearing undamped and without cross-coupling."""
+    from 1/100 of the swept bearings' smallest k to 100 x their largest, 1e6-1e11 where none is
+    above 0), every bearing undamped and without cross-coupling."""
     if not isinstance(rotor, Rotor):
         raise ValueError(f"rotor = {rotor!r}: give one torchrotor.Rotor")
     n_modes = integer(n_modes, "n_modes", minimum=1)

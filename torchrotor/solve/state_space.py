@@ -11,7 +11,7 @@ from __future__ import annotations
 import torch
 
 from ..assembly import BearingTables, SystemMatrices, at_speeds
-from ..validation.inputs import as_float64
+from ..validation.inputs import speeds
 from .threads import eig
 
 RPM = 2 * torch.pi / 60.0
@@ -102,6 +102,6 @@ def speeds_rad_s(rpm=None, omega=None) -> torch.Tensor:
     """Spin speeds in rad/s from rpm= (rev/min) or omega= (rad/s), exactly one of them."""
     if (rpm is None) == (omega is None):
         raise ValueError("give exactly one of rpm= (rev/min) or omega= (rad/s)")
-    if rpm is not None:
-        return as_float64(rpm) * RPM
-    return as_float64(omega)
+    if rpm is not None:  # checked as typed: a negative speed is reported in rpm
+        return speeds(rpm, "rpm", "rpm") * RPM
+    return speeds(omega, "omega", "rad/s")

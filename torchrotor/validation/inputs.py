@@ -20,6 +20,8 @@ from typing import Any
 import numpy as np
 import torch
 
+from .errors import short_repr
+
 #: slack beyond each end of a range, relative to the range's length (float32 keeps ~6e-8)
 BOUNDARY_TOLERANCE = 1e-6
 #: float32's rounding of a bound b is at most |b| 2^-24; twice that covers two rounded bounds
@@ -138,6 +140,72 @@ def bounded(value: Any, name: str, minimum: float | None = None, strict: bool = 
         rule = "finite" if minimum is None else f"finite and {'>' if strict else '>='} {minimum:g}"
         raise ValueError(f"{name} = {value!r}: must be {rule}")
     return number
+
+
+def _holds_bool(values: Any) -> bool:
+    """A bool, or bools inside a (nested) list / tuple, numpy array or tensor."""
+    if isinstance(values, (bool, np.bool_)):
+        return True
+    if isinstance(values, torch.Tensor):
+        return values.dtype == torch.bool
+    if isinstance(values, np.ndarray):
+        return values.dtype.kind == "b"
+    if isinstance(values, (list, tuple)):
+        return any(_holds_bool(v) for v in values)
+    return False
+
+
+def _shown(values: Any) -> str:
+    """A value as an error message shows it: as typed, arrays as lists, cut if long."""
+    if isinstance(values, (torch.Tensor, np.ndarray)) and values.ndim:
+        return short_repr(values.tolist())
+    if isinstance(values, range):
+        return short_repr(list(values))
+    return short_repr(values.item() if isinstance(values, (torch.Tensor, np.ndarray)) else values)
+
+
+def real_values(values: Any, name: str, device: Any = None, what: str = "values") -> torch.Tensor:
+    """values (a number, a sequence, numpy array or tensor of real numbers, any real dtype) as a float64
+    tensor of their shape, refused naming `name` and the value as typed (ValueError) if they are a
+    bool or hold one, a string, anything else that is not real numbers, nothing at all, or NaN."""
+    kind = "a string" if isinstance(values, (str, bytes)) else "a bool" if _holds_bool(values) else None
+    if kind:
+        raise ValueError(f"{name} = {_shown(values)}: must be a number or numbers, not {kind}")
+    try:
+        if (isinstance(values, torch.Tensor) and values.is_complex()) or (
+            isinstance(values, np.ndarray) and values.dtype.kind not in "iuf"
+        ):
+            raise TypeError
+        out = as_float64(values, device)
+    except (TypeError, ValueError, RuntimeError):
+        raise ValueError(f"{name} = {_shown(values)}: must be a number or numbers") from None
+    if out.numel() == 0:
+        raise ValueError(f"{name} = {_shown(values)}: no {what} given")
+    nan = torch.isnan(out)
+    if bool(nan.any()):
+        first = nan.nonzero()[0].tolist()
+        at = "" if not first else f" at index {first[0] if len(first) == 1 else tuple(first)}"
+        raise ValueError(f"{name} = {_shown(values)}: NaN (not a number){at}")
+    return out
+
+
+def speeds(values: Any, name: str = "rpm", unit: str = "rpm", device: Any = None) -> torch.Tensor:
+    """Spin speeds as typed (rpm= in rev/min, omega= in rad/s; a number, a sequence, numpy array or
+    tensor, shape (S,) or (B, S)) as a float64 tensor; refused naming `name`, the values as typed and
+    their unit: a bool, a string, no speeds, NaN (real_values), an infinite or a negative speed."""
+    out = real_values(values, name, device, "speeds")
+    if not bool(torch.isfinite(out).all()):
+        raise ValueError(f"{name} = {_shown(values)}: speeds must be finite ({unit})")
+    negative = out < 0
+    if bool(negative.any()):
+        # forward/backward whirl and the disk views are defined for a positive spin; a rotor
+        # spinning the other way is this one mirrored
+        bad = ", ".join(f"{v:g}" for v in out[negative].flatten().tolist()[:8])
+        raise ValueError(
+            f"{name} = {_shown(values)}: speeds must not be negative, got {bad} {unit}"
+            " (a rotor spinning the other way is this one mirrored)"
+        )
+    return out
 
 
 def speeds_per_member(omega, n_batch: int, device) -> torch.Tensor:
