@@ -3,8 +3,9 @@
 The other CLI tests call `main()` inside the pytest process, which shares that process' state
 (torch's default dtype and thread settings, matplotlib, imported modules) with every other test.
 Here each command is a fresh process of `.venv/bin/torchrotor` (the script next to
-sys.executable), started in tmp_path, on the shipped rotor `data/turbine_generator.toml` and
-design space, with small parameters:
+sys.executable; the refusals of bad input, which stop before any work, share one fresh process
+that calls the script's main() for each: tests/console.py), started in tmp_path, on the shipped
+rotor `data/turbine_generator.toml` and design space, with small parameters:
 
 * every subcommand (modes, tables, campbell, shapes, converge, compare, generate, dataset info)
   exits 0, writes its files where `--out` says, and its `--json` output is strict JSON
@@ -26,6 +27,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+from console import run_in_one_process
 
 ROOT = Path(__file__).resolve().parents[1]
 ROTOR = ROOT / "data" / "turbine_generator.toml"
@@ -273,18 +275,24 @@ def work(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def results(work) -> dict[str, tuple[dict, subprocess.CompletedProcess]]:
-    """Every case of `_cases`, a few processes at a time; `dataset info` after `generate`."""
+    """Every case of `_cases`, two processes at a time (the refusals all in one); `dataset info`
+    after `generate`."""
     assert TORCHROTOR.exists(), f"{TORCHROTOR}: the console script is not installed next to {sys.executable}"
     _write_bad_files(work)
     cases = _cases(work)
     data = str(work / "dataset")
     after_generate = {"dataset info --json": {"argv": ["dataset", "info", data, "--verify", "--json"], "rc": 0}}
-    with ThreadPoolExecutor(max_workers=3) as pool:
-        futures = {name: pool.submit(_run, case["argv"], work) for name, case in cases.items()}
+    # the refusals stop before any work: one process runs them all (tests/console.py)
+    refused = [name for name, case in cases.items() if case["rc"] == 2]
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        together = pool.submit(run_in_one_process, [cases[n]["argv"] for n in refused], work, _environment(), TIMEOUT_S)
+        futures = {name: pool.submit(_run, case["argv"], work) for name, case in cases.items() if name not in refused}
         futures["generate --json"].result()
         futures.update({name: pool.submit(_run, case["argv"], work) for name, case in after_generate.items()})
         cases.update(after_generate)
-        return {name: (cases[name], f.result()) for name, f in futures.items()}
+        procs = {name: f.result() for name, f in futures.items()}
+        procs.update(zip(refused, together.result()))
+        return {name: (cases[name], procs[name]) for name in cases}
 
 
 CASE_NAMES = [*_cases(Path("tmp")), "dataset info --json"]

@@ -25,6 +25,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+from console import run_in_one_process
 
 from torchrotor.cli import build_parser
 
@@ -74,45 +75,8 @@ def _commands() -> list[list[str]]:
     return walk(build_parser(), [])
 
 
-#: runs main() on each argv of sys.argv[1] (JSON) in this one process, as the console script
-#: would, and prints each one's exit status, stdout and stderr as JSON (one interpreter start
-#: for many commands: most of a command's start-up is importing torch)
-IN_ONE_PROCESS = """
-import contextlib, io, json, sys
-from torchrotor.cli import main
-out = []
-for argv in json.loads(sys.argv[1]):
-    o, e = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(o), contextlib.redirect_stderr(e):
-        try:
-            rc = main(argv)
-        except SystemExit as stop:
-            rc = stop.code
-        except BaseException as err:  # a traceback the console script would print
-            import traceback
-            traceback.print_exc(file=e)
-            rc = 1
-    out.append({"rc": rc, "stdout": o.getvalue(), "stderr": e.getvalue()})
-print(json.dumps(out))
-"""
-
-
 def _run_in_one_process(argvs: list[list], cwd: Path, bare: bool = False) -> list[subprocess.CompletedProcess]:
-    argvs = [[str(a) for a in argv] for argv in argvs]
-    proc = subprocess.run(
-        [sys.executable, "-c", IN_ONE_PROCESS, json.dumps(argvs)],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        env=_env(bare),
-        timeout=TIMEOUT_S,
-        stdin=subprocess.DEVNULL,
-    )
-    assert proc.returncode == 0, _say(proc)
-    return [
-        subprocess.CompletedProcess(a, r["rc"], r["stdout"], r["stderr"])
-        for a, r in zip(argvs, json.loads(proc.stdout))
-    ]
+    return run_in_one_process(argvs, cwd, _env(bare), TIMEOUT_S)
 
 
 def test_help_of_the_console_script(tmp_path):

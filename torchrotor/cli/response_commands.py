@@ -121,9 +121,12 @@ def run_response(args) -> int:
     )
     print(f"{'station':>12} {'x (m)':>8} {'peak rpm':>10} {'amp (um)':>10} {'AF':>7}  half-power rpm")
     for r in rows:
+        # a band that runs past an end of the sweep has no AF: say so rather than print nan
+        lo, hi = (f"{v:.1f}" if math.isfinite(v) else "(past the sweep)" for v in r["rpm_half_power"])
+        af = r["amplification_factor"]
         line = (
             f"{r['station']:>12} {r['x_m']:8.3f} {r['rpm']:10.1f} {1e6 * r['amplitude_m']:10.3g}"
-            f" {r['amplification_factor']:7.1f}  {r['rpm_half_power'][0]:.1f}-{r['rpm_half_power'][1]:.1f}"
+            f" {f'{af:7.1f}' if math.isfinite(af) else '      -'}  {lo}-{hi}"
         )
         if args.operating and r["ok"] is not None:
             line += f"  margin {r['margin_percent']:.1f} % (API 684 needs {r['required_percent']:.1f} %)"
