@@ -91,6 +91,21 @@ def test_the_shaft_view_shades_the_band_and_marks_each_critical_speed_by_its_ver
     plt.close(fig)
 
 
+def test_the_legend_lists_only_what_the_diagram_has(sweep):
+    """Rigid disks: every branch shaft-dominating, and a stable rotor: no coupled, disk-dominating or
+    'unstable' entries; the elastic-disk sweep has all three types."""
+    rigid = campbell(tr.Rotor.from_toml(PAPER_ROTOR).with_basis(**SMALL).rigid_disks(), np.linspace(0.0, 3600.0, 5))
+    assert not rigid.unstable.any() and set(np.unique(rigid.mode_type)) == {0}
+    for c, expected in (
+        (rigid, {"shaft-dominating"}),
+        (sweep, {"shaft-dominating", "shaft-disk coupled", "disk-dominating"}),
+    ):
+        fig = plot_campbell(c, "shaft", (1.0,))
+        labels = {t.get_text() for t in fig.axes[0].get_legend().get_texts()}
+        assert labels & {"shaft-dominating", "shaft-disk coupled", "disk-dominating", "unstable"} == expected, labels
+        plt.close(fig)
+
+
 def test_the_disk_view_draws_disk_plus_solid_and_disk_minus_dashed(sweep):
     fig = plot_campbell(sweep, "disk", (1.0,))
     styles = {line.get_linestyle() for ax in fig.axes for line in ax.lines if line.get_color() != "0.35"}

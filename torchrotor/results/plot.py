@@ -78,13 +78,19 @@ def _excitation(ax, rpm, orders, sign=1.0):
         ax.annotate(f"{n:g}X", (rpm[-1], sign * n * rpm[-1] / 60.0), fontsize=7, ha="right", va="bottom")
 
 
-def _legend(ax, extra=(), sources=None):
-    """The mode types, 'unstable', `extra` (handles) and every labelled artist of `sources`
-    (default: ax), once each, outside ax on the right (inside, it would hide branches)."""
+def _legend(ax, sweeps, extra=(), sources=None):
+    """The mode types the `sweeps` have, 'unstable' if any mode of them is, `extra` (handles) and
+    every labelled artist of `sources` (default: ax), once each, outside ax on the right (inside,
+    it would hide branches)."""
     from matplotlib.lines import Line2D
 
-    handles = [Line2D([], [], color=TYPE_COLORS[code], label=name) for code, name in MODE_TYPES.items()]
-    handles += [Line2D([], [], marker="x", ls="none", color="red", label="unstable"), *extra]
+    present = {int(t) for c in sweeps for t in np.unique(c.mode_type)}
+    handles = [
+        Line2D([], [], color=TYPE_COLORS[code], label=name) for code, name in MODE_TYPES.items() if code in present
+    ]
+    if any(c.unstable.any() for c in sweeps):
+        handles.append(Line2D([], [], marker="x", ls="none", color="red", label="unstable"))
+    handles += list(extra)
     for each in (ax,) if sources is None else sources:
         handles += each.get_legend_handles_labels()[0]
     unique = list({h.get_label(): h for h in reversed(handles)}.values())[::-1]
@@ -157,7 +163,7 @@ def plot_campbell(
         ax.set_xlabel("spin speed (rpm)")
         ax.grid(alpha=0.3)
         if legend:
-            _legend(ax)
+            _legend(ax, [c])
         return _save(fig, path)
     if view != "disk":
         raise ValueError(f"view = {view!r}: must be 'shaft' or 'disk'")
@@ -183,7 +189,7 @@ def plot_campbell(
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("disk-view frequency (Hz)")
     styles = DISK_VIEW_STYLES[:1] if same else DISK_VIEW_STYLES
-    _legend(axes[1], [Line2D([], [], color="k", ls=ls, lw=1.0, label=label) for ls, label in styles])
+    _legend(axes[1], [c], [Line2D([], [], color="k", ls=ls, lw=1.0, label=label) for ls, label in styles])
     return _save(fig, path)
 
 
@@ -298,6 +304,6 @@ def plot_tune(result, path=None):
         ax.set_title(f"{title}: {sum(ok for ok, _ in verdicts)} of {len(margins)} critical speeds clear the band")
     axes[1].set_ylabel("")  # the axes share it
     edge = Line2D([], [], color="0.55", ls=":", lw=1.0, label="band widened by a critical speed's required margin")
-    _legend(axes[1], [edge], sources=list(axes))
+    _legend(axes[1], result.sweeps, [edge], sources=list(axes))
     fig.suptitle(f"{result.start.name or 'rotor'}: {result.message}")
     return _save(fig, path)
