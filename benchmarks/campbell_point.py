@@ -29,7 +29,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import torchrotor as tr  # noqa: E402
-from torchrotor.solve import RPM, eig  # noqa: E402
+from torchrotor.solve import eig  # noqa: E402
+from torchrotor.units import RAD_S_PER_RPM  # noqa: E402
 
 #: stage -> (file, function) whose cumulative time it is
 STAGES = {
@@ -69,7 +70,7 @@ def campbell_point(n_speeds: int = 31, rigid_disks: bool = False, repeat: int = 
     t_sweep = best(sweep, repeat)  # its warm-up call: thread pools, first calls
     modes = tr.solve(base, rpm=rpm)
     red = modes.reduction
-    A = red.projected(modes.system)[0].matrix(torch.as_tensor(rpm)[None] * RPM)
+    A = red.projected(modes.system)[0].matrix(torch.as_tensor(rpm)[None] * RAD_S_PER_RPM)
     t_bare = best(lambda: torch.linalg.eig(A), repeat)
     t_split = best(lambda: eig(A), repeat)
     kind = "rigid disks" if rigid_disks else "elastic disks"

@@ -67,10 +67,11 @@ def main():
 
 def steps(system, rpm, family):
     """Each step alone on each device, on the same matrices: where should it run?"""
-    from torchrotor.solve import RPM, StateSpace, eig
+    from torchrotor.solve import StateSpace, eig
     from torchrotor.solve.reduction import _generalized_eigh
+    from torchrotor.units import RAD_S_PER_RPM
 
-    A = StateSpace.of(system).matrix((rpm * RPM).expand(len(system.batch), -1))
+    A = StateSpace.of(system).matrix((rpm * RAD_S_PER_RPM).expand(len(system.batch), -1))
     K, M = system.stiffness.real, system.mass
     A_gpu, K_gpu, M_gpu = A.cuda(), K.cuda(), M.cuda()
     for name, cpu_fn, gpu_fn in (

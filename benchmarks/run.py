@@ -24,7 +24,8 @@ sys.path.insert(0, str(ROOT))
 from campbell_point import best, campbell_point  # noqa: E402
 
 import torchrotor as tr  # noqa: E402
-from torchrotor.solve import RPM, StateSpace, eig  # noqa: E402
+from torchrotor.solve import StateSpace, eig  # noqa: E402
+from torchrotor.units import RAD_S_PER_RPM  # noqa: E402
 
 
 def rotor(paper: bool = False):
@@ -39,7 +40,7 @@ def end_to_end_vs_bare_eig(n_geometries=16, n_speeds=8):
     rpm = torch.linspace(0, 3000, n_speeds)
     t_full = best(lambda: tr.solve(rotors, rpm=rpm, cutoff_hz=None))
     system = tr.assemble(tr.RotorBatch.stack(rotors))
-    A = StateSpace.of(system).matrix(rpm[None].expand(n_geometries, -1) * RPM)
+    A = StateSpace.of(system).matrix(rpm[None].expand(n_geometries, -1) * RAD_S_PER_RPM)
     t_bare = best(lambda: torch.linalg.eig(A))
     t_ours_eig = best(lambda: eig(A))
     n = A.shape[-1]

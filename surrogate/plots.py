@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from torchrotor.units import rpm_to_hz
+
 
 def _pyplot():
     import matplotlib
@@ -52,7 +54,7 @@ def plot_campbell(surrogate, rpm: np.ndarray, prediction, path, exact: np.ndarra
         _branches(ax, rpm, exact, style={"color": "k", "lw": 2.4, "alpha": 0.3})
         ax.plot([], [], color="k", lw=2.4, alpha=0.3, label="exact solver")
     _branches(ax, rpm, f, band, label=" (surrogate, 95 % band)")
-    ax.plot(rpm, rpm / 60, "k:", lw=0.8, label="1X")
+    ax.plot(rpm, rpm_to_hz(rpm), "k:", lw=0.8, label="1X")
     ax.set_xlabel("spin speed (rpm)")
     ax.set_ylabel("|shaft-view frequency| (Hz)")
     what = "surrogate Campbell diagram" if exact is None else "surrogate vs exact"

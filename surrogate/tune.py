@@ -21,6 +21,7 @@ from scipy.stats import qmc
 import torchrotor as tr
 from torchrotor.results.sensitivities import concrete_paths, expand_paths
 from torchrotor.results.tune import SWEEP_SPEEDS, TOP_FACTOR, _check_margin, required_margins
+from torchrotor.units import rpm_to_hz
 
 #: speeds per candidate at which the surrogate's branches are crossed with the excitation lines
 SPEEDS = 121
@@ -89,7 +90,7 @@ def _criticals(f_hz: np.ndarray, rpm: np.ndarray, orders: Iterable[float]) -> li
     the first crossing of each branch (NaN where it does not cross)."""
     out = []
     for n in orders:
-        h = np.abs(f_hz) - n * rpm[None, :, None] / 60.0
+        h = np.abs(f_hz) - n * rpm_to_hz(rpm[None, :, None])
         change = (h[:, :-1] > 0) & (h[:, 1:] <= 0)
         first = np.where(change.any(1), change.argmax(1), -1)
         s = np.clip(first, 0, len(rpm) - 2)

@@ -11,8 +11,8 @@ import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
 from torchrotor.assembly import assemble
 from torchrotor.basis.local import LocalShaftBasis
-from torchrotor.solve import RPM
 from torchrotor.testing import STEEL
+from torchrotor.units import RAD_S_PER_RPM
 
 
 def _local(rotor, elements_per_span):
@@ -162,7 +162,7 @@ def test_fe_reference_gyroscopic_sign_on_a_rigid_rotor(rpm):
     rotor = Rotor(
         material=stiff, sections=(Section(0.0, L, R),), disks=(disk,), bearings=(Bearing(0.0, k), Bearing(L, k))
     )
-    omega = rpm * RPM
+    omega = rpm * RAD_S_PER_RPM
     sec = rotor.sections[0]
     rhoA, rhoI = stiff.density * sec.area, stiff.density * sec.second_moment
     Jd = rotor.disk_diametral_inertia(0) + rhoA * L**3 / 12 + rhoI * L
@@ -180,7 +180,7 @@ def test_local_basis_matches_the_fe_rotor(paper_rotor, rpm):
     """The paper's rotor, rigid disks, its damped bearings: 15 forward and 15 backward whirl
     frequencies against the FE model, Richardson-extrapolated from 20 cm and 10 cm elements."""
     rotor = paper_rotor.rigid_disks()
-    ref = extrapolated_whirl_hz(_fe_rotor(rotor), rpm * RPM, 15, h=0.2)
+    ref = extrapolated_whirl_hz(_fe_rotor(rotor), rpm * RAD_S_PER_RPM, 15, h=0.2)
     modes = tr.solve(_local(rotor, 2), rpm=[rpm])  # 226 complex dofs
     for whirl in ("forward", "backward"):
         ours = modes.lowest(15, whirl).shaft_view_hz[0, 0].numpy()
@@ -222,7 +222,7 @@ def test_paper_basis_at_26_10_is_far_above_the_continuum(paper_rotor):
 @pytest.mark.parametrize("rpm", [500.0, 3000.0])
 def test_free_rotor_rigid_body_modes(paper_rotor, rpm):
     rotor = _local(paper_rotor, 1).replace(bearings=())
-    omega = rpm * RPM
+    omega = rpm * RAD_S_PER_RPM
     lam = tr.solve(rotor, rpm=[rpm]).eigenvalues[0, 0]
     # tilt and the translation's double root at lambda = -j Omega (rotating frame), as with
     # the paper basis (tests/test_solver.py).  The double root is a Jordan pair, split by

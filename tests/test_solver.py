@@ -11,8 +11,8 @@ from rigid_reference import rigid_rotor_eigenvalues
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
 from torchrotor.assembly import assemble
-from torchrotor.solve import RPM
 from torchrotor.testing import STEEL
+from torchrotor.units import RAD_S_PER_RPM
 
 
 def _eig_sorted(lam):
@@ -76,7 +76,7 @@ def test_real_and_complex_forms_agree(paper_rotor, damped):
     system = assemble(tr.RotorBatch.stack(rotor))
     rpm = torch.tensor([0.0, 1000.0, 3000.0])
     complex_lam = tr.solve(system, rpm=rpm).eigenvalues[0]
-    M, C, K = (t.numpy() for t in system.real_form(rpm * RPM))
+    M, C, K = (t.numpy() for t in system.real_form(rpm * RAD_S_PER_RPM))
     for s in range(len(rpm)):
         n = M.shape[-1]
         A = np.block(
@@ -119,7 +119,7 @@ def test_rigid_rotor_whirl_with_gyroscopics_and_damping(rpm):
         bearings=(Bearing(0.0, 1e7, 2e6, 800.0, 100.0), Bearing(1.0, 2e7, 0.0, 1500.0, 0.0)),
         basis=Basis(10, 4, 0, "paper"),
     )
-    omega = rpm * RPM
+    omega = rpm * RAD_S_PER_RPM
     exact = rigid_rotor_eigenvalues(rotor, omega)
     modes = tr.solve(rotor, rpm=[rpm])
     lam = modes.stationary_eigenvalues[0, 0].numpy()
@@ -137,7 +137,7 @@ def test_rigid_rotor_whirl_with_gyroscopics_and_damping(rpm):
 @pytest.mark.parametrize("rpm", [500.0, 3000.0])
 def test_free_rotor_keeps_its_tilted_spin_axis_mode(paper_rotor, rpm):
     rotor = paper_rotor.with_basis(family="paper", bending=14, shear=5).replace(bearings=())
-    omega = rpm * RPM
+    omega = rpm * RAD_S_PER_RPM
     lam = tr.solve(rotor, rpm=[rpm]).eigenvalues[0, 0]
     # a rotor spinning about a tilted, displaced fixed axis: lambda = -j Omega in rotating
     # coordinates (zero for a stationary observer), three times: the tilt and the

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -10,6 +9,7 @@ import numpy as np
 import torch
 
 from .model import Rotor, annulus_area, annulus_second_moment, plate_mass, plate_polar_inertia
+from .units import rad_s_to_rpm
 from .validation import RotorValidationError
 
 
@@ -147,4 +147,4 @@ class RotorBatch:
 
 def _rpm(omega: torch.Tensor) -> np.ndarray:
     """Speeds in rad/s as rev/min, on the CPU (the bearings' tables are in rpm)."""
-    return (omega * (60 / (2 * math.pi))).cpu().numpy()
+    return rad_s_to_rpm(omega).cpu().numpy()

@@ -25,6 +25,7 @@ import math
 import torch
 
 from ..model import MAX_ELEMENTS_PER_SPAN
+from ..units import hz_to_rad_s
 from .local import LocalShaftBasis, section_under, shaft_knots
 
 ERROR_CONSTANT = 5e-8  # upper envelope of the measured error / (k h)^8 is 2.5e-8: a factor 2 spare
@@ -33,7 +34,7 @@ CEILING_MARGIN = 1.5
 
 def timoshenko_wavenumber(f_hz, density, youngs, shear_modulus, shear_coefficient, area, second_moment):
     """Propagating bending wavenumber (1/m) of a Timoshenko beam at f_hz; broadcasts."""
-    w2 = (2 * math.pi * f_hz) ** 2
+    w2 = hz_to_rad_s(f_hz) ** 2
     kga = shear_coefficient * shear_modulus
     b = density * second_moment * w2 * (1 + youngs / kga)
     c = density * area * w2 - density**2 * second_moment * w2**2 / kga

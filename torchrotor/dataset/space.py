@@ -23,7 +23,8 @@ from ..basis import refine
 from ..basis.local import LocalShaftBasis
 from ..batch import RotorBatch
 from ..model import Basis, Rotor
-from ..solve import RPM, check_spin_strain, solve
+from ..solve import check_spin_strain, solve
+from ..units import rpm_to_rad_s
 from ..validation import NO_VALUE, RotorValidationError, check_keys, integer, integer_key
 from .schema import Outputs, Parameter, Sampling, SpeedGrid, _plain
 
@@ -248,7 +249,7 @@ class DesignSpace:
         Then a trial solve of the base rotor checks that the outputs exist.
         """
         points, full = self._box_points()
-        omega_high = torch.tensor([[self.speed.rpm_high * RPM]], dtype=torch.float64)
+        omega_high = torch.tensor([[rpm_to_rad_s(self.speed.rpm_high)]], dtype=torch.float64)
         for point in points:
             at = lambda: ", ".join(f"{p.name} = {v!r}" for p, v in zip(self.parameters, point.tolist()))  # noqa: E731
             try:

@@ -23,6 +23,7 @@ from ..batch import RotorBatch
 from ..model import Rotor
 from ..progress import Progress
 from ..solve import solve
+from ..units import rpm_to_hz
 from ..validation import floats, integer, real, speeds
 from .critical_speeds import CriticalSpeed, Margin, api684_margin, table, write_csv
 from .crossings import refine_crossings, refine_onset
@@ -54,7 +55,7 @@ class Campbell:
     @property
     def spin_hz(self) -> np.ndarray:
         """Spin speeds (S,) in Hz."""
-        return self.rpm / 60.0
+        return rpm_to_hz(self.rpm)
 
     @property
     def disk_view_hz(self) -> np.ndarray:
@@ -97,7 +98,7 @@ class Campbell:
     def auto_window_hz(self, orders: Iterable[float] = (1.0,)) -> float:
         """The window that frames the crossings with the lines `orders`: 1.3 x the highest of
         them over the sweep (max order x top spin speed, Hz), where every critical speed lies."""
-        return 1.3 * max(floats(orders, "orders")) * float(np.abs(self.rpm).max()) / 60.0
+        return 1.3 * max(floats(orders, "orders")) * rpm_to_hz(float(np.abs(self.rpm).max()))
 
     def window(self, window_hz: float | None, orders: Iterable[float] = (1.0,)) -> float:
         """window_hz checked, or None: `auto_window_hz(orders)`."""
@@ -143,7 +144,7 @@ class Campbell:
             whirl = self.whirl_name(self.whirl[s, k])
             mode_type = MODE_TYPES[int(self.mode_type[s, k])]
             out.append(
-                CriticalSpeed(rpm, n, self.labels[k], whirl, mode_type, n * rpm / 60.0, lerp(self.damping_ratio))
+                CriticalSpeed(rpm, n, self.labels[k], whirl, mode_type, n * rpm_to_hz(rpm), lerp(self.damping_ratio))
             )
         return sorted(out, key=lambda c: (c.rpm, c.order))
 

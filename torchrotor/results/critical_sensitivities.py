@@ -18,6 +18,7 @@ import numpy as np
 
 from ..model import Rotor
 from ..solve import solve
+from ..units import HZ_PER_RPM
 from .campbell import campbell
 from .critical_speeds import CriticalSpeed
 from .sensitivities import expand_paths, sensitivities_of
@@ -67,9 +68,9 @@ def critical_speed_sensitivities(
     for i, (c, k) in enumerate(zip(criticals, index)):
         sign = np.sign(found.shaft_view_hz[i, k])
         dg_dp = sign * found.df_dp[i, k]
-        dg_drpm = sign * found.df_drpm[i, k] - c.order / 60.0
+        dg_drpm = sign * found.df_drpm[i, k] - c.order * HZ_PER_RPM
         reason = found.reasons[i][k]
-        if reason is None and not abs(dg_drpm) > 1e-9 * c.order / 60.0:
+        if reason is None and not abs(dg_drpm) > 1e-9 * c.order * HZ_PER_RPM:
             reason = "the branch runs along its excitation line here: no isolated crossing"
         drpm = np.full(len(found.paths), np.nan) if reason else -dg_dp / dg_drpm
         out.append(CriticalSpeedSensitivity(c, found.paths, found.values, drpm, reason))

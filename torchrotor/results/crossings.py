@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.optimize import brentq, newton
 
+from ..units import rpm_to_hz
 from .modes import DAMPING_ROUND_OFF
 from .tracking import mac
 
@@ -39,7 +40,7 @@ def refine_crossings(sweep: Campbell, brackets: list[tuple[int, int, float]]) ->
         return []
     ks, ss, orders = (np.array(v) for v in zip(*brackets))
     rpm, f = sweep.rpm, np.abs(sweep.shaft_view_hz)
-    g = f[:, ks] - orders * rpm[:, None] / 60.0  # (S, n): each crossing's function on the sweep
+    g = f[:, ks] - orders * rpm_to_hz(rpm[:, None])  # (S, n): each crossing's function on the sweep
     lo, hi = rpm[ss], rpm[ss + 1]
     guess, slope = np.array([_interpolated_root(rpm, g[:, i], int(s)) for i, s in enumerate(ss)]).T
     branch = _Branch(sweep, ks, ss, orders)
@@ -94,7 +95,7 @@ class _Branch:
         s, k = int(self.ss[i]), int(self.ks[i])
         for j in (s, s + 1):
             if rpm == self.sweep.rpm[j]:
-                return float(abs(self.sweep.shaft_view_hz[j, k]) - self.orders[i] * rpm / 60.0)
+                return float(abs(self.sweep.shaft_view_hz[j, k]) - self.orders[i] * rpm_to_hz(rpm))
         return None
 
     def __call__(self, rpm: np.ndarray) -> np.ndarray:
@@ -107,7 +108,7 @@ class _Branch:
             f0 = m.tracking_hz[0].cpu().numpy()
             picked = np.array([self._follow(i, f0[j]) for j, i in enumerate(todo)])
             if not np.isnan(picked).any():
-                out[todo] = np.abs(picked) - self.orders[todo] * rpm[todo] / 60.0
+                out[todo] = np.abs(picked) - self.orders[todo] * rpm_to_hz(rpm[todo])
                 return out
         if todo:
             m = self.sweep.resolve(rpm[todo])
@@ -125,7 +126,7 @@ class _Branch:
         shape = 1 - mac(self.ref[i][:, None], X, self.M)[0].cpu().numpy()
         score = shape + 2 * np.abs(f0 - pred) / (abs(pred) + 1)
         self.last[i] = float(f0[int(score.argmin())])
-        return float(abs(self.last[i]) - self.orders[i] * rpm / 60.0)
+        return float(abs(self.last[i]) - self.orders[i] * rpm_to_hz(rpm))
 
     def _follow(self, i: int, f0: np.ndarray) -> float:
         """The branch picked by its frequency alone (tracking_hz: whirl included in the complex form): the one

@@ -30,6 +30,7 @@ from ..assembly import MATRIX_FIELDS, SystemMatrices, assemble, at_speeds
 from ..basis import ShaftBasis
 from ..basis.local import LocalShaftBasis
 from ..basis.paper import PaperShaftBasis
+from ..units import hz_to_rad_s
 
 SAFETY = 2.0
 ROUND_OFF = 1e-12  # below this, differences of two eigensolutions are noise
@@ -150,9 +151,9 @@ def reduction_errors(
     there).  A mode at or past w_x is not resolved: its estimate is infinite.
     """
     M = system.mass
-    s2 = ((2 * torch.pi * reduction.shift_hz.to(M.device)) ** 2)[:, None, None]
+    s2 = (hz_to_rad_s(reduction.shift_hz.to(M.device)) ** 2)[:, None, None]
     shifted = reduction.shifted  # (K_r + s^2 M)^-1, factorised once
-    wx2 = ((2 * torch.pi * reduction.excluded_hz.to(M.device)) ** 2)[:, None]  # (B, 1)
+    wx2 = (hz_to_rad_s(reduction.excluded_hz.to(M.device)) ** 2)[:, None]  # (B, 1)
     P = reduction.basis.to(torch.complex128)
     # the speed-split matrices applied to the basis once: (B, N, r) each
     MP, C0P, C1P, K0P, K1P, K2P = (

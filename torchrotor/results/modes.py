@@ -16,9 +16,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-import numpy as np
 import torch
 
+from ..units import TWO_PI
 from ..validation import is_integer, to_int
 from . import energies, mode_shapes, modes_report
 from .error_estimate import mode_errors, reduction_errors
@@ -27,7 +27,6 @@ if TYPE_CHECKING:
     from ..assembly import SystemMatrices
     from ..solve.reduction import ModalReduction
 
-TWO_PI = 2 * np.pi
 ZERO_TOL = 1e-7  # relative to the largest |frequency| of a member at a speed: round-off level
 #: |Re lambda| / |lambda| (a damping ratio) below this is round-off: an undamped rotor shows +-1e-15
 DAMPING_ROUND_OFF = 1e-9

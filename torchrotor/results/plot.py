@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import torch
 
+from ..units import hz_to_rpm, rpm_to_hz
 from ..validation import floats, integer
 from .mode_types import MODE_TYPES
 from .shape_pairing import PAIR_MAC, pair_by_shape
@@ -74,8 +75,8 @@ def _excitation(ax, rpm, orders, sign=1.0):
     """The lines f = n x spin of `orders` (dash-dot: dashes are the disk- branches), labelled nX."""
     for i, n in enumerate(orders):
         label = f"excitation {', '.join(f'{o:g}X' for o in orders)}" if i == 0 and sign > 0 else None
-        ax.plot(rpm, sign * n * rpm / 60.0, color=EXCITATION, ls="-.", lw=0.9, label=label)
-        ax.annotate(f"{n:g}X", (rpm[-1], sign * n * rpm[-1] / 60.0), fontsize=7, ha="right", va="bottom")
+        ax.plot(rpm, sign * n * rpm_to_hz(rpm), color=EXCITATION, ls="-.", lw=0.9, label=label)
+        ax.annotate(f"{n:g}X", (rpm[-1], sign * n * rpm_to_hz(rpm[-1])), fontsize=7, ha="right", va="bottom")
 
 
 def _legend(ax, sweeps, extra=(), sources=None):
@@ -275,7 +276,7 @@ def plot_mode_shapes(models: Sequence[tuple[str, Modes]], n: int = 10, path=None
         Line2D([], [], color="tab:red", ls=":", lw=0.7, label="disk station"),
         Line2D([], [], color="k", marker="^", ls="none", ms=6, label="bearing"),
     ]
-    rpm = float(sels[0].spin_hz[member, speed]) * 60.0
+    rpm = hz_to_rpm(float(sels[0].spin_hz[member, speed]))
     fig.suptitle(f"forward mode shapes at {rpm:g} rpm, paired by shape (MAC of the shaft deflection)", fontsize=10)
     fig.legend(
         handles=handles, loc="upper center", ncol=4, fontsize=8, bbox_to_anchor=(0.5, 1.0 - 0.45 / fig.get_figheight())

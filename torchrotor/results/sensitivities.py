@@ -35,8 +35,9 @@ from ..batch import RotorBatch
 from ..model import Rotor
 from ..model.paths import EACH, TIED, resolve
 from ..solve import solve, solve_each
+from ..units import HZ_PER_RPM, TWO_PI, rad_s_to_rpm
 from ..validation import RotorValidationError
-from .modes import TWO_PI, Modes
+from .modes import Modes
 
 #: relative step of the central differences of the matrices
 STEP = 1e-6
@@ -256,12 +257,12 @@ def _assemble_result(rotor, paths, values, modes: Modes, low: Modes, lam, dlam, 
         rotor=rotor,
         paths=list(paths),
         values=values,
-        rpm=(om / (TWO_PI / 60.0)).numpy(),
+        rpm=rad_s_to_rpm(om).numpy(),
         shaft_view_hz=low.shaft_view_hz[0].numpy(),
         damping_ratio=low.damping_ratio[0].numpy(),
         df_dp=torch.where(mask, nan, df).numpy(),
         # shaft view f = (Im lambda + Omega) / 2 pi: per rpm, Omega = 2 pi rpm / 60
-        df_drpm=torch.where(mask[..., 0], nan, (dlam_domega.imag + 1) / 60.0).numpy(),
+        df_drpm=torch.where(mask[..., 0], nan, (dlam_domega.imag + 1) * HZ_PER_RPM).numpy(),
         dzeta_dp=torch.where(mask, nan, dzeta).numpy(),
         reasons=reasons,
     )

@@ -25,12 +25,12 @@ from ..assembly import SystemMatrices, assemble
 from ..batch import RotorBatch
 from ..solve.state_space import speeds_rad_s
 from ..solve.stationary import circles, solve_stationary
+from ..units import TWO_PI
 from ..validation import integer, speeds_per_member
 from .mode_types import mode_types
 from .modes import Modes, damping_ratio, disk_view, growing
 from .whirl import whirl_direction
 
-TWO_PI = 2 * torch.pi
 #: speeds whose whirl is read at once: the readings are (B, speeds, m, points)
 WHIRL_CHUNK = 8
 #: a forward_fraction this close to 1/2 is a straight line up to round-off

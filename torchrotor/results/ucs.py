@@ -29,9 +29,8 @@ from ..batch import RotorBatch
 from ..model import Rotor
 from ..model.components import ANISOTROPIC
 from ..solve.threads import one_thread
+from ..units import rad_s_to_rpm
 from ..validation import as_float64_numpy, floats, integer
-
-TWO_PI = 2 * math.pi
 
 
 @dataclass
@@ -167,7 +166,7 @@ def critical_speed_map(
         mu = torch.linalg.eigvalsh(0.5 * (A + A.transpose(-1, -2))).flip(-1)  # descending: lowest speeds first
     scale = mu.abs().amax(-1, keepdim=True)
     omega = torch.where(mu > 1e-12 * scale, mu.clamp_min(1e-300).rsqrt(), torch.full_like(mu, math.nan))
-    rpm = (omega * 60 / TWO_PI).cpu().numpy()[:, :n_modes]
+    rpm = rad_s_to_rpm(omega).cpu().numpy()[:, :n_modes]
     if rpm.shape[1] < n_modes:
         rpm = np.pad(rpm, ((0, 0), (0, n_modes - rpm.shape[1])), constant_values=np.nan)
     return CriticalSpeedMap(rotor, k, rpm, swept, bool(gyroscopic), operating)

@@ -8,12 +8,11 @@ eigensolver), threads.py (the thread policy of every LAPACK call), solver.py (`s
 from .reduction import ModalReduction, undamped_frequencies_hz
 from .screen import MAX_SPIN_STRAIN, check_spin_strain
 from .solver import solve
-from .state_space import RPM, StateSpace, speeds_rad_s
+from .state_space import StateSpace, speeds_rad_s
 from .threads import eig, one_thread, solve_each
 
 __all__ = [
     "MAX_SPIN_STRAIN",
-    "RPM",
     "ModalReduction",
     "StateSpace",
     "check_spin_strain",

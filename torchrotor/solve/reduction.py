@@ -18,6 +18,7 @@ import torch
 from ..assembly import MATRIX_FIELDS, SystemMatrices
 from ..basis.refine import ceiling_from_frequencies
 from ..results.modes import sort_order
+from ..units import hz_to_rad_s, rad_s_to_hz
 from .screen import _screen, _solve_members
 from .state_space import StateSpace
 from .threads import one_thread, solve_each
@@ -67,7 +68,7 @@ class ModalReduction:
             .where(counted, torch.tensor(min(min_modes, n)))
         )
         # K_r + s^2 M, s the cutoff: factorised once for the enrichment and the error bound
-        self.shifted = _SPDSolver(Kr + ((2 * torch.pi * cutoff.to(M.device)) ** 2)[:, None, None] * M)
+        self.shifted = _SPDSolver(Kr + (hz_to_rad_s(cutoff.to(M.device)) ** 2)[:, None, None] * M)
         static = self._static_shapes(system, self.shifted) if enrich else None
         per_member = []
         for b in range(B):
@@ -234,7 +235,7 @@ def _generalized_eigh(K: torch.Tensor, M: torch.Tensor):
     Kt = torch.linalg.solve_triangular(L, Y.transpose(-1, -2), upper=False).transpose(-1, -2)
     w2, vec = torch.linalg.eigh(0.5 * (Kt + Kt.transpose(-1, -2)))
     psi = torch.linalg.solve_triangular(L.transpose(-1, -2), vec, upper=True)
-    return w2.clamp_min(0).sqrt() / (2 * torch.pi), psi
+    return rad_s_to_hz(w2.clamp_min(0).sqrt()), psi
 
 
 def undamped_frequencies_hz(system: SystemMatrices) -> torch.Tensor:

@@ -13,7 +13,8 @@ import torch
 from ..assembly import MATRIX_FIELDS, SystemMatrices
 from ..batch import RotorBatch
 from ..plausibility import BURST_STRAIN, SpinStrainWarning
-from .state_space import RPM, StateSpace
+from ..units import rad_s_to_rpm
+from .state_space import StateSpace
 from .threads import one_thread
 
 MAX_SPIN_STRAIN = 1.0  # rho (Omega r)^2 / E at the largest radius: the small-strain model's hard limit
@@ -38,7 +39,7 @@ def check_spin_strain(batch: RotorBatch, om: torch.Tensor) -> None:
     strain, name, (b, i) = worst
     if not strain > BURST_STRAIN:
         return
-    rpm = float(om[b].abs().max()) / RPM
+    rpm = rad_s_to_rpm(float(om[b].abs().max()))
     where = f"speed {rpm:.6g} rpm: {name}[{i}]" + (f" of rotor {b}" if len(batch) > 1 else "")
     what = f"would strain by rho (Omega r)^2 / E = {strain:.3g} at its outer radius"
     if strain > MAX_SPIN_STRAIN:

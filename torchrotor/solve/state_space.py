@@ -11,10 +11,9 @@ from __future__ import annotations
 import torch
 
 from ..assembly import BearingTables, SystemMatrices, at_speeds
+from ..units import rpm_to_rad_s
 from ..validation.inputs import speeds
 from .threads import eig
-
-RPM = 2 * torch.pi / 60.0
 
 
 def congruence(L: torch.Tensor, X: torch.Tensor) -> torch.Tensor:
@@ -103,5 +102,5 @@ def speeds_rad_s(rpm=None, omega=None) -> torch.Tensor:
     if (rpm is None) == (omega is None):
         raise ValueError("give exactly one of rpm= (rev/min) or omega= (rad/s)")
     if rpm is not None:  # checked as typed: a negative speed is reported in rpm
-        return speeds(rpm, "rpm", "rpm") * RPM
+        return rpm_to_rad_s(speeds(rpm, "rpm", "rpm"))
     return speeds(omega, "omega", "rad/s")
