@@ -4,14 +4,14 @@ Campbell critical speeds, the unbalance response and the critical speed map, eac
 rotor FROZEN at that speed (constant coefficients equal to the table's values there: an
 independent route through the constant-coefficient code)."""
 
-import math
-
 import numpy as np
 import pytest
 import torch
+from real_form import real_form
 
 import torchrotor as tr
 from torchrotor import Bearing
+from torchrotor.units import RAD_S_PER_RPM
 
 RPM_TABLE = [0.0, 1000.0, 2000.0, 3600.0]
 
@@ -128,7 +128,7 @@ def test_real_and_complex_forms_agree_with_tables(tabulated):
     system = tr.assemble(tr.RotorBatch.stack(rotor))
     rpm = torch.tensor([300.0, 2500.0])
     lam = tr.solve(system, rpm=rpm).eigenvalues[0].numpy()
-    M, C, K = (t.numpy() for t in system.real_form(rpm * 2 * math.pi / 60))
+    M, C, K = (t.numpy() for t in real_form(system, rpm * RAD_S_PER_RPM))
     key = lambda z: z[np.lexsort((z.real.round(6), z.imag.round(6)))]  # noqa: E731
     for s in range(len(rpm)):
         n = M.shape[-1]

@@ -6,6 +6,7 @@ import torch
 from beam_reference import solid_beam_properties, timoshenko_free_free_hz, timoshenko_pinned_hz
 from conftest import PAPER_ROTOR
 from plate_reference import spinning_plate_frequencies
+from real_form import real_form
 from rigid_reference import rigid_rotor_eigenvalues
 
 import torchrotor as tr
@@ -76,7 +77,7 @@ def test_real_and_complex_forms_agree(paper_rotor, damped):
     system = assemble(tr.RotorBatch.stack(rotor))
     rpm = torch.tensor([0.0, 1000.0, 3000.0])
     complex_lam = tr.solve(system, rpm=rpm).eigenvalues[0]
-    M, C, K = (t.numpy() for t in system.real_form(rpm * RAD_S_PER_RPM))
+    M, C, K = (t.numpy() for t in real_form(system, rpm * RAD_S_PER_RPM))
     for s in range(len(rpm)):
         n = M.shape[-1]
         A = np.block(

@@ -62,7 +62,7 @@ class DofLayout:
         return slice(start, start + self.n_disk_modes)
 
 
-def _blockdiag(blocks: torch.Tensor) -> torch.Tensor:
+def blockdiag(blocks: torch.Tensor) -> torch.Tensor:
     """(B, M, n, n) -> (B, M n, M n)."""
     B, M, n, _ = blocks.shape
     out = blocks.new_zeros(B, M * n, M * n)
@@ -172,64 +172,6 @@ class SystemMatrices:
         phi = np.stack([self.disks.modes[b][disk].radial(np.asarray(r)) for b in range(len(self.batch))])
         return torch.as_tensor(phi, device=self.mass.device)
 
-    def real_form(self, omega: torch.Tensor):
-        """The real 2N-coordinate form, written from the energies in real coordinates.
-
-        q = [Q_V (NS), Q_W (NS), Q_xi (M ND), Q_eta (M ND)];  T = 1/2 q'^T M q' + q'^T N q
-        + 1/2 q^T P q, so Lagrange gives M q'' + (N - N^T + C_b) q' + (K - P + K_b) q = 0.
-        Independent of the complex reduction above, so comparing the two checks it.
-        """
-        L = self.layout
-        Mt, Rd, Rp, Ks, G = shaft_blocks(self.layout, self.shaft, self.disks)
-        br = self.bearings
-        dk = self.disks
-        om = speeds_per_member(omega, len(self.batch), Mt.device)[..., None, None]  # (B, S, 1, 1)
-        ns, nd = L.n_shaft, L.n_disks * L.n_disk_modes
-        n2 = 2 * ns + 2 * nd
-        B, S = om.shape[:2]
-        v, w = slice(0, ns), slice(ns, 2 * ns)
-        xi, eta = slice(2 * ns, 2 * ns + nd), slice(2 * ns + nd, n2)
-        ex = lambda a: a[:, None].expand(B, S, *a.shape[1:])  # noqa: E731
-        Mt, Rd, Rp, Ks, G = map(ex, (Mt, Rd, Rp, Ks, G))
-        MD, KDe, KDc = (ex(_blockdiag(t)) for t in (dk.mass, dk.elastic, dk.centrifugal))
-        Kk, Kx, Cc, Cx = (ex(t) for t in (br.stiffness, br.cross_stiffness, br.damping, br.cross_damping))
-        if self.bearing_tables is not None:  # each tabulated coefficient's difference from its mean, per speed
-            d = self.batch.bearing_coefficient_changes(om[..., 0, 0])  # (B, S, n_bearings, 4)
-            Kk, Kx, Cc, Cx = (
-                X + torch.einsum("bsk,bkij->bsij", d[..., i], br.units) for i, X in enumerate((Kk, Kx, Cc, Cx))
-            )
-        z = lambda: Mt.new_zeros(B, S, n2, n2)  # noqa: E731
-        M, N, P, K, C = z(), z(), z(), z(), z()
-        GT = G.transpose(-1, -2)
-        # kinetic: mass
-        M[..., v, v] = M[..., w, w] = Mt + Rd
-        M[..., xi, xi] = M[..., eta, eta] = MD
-        M[..., xi, v] = M[..., eta, w] = -G
-        M[..., v, xi] = M[..., w, eta] = -GT
-        # kinetic: terms linear in velocity (Coriolis, gyroscopic, disk-shaft)
-        N[..., v, w] = -om * (Mt + Rd)
-        N[..., w, v] = om * (Mt + Rd - Rp)
-        N[..., eta, v] = -om * G
-        N[..., xi, w] = om * G
-        N[..., v, eta] = -om * GT
-        N[..., w, xi] = om * GT
-        # kinetic: quadratic in displacement (centrifugal)
-        P[..., v, v] = P[..., w, w] = om**2 * (Mt + Rd - Rp)
-        P[..., xi, v] = P[..., eta, w] = om**2 * G
-        P[..., v, xi] = P[..., w, eta] = om**2 * GT
-        # potential: shaft strain, plate strain + centrifugal membrane stress
-        K[..., v, v] = K[..., w, w] = Ks
-        K[..., xi, xi] = K[..., eta, eta] = KDe + om**2 * KDc
-        # bearings, eq. (11)
-        K[..., v, v] += Kk + om * Cx
-        K[..., w, w] += Kk + om * Cx
-        K[..., v, w] += Kx - om * Cc
-        K[..., w, v] -= Kx - om * Cc
-        C[..., v, v] = C[..., w, w] = Cc
-        C[..., v, w] = Cx
-        C[..., w, v] = -Cx
-        return M, N - N.transpose(-1, -2) + C, K - P
-
 
 def assemble(batch: RotorBatch, shaft_basis=None, n_disk_modes: int | None = None) -> SystemMatrices:
     """Build the speed-independent parts of eq. (17) for every rotor of the batch.
@@ -254,13 +196,13 @@ def assemble(batch: RotorBatch, shaft_basis=None, n_disk_modes: int | None = Non
     M, K0, K2 = real(), real(), real()
     sh, dd = slice(0, ns), slice(ns, N)
     M[:, sh, sh] = Mt + Rd
-    M[:, dd, dd] = _blockdiag(disks.mass)
+    M[:, dd, dd] = blockdiag(disks.mass)
     M[:, dd, sh] = -G
     M[:, sh, dd] = -G.transpose(1, 2)
     K0[:, sh, sh] = Ks
-    K0[:, dd, dd] = _blockdiag(disks.elastic)
+    K0[:, dd, dd] = blockdiag(disks.elastic)
     K2[:, sh, sh] = -Mt + Rp - Rd
-    K2[:, dd, dd] = _blockdiag(disks.centrifugal)
+    K2[:, dd, dd] = blockdiag(disks.centrifugal)
     K2[:, dd, sh] = -G
     K2[:, sh, dd] = -G.transpose(1, 2)
     j = 1j
