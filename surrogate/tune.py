@@ -20,7 +20,7 @@ from scipy.stats import qmc
 
 import torchrotor as tr
 from torchrotor.results.sensitivities import concrete_paths, expand_paths
-from torchrotor.results.tune import SWEEP_SPEEDS, TOP_FACTOR, _check_margin, required_margins
+from torchrotor.results.tune import SWEEP_SPEEDS, TOP_FACTOR, check_margin, required_margins
 from torchrotor.units import rpm_to_hz
 
 #: speeds per candidate at which the surrogate's branches are crossed with the excitation lines
@@ -115,7 +115,7 @@ def first_pass(
     or the one closest to clearing it; arguments as tr.tune's."""
     lo, hi = (float(v) for v in operating_rpm)
     orders = [float(n) for n in orders]
-    margin = _check_margin(margin)
+    margin = check_margin(margin)
     varied, boxes, p0 = _design_numbers(surrogate, rotor, vary)
     if margin == "API684":  # the exact starting rotor's largest required margins on each side
         start = tr.campbell(rotor, np.linspace(0.0, TOP_FACTOR * hi, SWEEP_SPEEDS)).critical_speeds(orders)

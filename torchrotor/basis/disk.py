@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .plate_roots import _basis_derivatives, _cached_unit_modes, _graded_rule, clamped_free_betas
+from .plate_roots import basis_derivatives, cached_unit_modes, clamped_free_betas, graded_rule
 
 __all__ = [
     "PlateMatrices",
@@ -113,7 +113,7 @@ class DiskModes:
         coefficients = np.asarray(self.coefficients, dtype=float).reshape((-1,) + (1,) * r.ndim + (4,))
         return [
             (basis * coefficients).sum(-1) * (betas / self.outer_radius) ** k
-            for k, basis in enumerate(_basis_derivatives(x, betas, x_a, k_max))
+            for k, basis in enumerate(basis_derivatives(x, betas, x_a, k_max))
         ]
 
     def matrices(self, n_quad: int | None = None) -> PlateMatrices:
@@ -124,7 +124,7 @@ class DiskModes:
         a, b, nu = self.inner_radius, self.outer_radius, self.poisson_ratio
         rho_h = self.density * self.thickness
         n_quad = (48 if self.n_modes <= 10 else 16 + 4 * self.n_modes) if n_quad is None else int(n_quad)
-        r, w = _graded_rule(a, b, n_quad)
+        r, w = graded_rule(a, b, n_quad)
         w = w * r  # includes the polar Jacobian r
         r0, r1, r2 = self.radials(r, 2)
         p = r1 / r - r0 / r**2
@@ -160,7 +160,7 @@ def disk_modes(
             raise ValueError(f"{name} must be positive, got {value}")
     if not b > a:
         raise ValueError(f"outer_radius must exceed inner_radius, got a={a}, b={b}")
-    betas, unit = _cached_unit_modes(a / b, nu, n_modes)
+    betas, unit = cached_unit_modes(a / b, nu, n_modes)
     # int R^2 r dr = (b/beta)^2 int R^2 x dx, so this scaling makes pi rho h int R^2 r dr = 1.
     scale = betas / (b * np.sqrt(np.pi * rho * h))
     return DiskModes(

@@ -38,7 +38,7 @@ _RTOL = 4 * np.finfo(float).eps  # brentq's tightest allowed relative tolerance
 _NORM_QUAD = 96  # Gauss-Legendre points per graded part for the normalisation integrals in x
 
 
-def _graded_rule(lo: float, hi: float, n: int) -> tuple[np.ndarray, np.ndarray]:
+def graded_rule(lo: float, hi: float, n: int) -> tuple[np.ndarray, np.ndarray]:
     """Gauss-Legendre on [lo, hi] split geometrically (each part spans at most a factor 4):
     the plate functions vary on the scale of r near a small hub, so a uniform rule would
     under-resolve them there."""
@@ -69,7 +69,7 @@ def _derivative_weights(k_max: int) -> np.ndarray:
     return w
 
 
-def _basis_derivatives(x, beta, x_a, k_max: int) -> list[np.ndarray]:
+def basis_derivatives(x, beta, x_a, k_max: int) -> list[np.ndarray]:
     """The four scaled basis functions and their x-derivatives 0..k_max, each (..., 4): every
     derivative needs only the orders 0..k_max + 1 (`_derivative_weights`), evaluated once; the
     scale factors e^{x - beta} (I) and e^{x_a - x} (K) are applied after."""
@@ -86,7 +86,7 @@ def _basis_derivatives(x, beta, x_a, k_max: int) -> list[np.ndarray]:
 
 def _basis(x, beta, x_a, k: int) -> np.ndarray:
     """k-th x-derivative of the four scaled basis functions, stacked on a new last axis."""
-    return _basis_derivatives(x, beta, x_a, k)[k]
+    return basis_derivatives(x, beta, x_a, k)[k]
 
 
 def _bc_matrix(beta, radius_ratio: float, poisson_ratio: float) -> np.ndarray:
@@ -94,8 +94,8 @@ def _bc_matrix(beta, radius_ratio: float, poisson_ratio: float) -> np.ndarray:
     beta = np.asarray(beta, dtype=float)
     nu = poisson_ratio
     x_a = radius_ratio * beta
-    inner = _basis_derivatives(x_a, beta, x_a, 1)
-    r0, r1, r2, r3 = _basis_derivatives(beta, beta, x_a, 3)
+    inner = basis_derivatives(x_a, beta, x_a, 1)
+    r0, r1, r2, r3 = basis_derivatives(beta, beta, x_a, 3)
     x = beta[..., None]
     moment = r2 + nu * (r1 / x - r0 / x**2)
     shear = r3 + r2 / x - (3.0 - nu) * r1 / x**2 + (3.0 - nu) * r0 / x**3
@@ -154,7 +154,7 @@ def _unit_modes(radius_ratio: float, poisson_ratio: float, n_modes: int):
         _, _, vt = np.linalg.svd(_bc_matrix(beta, eps, nu))
         c = vt[-1]
         x_a = eps * beta
-        x, w = _graded_rule(x_a, beta, _NORM_QUAD)
+        x, w = graded_rule(x_a, beta, _NORM_QUAD)
         values = _basis(x, beta, x_a, 0) @ c
         c = c / np.sqrt(np.dot(w, values**2 * x))
         if np.dot(w, values * x**2) < 0.0:
@@ -169,7 +169,7 @@ def _unit_modes(radius_ratio: float, poisson_ratio: float, n_modes: int):
 _LARGEST: dict[tuple[float, float], int] = {}
 
 
-def _cached_unit_modes(radius_ratio: float, poisson_ratio: float, n_modes: int):
+def cached_unit_modes(radius_ratio: float, poisson_ratio: float, n_modes: int):
     radius_ratio, poisson_ratio = float(radius_ratio), float(poisson_ratio)
     n_modes = int(n_modes)
     if n_modes < 0:
@@ -187,5 +187,5 @@ def _cached_unit_modes(radius_ratio: float, poisson_ratio: float, n_modes: int):
 
 def clamped_free_betas(radius_ratio: float, poisson_ratio: float, n_modes: int) -> np.ndarray:
     """Frequency parameters beta_n (n = 0, 1, ... nodal circles), ascending, for inner/outer radius a/b."""
-    betas, _ = _cached_unit_modes(radius_ratio, poisson_ratio, n_modes)
+    betas, _ = cached_unit_modes(radius_ratio, poisson_ratio, n_modes)
     return betas.copy()

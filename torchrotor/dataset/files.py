@@ -39,27 +39,27 @@ def shard_name(seed: int, index: int) -> str:
 
 
 @dataclass(frozen=True)
-class _Shard:
+class ShardRecord:
     index: int
     start: int  #: first sample
     stop: int  #: one past the last sample
     file: str
 
 
-def _plan(n_samples: int, shard_size: int, seed: int) -> list[_Shard]:
+def shard_plan(n_samples: int, shard_size: int, seed: int) -> list[ShardRecord]:
     return [
-        _Shard(i, start, min(start + shard_size, n_samples), shard_name(seed, i))
+        ShardRecord(i, start, min(start + shard_size, n_samples), shard_name(seed, i))
         for i, start in enumerate(range(0, n_samples, shard_size))
     ]
 
 
-def _parquet_bytes(table: pa.Table) -> bytes:
+def parquet_bytes(table: pa.Table) -> bytes:
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink, row_group_size=max(1, table.num_rows), **_PARQUET_OPTIONS)
     return sink.getvalue().to_pybytes()
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
+def atomic_write(path: Path, data: bytes) -> None:
     """Write, fsync, rename: readers and a later run see the old file or the whole new one."""
     tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")  # hidden: directory readers skip it
     try:
@@ -83,13 +83,13 @@ def _atomic_write(path: Path, data: bytes) -> None:
         os.close(fd)
 
 
-def _remove_temporaries(out: Path) -> None:
+def remove_temporaries(out: Path) -> None:
     for pattern in (".shard-*.tmp", f".{MANIFEST}.*.tmp"):
         for stale in out.glob(pattern):
             stale.unlink(missing_ok=True)
 
 
-def _entry(index: int, file: str, start: int, stop: int, table: pa.Table, data: bytes) -> dict[str, Any]:
+def shard_entry(index: int, file: str, start: int, stop: int, table: pa.Table, data: bytes) -> dict[str, Any]:
     failed = table.num_rows - int(np.count_nonzero(table["status"].to_numpy(zero_copy_only=False) == "ok"))
     estimates = table["error_estimate"].to_numpy(zero_copy_only=False).astype(float)
     worst = float(np.nanmax(estimates)) if np.isfinite(estimates).any() else None

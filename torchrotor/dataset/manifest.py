@@ -21,7 +21,7 @@ import torch
 
 from .. import __version__
 from ..results.mode_types import RULE
-from .files import FORMAT, MANIFEST, _atomic_write, _entry, _Shard, read_manifest
+from .files import FORMAT, MANIFEST, ShardRecord, atomic_write, read_manifest, shard_entry
 from .schema import MODE_TYPES
 from .space import DesignSpace
 
@@ -37,7 +37,7 @@ def _versions() -> dict[str, str]:
     }
 
 
-def _head(space: DesignSpace, n_samples: int, shard_size: int) -> dict[str, Any]:
+def manifest_head(space: DesignSpace, n_samples: int, shard_size: int) -> dict[str, Any]:
     """Everything in the manifest but the shard list: what makes two runs the same dataset."""
     out = space.outputs
     return {
@@ -59,7 +59,7 @@ def _head(space: DesignSpace, n_samples: int, shard_size: int) -> dict[str, Any]
     }
 
 
-def _write_manifest(out: Path, head: Mapping[str, Any], entries: Mapping[int, dict], complete: bool) -> dict:
+def write_manifest(out: Path, head: Mapping[str, Any], entries: Mapping[int, dict], complete: bool) -> dict:
     estimates = [e.get("max_error_estimate") for e in entries.values()]
     worst = max((w for w in estimates if w is not None), default=None)
     manifest = {
@@ -68,11 +68,11 @@ def _write_manifest(out: Path, head: Mapping[str, Any], entries: Mapping[int, di
         "max_error_estimate": worst,
         "shards": [entries[i] for i in sorted(entries)],
     }
-    _atomic_write(out / MANIFEST, (json.dumps(manifest, indent=1) + "\n").encode())
+    atomic_write(out / MANIFEST, (json.dumps(manifest, indent=1) + "\n").encode())
     return manifest
 
 
-def _verified_entry(space: DesignSpace, shard: _Shard, values: np.ndarray, data: bytes) -> dict | None:
+def _verified_entry(space: DesignSpace, shard: ShardRecord, values: np.ndarray, data: bytes) -> dict | None:
     """The entry of a shard file the manifest does not list yet, if it is the shard this run would write."""
     try:
         table = pq.read_table(pa.BufferReader(data))
@@ -86,11 +86,11 @@ def _verified_entry(space: DesignSpace, shard: _Shard, values: np.ndarray, data:
     for j, name in enumerate(space.parameter_names):
         if not np.array_equal(table[name].to_numpy(), np.repeat(values[shard.start : shard.stop, j], S)):
             return None
-    return _entry(shard.index, shard.file, shard.start, shard.stop, table, data)
+    return shard_entry(shard.index, shard.file, shard.start, shard.stop, table, data)
 
 
-def _finished_shards(
-    out: Path, head: Mapping[str, Any], shards: list[_Shard], space: DesignSpace, values: np.ndarray
+def finished_shards(
+    out: Path, head: Mapping[str, Any], shards: list[ShardRecord], space: DesignSpace, values: np.ndarray
 ) -> dict[int, dict]:
     """Shards already on disk from an earlier run of the same dataset."""
     known: dict[int, dict] = {}

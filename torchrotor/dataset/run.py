@@ -11,8 +11,8 @@ from typing import Any
 
 from ..progress import Progress
 from ..validation import integer
-from .files import _plan, _remove_temporaries
-from .manifest import _finished_shards, _head, _write_manifest
+from .files import remove_temporaries, shard_plan
+from .manifest import finished_shards, manifest_head, write_manifest
 from .shard import write_shard
 from .space import DesignSpace
 
@@ -52,11 +52,11 @@ def generate(
     out = Path(out_dir).resolve()
     out.mkdir(parents=True, exist_ok=True)
     values = space.sample(n_samples)
-    head = _head(space, n_samples, shard_size)
-    shards = _plan(n_samples, shard_size, space.sampling.seed)
-    done = _finished_shards(out, head, shards, space, values)
-    _remove_temporaries(out)
-    _write_manifest(out, head, done, complete=False)
+    head = manifest_head(space, n_samples, shard_size)
+    shards = shard_plan(n_samples, shard_size, space.sampling.seed)
+    done = finished_shards(out, head, shards, space, values)
+    remove_temporaries(out)
+    write_manifest(out, head, done, complete=False)
 
     pending = [s for s in shards if s.index not in done]
     common = {**space.to_dict(), "out_dir": os.fspath(out)}
@@ -78,7 +78,7 @@ def generate(
 
     def finished(entry: dict) -> None:
         done[entry["index"]] = entry
-        _write_manifest(out, head, done, complete=False)
+        write_manifest(out, head, done, complete=False)
         bar.update(entry["samples"][1] - entry["samples"][0])
 
     with bar:
@@ -89,7 +89,7 @@ def generate(
             _run_in_processes(workers, jobs, finished)
         else:
             _run_on_dask(scheduler, jobs, finished)
-    return _write_manifest(out, head, done, complete=True)
+    return write_manifest(out, head, done, complete=True)
 
 
 def _run_on_dask(scheduler: Any, jobs: list[dict], finished: Callable[[dict], None]) -> None:

@@ -213,13 +213,13 @@ class Sampling:
         return qmc.LatinHypercube(d, rng=self.seed).random(n)
 
 
-def _plain(value: Any) -> Any:
+def plain_value(value: Any) -> Any:
     """A design-space table with numpy scalars and 0-d torch tensors replaced by Python ints and
     floats (their float64 values), tables and arrays copied; anything else as it is (refused later)."""
     if isinstance(value, Mapping):
-        return {key: _plain(item) for key, item in value.items()}
+        return {key: plain_value(item) for key, item in value.items()}
     if isinstance(value, (list, tuple)):
-        items = [_plain(item) for item in value]
+        items = [plain_value(item) for item in value]
         return items if isinstance(value, list) else tuple(items)
     if is_integer(value):
         return value if type(value) is int else to_int(value)

@@ -17,7 +17,7 @@ from ..results.mode_types import mode_types
 from ..results.modes import Modes
 from ..solve import solve
 from ..validation import RotorValidationError
-from .files import _atomic_write, _entry, _parquet_bytes
+from .files import atomic_write, parquet_bytes, shard_entry
 from .schema import MODE_TYPES
 from .space import DesignSpace
 
@@ -143,6 +143,6 @@ def write_shard(job: Mapping[str, Any]) -> dict[str, Any]:
     space = DesignSpace.from_worker_dict(job)
     start, stop = job["samples"]
     table = shard_table(space, range(start, stop), np.asarray(job["values"], dtype=np.float64), job["index"])
-    data = _parquet_bytes(table)
-    _atomic_write(Path(job["out_dir"]) / job["file"], data)
-    return _entry(job["index"], job["file"], start, stop, table, data)
+    data = parquet_bytes(table)
+    atomic_write(Path(job["out_dir"]) / job["file"], data)
+    return shard_entry(job["index"], job["file"], start, stop, table, data)

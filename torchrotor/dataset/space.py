@@ -26,7 +26,7 @@ from ..model import Basis, Rotor
 from ..solve import check_spin_strain, solve
 from ..units import rpm_to_rad_s
 from ..validation import NO_VALUE, RotorValidationError, check_keys, integer, integer_key
-from .schema import Outputs, Parameter, Sampling, SpeedGrid, _plain
+from .schema import Outputs, Parameter, Sampling, SpeedGrid, plain_value
 
 #: every corner of the box is checked up to this many parameters; above it, a sparser set
 FULL_CORNER_CHECK = 12
@@ -82,7 +82,7 @@ class DesignSpace:
         source: str | None = None,
     ) -> DesignSpace:
         """Build from a parsed file; `base` (the base rotor) spares reading the `base` file (Dask workers)."""
-        table = _plain(table)  # numpy and torch numbers as Python ones: the table goes into the manifest (JSON)
+        table = plain_value(table)  # numpy and torch numbers as Python ones: the table goes into the manifest (JSON)
         check_keys(table, "", cls.TOP_LEVEL, ("base", "parameters", "speed"))
         for key in ("name", "description", "base"):
             if key in table and not isinstance(table[key], str):

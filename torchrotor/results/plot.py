@@ -24,7 +24,7 @@ if TYPE_CHECKING:
 TYPE_COLORS = {0: "tab:blue", 1: "tab:orange", 2: "tab:green"}
 
 
-def _save(fig, path):
+def save_figure(fig, path):
     if path is not None:
         path = Path(path)
         fig.savefig(path, dpi=130, bbox_inches="tight")
@@ -165,7 +165,7 @@ def plot_campbell(
         ax.grid(alpha=0.3)
         if legend:
             _legend(ax, [c])
-        return _save(fig, path)
+        return save_figure(fig, path)
     if view != "disk":
         raise ValueError(f"view = {view!r}: must be 'shaft' or 'disk'")
     from matplotlib.lines import Line2D
@@ -191,7 +191,7 @@ def plot_campbell(
     axes[0].set_ylabel("disk-view frequency (Hz)")
     styles = DISK_VIEW_STYLES[:1] if same else DISK_VIEW_STYLES
     _legend(axes[1], [c], [Line2D([], [], color="k", ls=ls, lw=1.0, label=label) for ls, label in styles])
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _disk_lines(ax, modes, k, member, speed, scale, scale_x):
@@ -282,7 +282,7 @@ def plot_mode_shapes(models: Sequence[tuple[str, Modes]], n: int = 10, path=None
         handles=handles, loc="upper center", ncol=4, fontsize=8, bbox_to_anchor=(0.5, 1.0 - 0.45 / fig.get_figheight())
     )
     fig.tight_layout(rect=(0, 0, 1, 1.0 - 0.7 / fig.get_figheight()))
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_tune(result, path=None):
@@ -307,4 +307,4 @@ def plot_tune(result, path=None):
     edge = Line2D([], [], color="0.55", ls=":", lw=1.0, label="band widened by a critical speed's required margin")
     _legend(axes[1], result.sweeps, [edge], sources=list(axes))
     fig.suptitle(f"{result.start.name or 'rotor'}: {result.message}")
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .plot import _save, declutter, plt
+from .plot import declutter, plt, save_figure
 
 if TYPE_CHECKING:
     from .response import UnbalanceResponse
@@ -69,7 +69,7 @@ def plot_bode(resp: UnbalanceResponse, path=None, member: int = 0, operating=Non
                 )
             )
     declutter(fig, labels)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _nice_speeds(rpm: np.ndarray) -> np.ndarray:
@@ -129,7 +129,7 @@ def plot_polar(resp: UnbalanceResponse, path=None, member: int = 0):
     ax.set_title(f"{resp.system.batch.rotors[member].name or 'rotor'}: unbalance response, polar (rpm marked)")
     fig.canvas.draw()  # the equal aspect fixes the limits on drawing: place the labels after it
     declutter(fig, labels)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _bearing_groups(ucs: CriticalSpeedMap) -> dict[float, list[int]]:
@@ -194,4 +194,4 @@ def plot_ucs(ucs: CriticalSpeedMap, path=None):
             )
         )
     declutter(fig, labels)
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -89,7 +89,7 @@ def _reporter(progress: bool | Callable[[str], None]) -> Callable[[str], None] |
     return None
 
 
-def _check_margin(margin) -> str | float:
+def check_margin(margin) -> str | float:
     """'API684' or a fraction in [0, 1)."""
     if isinstance(margin, str):
         if margin.upper() != "API684":
@@ -103,7 +103,7 @@ def _check_margin(margin) -> str | float:
 
 def required_margins(critical: CriticalSpeed, margin) -> tuple[float, float]:
     """(below, above) separation the critical speed must keep from the band, as fractions."""
-    margin = _check_margin(margin)
+    margin = check_margin(margin)
     if margin == "API684":
         below, above = required_separation_percent(critical.amplification_factor)
         return below / 100.0, above / 100.0
@@ -161,7 +161,7 @@ def tune(
         raise ValueError(f"operating_rpm = {operating_rpm!r}: need 0 < LOW < HIGH (rpm)")
     lo, hi = band
     orders = floats(orders, "orders")
-    margin = _check_margin(margin)
+    margin = check_margin(margin)
     paths, bounds = _bounds(rotor, vary)
     p0 = np.array([number_at(rotor, p) for p in paths])
     scale = np.where(p0 != 0, np.abs(p0), np.array([b - a for a, b in bounds]))

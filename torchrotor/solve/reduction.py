@@ -19,7 +19,7 @@ from ..assembly import MATRIX_FIELDS, SystemMatrices
 from ..basis.refine import ceiling_from_frequencies
 from ..results.modes import sort_order
 from ..units import hz_to_rad_s, rad_s_to_hz
-from .screen import _screen, _solve_members
+from .screen import screen_batch, solve_members
 from .state_space import StateSpace
 from .threads import one_thread, solve_each
 
@@ -187,7 +187,7 @@ class ModalReduction:
             projected = self.projected(system)
         for (idx, _, _), state in zip(self.groups, projected):
             sub = [reasons[i] for i in idx.tolist()]
-            lg, qg, sub = _solve_members(state, omega[idx], sub, vectors)
+            lg, qg, sub = solve_members(state, omega[idx], sub, vectors)
             for i, why in zip(idx.tolist(), sub):
                 reasons[i] = why
             keep = min(k, lg.shape[-1])
@@ -241,7 +241,7 @@ def _generalized_eigh(K: torch.Tensor, M: torch.Tensor):
 def undamped_frequencies_hz(system: SystemMatrices) -> torch.Tensor:
     """Natural frequencies (B, N) in Hz, ascending, of the undamped rotor at rest with the
     direct bearing stiffness (the real part of K0): the reference problem of the reduction."""
-    (M, _, _, K0, _, _), reasons = _screen(system)  # a failing member gets M = I, K = 0: NaN here
+    (M, _, _, K0, _, _), reasons = screen_batch(system)  # a failing member gets M = I, K = 0: NaN here
     Kr = K0.real
     with one_thread():
         hz = _generalized_eigh(0.5 * (Kr + Kr.transpose(-1, -2)), M)[0]

@@ -57,7 +57,7 @@ def check_spin_strain(batch: RotorBatch, om: torch.Tensor) -> None:
 MAX_MASS_CONDITION = 1e13  # real rotors measured at 1e6..1e9
 
 
-def _screen(system: SystemMatrices):
+def screen_batch(system: SystemMatrices):
     """Members whose matrices are not finite or whose mass matrix is not positive definite
     are reported (reason per member, None if fine) and replaced by a harmless placeholder
     (M = I, the rest 0), so that the rest of the batch still solves."""
@@ -100,11 +100,11 @@ def _screen_matrices(system: SystemMatrices):
     return clean, reasons
 
 
-def _replace_matrices(system: SystemMatrices, matrices) -> SystemMatrices:
+def replace_matrices(system: SystemMatrices, matrices) -> SystemMatrices:
     return dataclasses.replace(system, **dict(zip(MATRIX_FIELDS, matrices)))
 
 
-def _solve_members(state: StateSpace, om: torch.Tensor, reasons: list, vectors: bool = True):
+def solve_members(state: StateSpace, om: torch.Tensor, reasons: list, vectors: bool = True):
     """Solve all members; if LAPACK fails on the batch, solve one member at a time and report
     the failing ones.  Failed members get NaN eigenvalues and vectors (None: vectors=False)."""
     try:

@@ -14,7 +14,7 @@ from ..model import Rotor
 from ..results.modes import Modes
 from ..validation import speeds_per_member
 from .reduction import ModalReduction
-from .screen import _replace_matrices, _screen, _solve_members, check_spin_strain
+from .screen import check_spin_strain, replace_matrices, screen_batch, solve_members
 from .state_space import StateSpace, speeds_rad_s
 from .threads import one_thread
 
@@ -67,14 +67,14 @@ def solve(
     if not margin >= 1:
         raise ValueError(f"margin = {margin!r}: must be at least 1 (modes below margin x cutoff_hz)")
     system = rotors if isinstance(rotors, SystemMatrices) else assemble(batch)
-    matrices, reasons = _screen(system)
+    matrices, reasons = screen_batch(system)
     reduction = None
     if cutoff_hz is None:
         M, C0, C1, K0, K1, K2 = matrices
         state = StateSpace(M, C0, C1, K0, K1, K2, tables=system.bearing_tables)
-        lam, Z, reasons = _solve_members(state, om, reasons, bool(vectors))
+        lam, Z, reasons = solve_members(state, om, reasons, bool(vectors))
     else:
-        work = system if not any(reasons) else _replace_matrices(system, matrices)
+        work = system if not any(reasons) else replace_matrices(system, matrices)
         reduction = _reduction(work, cutoff_hz, margin, reasons, bool(enrich))
         lam, Z, reasons = reduction.solve(work, om, reasons, bool(vectors))
     modes = Modes.from_eig(lam, Z, om, system, reduction)
