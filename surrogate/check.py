@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from torchrotor.cli.common import json_safe, positive_int, print_json
+from torchrotor.arguments import json_safe, positive_int, print_json
 from torchrotor.progress import Progress
 
 from .query import Surrogate

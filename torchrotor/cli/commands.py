@@ -6,12 +6,13 @@ from __future__ import annotations
 
 import sys
 
+from ..arguments import print_json
 from ..results.campbell import campbell
 from ..results.compare import compare_rigid_flexible
 from ..results.modes import DAMPING_ROUND_OFF
 from ..results.paper import convergence_study, convergence_tables, format_study, format_table, is_paper_rotor
 from ..solve import solve
-from .common import load_rotor, output_folder, print_json, progress_wanted, speed_list
+from .common import load_rotor, output_folder, progress_wanted, speed_list
 
 WHIRL = {"forward": "F", "backward": "B", "none": "-"}
 

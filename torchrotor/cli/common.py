@@ -1,22 +1,20 @@
-"""What every command line here shares: the one-line argparse error, the argument types
-(speeds, counts, ranges, frequencies; each refusal names the flag's value) and strict JSON output.
-
-Used by `torchrotor` and `python -m surrogate.check`.
+"""What every `torchrotor` command shares: the one-line argparse error, the argument types
+(speeds, ranges, frequencies; each refusal names the flag's value), the rotor file as the flags
+modify it, the output folder and the extras a command needs.  Strict JSON output and the integer
+type, which `python -m surrogate.check` uses too, are in torchrotor/arguments.py.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
-import json
-import math
 from pathlib import Path
 
 import numpy as np
 
 from ..model import Rotor
 from ..plausibility import check_plausible
-from ..validation import bounded, integer
+from ..validation import bounded
 
 
 @contextlib.contextmanager
@@ -27,22 +25,6 @@ def needs_extra(extra: str, command: str):
         yield
     except ImportError as err:
         raise ValueError(f'{command} needs the [{extra}] extra: pip install "torchrotor[{extra}]" ({err})') from None
-
-
-def json_safe(obj):
-    """obj with every non-finite float (NaN, +-inf) replaced by None: bare NaN is not JSON."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [json_safe(v) for v in obj]
-    return obj
-
-
-def print_json(obj, indent: int | None = 1) -> None:
-    """`--json` output: strict JSON on stdout (a NaN, e.g. the damping ratio of a rigid-body mode, is null)."""
-    print(json.dumps(json_safe(obj), indent=indent, allow_nan=False))
 
 
 class ArgumentParser(argparse.ArgumentParser):
@@ -70,14 +52,6 @@ def positive(text: str) -> float:
         return number(text, strict=True)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r}: expected a positive number") from None
-
-
-def positive_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
-    try:
-        return integer(int(text), "value", minimum=1)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a positive integer") from None
 
 
 #: the --rpm forms of every command that takes several speeds (speed_list)

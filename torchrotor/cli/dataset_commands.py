@@ -3,7 +3,8 @@ torchrotor parser."""
 
 from __future__ import annotations
 
-from .common import needs_extra, positive_int, print_json
+from ..arguments import positive_int, print_json
+from .common import needs_extra
 
 
 def _generate(args) -> int:

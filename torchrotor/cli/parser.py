@@ -10,6 +10,7 @@ import sys
 import warnings
 
 from .. import __version__
+from ..arguments import positive_int
 from ..validation import RotorValidationError
 from . import commands, dataset_commands, response_commands, sensitivity_commands, whatif_command
 from .common import (
@@ -20,7 +21,6 @@ from .common import (
     int_list,
     orders,
     positive,
-    positive_int,
     speed,
     speed_list,
     speed_range,

@@ -8,11 +8,12 @@ import math
 
 import numpy as np
 
+from ..arguments import print_json
 from ..results.critical_speeds import write_csv
 from ..results.response import Unbalance, unbalance_response
 from ..results.response_peaks import peak_rows
 from ..results.ucs import critical_speed_map
-from .common import SPEEDS_HELP, load_rotor, number, output_folder, print_json, speed_list, speed_range
+from .common import SPEEDS_HELP, load_rotor, number, output_folder, speed_list, speed_range
 
 UNBALANCE_HELP = "disk=I,me=KG_M[,phase=DEG] or x=M,me=KG_M[,phase=DEG]; repeat for several"
 

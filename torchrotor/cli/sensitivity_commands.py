@@ -7,6 +7,7 @@ import argparse
 import math
 from pathlib import Path
 
+from ..arguments import print_json
 from ..results.sensitivities import sensitivities
 from ..results.tune import tune
 from .common import (
@@ -16,7 +17,6 @@ from .common import (
     number,
     orders,
     output_folder,
-    print_json,
     progress_wanted,
     speed_list,
     speed_range,

@@ -10,7 +10,8 @@ import csv
 import importlib.util
 from pathlib import Path
 
-from .common import SPEEDS_HELP, needs_extra, output_folder, positive, print_json, speed_list
+from ..arguments import print_json
+from .common import SPEEDS_HELP, needs_extra, output_folder, positive, speed_list
 
 #: the shipped surrogate's file inside the `surrogate` package (surrogate.files.SHIPPED), found
 #: without importing the package (that needs the [surrogate] extra): what --help lists
