@@ -60,6 +60,38 @@ def test_the_interpolant_passes_through_the_table_and_never_overshoots():
     assert b.reference == pytest.approx((np.mean(b.k), 0.0, np.mean(b.c), 0.0))
 
 
+def test_the_batch_evaluates_each_table_in_torch_as_scipys_pchip(tabulated):
+    """RotorBatch.bearing_coefficient_changes (torch, every bearing of every member at once) equals
+    scipy's PchipInterpolator of each table less its mean, to 1e-12 of the coefficient: a batch of
+    two members with tables of different lengths, the constant bearings (change 0) and speeds held
+    at the ends (outside = 'hold')."""
+    from scipy.interpolate import PchipInterpolator
+
+    other = tabulated.with_values(
+        {
+            "bearings[0].rpm": [0.0, 1200.0, 4000.0],
+            "bearings[0].k": [2.0e9, 1.0e9, 2.5e9],
+            "bearings[0].c": [3e5, 3e5, 8e5],
+            "bearings[0].outside": "hold",
+            "bearings[2].outside": "hold",
+        }
+    )
+    batch = tr.RotorBatch.stack([tabulated, other])
+    rpm = np.array([[0.0, 1.0, 1000.0, 1777.7, 3000.0], [0.0, 1200.0, 2999.0, 3500.0, 4000.0]])
+    got = batch.bearing_coefficient_changes(torch.as_tensor(rpm * RAD_S_PER_RPM)).numpy()  # (2, 5, 4, 4)
+    for m, rotor in enumerate((tabulated, other)):
+        for i, b in enumerate(rotor.bearings):
+            for j, name in enumerate(("k", "k_cross", "c", "c_cross")):
+                v = getattr(b, name)
+                if isinstance(v, tuple):
+                    r = np.clip(rpm[m], b.rpm[0], b.rpm[-1])
+                    want = PchipInterpolator(np.array(b.rpm), np.array(v))(r) - np.mean(v)
+                else:
+                    want = np.zeros(rpm.shape[1])
+                scale = max(np.abs(v).max() if isinstance(v, tuple) else abs(v), 1.0)
+                assert np.abs(got[m, :, i, j] - want).max() <= 1e-12 * scale, (m, i, name)
+
+
 @pytest.mark.parametrize(
     "kwargs, field, rule",
     [

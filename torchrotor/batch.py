@@ -66,6 +66,8 @@ class RotorBatch:
         #: True where some bearing's coefficients are tabulated against speed (bearing_k etc. then
         #: hold each table's mean, and `bearing_coefficient_changes` the differences at each speed)
         self.speed_dependent_bearings = any(b.tabulated for r in R for b in r.bearings)
+        if self.speed_dependent_bearings:
+            self._speed_pieces(dev)
         #: (B, n_bearings, 4) the anisotropic parts (dk, dk_x, dc, dc_x) that act on conj(U); zero if isotropic
         self.bearing_anisotropy = _t([[b.anisotropy for b in r.bearings] for r in R], dev).reshape(len(R), nb, 4)
         self.anisotropic_bearings = any(b.anisotropic for r in R for b in r.bearings)
@@ -80,18 +82,45 @@ class RotorBatch:
                 if bearing.tabulated:
                     bearing.table().check(rpm[b], f"bearings[{i}]")
 
+    def _speed_pieces(self, dev: torch.device) -> None:
+        """Every bearing's speed table as padded tensors, once: its speeds (B, nb, T), the number of
+        its intervals (B, nb) and the cubics (B, nb, 4, 4, T - 1) of SpeedTable.pieces (a bearing
+        with constants: one flat piece on [0, 1] rpm)."""
+        pieces = [[b.table().pieces() if b.tabulated else _flat(b.reference) for b in r.bearings] for r in self.rotors]
+        width = max(len(x) for row in pieces for x, _ in row)
+        shape = (len(self.rotors), self.n_bearings)
+        x = np.zeros((*shape, width))
+        c = np.zeros((*shape, 4, 4, width - 1))
+        n = np.zeros(shape, dtype=np.int64)
+        for b, row in enumerate(pieces):
+            for i, (xs, cs) in enumerate(row):
+                x[b, i, : len(xs)], x[b, i, len(xs) :] = xs, xs[-1]  # padded with the last speed: still sorted
+                c[b, i, ..., : len(xs) - 1] = cs
+                n[b, i] = len(xs) - 1
+        self.table_rpm = torch.as_tensor(x, device=dev)
+        self.table_intervals = torch.as_tensor(n, device=dev)
+        self.table_cubics = torch.as_tensor(c, device=dev)
+
     def bearing_coefficient_changes(self, omega: torch.Tensor, members: Sequence[int] | None = None) -> torch.Tensor:
         """(B', S, n_bearings, 4): k, k_cross, c, c_cross of every bearing at speeds omega (B', S)
         rad/s less the speed-independent ones (bearing_k etc.: each table's mean), for `members`
-        (None: all B)."""
+        (None: all B).  Evaluated in torch on the batch's device: each table's PCHIP cubic on the
+        interval holding the speed, the speed held at the table's ends (outside = 'hold'; speeds a
+        table refuses were refused before any work, check_bearing_speeds)."""
         idx = list(range(len(self.rotors))) if members is None else list(members)
-        rpm = _rpm(omega)
-        out = np.zeros((*rpm.shape, self.n_bearings, 4))
-        for row, b in enumerate(idx):
-            for i, bearing in enumerate(self.rotors[b].bearings):
-                out[row, :, i] = bearing.table()(rpm[row]).T
+        x, n, c = self.table_rpm[idx], self.table_intervals[idx], self.table_cubics[idx]
+        last = x.gather(-1, n[..., None])  # (B', nb, 1)
+        rpm = rad_s_to_rpm(omega.to(x.device, torch.float64))[:, None, :].expand(-1, x.shape[1], -1)  # (B', nb, S)
+        r = torch.minimum(torch.maximum(rpm, x[..., :1]), last)
+        k = (torch.searchsorted(x, r.contiguous(), right=True) - 1).clamp(min=0)
+        k = torch.minimum(k, n[..., None] - 1)
+        dx = r - x.gather(-1, k)
+        cubic = c.gather(-1, k[:, :, None, None, :].expand(-1, -1, 4, 4, -1))  # (B', nb, 4 coefficients, 4, S)
+        values = ((cubic[:, :, :, 0] * dx[:, :, None] + cubic[:, :, :, 1]) * dx[:, :, None] + cubic[:, :, :, 2]) * dx[
+            :, :, None
+        ] + cubic[:, :, :, 3]
         reference = torch.stack([self.bearing_k, self.bearing_k_cross, self.bearing_c, self.bearing_c_cross], -1)
-        return torch.as_tensor(out, device=omega.device) - reference[idx][:, None]
+        return values.permute(0, 3, 1, 2).to(omega.device) - reference[idx][:, None]
 
     @classmethod
     def stack(cls, rotors: Sequence[Rotor] | Rotor, device="cpu") -> RotorBatch:
@@ -143,6 +172,13 @@ class RotorBatch:
     def disk_diametral_inertia(self) -> torch.Tensor:
         """J_y = J_x / 2 (thin plate)."""
         return self.disk_polar_inertia / 2
+
+
+def _flat(reference: tuple[float, float, float, float]) -> tuple[np.ndarray, np.ndarray]:
+    """SpeedTable.pieces of constant coefficients: one flat piece on [0, 1] rpm."""
+    c = np.zeros((4, 4, 1))
+    c[:, 3, 0] = reference
+    return np.array([0.0, 1.0]), c
 
 
 def _rpm(omega: torch.Tensor) -> np.ndarray:

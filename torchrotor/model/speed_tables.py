@@ -105,6 +105,18 @@ class SpeedTable:
                 f' [{lo:g}, {hi:g}] rpm; extend the table or set outside = "hold" (end values held)'
             )
 
+    def pieces(self) -> tuple[np.ndarray, np.ndarray]:
+        """(x (T,), c (4, 4, T - 1)): the table's speeds and, per coefficient (k, k_cross, c,
+        c_cross), its cubic on each interval in powers of (rpm - x_i), highest first (PCHIP's own
+        pieces; a constant is flat on every interval), for evaluating in torch (RotorBatch)."""
+        c = np.zeros((4, 4, len(self.rpm) - 1))
+        for j, curve in enumerate(self.curves):
+            if callable(curve):
+                c[j] = curve.c
+            else:
+                c[j, 3] = curve
+        return self.rpm, c
+
     def __call__(self, rpm: np.ndarray) -> np.ndarray:
         """(4, *rpm.shape) k, k_cross, c, c_cross at rpm (checked by `check` first)."""
         r = np.clip(rpm, self.rpm[0], self.rpm[-1])  # 'hold', and round-off at the ends
