@@ -28,6 +28,7 @@ from ..assembly import assemble
 from ..batch import RotorBatch
 from ..model import Rotor
 from ..model.components import ANISOTROPIC
+from ..solve.state_space import congruence
 from ..solve.threads import one_thread
 from ..units import rad_s_to_rpm
 from ..validation import as_float64_numpy, floats, integer
@@ -161,8 +162,7 @@ def critical_speed_map(
         if bool((info != 0).any()):
             raise ValueError("the rotor is not held by its bearings at some stiffness (K0 is singular): give k > 0")
         other = -system.stiffness_2.real if gyroscopic else system.mass
-        Y = torch.linalg.solve_triangular(L, other, upper=False)
-        A = torch.linalg.solve_triangular(L, Y.transpose(-1, -2), upper=False).transpose(-1, -2)
+        A = congruence(L, other)
         mu = torch.linalg.eigvalsh(0.5 * (A + A.transpose(-1, -2))).flip(-1)  # descending: lowest speeds first
     scale = mu.abs().amax(-1, keepdim=True)
     omega = torch.where(mu > 1e-12 * scale, mu.clamp_min(1e-300).rsqrt(), torch.full_like(mu, math.nan))

@@ -20,7 +20,7 @@ from ..basis.refine import ceiling_from_frequencies
 from ..results.modes import sort_order
 from ..units import hz_to_rad_s, rad_s_to_hz
 from .screen import screen_batch, solve_members
-from .state_space import StateSpace
+from .state_space import StateSpace, congruence
 from .threads import one_thread, solve_each
 
 
@@ -231,8 +231,7 @@ class _SPDSolver:
 def _generalized_eigh(K: torch.Tensor, M: torch.Tensor):
     """K psi = M psi w^2 for symmetric K and SPD M (batched): frequencies (Hz) and M-orthonormal psi."""
     L = torch.linalg.cholesky(M)
-    Y = torch.linalg.solve_triangular(L, K, upper=False)
-    Kt = torch.linalg.solve_triangular(L, Y.transpose(-1, -2), upper=False).transpose(-1, -2)
+    Kt = congruence(L, K)
     w2, vec = torch.linalg.eigh(0.5 * (Kt + Kt.transpose(-1, -2)))
     psi = torch.linalg.solve_triangular(L.transpose(-1, -2), vec, upper=True)
     return rad_s_to_hz(w2.clamp_min(0).sqrt()), psi
