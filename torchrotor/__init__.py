@@ -9,9 +9,6 @@
 The public API is this module's __all__ (docs/api.md).
 """
 
-__version__ = "0.1.0"  # the one version source (pyproject.toml reads it)
-
-
 from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
 from .model import PAPER_BASIS, Basis, Bearing, Disk, Material, Rotor, Section
@@ -27,6 +24,7 @@ from .results.tune import TuneResult, tune
 from .results.ucs import CriticalSpeedMap, critical_speed_map
 from .solve import solve
 from .validation import RotorValidationError
+from .version import __version__ as __version__  # re-exported: the one version source is version.py
 
 #: dataset names, imported on first use: they need pyarrow (the [datasets] extra)
 _DATASETS = ("DesignSpace", "generate", "dataset_info", "read_dataset")

@@ -9,9 +9,9 @@ import os
 import sys
 import warnings
 
-from .. import __version__
 from ..arguments import positive_int
 from ..validation import RotorValidationError
+from ..version import __version__
 from . import commands, dataset_commands, response_commands, sensitivity_commands, whatif_command
 from .common import (
     SPEEDS_HELP,

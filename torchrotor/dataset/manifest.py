@@ -19,8 +19,8 @@ import pyarrow.parquet as pq
 import scipy
 import torch
 
-from .. import __version__
 from ..results.mode_types import RULE
+from ..version import __version__
 from .files import FORMAT, MANIFEST, ShardRecord, atomic_write, read_manifest, shard_entry
 from .schema import MODE_TYPES
 from .space import DesignSpace
