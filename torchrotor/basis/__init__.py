@@ -38,6 +38,12 @@ class ShaftBasis(Protocol):
         ...
 
 
+def deflection(basis: ShaftBasis, x: torch.Tensor, derivative: int = 0) -> torch.Tensor:
+    """d^k/dx^k Phi = [Phi_S1; Phi_S2] at x (B, P): (B, NS, P), the shaft's total deflection
+    v = v1 + v2 (bending plus shearing) per shaft coordinate."""
+    return torch.cat([basis.bending(x, derivative), basis.shear(x, derivative)], dim=1)
+
+
 #: family -> the basis the rotors' [basis] table names (sizes given; a chosen mesh is chosen first)
 SHAFT_BASES: dict[str, Callable[..., ShaftBasis]] = {
     "paper": lambda batch: PaperShaftBasis(batch.basis.bending, batch.basis.shear, batch.length),

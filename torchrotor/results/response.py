@@ -30,6 +30,7 @@ import numpy as np
 import torch
 
 from ..assembly import SystemMatrices, assemble
+from ..basis import deflection
 from ..batch import RotorBatch
 from ..model import AXIAL_TOLERANCE, Rotor
 from ..solve.state_space import speeds_rad_s
@@ -252,11 +253,6 @@ def check_load_knots(system: SystemMatrices, unbalances: Sequence[Unbalance]) ->
     return system
 
 
-def _station_shapes(system: SystemMatrices, x: torch.Tensor) -> torch.Tensor:
-    """Phi = [Phi1; Phi2] at x (B, P): (B, NS, P), the shaft's total deflection per coordinate."""
-    return torch.cat([system.basis.bending(x, 0), system.basis.shear(x, 0)], dim=1)
-
-
 def _major(xy: np.ndarray) -> np.ndarray:
     """The major semi-axis |forward| + |backward| of orbits with phasors xy (..., 2) of v and w."""
     forward, backward = circles(xy[..., 0], xy[..., 1])
@@ -281,9 +277,9 @@ class ResponseSolver:
             device=dev,
         )
         self.force = torch.zeros(B, L.n, dtype=torch.complex128, device=dev)
-        self.force[:, : L.n_shaft] = _station_shapes(system, xu).to(torch.complex128) @ me
+        self.force[:, : L.n_shaft] = deflection(system.basis, xu).to(torch.complex128) @ me
         xs = torch.as_tensor(np.asarray(stations_m, dtype=np.float64), device=dev).expand(B, -1)
-        self.stations = _station_shapes(system, xs).to(torch.complex128)  # (B, NS, P)
+        self.stations = deflection(system.basis, xs).to(torch.complex128)  # (B, NS, P)
         self._memo: dict[tuple[int, float], np.ndarray] = {}
 
     def __call__(self, rpm: np.ndarray) -> np.ndarray:

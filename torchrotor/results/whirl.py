@@ -24,6 +24,7 @@ from __future__ import annotations
 import torch
 
 from ..assembly import SystemMatrices
+from ..basis import deflection
 
 #: points per element of a local basis (per function of a global one) where the whirl is read
 WHIRL_POINTS = 16
@@ -49,11 +50,6 @@ def whirl_points(system: SystemMatrices) -> torch.Tensor:
     return x
 
 
-def _shapes(system: SystemMatrices, x: torch.Tensor, derivative: int) -> torch.Tensor:
-    """d^k/dx^k Phi = [Phi1; Phi2] at x (B, P): (B, NS, P), the shaft's total deflection."""
-    return torch.cat([system.basis.bending(x, derivative), system.basis.shear(x, derivative)], 1)
-
-
 def _area(uf: torch.Tensor, ug: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """The signed area s and the major semi-axis a of orbits with circles uf, ug."""
     return uf.abs() ** 2 - ug.abs() ** 2, uf.abs() + ug.abs()
@@ -63,7 +59,7 @@ def _orbits(system: SystemMatrices, f: torch.Tensor, g: torch.Tensor, x: torch.T
     """s, ds/dx and a (B, S, m, P) at x (B, P) of the modes with circles f, g (B, S, N, m)."""
     ns = system.layout.n_shaft
     u = [
-        torch.einsum("bip,bsim->bsmp", _shapes(system, x, k).to(f.dtype), v[..., :ns, :])
+        torch.einsum("bip,bsim->bsmp", deflection(system.basis, x, k).to(f.dtype), v[..., :ns, :])
         for k in (0, 1)
         for v in (f, g)
     ]
@@ -78,7 +74,7 @@ def _exact(system: SystemMatrices, f: torch.Tensor, g: torch.Tensor, where: torc
     s, a = x.new_empty(x.shape), x.new_empty(x.shape)
     for b in where[:, 0].unique().tolist():
         pick = where[:, 0] == b
-        phi = _shapes(system, x[pick].expand(B, -1), 0)[b].T.to(f.dtype)  # (K_b, NS)
+        phi = deflection(system.basis, x[pick].expand(B, -1))[b].T.to(f.dtype)  # (K_b, NS)
         i, m = where[pick, 1], where[pick, 2]
         s[pick], a[pick] = _area((phi * f[b, i, :ns, m]).sum(-1), (phi * g[b, i, :ns, m]).sum(-1))
     return s, a

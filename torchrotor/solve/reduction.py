@@ -16,6 +16,7 @@ from __future__ import annotations
 import torch
 
 from ..assembly import MATRIX_FIELDS, SystemMatrices
+from ..basis import deflection
 from ..basis.refine import ceiling_from_frequencies
 from ..results.modes import sort_order
 from ..units import hz_to_rad_s, rad_s_to_hz
@@ -128,7 +129,7 @@ class ModalReduction:
         loads = []
         if system.batch.n_bearings:
             x_b = system.batch.bearing_position
-            phi_b = torch.cat([system.basis.bending(x_b), system.basis.shear(x_b)], dim=1)
+            phi_b = deflection(system.basis, x_b)
             loads.append(torch.nn.functional.pad(phi_b, (0, 0, 0, n - ns)))
         if system.batch.n_disks:
             slope = system.basis.bending(system.batch.disk_position, 1)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import torch
 
+from ..basis import deflection
 from ..batch import RotorBatch
 
 
@@ -29,7 +30,7 @@ class BearingMatrices:
 def bearing_matrices(batch: RotorBatch, basis) -> BearingMatrices:
     """The bearings' stiffness and damping on the shaft coordinates (docs/theory.md, bearings)."""
     x = batch.bearing_position
-    phi = torch.cat([basis.bending(x, 0), basis.shear(x, 0)], dim=1)  # (B, NS, n_bearings)
+    phi = deflection(basis, x)  # (B, NS, n_bearings)
 
     def weighted(coef: torch.Tensor) -> torch.Tensor:
         return torch.einsum("bk,bik,bjk->bij", coef, phi, phi)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from ..basis import deflection
 from ..basis.disk import disk_blocks
 from ..batch import RotorBatch
 
@@ -38,7 +39,7 @@ class DiskMatrices:
 def disk_matrices(batch: RotorBatch, basis, n_disk_modes: int) -> DiskMatrices:
     """The disks' kinetic and strain energies as matrices (docs/theory.md, disks)."""
     x = batch.disk_position
-    phi = torch.cat([basis.bending(x, 0), basis.shear(x, 0)], dim=1)  # (B, NS, M)
+    phi = deflection(basis, x)  # (B, NS, M)
     slope = basis.bending(x, 1)  # (B, NS1, M)
     trans = torch.einsum("bk,bik,bjk->bij", batch.disk_mass, phi, phi)
     diam = torch.einsum("bk,bik,bjk->bij", batch.disk_diametral_inertia, slope, slope)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import torch
 
+from ..basis import deflection
 from ..batch import RotorBatch
 
 
@@ -47,7 +48,7 @@ def shaft_matrices(batch: RotorBatch, basis) -> ShaftMatrices:
     if batch.paper_shear_scaling:
         # The paper's Table 2 behaves as if kGA were S^2 larger (a derivative taken in x/S).
         kGA = kGA * batch.length[:, None] ** 2
-    phi = torch.cat([basis.bending(x, 0), basis.shear(x, 0)], dim=1)
+    phi = deflection(basis, x)
     slope = basis.bending(x, 1)
     curvature = basis.bending(x, 2)
     shear_strain = basis.shear(x, 1)
