@@ -54,6 +54,18 @@ def positive(text: str) -> float:
         raise argparse.ArgumentTypeError(f"{text!r}: expected a positive number") from None
 
 
+def once(pairs, flag: str, advice: str, show=None) -> dict:
+    """NAME=VALUE pairs of a repeatable flag (--set, --vary) as a dict; a name given twice is
+    refused, naming it (and both values, shown by `show`, if given) with `advice`."""
+    out: dict = {}
+    for name, value in pairs or []:
+        if name in out:
+            both = "" if show is None else f" ({show(out[name])} and {show(value)})"
+            raise ValueError(f"{flag} {name}: given twice{both}; {advice}")
+        out[name] = value
+    return out
+
+
 #: the --rpm forms of every command that takes several speeds (speed_list)
 SPEEDS_HELP = "speeds, rev/min: one (3000), a comma list (0,1500,3000) or START:STOP:COUNT (0:3000:31)"
 

@@ -15,6 +15,7 @@ from .common import (
     load_rotor,
     needs_extra,
     number,
+    once,
     orders,
     output_folder,
     progress_wanted,
@@ -131,10 +132,7 @@ def run_tune(args) -> int:
     rotor = load_rotor(args)
     if args.out is not None and Path(args.out).suffix == ".toml":
         raise ValueError(f"--out {args.out!r}: a folder (the tuned rotor is written into it as {TUNED})")
-    paths = [path for path, _ in args.vary]
-    twice = next((p for i, p in enumerate(paths) if p in paths[:i]), None)
-    if twice is not None:
-        raise ValueError(f"--vary {twice}: given twice; vary each path once")
+    vary = once(args.vary, "--vary", "vary each path once")
     out = output_folder(args)
     initial, first = None, None
     if args.surrogate is not None:
@@ -143,13 +141,13 @@ def run_tune(args) -> int:
             from surrogate.tune import first_pass
 
         model = Surrogate.load(None if args.surrogate == "shipped" else args.surrogate)
-        first = first_pass(model, rotor, dict(args.vary), args.operating, args.orders, args.margin)
+        first = first_pass(model, rotor, vary, args.operating, args.orders, args.margin)
         initial = first.values
         if not args.json:
             print(first.summary())
     result = tune(
         rotor,
-        dict(args.vary),
+        vary,
         args.operating,
         orders=args.orders,
         margin=args.margin,

@@ -11,7 +11,7 @@ import importlib.util
 from pathlib import Path
 
 from ..arguments import print_json
-from .common import SPEEDS_HELP, needs_extra, output_folder, positive, speed_list
+from .common import SPEEDS_HELP, default_folder, needs_extra, once, output_folder, positive, speed_list
 
 #: the shipped surrogate's file inside the `surrogate` package (surrogate.files.SHIPPED), found
 #: without importing the package (that needs the [surrogate] extra): what --help lists
@@ -65,14 +65,9 @@ def _whatif(args) -> int:
     with needs_extra("surrogate", "whatif"):
         from surrogate import DomainError, Surrogate
 
-    given: dict[str, float] = {}
-    for name, value in args.set or []:
-        if name in given:
-            raise ValueError(f"--set {name}: given twice ({given[name]:g} and {value:g}); set each design number once")
-        given[name] = value
+    design = once(args.set, "--set", "set each design number once", show=lambda v: f"{v:g}")
     out = output_folder(args)
     s = Surrogate.load(args.model)
-    design = dict(given)
     known = s.features[:-1]
     unknown = sorted(set(design) - set(known))
     if unknown:
@@ -173,8 +168,8 @@ def register(subparsers) -> None:
     w.add_argument(
         "--out",
         default=None,
-        help="output folder for campbell.png and whatif.csv (default out/whatif; with --json and no --out"
-        " nothing is written)",
+        help=f"output folder for campbell.png and whatif.csv (default {default_folder('whatif')}; with --json and"
+        " no --out nothing is written)",
     )
     w.add_argument("--json", action="store_true", help="machine-readable output (strict JSON)")
     w.set_defaults(run=_whatif)
