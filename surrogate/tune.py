@@ -44,7 +44,8 @@ class FirstPass:
 
 
 def _design_numbers(surrogate, rotor: tr.Rotor, vary: Mapping[str, tuple[float, float]]):
-    """(indices of the varied design numbers, their boxes, all design numbers' values at `rotor`)."""
+    """(indices of the varied design numbers, their boxes, all design numbers' values at `rotor`,
+    each design number's concrete paths)."""
     space = surrogate.space
     groups = [concrete_paths(space.rotor, list(q.paths)) for q in space.parameters]
     varied: dict[int, tuple[float, float]] = {}
@@ -82,7 +83,7 @@ def _design_numbers(surrogate, rotor: tr.Rotor, vary: Mapping[str, tuple[float, 
             f"the rotor is not a design of the surrogate's space ({space.name}):"
             " it differs in more than its design numbers"
         )
-    return sorted(varied), [varied[j] for j in sorted(varied)], np.array(values)
+    return sorted(varied), [varied[j] for j in sorted(varied)], np.array(values), groups
 
 
 def _criticals(f_hz: np.ndarray, rpm: np.ndarray, orders: Iterable[float]) -> list[np.ndarray]:
@@ -116,7 +117,7 @@ def first_pass(
     lo, hi = (float(v) for v in operating_rpm)
     orders = [float(n) for n in orders]
     margin = check_margin(margin)
-    varied, boxes, p0 = _design_numbers(surrogate, rotor, vary)
+    varied, boxes, p0, groups = _design_numbers(surrogate, rotor, vary)
     if margin == "API684":  # the exact starting rotor's largest required margins on each side
         start = tr.campbell(rotor, np.linspace(0.0, TOP_FACTOR * hi, SWEEP_SPEEDS)).critical_speeds(orders)
         needed = [required_margins(c, margin) for c in start] or [(0.0, 0.0)]
@@ -136,9 +137,7 @@ def first_pass(
     change = (((points - p0) / np.abs(p0)) ** 2).sum(-1)
     ok = slack >= 0
     best = int(np.argmin(np.where(ok, change, np.inf))) if ok.any() else int(np.argmax(slack))
-    space = surrogate.space
     values = {}  # by tr.tune's paths: a tied one, or each entry
-    groups = [concrete_paths(space.rotor, list(q.paths)) for q in space.parameters]
     for p in expand_paths(rotor, list(vary)):
         j = next(j for j, g in enumerate(groups) if concrete_paths(rotor, [p])[0] in g)
         values[p] = float(points[best, j])

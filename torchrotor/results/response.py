@@ -170,8 +170,9 @@ class UnbalanceResponse:
             rpm, xy = refine_sweep(self.solver, self.rpm, self.xy, lambda xy: _major(xy[member : member + 1]))
             out = self
             if rpm.size > self.rpm.size:
-                out = UnbalanceResponse(rpm, self.stations_m, self.station_names, xy, self.unbalances, self.solver)
-                out.requested_rpm = self.rpm
+                out = UnbalanceResponse(
+                    rpm, self.stations_m, self.station_names, xy, self.unbalances, self.solver, requested_rpm=self.rpm
+                )
                 out._peaks[member] = self.peaks(member)  # the same peaks (each refined by re-solving already)
             self._refined[member] = out
         return self._refined[member]
@@ -338,8 +339,8 @@ def unbalance_response(
     for each in rotor0:
         for u in unb:
             u.x(each)
-    r = speeds(rpm, "rpm").numpy().reshape(-1)
-    if r.size == 0 or not np.isfinite(r).all() or (r < 0).any() or (np.diff(r) <= 0).any():
+    r = speeds(rpm, "rpm").numpy().reshape(-1)  # refused by name there: none, NaN, infinite, negative
+    if (np.diff(r) <= 0).any():
         raise ValueError(f"rpm = {r.tolist()[:8]}: must be finite, >= 0 and increasing")
     if stations is None:
         xs, names = default_stations(rotor0[0])
