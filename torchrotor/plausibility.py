@@ -148,8 +148,8 @@ def support_scales(rotor) -> tuple[float, float]:
     the whole shaft simply supported at its ends (EI averaged along it), and sqrt(that x the
     rotor's mass), the damping that would make that spring with the rotor's mass critical / 2."""
     ei = mass = 0.0
-    for s in rotor.sections:
-        m = s.material or rotor.material
+    for i, s in enumerate(rotor.sections):
+        m = rotor.section_material(i)
         area = math.pi * (s.outer_radius**2 - s.inner_radius**2)
         ei += m.youngs_modulus * math.pi / 4 * (s.outer_radius**4 - s.inner_radius**4) * s.length
         mass += m.density * area * s.length

@@ -23,6 +23,7 @@ from ..basis import refine
 from ..basis.local import LocalShaftBasis
 from ..batch import RotorBatch
 from ..model import Basis, Rotor
+from ..model.paths import EACH
 from ..solve import check_spin_strain, solve
 from ..units import rpm_to_rad_s
 from ..validation import NO_VALUE, RotorValidationError, check_keys, integer, integer_key
@@ -188,7 +189,7 @@ class DesignSpace:
                 where = f"parameters[{i}].paths[{j}]"
                 if path.split(".")[0].split("[")[0] == "basis":
                     raise RotorValidationError(where, path, "the basis is fixed per dataset (set it in [basis])")
-                if "[each]" in path:
+                if EACH in path:
                     raise RotorValidationError(
                         where, path, "a design number is one value: [*] sets it on every entry ([each]: one each)"
                     )
