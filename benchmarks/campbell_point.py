@@ -34,14 +34,14 @@ from torchrotor.units import RAD_S_PER_RPM  # noqa: E402
 
 #: stage -> (file, function) whose cumulative time it is
 STAGES = {
-    "assembly (matrices, basis choice)": ("assembly.py", "assemble"),
-    "screen (mass matrix conditioning)": ("screen.py", "_screen_matrices"),
+    "assembly (matrices, basis choice)": ("discretise.py", "discretise"),
+    "screen (mass matrix conditioning)": ("screen.py", "screen_matrices"),
     "reduction (modes, enrichment)": ("reduction.py", "__init__"),
-    "projection (P^T X P, once)": ("reduction.py", "projected"),
+    "projection (P^T X P, once)": ("reduction.py", "_projected"),
     "eig (all calls)": ("threads.py", "eig"),
-    "sorting (per solve)": ("modes.py", "sort_order"),
+    "sorting (per solve)": ("complex.py", "sort_order"),
     "tracking (MAC)": ("tracking.py", "track"),
-    "mode types (energy fractions)": ("mode_types.py", "mode_types"),
+    "mode types (energy fractions)": ("types.py", "mode_types"),
     "critical speeds (refinement re-solves)": ("crossings.py", "refine_crossings"),
 }
 
@@ -70,7 +70,7 @@ def campbell_point(n_speeds: int = 31, rigid_disks: bool = False, repeat: int = 
     t_sweep = best(sweep, repeat)  # its warm-up call: thread pools, first calls
     modes = tr.solve(base, rpm=rpm)
     red = modes.reduction
-    A = red.projected(modes.system)[0].matrix(torch.as_tensor(rpm)[None] * RAD_S_PER_RPM)
+    A = red.projected[0].matrix(torch.as_tensor(rpm)[None] * RAD_S_PER_RPM)
     t_bare = best(lambda: torch.linalg.eig(A), repeat)
     t_split = best(lambda: eig(A), repeat)
     kind = "rigid disks" if rigid_disks else "elastic disks"

@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 
 import torchrotor as tr
+from torchrotor.analyses.campbell import campbell
 from torchrotor.basis import disk as disk_basis
-from torchrotor.results.campbell import campbell
 
 ROTOR = Path(__file__).resolve().parents[1] / "data" / "turbine_generator.toml"
 
@@ -38,7 +38,7 @@ def _fresh() -> None:
 def modes_call(rotor: tr.Rotor) -> float:
     _fresh()
     start = time.perf_counter()
-    tr.solve(rotor, rpm=[3000.0]).table(0, 0, n=15)
+    tr.solve(rotor, rpm=[3000.0]).table(0, 0, n_modes=15)
     return time.perf_counter() - start
 
 

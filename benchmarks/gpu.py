@@ -48,7 +48,7 @@ def main():
         rpm = torch.linspace(0, 3000, 16)
         results = {}
         for dev in ("cpu", "cuda"):
-            t_asm, system = timed(lambda: tr.assemble(tr.RotorBatch.stack(rotors, device=dev)), dev, 1)
+            t_asm, system = timed(lambda: tr.discretise(rotors, device=dev), dev, 1)
             t_full, full = timed(lambda: tr.solve(system, rpm=rpm.to(dev)), dev, 2)
             t_red, red = timed(lambda: tr.solve(system, rpm=rpm.to(dev), cutoff_hz=150.0), dev, 2)
             results[dev] = (
@@ -61,14 +61,14 @@ def main():
             )
         agree = max(float(((results["cpu"][i] - results["cuda"][i]).abs() / results["cpu"][i]).max()) for i in (0, 1))
         print(f"[{family}] cpu and cuda agree to {agree:.1e} (relative)")
-        steps(tr.assemble(tr.RotorBatch.stack(rotors)), rpm, family)
+        steps(tr.discretise(rotors), rpm, family)
     return 0
 
 
 def steps(system, rpm, family):
     """Each step alone on each device, on the same matrices: where should it run?"""
     from torchrotor.solve import StateSpace, eig
-    from torchrotor.solve.reduction import _generalized_eigh
+    from torchrotor.solve.reduction import generalized_eigh
     from torchrotor.units import RAD_S_PER_RPM
 
     A = StateSpace.of(system).matrix((rpm * RAD_S_PER_RPM).expand(len(system.batch), -1))
@@ -76,11 +76,7 @@ def steps(system, rpm, family):
     A_gpu, K_gpu, M_gpu = A.cuda(), K.cuda(), M.cuda()
     for name, cpu_fn, gpu_fn in (
         (f"eig {tuple(A.shape)}", lambda: eig(A), lambda: torch.linalg.eig(A_gpu)),
-        (
-            f"generalised eigh {tuple(M.shape)}",
-            lambda: _generalized_eigh(K, M),
-            lambda: _generalized_eigh(K_gpu, M_gpu),
-        ),
+        (f"generalised eigh {tuple(M.shape)}", lambda: generalized_eigh(K, M), lambda: generalized_eigh(K_gpu, M_gpu)),
     ):
         t_cpu, _ = timed(cpu_fn, "cpu", 1)
         t_gpu, _ = timed(gpu_fn, "cuda", 1)

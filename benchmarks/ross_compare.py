@@ -158,7 +158,7 @@ def main() -> None:
     print(
         f"torch {torch.__version__}, ROSS {ross.__version__}, {torch.get_num_threads()} threads;"
         f" ROSS {model.ndof} DOF ({len(model.shaft_elements)} elements), torchrotor"
-        f" {tr.assemble(tr.RotorBatch.stack(rotor)).mass.shape[-1]} complex DOF"
+        f" {tr.discretise(rotor).mass.shape[-1]} complex DOF"
     )
     for name, settings in SETTINGS.items():
         print(f"[agreement, {name}] {N_MODES} lowest forward and backward, rigid disks (goal <= {TOLERANCE:.0e}):")

@@ -39,7 +39,7 @@ def end_to_end_vs_bare_eig(n_geometries=16, n_speeds=8):
     rotors = [base.with_value("disks[0].rim_radius", 1.70 + 0.005 * i) for i in range(n_geometries)]
     rpm = torch.linspace(0, 3000, n_speeds)
     t_full = best(lambda: tr.solve(rotors, rpm=rpm, cutoff_hz=None))
-    system = tr.assemble(tr.RotorBatch.stack(rotors))
+    system = tr.discretise(rotors)
     A = StateSpace.of(system).matrix(rpm[None].expand(n_geometries, -1) * RAD_S_PER_RPM)
     t_bare = best(lambda: torch.linalg.eig(A))
     t_ours_eig = best(lambda: eig(A))
@@ -52,7 +52,7 @@ def end_to_end_vs_bare_eig(n_geometries=16, n_speeds=8):
 
 
 def cores(n=128):
-    A = StateSpace.of(tr.assemble(tr.RotorBatch.stack(rotor(paper=True)))).matrix(torch.linspace(0, 314, n)[None])
+    A = StateSpace.of(tr.discretise(rotor(paper=True))).matrix(torch.linspace(0, 314, n)[None])
     w = os.cpu_count() or 1
     with threadpoolctl.threadpool_limits(1, user_api="openmp"):  # one thread (not torch.set_num_threads: see solve.py)
         t1 = best(lambda: torch.linalg.eig(A))
@@ -66,7 +66,7 @@ def cores(n=128):
 
 def reduced_vs_full(family="paper", n_speeds=31, cutoff_hz=150.0):
     r = rotor(paper=True) if family == "paper" else rotor().with_basis(family="local", elements_per_span=2)
-    system = tr.assemble(tr.RotorBatch.stack(r))
+    system = tr.discretise(r)
     rpm = torch.linspace(0, 3000, n_speeds)
     t_full = best(lambda: tr.solve(system, rpm=rpm, cutoff_hz=None))
     t_red = best(lambda: tr.solve(system, rpm=rpm, cutoff_hz=cutoff_hz))
@@ -124,9 +124,9 @@ def paper_vs_local(tol=1e-3):
         )
     for e in (1, 2, 3, 4):
         r = base.with_basis(family="local", elements_per_span=e)
-        n = tr.assemble(tr.RotorBatch.stack(r)).layout.n
+        n = tr.discretise(r).layout.n
         rows.append(("local", f"{e}/span", n, err(r), best(lambda: tr.solve(r, rpm=[0.0]), 1)))
-    n = tr.assemble(tr.RotorBatch.stack(base)).layout.n
+    n = tr.discretise(base).layout.n
     rows.append(("default", "chosen", n, err(base), best(lambda: tr.solve(base, rpm=[0.0]), 1)))  # reduced
     print("[bases] 15 lowest forward at rest vs local 8/span; complex DOF, max rel. error, time:")
     for fam, size, n, e, t in rows:

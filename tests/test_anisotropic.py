@@ -10,8 +10,8 @@ import torch
 
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Material, Rotor, Section
-from torchrotor.results.response import ResponseSolver
-from torchrotor.solve.stationary import circles
+from torchrotor.analyses.response_solver import ResponseSolver
+from torchrotor.modes.whirl import circles
 
 STIFF = Material(7800.0, 2.1e17, 0.3)  # a rigid shaft
 L, R = 1.0, 0.05
@@ -86,15 +86,12 @@ def test_unbalance_response_on_anisotropic_bearings_matches_the_closed_form():
 
 
 def test_the_stationary_response_equals_the_rotating_one_for_isotropic_supports(paper_rotor):
-    system = tr.assemble(tr.RotorBatch.stack(paper_rotor))
+    system = tr.discretise(paper_rotor)
     u = [tr.Unbalance(0.01, disk=1), tr.Unbalance(0.02, 90.0, position=15.0)]
     rpm = np.array([500.0, 922.0, 2500.0])
     rotating = ResponseSolver(system, u, [4.399, 12.151])(rpm)
-    system.batch.anisotropic_bearings = True  # force the stationary path on isotropic supports
-    try:
-        stationary = ResponseSolver(system, u, [4.399, 12.151])(rpm)
-    finally:
-        system.batch.anisotropic_bearings = False
+    assert ResponseSolver(system, u, [4.399, 12.151]).driven.__name__ == "rotating_frame"  # the default here
+    stationary = ResponseSolver(system, u, [4.399, 12.151], form="stationary")(rpm)  # on isotropic supports
     np.testing.assert_allclose(stationary, rotating, rtol=1e-9, atol=1e-9 * np.abs(rotating).max())
 
 
@@ -195,7 +192,7 @@ def _whirl_on_a_grid(modes, n_points: int) -> np.ndarray:
     q = modes.coordinates
     f, g = circles(q[..., :ns, :], q[..., n : n + ns, :])
     x = torch.linspace(0, 1, n_points, dtype=torch.float64)[None] * system.batch.length[:, None]
-    phi = torch.cat([system.basis.bending(x), system.basis.shear(x)], 1).to(q.dtype)
+    phi = torch.cat([system.shaft_basis.bending(x), system.shaft_basis.shear(x)], 1).to(q.dtype)
     uf, ug = (torch.einsum("bip,bsim->bsmp", phi, v).abs() for v in (f, g))
     counts = (uf + ug) >= 1e-2 * (uf + ug).amax(-1, keepdim=True)
     tol = 1e-6 * (uf + ug)

@@ -157,7 +157,7 @@ def test_the_solve_uses_the_table_at_every_speed(tabulated, cutoff):
 
 def test_real_and_complex_forms_agree_with_tables(tabulated):
     rotor = tabulated.with_basis(family="paper", bending=12, shear=4, disk=2)
-    system = tr.assemble(tr.RotorBatch.stack(rotor))
+    system = tr.discretise(rotor)
     rpm = torch.tensor([300.0, 2500.0])
     lam = tr.solve(system, rpm=rpm).eigenvalues[0].numpy()
     M, C, K = (t.numpy() for t in real_form(system, rpm * RAD_S_PER_RPM))

@@ -9,10 +9,10 @@ from conftest import PAPER_ROTOR
 
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
+from torchrotor.analyses.campbell import campbell
 from torchrotor.basis.disk import disk_modes
 from torchrotor.cli import main
-from torchrotor.results.campbell import campbell
-from torchrotor.results.mode_types import DISK, SHAFT, mode_types
+from torchrotor.modes.types import DISK, SHAFT, mode_types
 from torchrotor.testing import STEEL
 
 STIFF = Material(7800.0, 2.1e17, 0.3)
@@ -260,7 +260,7 @@ def test_cli_unwritable_output_is_a_message_not_a_traceback(tmp_path, capsys):
 def test_cli_converge_checks_every_basis_before_solving(monkeypatch, capsys):
     import importlib
 
-    solve_module = importlib.import_module("torchrotor.results.paper")  # where the study calls solve
+    solve_module = importlib.import_module("torchrotor.analyses.paper")  # where the study calls solve
     monkeypatch.setattr(solve_module, "solve", lambda *a, **k: pytest.fail("solved before checking"))
     assert main(["converge", str(PAPER_ROTOR), "--shear", "4,-1"]) == 2
     assert "shear = -1: must be at least 0" in capsys.readouterr().err
@@ -286,7 +286,7 @@ def test_lockstep_crossing_refinement_finds_brents_roots(damped_cross_coupled):
     roots Brent's method finds on each bracket alone, to 1e-10 relative, on the paper rotor and
     on a damped, cross-coupled variant of it; and each root is a crossing: the re-solved branch
     frequency there equals order x rpm / 60 to 1e-9 relative."""
-    from torchrotor.results.crossings import _Branch, refine_crossings
+    from torchrotor.analyses.crossings import _Branch, refine_crossings
 
     rotor = Rotor.from_toml(PAPER_ROTOR)
     if damped_cross_coupled:
@@ -310,7 +310,7 @@ def test_when_no_crossing_converges_in_lockstep_each_falls_back_to_brent(monkeyp
     """When every crossing fails the lockstep iteration at once (seen on a tuner's design),
     scipy's array newton raises instead of flagging them; each crossing then takes the bracketed
     safeguard and lands on Brent's root."""
-    from torchrotor.results import crossings
+    from torchrotor.analyses import crossings
 
     sweep = campbell(Rotor.from_toml(PAPER_ROTOR), np.linspace(0, 3000, 16))
     g = np.abs(sweep.shaft_view_hz) - sweep.spin_hz[:, None]

@@ -18,7 +18,7 @@ SHARED = {
     "rigid_disks": (["--rigid-disks"], ["modes", "campbell"]),
     "cutoff_hz": (["--cutoff-hz"], ["modes", "campbell", "shapes", "compare", "sensitivities"]),
     "no_progress": (["--no-progress"], ["tables", "campbell", "converge", "generate"]),
-    "n": (["-n", "--modes"], ["modes", "shapes", "converge", "compare", "sensitivities"]),
+    "n_modes": (["-n", "--modes"], ["modes", "shapes", "converge", "compare", "sensitivities"]),
     "out": (["--out"], ["campbell", "shapes", "generate"]),
     "format": (["--format"], ["campbell", "shapes"]),
     "seed": (["--seed"], ["generate"]),

@@ -51,7 +51,7 @@ def test_default_matches_the_fe_rotor_up_to_2_5_khz_on_a_three_metre_rotor(rpm):
     rotor = three_metre_rotor(max_frequency_hz=2500.0)
     modes = tr.solve(rotor, rpm=[rpm])
     # 1 m spans and 2.5 kHz need more than the paper rotor's one or two elements per span
-    assert max(modes.system.basis.elements_per_span) > 2
+    assert max(modes.system.shaft_basis.elements_per_span) > 2
     ours = modes.shaft_view_hz[0, 0].abs().numpy()
     n = int((ours < 2500.0).sum())
     assert n >= 12
@@ -62,19 +62,19 @@ def test_default_matches_the_fe_rotor_up_to_2_5_khz_on_a_three_metre_rotor(rpm):
 def test_the_mesh_follows_the_rotor(paper_rotor):
     """Elements per span from the span and the frequency ceiling: the paper rotor's 20 lowest
     modes need about one per span, a 3 m rotor's modes up to 2.5 kHz more, a tighter tolerance more."""
-    paper = tr.assemble(tr.RotorBatch.stack(paper_rotor)).basis.elements_per_span
+    paper = tr.discretise(paper_rotor).shaft_basis.elements_per_span
     assert max(paper) <= 2
-    low = tr.assemble(tr.RotorBatch.stack(three_metre_rotor(max_frequency_hz=500.0))).basis.elements_per_span
-    high = tr.assemble(tr.RotorBatch.stack(three_metre_rotor(max_frequency_hz=2500.0))).basis.elements_per_span
-    tight = tr.assemble(tr.RotorBatch.stack(three_metre_rotor(max_frequency_hz=2500.0, tolerance=1e-7)))
+    low = tr.discretise(three_metre_rotor(max_frequency_hz=500.0)).shaft_basis.elements_per_span
+    high = tr.discretise(three_metre_rotor(max_frequency_hz=2500.0)).shaft_basis.elements_per_span
+    tight = tr.discretise(three_metre_rotor(max_frequency_hz=2500.0, tolerance=1e-7))
     assert all(h >= lo for h, lo in zip(high, low)) and sum(high) > sum(low)
-    assert sum(tight.basis.elements_per_span) > sum(high)
+    assert sum(tight.shaft_basis.elements_per_span) > sum(high)
 
 
 def test_paper_basis_by_name_is_the_papers(paper_rotor):
     paper = paper_rotor.with_basis(**tr.PAPER_BASIS)
     assert paper.basis.n_disk_modes == 2 and paper.basis.bending == 26 and paper.basis.shear == 10
-    layout = tr.assemble(tr.RotorBatch.stack(paper)).layout
+    layout = tr.discretise(paper).layout
     assert (layout.n_bending, layout.n_shear, layout.n_disk_modes) == (26, 10, 2)
     # and it is the one that is off: mode 2 forward at 3000 rpm, 21.11 Hz against 19.03 Hz
     f_paper = tr.solve(paper, rpm=[3000.0]).lowest(2, "forward").shaft_view_hz[0, 0, 1]
@@ -101,7 +101,7 @@ def test_bad_convergence_settings_are_refused_by_name(field, value):
 
 
 def test_elements_per_span_may_be_given_per_span(paper_rotor):
-    counts = tr.assemble(tr.RotorBatch.stack(paper_rotor)).basis.elements_per_span
+    counts = tr.discretise(paper_rotor).shaft_basis.elements_per_span
     explicit = paper_rotor.with_basis(elements_per_span=list(counts))
     assert explicit.basis.elements_per_span == tuple(counts)
     a = tr.solve(paper_rotor, rpm=[0.0], cutoff_hz=None).eigenvalues  # the same mesh, in full
@@ -118,7 +118,7 @@ def test_the_default_solve_is_reduced_and_within_its_estimate_of_the_full_one(pa
     the size of the paper basis's (86 states against 88), the 20 lowest modes within 1e-5 of the
     full solve of the same mesh (measured 1.2e-6 at rest, 1.4e-6 at 3600 rpm), and the error
     estimate covers that difference too (it bounds mesh and reduction together)."""
-    system = tr.assemble(tr.RotorBatch.stack(paper_rotor))
+    system = tr.discretise(paper_rotor)
     full = tr.solve(system, rpm=[rpm], cutoff_hz=None).lowest(20)
     red = tr.solve(system, rpm=[rpm])
     assert red.reduction is not None and 2 * int(red.reduction.sizes.max()) <= 88
@@ -127,7 +127,7 @@ def test_the_default_solve_is_reduced_and_within_its_estimate_of_the_full_one(pa
     assert err.max() < 1e-5
     assert (red.error_estimate() >= err).all()
     # and the mode shapes are the full solve's (MAC of the mass-weighted shapes)
-    from torchrotor.results.tracking import mac
+    from torchrotor.analyses.tracking import mac
 
     macs = torch.stack(
         [

@@ -6,8 +6,8 @@ import pytest
 import torch
 
 import torchrotor as tr
-from torchrotor.results.mode_types import mode_types
-from torchrotor.results.plot import plot_mode_shapes
+from torchrotor.modes.types import mode_types
+from torchrotor.plots.figures import plot_mode_shapes
 
 matplotlib.use("Agg")
 pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device")
@@ -35,5 +35,5 @@ def test_cuda_gives_the_cpu_answer(paper_rotor, family, cutoff_hz):
 
 def test_mode_shape_plot_takes_cuda_modes(paper_rotor, tmp_path):
     modes = tr.solve(paper_rotor, rpm=[0.0], device="cuda")
-    plot_mode_shapes([("cuda", modes)], n=3, path=tmp_path / "shapes.png")
+    plot_mode_shapes([("cuda", modes)], n_modes=3, path=tmp_path / "shapes.png")
     assert (tmp_path / "shapes.png").stat().st_size > 0

@@ -19,7 +19,7 @@ from conftest import PAPER_ROTOR, ROOT
 import torchrotor as tr
 from torchrotor import dataset as ds
 from torchrotor.cli import main as cli_main
-from torchrotor.results.mode_types import mode_types
+from torchrotor.modes.types import mode_types
 from torchrotor.validation import RotorValidationError
 
 # A small basis and speed grid keep every run well under a second.  Disk radii do not vary here:

@@ -34,7 +34,7 @@ def design_space_rotors(n: int = 3):
 
 def _finer(rotor: Rotor, system) -> Rotor:
     """Three times the chosen mesh and six more plate modes per disk."""
-    counts = tuple(3 * n for n in system.basis.elements_per_span)
+    counts = tuple(3 * n for n in system.shaft_basis.elements_per_span)
     nd = system.layout.n_disk_modes
     return rotor.with_basis(elements_per_span=counts, disk=nd + 6 if nd else 0)
 

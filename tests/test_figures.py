@@ -18,9 +18,9 @@ from matplotlib.colors import to_rgba
 from matplotlib.lines import Line2D
 
 import torchrotor as tr
-from torchrotor.results.campbell import campbell
-from torchrotor.results.plot import CLEARS, FAILS, pair_by_shape, plot_campbell, plot_tune, plt
-from torchrotor.results.ucs import critical_speed_map
+from torchrotor.analyses.campbell import campbell
+from torchrotor.analyses.ucs import critical_speed_map
+from torchrotor.plots.figures import CLEARS, FAILS, pair_by_shape, plot_campbell, plot_tune, plt
 
 SMALL = dict(family="paper", bending=10, shear=4, disk=1)  # a cheap basis: these are checks of the figures
 BAND = (2850.0, 3150.0)
@@ -191,7 +191,7 @@ def test_every_peak_the_bode_plot_draws_is_within_one_percent_of_the_refined_pea
 
 
 def test_the_bode_af_labels_do_not_overlap(response):
-    fig = response.plot_bode(operating=BAND)
+    fig = response.plot_bode(operating_rpm=BAND)
     labels = [t for t in fig.axes[0].texts if t.get_text().startswith("AF")]
     assert len(labels) >= 4  # one per resonance with both half-power points on the sweep
     _assert_apart(fig, labels)

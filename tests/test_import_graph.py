@@ -15,21 +15,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-#: the circles there still are (issue 25, item 1: choosing the mesh assembles and solves a coarse
-#: system inside `assemble`; the solver builds `Modes` of results/; the error estimate re-assembles)
-KNOWN_KNOTS = [
-    {
-        "torchrotor.assembly",
-        "torchrotor.basis.refine",
-        "torchrotor.results.error_estimate",
-        "torchrotor.results.modes",
-        "torchrotor.solve",
-        "torchrotor.solve.reduction",
-        "torchrotor.solve.screen",
-        "torchrotor.solve.solver",
-        "torchrotor.solve.state_space",
-    }
-]
+#: the circles there still are (none since issue 25: the mesh is chosen above the solve, the
+#: containers sit below it, the caches live in the solve's workspace)
+KNOWN_KNOTS: list[set[str]] = []
 
 
 def _modules() -> dict[str, Path]:
@@ -139,10 +127,10 @@ def test_tarjan_finds_the_circles_of_a_known_graph():
 
 def test_the_graph_sees_deferred_imports_and_skips_type_checking_blocks():
     graph = import_graph()
-    # refine's deferred `from ..assembly import assemble` (inside a function) is an edge
-    assert "torchrotor.assembly" in graph["torchrotor.basis.refine"]
-    # modes.py imports SystemMatrices only for type checking: no edge
-    assert "torchrotor.assembly" not in graph["torchrotor.results.modes"]
+    # `generate` imports the dataset code inside the command (it needs an extra): an edge
+    assert "torchrotor.dataset" in graph["torchrotor.cli.dataset_commands"]
+    # the modes name their workspace's type only for type checking: no edge
+    assert "torchrotor.solve.workspace" not in graph["torchrotor.modes.complex"]
 
 
 def test_no_circle_beyond_the_known_ones_and_those_only_shrink():
@@ -154,3 +142,70 @@ def test_no_circle_beyond_the_known_ones_and_those_only_shrink():
             f"this known circle has shrunk or gone (update KNOWN_KNOTS): {sorted(knot)};"
             f" found {[sorted(c) for c in found]}"
         )
+
+
+#: torchrotor's rooms, bottom up: a module imports only from its own room or a lower one
+#: (the pipeline of the README's layout drawing; analyses and plots are peers: a result draws
+#: itself, a plot reads which peaks are resonances)
+LAYERS = [
+    {"units", "version", "validation", "quadrature", "progress", "arguments", "plausibility"},
+    {"model"},
+    {"batch"},
+    {"basis"},
+    {"substructures"},
+    {"assembly"},
+    {"reports"},
+    {"modes"},
+    {"solve"},
+    {"analyses", "plots"},
+    {"dataset", "testing"},
+    {"cli"},
+]
+
+
+def _room(module: str) -> int | None:
+    parts = module.split(".")
+    if parts[0] != "torchrotor" or len(parts) < 2:
+        return None  # the package root (the public API) and surrogate/ are not rooms of the pipeline
+    return next(i for i, room in enumerate(LAYERS) if parts[1] in room)
+
+
+def test_every_module_has_a_room():
+    for module in import_graph():
+        if module.startswith("torchrotor."):
+            assert _room(module) is not None, f"{module}: not in LAYERS"
+
+
+def test_no_import_runs_up_a_layer():
+    upward = [
+        (a, b)
+        for a, edges in import_graph().items()
+        for b in edges
+        if _room(a) is not None and _room(b) is not None and _room(b) > _room(a)  # type: ignore[operator]
+    ]
+    assert not upward, f"imports that run back up a layer: {sorted(upward)}"
+
+
+def test_nothing_private_is_imported_across_modules():
+    """A name with a leading underscore is its module's own: no other module imports it."""
+    modules = _modules()
+    found = []
+    for module, path in modules.items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                found += [f"{module}: {node.module}.{a.name}" for a in node.names if a.name.startswith("_")]
+    assert not [f for f in found if not f.endswith("__version__") and ".__future__" not in f], found
+
+
+def test_the_readme_layout_drawing_matches_the_folders():
+    """Every folder and module the README's layout names exists, and every package of torchrotor/ is named."""
+    import re
+
+    text = (ROOT / "README.md").read_text()
+    drawing = text[text.index("## Layout") :].split("```")[1]
+    named = set(re.findall(r"(?<![\w.])([a-z_]+/|[a-z_]+\.py)(?=[\s),])", drawing))
+    for name in named:
+        where = [ROOT / "torchrotor" / name, ROOT / name]
+        assert any(p.exists() for p in where), f"the README's layout names {name}, which does not exist"
+    packages = {p.parent.name + "/" for p in (ROOT / "torchrotor").glob("*/__init__.py")}
+    assert packages <= named, f"packages the README's layout leaves out: {sorted(packages - named)}"

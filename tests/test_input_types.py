@@ -18,9 +18,9 @@ import torch
 from conftest import PAPER_ROTOR
 
 import torchrotor as tr
+from torchrotor.analyses.campbell import campbell
 from torchrotor.dataset import DesignSpace
-from torchrotor.results.campbell import campbell
-from torchrotor.results.plot import plot_campbell, plot_mode_shapes
+from torchrotor.plots.figures import plot_campbell, plot_mode_shapes
 from torchrotor.validation import RotorValidationError
 
 matplotlib.use("Agg")
@@ -107,8 +107,8 @@ def test_lowest_takes_any_integer(modes, kind):
     n = INTEGERS[kind](10)
     assert torch.equal(modes.lowest(n).eigenvalues, modes.lowest(10).eigenvalues)
     assert torch.equal(modes.lowest(n, "forward").eigenvalues, modes.lowest(10, "forward").eigenvalues)
-    rows = modes.table(INTEGERS[kind](0), INTEGERS[kind](1), n=INTEGERS[kind](3))
-    assert rows == modes.table(0, 1, n=3)
+    rows = modes.table(INTEGERS[kind](0), INTEGERS[kind](1), n_modes=INTEGERS[kind](3))
+    assert rows == modes.table(0, 1, n_modes=3)
 
 
 @pytest.mark.parametrize("n", NOT_INTEGERS + [-1, np.int64(-1)], ids=repr)
@@ -235,9 +235,9 @@ def test_plot_campbell_takes_orders_and_window_of_any_type(sweep, kind, view):
 
 @pytest.mark.parametrize("kind", ["numpy int64", "torch int64"])
 def test_plot_mode_shapes_takes_counts_of_any_type_and_float32_speeds(rotor, modes, kind):
-    ref = plot_mode_shapes([("elastic", modes)], n=3, speed=1)
+    ref = plot_mode_shapes([("elastic", modes)], n_modes=3, speed=1)
     rpm = torch.tensor([0.0, 3000.0])  # float32, as a user makes it
-    got = plot_mode_shapes([("elastic", tr.solve(rotor, rpm=rpm))], n=INTEGERS[kind](3), speed=INTEGERS[kind](1))
+    got = plot_mode_shapes([("elastic", tr.solve(rotor, rpm=rpm))], n_modes=INTEGERS[kind](3), speed=INTEGERS[kind](1))
     assert _same_figure(got, ref)
 
 

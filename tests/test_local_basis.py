@@ -9,7 +9,6 @@ from fe_reference import FERotor, extrapolated_whirl_hz, whirl_hz
 
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
-from torchrotor.assembly import assemble
 from torchrotor.basis.local import LocalShaftBasis
 from torchrotor.testing import STEEL
 from torchrotor.units import RAD_S_PER_RPM
@@ -105,7 +104,7 @@ def test_quadrature_is_exact_and_names_the_right_section(paper_rotor):
 
 def test_mass_matrix_is_well_conditioned(paper_rotor):
     for eps in (1, 4):
-        M = assemble(tr.RotorBatch.stack(_local(paper_rotor.rigid_disks(), eps))).mass[0]
+        M = tr.discretise(_local(paper_rotor.rigid_disks(), eps)).mass[0]
         d = M.diagonal().sqrt()
         ev = torch.linalg.eigvalsh(M / d[:, None] / d)
         # measured 1.3e5 and 1.4e5 (the paper basis at 80/40: 5.7e4); the smallest is
@@ -200,7 +199,7 @@ def test_paper_rotor_converges_to_a_tenth_of_a_percent_within_150_dofs(paper_rot
     sizes, errors = [], []
     for eps in (1, 2):
         rotor = _local(paper_rotor, eps)
-        sizes.append(assemble(tr.RotorBatch.stack(rotor)).layout.n)
+        sizes.append(tr.discretise(rotor).layout.n)
         errors.append(np.abs(_forward(rotor) / fine - 1).max())
     # against elements_per_span = 8 (906 dofs): 122 dofs 9.5e-4 (mode 15), 234 dofs 3.2e-6
     assert sizes == [122, 234]
@@ -252,7 +251,7 @@ def test_batch_with_different_disk_positions_equals_one_at_a_time(paper_rotor):
     other = base.with_values({"disks[0].position": 2.9, "disks[3].position": 7.6, "bearings[1].k": 1.5e9})
     rpm = torch.tensor([0.0, 3000.0])
     batched = tr.solve([base, other], rpm=rpm)
-    assert not torch.equal(batched.system.basis.nodes[0], batched.system.basis.nodes[1])
+    assert not torch.equal(batched.system.shaft_basis.nodes[0], batched.system.shaft_basis.nodes[1])
     for i, r in enumerate((base, other)):
         one = tr.solve(r, rpm=rpm)
         a, b = batched.eigenvalues[i], one.eigenvalues[0]

@@ -126,7 +126,7 @@ def test_modes_methods_refuse_bad_arguments_naming_them(paper_rotor):
     modes = tr.solve(paper_rotor, rpm=[0.0])
     with pytest.raises(ValueError, match="whirl = 'sideways': must be 'forward', 'backward', 'both' or None"):
         modes.lowest(3, "sideways")
-    with pytest.raises(ValueError, match="n = -1: must be a non-negative integer"):
+    with pytest.raises(ValueError, match="n_modes = -1: must be a non-negative integer"):
         modes.lowest(-1)
     assert torch.equal(modes.lowest(5, "both").eigenvalues, modes.lowest(5).eigenvalues)
     with pytest.raises(ValueError, match=r"disk = 7: this rotor has disks 0\.\.3"):

@@ -366,7 +366,7 @@ def test_large_cross_coupling_on_the_paper_rotor_is_reported(paper_rotor):
     lam = modes.eigenvalues[unstable]
     assert (lam.real > 1e-4 * lam.abs()).all()  # clearly, not round-off (the flag needs 1e-9)
     assert (modes.log_decrement[unstable] < 0).all() and (modes.damping_ratio[unstable] < 0).all()
-    rows = modes.table(0, 1, n=modes.n_modes, whirl=None)
+    rows = modes.table(0, 1, n_modes=modes.n_modes, whirl=None)
     assert sum(r["damping_ratio"] < 0 for r in rows) == int(unstable[0, 1].sum())
 
 

@@ -7,7 +7,8 @@ the paper's printed ones with the tolerances measured for this reading (docs/pap
 import numpy as np
 import pytest
 
-from torchrotor.results.paper import TABLES, convergence_table, format_table, is_paper_rotor
+from torchrotor.analyses.paper import TABLES, convergence_table, is_paper_rotor
+from torchrotor.reports.paper_tables import format_table
 
 OURS = {
     # (table, paper_shear_scaling, (NS1, NS2, ND)) -> 15 lowest forward frequencies at rest, Hz

@@ -121,7 +121,7 @@ def test_converge_labels_each_row_by_the_basis_it_solved():
         assert printed == (f"{title}; every row: {', '.join(same)}" if same else title)
         for line, modes in zip(tables[printed], solved, strict=True):
             L = modes.system.layout
-            mesh = getattr(modes.system.basis, "elements_per_span", None)
+            mesh = getattr(modes.system.shaft_basis, "elements_per_span", None)
             span = "" if mesh is None else f"{min(mesh)}" + (f"-{max(mesh)}" if min(mesh) != max(mesh) else "")
             name = "paper" if mesh is None else f"local {span}"
             f = modes.lowest(3, "forward").shaft_view_hz[0, 0].tolist()

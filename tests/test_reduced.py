@@ -9,7 +9,7 @@ from torchrotor.solve import ModalReduction
 
 @pytest.fixture(scope="module")
 def paper_system(paper_rotor):
-    return tr.assemble(tr.RotorBatch.stack(paper_rotor.with_basis(**tr.PAPER_BASIS)))
+    return tr.discretise(paper_rotor.with_basis(**tr.PAPER_BASIS))
 
 
 def _modes_below(full, cutoff_hz):
@@ -23,7 +23,7 @@ def test_reduced_solve_reproduces_the_full_one_below_the_cutoff(paper_rotor, fam
         if family == "paper"
         else paper_rotor.with_basis(family="local", elements_per_span=2, disk=2)
     )
-    system = tr.assemble(tr.RotorBatch.stack(rotor))
+    system = tr.discretise(rotor)
     rpm = torch.linspace(0, 3000, 7)
     full = tr.solve(system, rpm=rpm, cutoff_hz=None)
     reduced = tr.solve(system, rpm=rpm, cutoff_hz=150.0)  # default margin: modes < 2 x cutoff
@@ -57,7 +57,7 @@ def test_reduction_error_estimate_bounds_the_projection_error(paper_system, cuto
     """error_estimate.reduction_errors bounds |lambda_reduced - lambda_full| / |lambda + j Omega|
     for every mode below the cutoff (measured 2.3-3.3x the true error here, errors 8e-6 to 5e-2);
     modes past the lowest left-out frequency get no bound (inf), never a small number."""
-    from torchrotor.results.error_estimate import reduction_errors
+    from torchrotor.modes.error_estimate import reduction_errors
 
     rpm = torch.tensor([0.0, 3000.0])
     full = tr.solve(paper_system, rpm=rpm, cutoff_hz=None)
@@ -65,9 +65,10 @@ def test_reduction_error_estimate_bounds_the_projection_error(paper_system, cuto
     k = _modes_below(full, cutoff_hz)
     a, b = full.lowest(k), red.lowest(k)
     err = (a.eigenvalues - b.eigenvalues).abs() / a.stationary_eigenvalues.abs()
-    est = reduction_errors(b.eigenvalues, b._coordinates, b.omega, b.system, b.reduction)
+    est = reduction_errors(b.eigenvalues, b.basis_coordinates()[1], b.omega, b.system, b.reduction)
     assert (est >= err).all()
-    assert torch.isinf(reduction_errors(red.eigenvalues, red._coordinates, red.omega, red.system, red.reduction)).any()
+    q = red.basis_coordinates()[1]
+    assert torch.isinf(reduction_errors(red.eigenvalues, q, red.omega, red.system, red.reduction)).any()
 
 
 def test_reduction_is_mass_orthonormal_and_sized_by_the_cutoff(paper_system):
@@ -76,8 +77,10 @@ def test_reduction_is_mass_orthonormal_and_sized_by_the_cutoff(paper_system):
     eye = torch.eye(red.n_modes, dtype=torch.float64)
     assert (P.transpose(-1, -2) @ paper_system.mass @ P - eye).abs().max() < 1e-10
     assert (natural_hz < 200.0).all() and red.n_modes >= 4
-    with pytest.raises(ValueError, match="cutoff_hz"):
-        ModalReduction(paper_system, cutoff_hz=-1.0)
+    with pytest.raises(
+        ValueError, match=r"cutoff_hz = -1\.0: must be a positive frequency"
+    ):  # checked once, at the door
+        tr.solve(paper_system, rpm=[0.0], cutoff_hz=-1.0)
 
 
 def test_each_member_is_reduced_on_its_own_basis(paper_rotor):
@@ -87,7 +90,7 @@ def test_each_member_is_reduced_on_its_own_basis(paper_rotor):
     base = paper_rotor.with_basis(family="local", elements_per_span=2, disk=2)
     rotors = [base.with_value("material.density", f * base.material.density) for f in (1.0, 0.25, 2.0)]
     rpm = [0.0, 3000.0]
-    system = tr.assemble(tr.RotorBatch.stack(rotors))
+    system = tr.discretise(rotors)
     red = ModalReduction(system, cutoff_hz=100.0)
     assert len(set(red.sizes.tolist())) == 3
     together = tr.solve(system, rpm=rpm, cutoff_hz=100.0)
@@ -106,13 +109,14 @@ def test_energies_on_the_reduced_coordinates_equal_those_of_the_expanded_modes(p
     """Issue 17: a reduced solve's strain-energy split and disk-moment balance come from the
     projected part matrices and the coordinates q, never expanded: the same numbers (1e-10) as
     from the expanded mode shapes Z = P q."""
-    from torchrotor.results.modes import Modes
+    import dataclasses
 
     reduced = tr.solve(paper_rotor, rpm=[0.0, 1500.0, 3000.0])
-    assert reduced.reduction is not None and reduced._coordinates is not None
+    P, q = reduced.basis_coordinates()
+    assert reduced.reduction is not None and P is not None
     names = ("strain_energy_fractions", "disk_moment_balance")
     on_q = {what: getattr(reduced, what)() for what in names}
     assert reduced._vectors is None  # nothing was expanded
-    expanded = Modes(reduced.eigenvalues, reduced.vectors, reduced.omega, reduced.system)
+    expanded = dataclasses.replace(reduced, reduction=None, _coordinates=None, _vectors=reduced.vectors)
     for what in names:
         torch.testing.assert_close(on_q[what], getattr(expanded, what)(), rtol=1e-10, atol=1e-12)

@@ -9,8 +9,7 @@ import pytest
 
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
-from torchrotor.assembly import assemble
-from torchrotor.results.response_peaks import peak_margins, peak_rows
+from torchrotor.analyses.response_peaks import peak_margins, peak_rows
 from torchrotor.testing import STEEL
 
 STIFF = Material(7800.0, 2.1e17, 0.3)  # a rigid shaft: flexibility enters as (k / k_shaft) ~ 1e-10
@@ -208,7 +207,7 @@ def test_ucs_equals_the_forward_critical_speeds_of_the_campbell_sweep(paper_roto
         (dict(stiffness=[0.0, 1e5]), "> 0"),
         (dict(bearings=[4]), "bearings 0..3"),
         (dict(n_modes=0), "n_modes"),
-        (dict(operating=(3000, 2000)), "operating"),
+        (dict(operating_rpm=(3000, 2000)), "operating_rpm"),
     ],
 )
 def test_bad_ucs_input_is_refused_by_name(paper_rotor, kwargs, message):
@@ -219,7 +218,7 @@ def test_bad_ucs_input_is_refused_by_name(paper_rotor, kwargs, message):
 def test_response_and_ucs_figures_and_files(tmp_path):
     rotor, _ = _rigid_rotor()
     resp = tr.unbalance_response(rotor, tr.Unbalance(1e-4, position=0.3), np.linspace(50, 1500, 59))
-    resp.plot_bode(tmp_path / "bode.png", operating=(600, 700))
+    resp.plot_bode(tmp_path / "bode.png", operating_rpm=(600, 700))
     resp.plot_polar(tmp_path / "polar.png")
     resp.write_csv(tmp_path / "response.csv")
     ucs = tr.critical_speed_map(rotor, n_modes=2)
@@ -252,10 +251,10 @@ def test_an_unbalance_between_knots_is_made_a_knot_of_the_basis(paper_rotor):
     rpm, stations = np.linspace(500, 3500, 16), [x, 2.613, 12.0, 20.0]
     ref = tr.unbalance_response(_with_section_break(rotor, x), u, rpm, stations).xy[0]
     resp = tr.unbalance_response(rotor, u, rpm, stations)
-    assert x in resp.system.basis.knots[0].tolist() and rotor.basis.extra_knots is None
+    assert x in resp.system.shaft_basis.knots[0].tolist() and rotor.basis.extra_knots is None
     scale = np.abs(ref).max(axis=(0, 2))  # each station's largest amplitude
     np.testing.assert_array_less(np.abs(resp.xy[0] - ref).max(axis=(0, 2)), 1e-9 * scale)
     with pytest.warns(UserWarning, match=r"unbalance position = 5.3 m falls inside an element"):
-        smeared = tr.unbalance_response(assemble(tr.RotorBatch.stack(rotor)), u, rpm, stations).xy[0]
+        smeared = tr.unbalance_response(tr.discretise(rotor), u, rpm, stations).xy[0]
     error = np.abs(smeared - ref).max(axis=(0, 2)) / scale
     assert error[0] > 1e-4 and (error[1:] < 1e-5).all()

@@ -5,7 +5,7 @@ import pytest
 from conftest import PAPER_ROTOR
 
 import torchrotor as tr
-from torchrotor.results.sensitivities import _frozen
+from torchrotor.analyses.discretise import with_mesh_of
 
 RPM = [0.0, 3000.0]
 #: path -> relative step of the reference's differences (Richardson-extrapolated central
@@ -31,13 +31,13 @@ def rotor():
 
 @pytest.fixture(scope="module")
 def computed(rotor):
-    return tr.sensitivities(rotor, list(STEPS), rpm=RPM, n=10)
+    return tr.sensitivities(rotor, list(STEPS), rpm=RPM, n_modes=10)
 
 
 def _finite_differences(rotor, path, rel):
     """d(shaft-view Hz)/dp and d(zeta)/dp (S, n) of full solves on the rotor's basis as solved:
     central differences at steps h and h/2, Richardson-extrapolated (error O(h^4))."""
-    frozen = _frozen(rotor, tr.solve(rotor, rpm=RPM))
+    frozen = with_mesh_of(rotor, tr.solve(rotor, rpm=RPM).system)
     v = float(rotor.get(path))
 
     def central(h):
@@ -88,10 +88,10 @@ def test_each_expands_star_ties_and_bad_paths_are_refused_by_name(rotor):
     """'[each]' is one number per entry; '[*]' one number on every entry, whose derivative is the
     sum of the entries' (to 1e-6: both are central differences of the same assembly); a tied path
     whose entries differ is refused, naming the [each] form."""
-    s = tr.sensitivities(rotor, ["bearings[each].k"], rpm=[1000.0], n=4)
+    s = tr.sensitivities(rotor, ["bearings[each].k"], rpm=[1000.0], n_modes=4)
     assert s.paths == [f"bearings[{i}].k" for i in range(4)]
     assert s.df_dp.shape == (1, 4, 4) and s.normalized.shape == (1, 4, 4)
-    tied = tr.sensitivities(rotor, ["disks[*].thickness", "disks[each].thickness"], rpm=[1000.0], n=4)
+    tied = tr.sensitivities(rotor, ["disks[*].thickness", "disks[each].thickness"], rpm=[1000.0], n_modes=4)
     assert tied.paths == ["disks[*].thickness"] + [f"disks[{i}].thickness" for i in range(4)]
     ok = ~np.isnan(tied.df_dp[..., 0])
     assert ok.any()
@@ -143,7 +143,7 @@ def test_critical_speed_sensitivities_match_finite_differences_of_the_refined_cr
     rotor = tr.Rotor.from_toml(PAPER_ROTOR)
     rpm = np.linspace(0, 3000, 31)
     found = tr.critical_speed_sensitivities(rotor, [path], rpm)
-    frozen = _frozen(rotor, tr.solve(rotor, rpm=[0.0]))
+    frozen = with_mesh_of(rotor, tr.solve(rotor, rpm=[0.0]).system)
     v = float(rotor.get(path))
 
     def central(h):

@@ -11,7 +11,6 @@ from rigid_reference import rigid_rotor_eigenvalues
 
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Material, Rotor, Section
-from torchrotor.assembly import assemble
 from torchrotor.testing import STEEL
 from torchrotor.units import RAD_S_PER_RPM
 
@@ -74,7 +73,7 @@ def test_real_and_complex_forms_agree(paper_rotor, damped):
         rotor = rotor.replace(
             bearings=tuple(b.__class__(b.position, b.k, 0.1 * b.k, b.c, 0.2 * b.c) for b in rotor.bearings)
         )
-    system = assemble(tr.RotorBatch.stack(rotor))
+    system = tr.discretise(rotor)
     rpm = torch.tensor([0.0, 1000.0, 3000.0])
     complex_lam = tr.solve(system, rpm=rpm).eigenvalues[0]
     M, C, K = (t.numpy() for t in real_form(system, rpm * RAD_S_PER_RPM))
@@ -194,7 +193,7 @@ def test_batch_and_speed_sweep_equal_one_at_a_time(paper_rotor):
 
 def test_a_failing_batch_member_is_reported_and_the_others_still_solve(paper_rotor):
     rotor = paper_rotor.with_basis(family="paper", bending=10, shear=3, disk=1)
-    system = assemble(tr.RotorBatch.stack([rotor] * 3))
+    system = tr.discretise([rotor] * 3)
     system.stiffness[1, 0, 0] = float("nan")  # member 1 breaks numerically
     for cutoff in (None, 100.0):
         modes = tr.solve(system, rpm=[0.0, 3000.0], cutoff_hz=cutoff)
@@ -212,7 +211,7 @@ def test_an_eigensolver_failure_is_isolated_to_its_member(paper_rotor, monkeypat
 
     solve_module = importlib.import_module("torchrotor.solve.state_space")  # where StateSpace calls eig
     rotor = paper_rotor.with_basis(family="paper", bending=8, shear=2, disk=1)
-    system = assemble(tr.RotorBatch.stack([rotor, rotor.with_value("bearings[*].k", 1e9), rotor]))
+    system = tr.discretise([rotor, rotor.with_value("bearings[*].k", 1e9), rotor])
     bad = solve_module.StateSpace.of(system).member(1).matrix(torch.zeros(1, 1))
     real_eig = solve_module.eig
 

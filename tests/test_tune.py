@@ -12,8 +12,8 @@ import pytest
 from conftest import PAPER_ROTOR
 
 import torchrotor as tr
-from torchrotor.results.critical_speeds import required_separation_percent
-from torchrotor.results.tune import required_margins, tune
+from torchrotor.analyses.critical_speeds import required_separation_percent
+from torchrotor.analyses.tune import required_margins, tune
 
 BAND = (1050.0, 1110.0)  # the paper rotor's B2 (1122 rpm) is 1.1 % above it
 

@@ -497,12 +497,12 @@ def test_cli_refuses_a_nan_speed(tmp_path, capsys):
 
 
 def test_speeds_are_checked_before_any_work(small_rotor, monkeypatch):
-    solve_module = importlib.import_module("torchrotor.solve.solver")  # where solve() calls assemble
+    front_door = importlib.import_module("torchrotor.analyses.modal")  # where solve() discretises
 
     def no_assembly(*args, **kwargs):
         raise AssertionError("assembled before the speeds were checked")
 
-    monkeypatch.setattr(solve_module, "assemble", no_assembly)
+    monkeypatch.setattr(front_door, "discretise", no_assembly)
     with pytest.raises(ValueError, match=r"rpm = \[nan\]: NaN \(not a number\) at index 0"):
         tr.solve(small_rotor, rpm=[math.nan])
     with pytest.raises(ValueError, match=r"rpm = \[0\.0, -3000\.0\]: speeds must not be negative, got -3000 rpm"):

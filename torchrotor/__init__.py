@@ -9,20 +9,21 @@
 The public API is this module's __all__ (docs/api.md).
 """
 
+from .analyses.campbell import Campbell, campbell
+from .analyses.compare import compare_rigid_flexible
+from .analyses.critical_sensitivities import CriticalSpeedSensitivity, critical_speed_sensitivities
+from .analyses.discretise import discretise
+from .analyses.modal import solve, stationary_modes
+from .analyses.response import Unbalance, UnbalanceResponse, unbalance_response
+from .analyses.sensitivities import Sensitivities, sensitivities
+from .analyses.tune import TuneResult, tune
+from .analyses.ucs import CriticalSpeedMap, critical_speed_map
 from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
 from .model import PAPER_BASIS, Basis, Bearing, Disk, Material, Rotor, Section
-from .results.campbell import Campbell, campbell
-from .results.compare import compare_rigid_flexible
-from .results.critical_sensitivities import CriticalSpeedSensitivity, critical_speed_sensitivities
-from .results.mode_types import MODE_TYPES, mode_types
-from .results.modes import Modes
-from .results.response import Unbalance, UnbalanceResponse, unbalance_response
-from .results.sensitivities import Sensitivities, sensitivities
-from .results.stationary_modes import StationaryModes, stationary_modes
-from .results.tune import TuneResult, tune
-from .results.ucs import CriticalSpeedMap, critical_speed_map
-from .solve import solve
+from .modes.complex import Modes
+from .modes.stationary import StationaryModes
+from .modes.types import MODE_TYPES, mode_types
 from .validation import RotorValidationError
 from .version import __version__ as __version__  # re-exported: the one version source is version.py
 
@@ -70,6 +71,7 @@ __all__ = [
     "critical_speed_map",
     "critical_speed_sensitivities",
     "dataset_info",
+    "discretise",
     "generate",
     "mode_types",
     "read_dataset",

@@ -23,8 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from .basis import ShaftBasis, make_shaft_basis, refine
-from .basis.local import LocalShaftBasis
+from .basis import ShaftBasis
 from .batch import RotorBatch
 from .substructures.bearing import BearingMatrices, bearing_matrices
 from .substructures.disk import DiskMatrices, disk_matrices
@@ -74,19 +73,19 @@ def blockdiag(blocks: torch.Tensor) -> torch.Tensor:
 def shaft_blocks(layout: DofLayout, shaft: ShaftMatrices, disks: DiskMatrices):
     """The shaft-coordinate blocks summed over the substructures: translational mass M_t,
     diametral and polar inertia R_d, R_p, shaft stiffness, and the disk coupling G (B, M ND, NS)."""
-    L, s, d = layout, shaft, disks
-    Mt = s.translational_mass + d.translational_mass
+    L = layout
+    Mt = shaft.translational_mass + disks.translational_mass
     Rd = torch.zeros_like(Mt)
     Rp = torch.zeros_like(Mt)
-    Rd[:, L.bending, L.bending] = s.diametral_inertia + d.diametral_inertia
-    Rp[:, L.bending, L.bending] = s.polar_inertia + d.polar_inertia
+    Rd[:, L.bending, L.bending] = shaft.diametral_inertia + disks.diametral_inertia
+    Rp[:, L.bending, L.bending] = shaft.polar_inertia + disks.polar_inertia
     Ks = torch.zeros_like(Mt)
-    Ks[:, L.bending, L.bending] = s.bending_stiffness
-    Ks[:, L.shear, L.shear] = s.shear_stiffness
+    Ks[:, L.bending, L.bending] = shaft.bending_stiffness
+    Ks[:, L.shear, L.shear] = shaft.shear_stiffness
     # disk coupling G (B, M ND, NS), zero on the shear columns
     B = Mt.shape[0]
     G = Mt.new_zeros(B, L.n_disks * L.n_disk_modes, L.n_shaft)
-    G[:, :, L.bending] = d.coupling.reshape(B, -1, L.n_bending)
+    G[:, :, L.bending] = disks.coupling.reshape(B, -1, L.n_bending)
     return Mt, Rd, Rp, Ks, G
 
 
@@ -132,8 +131,8 @@ class BearingTables:
 
     def weights(self, omega: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(wC, wK) (B', S, n_bearings) complex at speeds omega (B', S) rad/s."""
-        d = self.batch.bearing_coefficient_changes(omega, self.members).to(torch.complex128)
-        dk, dkx, dc, dcx = d.unbind(-1)
+        changes = self.batch.bearing_coefficient_changes(omega, self.members).to(torch.complex128)
+        dk, dkx, dc, dcx = changes.unbind(-1)  # each a change (delta) of a coefficient
         om = omega.to(torch.complex128)[..., None]
         return dc - 1j * dcx, dk - 1j * dkx + om * (dcx + 1j * dc)
 
@@ -153,7 +152,7 @@ class SystemMatrices:
     shaft: ShaftMatrices
     disks: DiskMatrices
     bearings: BearingMatrices
-    basis: ShaftBasis
+    shaft_basis: ShaftBasis  #: the admissible functions Phi_S1, Phi_S2 it was built on
     batch: RotorBatch
     #: bearings tabulated against speed (None: every coefficient constant, in the six matrices)
     bearing_tables: BearingTables | None = None
@@ -173,19 +172,12 @@ class SystemMatrices:
         return torch.as_tensor(phi, device=self.mass.device)
 
 
-def assemble(batch: RotorBatch, shaft_basis=None, n_disk_modes: int | None = None) -> SystemMatrices:
-    """Build the speed-independent parts of eq. (17) for every rotor of the batch.
-
-    shaft_basis, n_disk_modes: other admissible functions than the rotors' basis names (the
-    error estimate uses a richer set).  A local basis whose mesh is left unset is chosen for
-    its tolerance first (basis/refine.py)."""
+def assemble(batch: RotorBatch, shaft_basis: ShaftBasis, n_disk_modes: int | None = None) -> SystemMatrices:
+    """Build the speed-independent parts of eq. (17) for every rotor of the batch on the shaft
+    functions `shaft_basis` and n_disk_modes plate modes per disk (None: the rotors' ND).  Pure:
+    choosing the functions (a mesh for a tolerance) is the front door's (analyses/discretise.py)."""
     nd = batch.basis.n_disk_modes if n_disk_modes is None else n_disk_modes
-    if shaft_basis is None and batch.basis.chosen:
-        counts, coarse = refine.choose(batch)
-        if coarse is not None and coarse.layout.n_disk_modes == nd:
-            return coarse
-        shaft_basis = LocalShaftBasis(batch, counts)
-    basis = make_shaft_basis(batch) if shaft_basis is None else shaft_basis
+    basis = shaft_basis
     layout = DofLayout(basis.n_bending, basis.n_shear, batch.n_disks, nd)
     shaft = shaft_matrices(batch, basis)
     disks = disk_matrices(batch, basis, nd)
@@ -220,7 +212,7 @@ def assemble(batch: RotorBatch, shaft_basis=None, n_disk_modes: int | None = Non
         shaft=shaft,
         disks=disks,
         bearings=bearings,
-        basis=basis,
+        shaft_basis=basis,
         batch=batch,
         bearing_tables=BearingTables(big(bearings.units), batch) if batch.speed_dependent_bearings else None,
     )

@@ -18,7 +18,7 @@ import math
 import warnings
 from typing import NamedTuple
 
-from .validation import RotorValidationError
+from .validation import RotorValidationError, user_stacklevel
 
 __all__ = [
     "SpinStrainWarning",
@@ -232,7 +232,7 @@ def check_plausible(rotor, accept_unusual: bool = False, source: str | None = No
         return
     if accept_unusual:
         for f in found:
-            warnings.warn(f"{source}: {f}" if source else str(f), UnitsWarning, stacklevel=3)
+            warnings.warn(f"{source}: {f}" if source else str(f), UnitsWarning, stacklevel=user_stacklevel())
         return
     first = found[0]
     more = f" (and {len(found) - 1} more: {'; '.join(f.field for f in found[1:])})" if len(found) > 1 else ""

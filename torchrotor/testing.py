@@ -2,7 +2,7 @@
 comparison at float64's resolution, and the rotors that must have the same (or a scaled)
 spectrum as a given one.  Use them to check a model of your own against torchrotor.
 
-    from torchrotor.testing import assert_same_spectrum, mirrored
+    from .testing import assert_same_spectrum, mirrored
     a = tr.solve(rotor, rpm=[3000.0]).eigenvalues[0, 0]
     b = tr.solve(mirrored(rotor), rpm=[3000.0]).eigenvalues[0, 0]
     assert_same_spectrum(a, b)

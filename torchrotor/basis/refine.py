@@ -15,7 +15,8 @@ elements.  The frequency ceiling is the user's `max_frequency_hz`, or CEILING_MA
 frequency of the (modes / 2)-th mode of the undamped rotor at rest on one element per span (each
 such mode whirls forward and backward, so it gives two of the `modes` lowest; the margin covers
 the speed's splitting and stiffening and the coarse mesh's error).  Every member of a batch gets,
-per span, the largest count any member needs.
+per span, the largest count any member needs.  (The coarse solve that gives the ceiling is the
+front door's: analyses/discretise.py.)
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ import torch
 
 from ..model import MAX_ELEMENTS_PER_SPAN
 from ..units import hz_to_rad_s
-from .local import LocalShaftBasis, section_under, shaft_knots
+from .local import section_under, shaft_knots
 
 ERROR_CONSTANT = 5e-8  # upper envelope of the measured error / (k h)^8 is 2.5e-8: a factor 2 spare
 CEILING_MARGIN = 1.5
@@ -71,24 +72,3 @@ def ceiling_from_frequencies(basis, hz: torch.Tensor) -> torch.Tensor:
         return torch.full((B,), float(basis.max_frequency_hz), dtype=torch.float64)
     index = min(hz.shape[-1] - 1, max(0, math.ceil(basis.modes / 2) - 1))
     return (CEILING_MARGIN * hz[:, index].cpu()).nan_to_num(0.0)
-
-
-def frequency_ceiling(system) -> torch.Tensor:
-    """(B,) Hz: the frequency up to which a chosen basis must converge, from a coarse system
-    (members that cannot be solved, reported by solve, do not refine the others' mesh)."""
-    from ..solve import undamped_frequencies_hz  # solve's reduction uses this module: a cycle at import
-
-    basis = system.batch.basis
-    if basis.max_frequency_hz is not None:
-        return ceiling_from_frequencies(basis, torch.zeros(len(system.batch), 1, dtype=torch.float64))
-    return ceiling_from_frequencies(basis, undamped_frequencies_hz(system))
-
-
-def choose(batch):
-    """The elements per span for a batch whose basis leaves them unset, and the coarse system
-    (one element per span) if that is already the answer (so it is not assembled twice)."""
-    from ..assembly import assemble  # the assembly uses this module: a cycle at import
-
-    coarse = assemble(batch, shaft_basis=LocalShaftBasis(batch, 1))
-    counts = elements_per_span(batch, frequency_ceiling(coarse), batch.basis.tolerance)
-    return counts, (coarse if all(n == 1 for n in counts) else None)

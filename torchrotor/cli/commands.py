@@ -6,12 +6,13 @@ from __future__ import annotations
 
 import sys
 
+from ..analyses.campbell import campbell
+from ..analyses.compare import compare_rigid_flexible
+from ..analyses.modal import solve
+from ..analyses.paper import convergence_study, convergence_tables, is_paper_rotor
 from ..arguments import print_json
-from ..results.campbell import campbell
-from ..results.compare import compare_rigid_flexible
-from ..results.modes import DAMPING_ROUND_OFF
-from ..results.paper import convergence_study, convergence_tables, format_study, format_table, is_paper_rotor
-from ..solve import solve
+from ..modes.base import DAMPING_ROUND_OFF
+from ..reports.paper_tables import format_study, format_table
 from .common import load_rotor, output_folder, progress_wanted, speed_list
 
 WHIRL = {"forward": "F", "backward": "B", "none": "-"}
@@ -22,11 +23,11 @@ def run_modes(args) -> int:
     rotor = load_rotor(args)
     whirl = None if args.whirl == "both" else args.whirl
     # a chosen basis converges the modes listed: n of one whirl are about 2 n of both
-    shown = args.n if whirl is None else 2 * args.n
+    shown = args.n_modes if whirl is None else 2 * args.n_modes
     if rotor.basis.chosen and rotor.basis.max_frequency_hz is None and rotor.basis.modes < shown:
         rotor = rotor.with_basis(modes=shown)
     modes = solve(rotor, rpm=[args.rpm], cutoff_hz=args.cutoff_hz)
-    rows = modes.table(0, 0, n=args.n, whirl=whirl)
+    rows = modes.table(0, 0, n_modes=args.n_modes, whirl=whirl)
     unresolved = [r["mode"] for r in rows if not r["resolved"]]
     unstable = [r["mode"] for r in rows if not r["stable"]]
     status = 1 if unresolved and not args.allow_unresolved else 0
@@ -193,7 +194,7 @@ def run_shapes(args) -> int:
             {
                 "file": None,
                 "models": [
-                    {"model": name, "forward_hz": m.lowest(args.n, "forward").shaft_view_hz[0, 0].tolist()}
+                    {"model": name, "forward_hz": m.lowest(args.n_modes, "forward").shaft_view_hz[0, 0].tolist()}
                     for name, m in models
                 ],
             },
@@ -201,9 +202,9 @@ def run_shapes(args) -> int:
         )
         return 0
     path = out / f"shapes.{args.format}"
-    from ..results.plot import plot_mode_shapes  # matplotlib only when drawing
+    from ..plots.figures import plot_mode_shapes  # matplotlib only when drawing
 
-    plot_mode_shapes(models, n=args.n, path=path)
+    plot_mode_shapes(models, n_modes=args.n_modes, path=path)
     if args.json:
         print_json({"file": str(path)}, indent=None)
     else:
@@ -212,11 +213,11 @@ def run_shapes(args) -> int:
 
 
 def run_converge(args) -> int:
-    from ..results.paper import study_title  # here: the module's imports are other commands' too
+    from ..reports.paper_tables import study_title  # here: the module's imports are other commands' too
 
     rotor = load_rotor(args)
     study = convergence_study(
-        rotor, args.rpm, args.n, args.bending, args.shear, args.disk, progress=progress_wanted(args)
+        rotor, args.rpm, args.n_modes, args.bending, args.shear, args.disk, progress=progress_wanted(args)
     )
     if args.json:
         print_json(
@@ -246,7 +247,7 @@ def run_converge(args) -> int:
 def run_compare(args) -> int:
 
     rotor = load_rotor(args)
-    rows = compare_rigid_flexible(rotor, rpm=args.rpm, n=args.n, cutoff_hz=args.cutoff_hz)
+    rows = compare_rigid_flexible(rotor, rpm=args.rpm, n_modes=args.n_modes, cutoff_hz=args.cutoff_hz)
     if args.json:
         print_json({"rotor": rotor.name, "rpm": args.rpm, "modes": rows})
         return 0

@@ -49,7 +49,9 @@ def _rotor_command(
     if one_speed:
         p.add_argument("--rpm", type=speed, default=0.0, help="spin speed, rev/min (default 0)")
     if n is not None:
-        p.add_argument("-n", "--modes", dest="n", type=positive_int, default=n, help=f"how many {n_what} (default {n})")
+        p.add_argument(
+            "-n", "--modes", dest="n_modes", type=positive_int, default=n, help=f"how many {n_what} (default {n})"
+        )
     p.add_argument("--paper-shear-scaling", action="store_true", help="kGA * S^2, as the paper's Table 2 behaves")
     p.add_argument(
         "--accept-unusual",

@@ -8,11 +8,11 @@ import math
 
 import numpy as np
 
+from ..analyses.response import Unbalance, unbalance_response
+from ..analyses.response_peaks import peak_rows
+from ..analyses.ucs import critical_speed_map
 from ..arguments import print_json
-from ..results.critical_speeds import write_csv
-from ..results.response import Unbalance, unbalance_response
-from ..results.response_peaks import peak_rows
-from ..results.ucs import critical_speed_map
+from ..reports.tables import write_csv
 from .common import SPEEDS_HELP, load_rotor, number, output_folder, speed_list, speed_range
 
 UNBALANCE_HELP = "disk=I,me=KG_M[,phase=DEG] or x=M,me=KG_M[,phase=DEG]; repeat for several"
@@ -106,7 +106,7 @@ def run_response(args) -> int:
     files = []
     if out is not None:
         bode, polar = out / f"bode.{args.format}", out / f"polar.{args.format}"
-        resp.plot_bode(bode, operating=args.operating)
+        resp.plot_bode(bode, operating_rpm=args.operating)
         resp.plot_polar(polar)
         files = [
             resp.write_csv(out / "response.csv"),
@@ -149,7 +149,7 @@ def run_ucs(args) -> int:
             bearings = [int(b) for b in args.bearings.split(",")]
         except ValueError:
             raise ValueError(f"--bearings {args.bearings!r}: expected a comma list of bearing indices") from None
-    ucs = critical_speed_map(rotor, args.stiffness, args.n, bearings, not args.planar, args.operating)
+    ucs = critical_speed_map(rotor, args.stiffness, args.n_modes, bearings, not args.planar, args.operating)
     files = []
     if out is not None:
         ucs.plot(out / f"ucs.{args.format}")

@@ -7,9 +7,9 @@ import argparse
 import math
 from pathlib import Path
 
+from ..analyses.sensitivities import sensitivities
+from ..analyses.tune import tune
 from ..arguments import print_json
-from ..results.sensitivities import sensitivities
-from ..results.tune import tune
 from .common import (
     SPEEDS_HELP,
     load_rotor,
@@ -51,7 +51,7 @@ def run_sensitivities(args) -> int:
     paths = [p.strip() for p in args.paths.split(",") if p.strip()]
     if not paths:
         raise ValueError(f"--paths {args.paths!r}: give at least one path")
-    result = sensitivities(rotor, paths, rpm=args.rpm, n=args.n, cutoff_hz=args.cutoff_hz)
+    result = sensitivities(rotor, paths, rpm=args.rpm, n_modes=args.n_modes, cutoff_hz=args.cutoff_hz)
     if args.json:
         print_json(
             {"rotor": rotor.name, "paths": result.paths, "values": result.values.tolist(), "rows": result.rows()}

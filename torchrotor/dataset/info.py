@@ -13,7 +13,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from ..model import Basis
-from ..results.modes_report import basis_label
+from ..reports.modes_table import basis_label
 from .files import read_manifest, shard_name
 from .space import DesignSpace
 

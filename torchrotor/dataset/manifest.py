@@ -19,7 +19,7 @@ import pyarrow.parquet as pq
 import scipy
 import torch
 
-from ..results.mode_types import RULE
+from ..modes.types import RULE
 from ..version import __version__
 from .files import FORMAT, MANIFEST, ShardRecord, atomic_write, read_manifest, shard_entry
 from .schema import MODE_TYPES

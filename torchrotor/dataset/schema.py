@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from ..results.mode_types import SHORT_LABELS
+from ..modes.types import SHORT_LABELS
 from ..validation import (
     NO_VALUE,
     RotorValidationError,
@@ -36,7 +36,7 @@ METHODS = ("sobol", "lhs")
 VIEWS = ("shaft", "rotating", "disk")
 
 
-#: `type{k}` column values; stored dictionary-encoded with these codes 0, 1, 2 (torchrotor.results.mode_types)
+#: `type{k}` column values; stored dictionary-encoded with these codes 0, 1, 2 (torchrotor.modes.types)
 MODE_TYPES = tuple(SHORT_LABELS.values())
 
 

@@ -12,10 +12,10 @@ import numpy as np
 import pyarrow as pa
 import torch
 
+from ..analyses.modal import solve
 from ..model import Rotor
-from ..results.mode_types import mode_types
-from ..results.modes import Modes
-from ..solve import solve
+from ..modes.complex import Modes
+from ..modes.types import mode_types
 from ..validation import RotorValidationError
 from .files import atomic_write, parquet_bytes, shard_entry
 from .schema import MODE_TYPES
@@ -27,7 +27,7 @@ MATRICES_PER_SOLVE = 2048
 
 
 def _mode_types(modes: Modes) -> torch.Tensor:
-    """0 shaft / 1 coupled / 2 disk (MODE_TYPES, the rule of torchrotor.results.campbell.mode_types),
+    """0 shaft / 1 coupled / 2 disk (MODE_TYPES, the rule of torchrotor.analyses.campbell.mode_types),
     -1 where there is no strain energy (rigid-body modes)."""
     energy = modes.strain_energy_fractions()
     return torch.where(energy[..., 0].isnan(), -1, mode_types(modes, energy).to(torch.int64))

@@ -18,13 +18,13 @@ from typing import Any
 import numpy as np
 import torch
 
-from ..assembly import assemble
-from ..basis import refine
-from ..basis.local import LocalShaftBasis
+from ..analyses.discretise import frequency_ceiling
+from ..analyses.modal import solve
+from ..basis.refine import elements_per_span
 from ..batch import RotorBatch
 from ..model import Basis, Rotor
 from ..model.paths import EACH
-from ..solve import check_spin_strain, solve
+from ..solve import check_spin_strain
 from ..units import rpm_to_rad_s
 from ..validation import NO_VALUE, RotorValidationError, check_keys, integer, integer_key
 from .schema import Outputs, Parameter, Sampling, SpeedGrid, plain_value
@@ -134,9 +134,9 @@ class DesignSpace:
             return rotor
         lows, highs = (np.array([getattr(p, end) for p in self.parameters]) for end in ("low", "high"))
         extremes = RotorBatch.stack([rotor, self._at(lows), self._at(highs)])
-        ceiling = refine.frequency_ceiling(assemble(extremes, shaft_basis=LocalShaftBasis(extremes, 1))).max()
+        ceiling = frequency_ceiling(extremes).max()
         corners = RotorBatch.stack([self._at(point) for point in self._box_points()[0]])
-        counts = refine.elements_per_span(corners, ceiling.expand(len(corners)), rotor.basis.tolerance)
+        counts = elements_per_span(corners, ceiling.expand(len(corners)), rotor.basis.tolerance)
         return rotor.with_basis(elements_per_span=counts)
 
     @property

@@ -18,9 +18,9 @@ import torch
 from ..assembly import MATRIX_FIELDS, SystemMatrices
 from ..basis import deflection
 from ..basis.refine import ceiling_from_frequencies
-from ..results.modes import sort_order
+from ..modes.complex import sort_order
 from ..units import hz_to_rad_s, rad_s_to_hz
-from .screen import screen_batch, solve_members
+from .screen import screen_matrices, solve_members
 from .state_space import StateSpace, congruence
 from .threads import one_thread, solve_each
 
@@ -52,14 +52,14 @@ class ModalReduction:
         margin: float = 2.0,
         min_modes: int = 4,
         enrich: bool = True,
-        members: torch.Tensor | None = None,
+        members: tuple[bool, ...] | None = None,
     ):
         M = system.mass
         Kr = system.stiffness.real
         Kr = 0.5 * (Kr + Kr.transpose(-1, -2))
-        hz, all_shapes = _generalized_eigh(Kr, M)
+        hz, all_shapes = generalized_eigh(Kr, M)
         B, n = M.shape[0], M.shape[-1]
-        counted = torch.ones(B, dtype=torch.bool) if members is None else members.cpu()
+        counted = torch.ones(B, dtype=torch.bool) if members is None else torch.tensor(members, dtype=torch.bool)
         cutoff = self._cutoffs(system, cutoff_hz, hz, counted)
         counts = (
             (hz.cpu() < margin * cutoff[:, None])
@@ -83,7 +83,7 @@ class ModalReduction:
                     shapes, f = all_shapes[b], hz[b]  # the enriched basis would span everything
                 else:
                     Q = _m_orthonormal(torch.cat([shapes, extra], dim=-1)[None], M[b : b + 1])
-                    f, V = _generalized_eigh(Q.transpose(-1, -2) @ Kr[b] @ Q, Q.transpose(-1, -2) @ M[b] @ Q)
+                    f, V = generalized_eigh(Q.transpose(-1, -2) @ Kr[b] @ Q, Q.transpose(-1, -2) @ M[b] @ Q)
                     shapes, f = (Q @ V)[0], f[0]
             per_member.append((shapes, f))
         sizes = torch.tensor([s.shape[-1] for s, _ in per_member])
@@ -105,19 +105,17 @@ class ModalReduction:
         full = sizes >= n
         left_out = hz.cpu().gather(1, counts.clamp_max(n - 1)[:, None])[:, 0]
         self.excluded_hz = torch.where(full, torch.full_like(left_out, float("inf")), left_out)
+        with one_thread():
+            self.projected = self._projected(system)
+        self.projection = self._projection()
 
     @staticmethod
     def _cutoffs(system: SystemMatrices, cutoff_hz, hz: torch.Tensor, counted: torch.Tensor) -> torch.Tensor:
-        """(B,) cutoff frequencies in Hz, checked."""
-        if isinstance(cutoff_hz, str):
-            if cutoff_hz != "ceiling":
-                raise ValueError(f"cutoff_hz = {cutoff_hz!r}: must be a positive frequency or 'ceiling'")
+        """(B,) cutoff frequencies in Hz (cutoff_hz checked by SolveOptions.checked)."""
+        if isinstance(cutoff_hz, str):  # "ceiling"
             cutoff = ceiling_from_frequencies(system.batch.basis, hz.cpu())
             return torch.where(counted & (cutoff > 0), cutoff, torch.ones_like(cutoff))
-        cutoff = torch.as_tensor(cutoff_hz, dtype=torch.float64).cpu().expand(hz.shape[0]).clone()
-        if not bool((cutoff > 0).all()):
-            raise ValueError(f"cutoff_hz = {cutoff_hz}: must be a positive frequency")
-        return cutoff
+        return torch.as_tensor(cutoff_hz, dtype=torch.float64).cpu().expand(hz.shape[0]).clone()
 
     @staticmethod
     def _static_shapes(system: SystemMatrices, shifted: _SPDSolver) -> torch.Tensor:
@@ -129,10 +127,10 @@ class ModalReduction:
         loads = []
         if system.batch.n_bearings:
             x_b = system.batch.bearing_position
-            phi_b = deflection(system.basis, x_b)
+            phi_b = deflection(system.shaft_basis, x_b)
             loads.append(torch.nn.functional.pad(phi_b, (0, 0, 0, n - ns)))
         if system.batch.n_disks:
-            slope = system.basis.bending(system.batch.disk_position, 1)
+            slope = system.shaft_basis.bending(system.batch.disk_position, 1)
             loads.append(torch.nn.functional.pad(slope, (0, 0, 0, n - system.layout.n_bending)))
         if not loads:
             return M.new_zeros(M.shape[0], n, 0)
@@ -148,35 +146,31 @@ class ModalReduction:
         K2 = system.stiffness_2[b].real
         return shifted(torch.cat([G @ shapes, K2 @ shapes], dim=-1), b)
 
-    def projected(self, system: SystemMatrices) -> list[StateSpace]:
+    def _projected(self, system: SystemMatrices) -> list[StateSpace]:
         """Each group's projected eq. (17), P^T (.) P (speed-independent: made once)."""
-        if getattr(self, "_projected", None) is None:
-            self._projected = []
-            tables = system.bearing_tables
-            for idx, P, _ in self.groups:
-                mats = [_real_congruence(P, getattr(system, f)[idx]) for f in MATRIX_FIELDS[1:]]
-                projected = None
-                if tables is not None:  # P^T U_b P of each bearing, for this group's members
-                    members = tuple(idx.tolist())
-                    projected = tables.transformed(lambda U: _real_congruence(P[:, None], U[idx]), members)
-                C0, C1, K0, K1, K2 = mats
-                self._projected.append(StateSpace(None, C0, C1, K0, K1, K2, tables=projected))  # P^T M P = I
-        return self._projected
+        out = []
+        tables = system.bearing_tables
+        for idx, P, _ in self.groups:
+            mats = [_real_congruence(P, getattr(system, f)[idx]) for f in MATRIX_FIELDS[1:]]
+            projected = None
+            if tables is not None:  # P^T U_b P of each bearing, for this group's members
+                members = tuple(idx.tolist())
+                projected = tables.transformed(lambda U: _real_congruence(P[:, None], U[idx]), members)
+            C0, C1, K0, K1, K2 = mats
+            out.append(StateSpace(None, C0, C1, K0, K1, K2, tables=projected))  # P^T M P = I
+        return out
 
-    @property
-    def basis(self) -> torch.Tensor:
-        """(B, N, r_max): every member's M-orthonormal basis, zero columns past its own size."""
-        if getattr(self, "_basis", None) is None:
-            (_, first, _), B = self.groups[0], int(sum(len(idx) for idx, _, _ in self.groups))
-            r = int(self.sizes.max())
-            self._basis = first.new_zeros(B, first.shape[1], r)
-            for idx, shapes, _ in self.groups:
-                self._basis[idx, :, : shapes.shape[-1]] = shapes
-        return self._basis
+    def _projection(self) -> torch.Tensor:
+        """(B, N, r_max): every member's M-orthonormal basis P, zero columns past its own size."""
+        (_, first, _), B = self.groups[0], int(sum(len(idx) for idx, _, _ in self.groups))
+        P = first.new_zeros(B, first.shape[1], int(self.sizes.max()))
+        for idx, shapes, _ in self.groups:
+            P[idx, :, : shapes.shape[-1]] = shapes
+        return P
 
-    def solve(self, system: SystemMatrices, omega: torch.Tensor, reasons: list, vectors: bool = True):
+    def solve(self, omega: torch.Tensor, reasons: list, vectors: bool = True):
         """Eigenvalues (B, S, 2 n_modes) and reduced coordinates q (B, S, r_max, 2 n_modes) on
-        `basis` (Z = basis q) of the projected problems at speeds omega (B, S): each group in
+        `projection` (Z = P q) of the projected problems at speeds omega (B, S): each group in
         one call, each member's modes kept by |shaft-view frequency| up to the common count.
         vectors=False: q is None (the eigenvalues alone)."""
         k = 2 * self.n_modes
@@ -184,9 +178,7 @@ class ModalReduction:
         lam = torch.full((B, S, k), complex("nan+nanj"), dtype=torch.complex128, device=omega.device)
         q = torch.zeros((B, S, r, k), dtype=torch.complex128, device=omega.device) if vectors else None
         reasons = list(reasons)
-        with one_thread():
-            projected = self.projected(system)
-        for (idx, _, _), state in zip(self.groups, projected):
+        for (idx, _, _), state in zip(self.groups, self.projected):
             sub = [reasons[i] for i in idx.tolist()]
             lg, qg, sub = solve_members(state, omega[idx], sub, vectors)
             for i, why in zip(idx.tolist(), sub):
@@ -229,7 +221,7 @@ class _SPDSolver:
         return out
 
 
-def _generalized_eigh(K: torch.Tensor, M: torch.Tensor):
+def generalized_eigh(K: torch.Tensor, M: torch.Tensor):
     """K psi = M psi w^2 for symmetric K and SPD M (batched): frequencies (Hz) and M-orthonormal psi."""
     L = torch.linalg.cholesky(M)
     Kt = congruence(L, K)
@@ -241,10 +233,10 @@ def _generalized_eigh(K: torch.Tensor, M: torch.Tensor):
 def undamped_frequencies_hz(system: SystemMatrices) -> torch.Tensor:
     """Natural frequencies (B, N) in Hz, ascending, of the undamped rotor at rest with the
     direct bearing stiffness (the real part of K0): the reference problem of the reduction."""
-    (M, _, _, K0, _, _), reasons = screen_batch(system)  # a failing member gets M = I, K = 0: NaN here
+    (M, _, _, K0, _, _), reasons = screen_matrices(system)  # a failing member gets M = I, K = 0: NaN here
     Kr = K0.real
     with one_thread():
-        hz = _generalized_eigh(0.5 * (Kr + Kr.transpose(-1, -2)), M)[0]
+        hz = generalized_eigh(0.5 * (Kr + Kr.transpose(-1, -2)), M)[0]
     bad = torch.tensor([r is not None for r in reasons], device=hz.device)
     return torch.where(bad[:, None], torch.full_like(hz, float("nan")), hz)
 

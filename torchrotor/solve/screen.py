@@ -14,6 +14,7 @@ from ..assembly import MATRIX_FIELDS, SystemMatrices
 from ..batch import RotorBatch
 from ..plausibility import BURST_STRAIN, SpinStrainWarning
 from ..units import rad_s_to_rpm
+from ..validation import user_stacklevel
 from .state_space import StateSpace
 from .threads import one_thread
 
@@ -50,25 +51,18 @@ def check_spin_strain(batch: RotorBatch, om: torch.Tensor) -> None:
     warnings.warn(
         f"{where} {what}: real rotors burst near {BURST_STRAIN:g} (the model allows up to {MAX_SPIN_STRAIN:g})",
         SpinStrainWarning,
-        stacklevel=3,
+        stacklevel=user_stacklevel(),
     )
 
 
 MAX_MASS_CONDITION = 1e13  # real rotors measured at 1e6..1e9
 
 
-def screen_batch(system: SystemMatrices):
+def screen_matrices(system: SystemMatrices):
     """Members whose matrices are not finite or whose mass matrix is not positive definite
     are reported (reason per member, None if fine) and replaced by a harmless placeholder
-    (M = I, the rest 0), so that the rest of the batch still solves."""
-    cached = system.__dict__.get("_screened")
-    if cached is None:  # a sweep's chunks and a root search re-solve one system
-        cached = system.__dict__["_screened"] = _screen_matrices(system)
-    matrices, reasons = cached
-    return matrices, list(reasons)  # the solve adds its own failures to its copy
-
-
-def _screen_matrices(system: SystemMatrices):
+    (M = I, the rest 0), so that the rest of the batch still solves (a solve's Workspace
+    keeps the result)."""
     mats = [getattr(system, f) for f in MATRIX_FIELDS]
     finite = torch.stack([torch.isfinite(m).flatten(1).all(1) for m in mats]).all(0)
     eye = torch.eye(system.mass.shape[-1], dtype=system.mass.dtype, device=system.mass.device)

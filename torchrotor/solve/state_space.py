@@ -11,8 +11,6 @@ from __future__ import annotations
 import torch
 
 from ..assembly import BearingTables, SystemMatrices, at_speeds
-from ..units import rpm_to_rad_s
-from ..validation.inputs import speeds
 from .threads import eig
 
 
@@ -95,12 +93,3 @@ class StateSpace:
         (vectors=False: Z is None)."""
         lam, vec = eig(self.matrix(omega), vectors=vectors)
         return lam, None if vec is None else self.coordinates(vec[..., : self.n, :])
-
-
-def speeds_rad_s(rpm=None, omega=None) -> torch.Tensor:
-    """Spin speeds in rad/s from rpm= (rev/min) or omega= (rad/s), exactly one of them."""
-    if (rpm is None) == (omega is None):
-        raise ValueError("give exactly one of rpm= (rev/min) or omega= (rad/s)")
-    if rpm is not None:  # checked as typed: a negative speed is reported in rpm
-        return rpm_to_rad_s(speeds(rpm, "rpm", "rpm"))
-    return speeds(omega, "omega", "rad/s")

@@ -42,12 +42,6 @@ def _conjugate_blocks(X: torch.Tensor) -> torch.Tensor:
     return torch.cat([torch.cat([Xr, Xi], -1), torch.cat([Xi, -Xr], -1)], -2)
 
 
-def circles(x, y):
-    """The forward and backward circles (f, g) of a motion with phasors x, y (numpy or torch):
-    x + j y = f e^{j w t} + g e^{-j w t}, f = (x + j y) / 2, g = (conj x + j conj y) / 2."""
-    return (x + 1j * y) / 2, (x.conj() + 1j * y.conj()) / 2
-
-
 def anisotropic_parts(system: SystemMatrices) -> tuple[torch.Tensor, torch.Tensor]:
     """(B_k, B_c) (B, N, N) complex: sum_b b_b U_b of the bearings' anisotropic stiffness and damping."""
     batch, L = system.batch, system.layout

@@ -1,7 +1,7 @@
 """One validation toolkit: the error type, dataclass field checks and the public-boundary
 coercers (numbers, counts and arrays of any real type, converted once to float64)."""
 
-from .errors import NO_VALUE, RotorValidationError, join, short_repr, within
+from .errors import NO_VALUE, RotorValidationError, join, short_repr, user_stacklevel, within
 from .fields import integer_field, non_negative_field, number_field, positive_field
 from .inputs import (
     BOUNDARY_TOLERANCE,
@@ -19,6 +19,7 @@ from .inputs import (
     snap_tensor,
     speeds,
     speeds_per_member,
+    speeds_rad_s,
     to_float,
     to_int,
     tolerance,
@@ -53,8 +54,10 @@ __all__ = [
     "snap_tensor",
     "speeds",
     "speeds_per_member",
+    "speeds_rad_s",
     "to_float",
     "to_int",
+    "user_stacklevel",
     "tolerance",
     "within",
 ]

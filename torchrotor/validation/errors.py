@@ -76,3 +76,20 @@ def within(prefix: str) -> Iterator[None]:
         yield
     except RotorValidationError as err:
         raise err.within(prefix) from None
+
+
+#: torchrotor's own folder: a warning points at the first line outside it
+_PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def user_stacklevel() -> int:
+    """The `stacklevel` for warnings.warn that points at the first caller outside torchrotor (the
+    user's line, however deep inside the package the warning is raised); call it where you warn."""
+    import sys
+    import types
+
+    frame: types.FrameType | None = sys._getframe(1)
+    level = 1
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(_PACKAGE + os.sep):
+        frame, level = frame.f_back, level + 1
+    return level

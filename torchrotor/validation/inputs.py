@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from ..units import rpm_to_rad_s
 from .errors import short_repr
 
 #: slack beyond each end of a range, relative to the range's length (float32 keeps ~6e-8)
@@ -206,6 +207,15 @@ def speeds(values: Any, name: str = "rpm", unit: str = "rpm", device: Any = None
             " (a rotor spinning the other way is this one mirrored)"
         )
     return out
+
+
+def speeds_rad_s(rpm=None, omega=None) -> torch.Tensor:
+    """Spin speeds in rad/s from rpm= (rev/min) or omega= (rad/s), exactly one of them."""
+    if (rpm is None) == (omega is None):
+        raise ValueError("give exactly one of rpm= (rev/min) or omega= (rad/s)")
+    if rpm is not None:  # checked as typed: a negative speed is reported in rpm
+        return rpm_to_rad_s(speeds(rpm, "rpm", "rpm"))
+    return speeds(omega, "omega", "rad/s")
 
 
 def speeds_per_member(omega, n_batch: int, device) -> torch.Tensor:

@@ -38,7 +38,7 @@ ROUND_OFF = 1e-12  # below this, differences of two eigensolutions are noise
 
 def richer_system(system: SystemMatrices) -> SystemMatrices:
     """V+: the same rotors on the next basis of the hierarchy (module docstring)."""
-    batch, basis = system.batch, system.basis
+    batch, basis = system.batch, system.shaft_basis
     nd = system.layout.n_disk_modes
     richer: ShaftBasis
     if isinstance(basis, LocalShaftBasis):
@@ -67,8 +67,8 @@ def embedding(system: SystemMatrices, richer: SystemMatrices) -> tuple[torch.Ten
     length = float(system.batch.length[0])
     x = torch.linspace(0, length, 8 * Lp.n_shaft + 16, dtype=torch.float64, device=system.mass.device)
     x = x[None].expand(len(system.batch), -1) * (system.batch.length[:, None] / length)
-    bend = _selection(system.basis.bending(x)[0], richer.basis.bending(x)[0], "bending")
-    shear = _selection(system.basis.shear(x)[0], richer.basis.shear(x)[0], "shear") + Lp.n_bending
+    bend = _selection(system.shaft_basis.bending(x)[0], richer.shaft_basis.bending(x)[0], "bending")
+    shear = _selection(system.shaft_basis.shear(x)[0], richer.shaft_basis.shear(x)[0], "shear") + Lp.n_bending
     disks = [Lp.n_shaft + i * Lp.n_disk_modes + torch.arange(L.n_disk_modes) for i in range(L.n_disks)]
     keep = torch.cat([bend, shear.to(bend.dtype)] + [d.to(bend.device) for d in disks])
     new = torch.ones(Lp.n, dtype=torch.bool, device=keep.device)
@@ -92,21 +92,18 @@ def _at(blocks, om: torch.Tensor):
     return M, C[:, 0], K[:, 0]
 
 
-def _hierarchy_blocks(system: SystemMatrices):
-    """V+'s (new, V), (new, new) and (V, V) blocks, built once per system (cached on it)."""
-    cache = system.__dict__.setdefault("_hierarchy_blocks", [])
-    if not cache:
-        richer = richer_system(system)
-        a, b = embedding(system, richer)
-        cache.extend(_blocks(richer, r, c) for r, c in ((b, a), (b, b), (a, a)))
-    return cache
+def hierarchy_blocks(system: SystemMatrices):
+    """V+'s (new, V), (new, new) and (V, V) blocks: built once per geometry, by its workspace
+    (solve/workspace.py), for every error estimate of its modes."""
+    richer = richer_system(system)
+    a, b = embedding(system, richer)
+    return [_blocks(richer, r, c) for r, c in ((b, a), (b, b), (a, a))]
 
 
-def mode_errors(
-    eigenvalues: torch.Tensor, vectors: torch.Tensor, omega: torch.Tensor, system: SystemMatrices
-) -> torch.Tensor:
-    """Relative error estimate (B, S, m) of modes (eigenvalues (B, S, m), coordinates (B, S, N, m))."""
-    ba, bb, aa = _hierarchy_blocks(system)
+def mode_errors(eigenvalues: torch.Tensor, vectors: torch.Tensor, omega: torch.Tensor, blocks) -> torch.Tensor:
+    """Relative error estimate (B, S, m) of modes (eigenvalues (B, S, m), coordinates (B, S, N, m))
+    on the system whose `hierarchy_blocks` are given."""
+    ba, bb, aa = blocks
     B, S, N, m = vectors.shape
     out = torch.empty(B, S, m, dtype=torch.float64, device=vectors.device)
     Z = vectors / vectors.abs().amax(-2, keepdim=True).clamp_min(1e-300)
@@ -137,7 +134,7 @@ def reduction_errors(
     eigenvalues: torch.Tensor, coordinates: torch.Tensor, omega: torch.Tensor, system: SystemMatrices, reduction
 ) -> torch.Tensor:
     """Relative error (B, S, m) of modes solved on a ModalReduction P, against the full V;
-    coordinates: the modes' reduced coordinates y (B, S, r, m) on `reduction.basis` (any scale).
+    coordinates: the modes' reduced coordinates y (B, S, r, m) on `reduction.projection` (any scale).
 
     The projected eigenpair (lambda, z = P y) leaves the residual r = T(lambda) z, with
     P^T r = 0: r lies on the undamped modes psi_k (k > m) the reduction left out, r = sum_k
@@ -154,7 +151,7 @@ def reduction_errors(
     s2 = (hz_to_rad_s(reduction.shift_hz.to(M.device)) ** 2)[:, None, None]
     shifted = reduction.shifted  # (K_r + s^2 M)^-1, factorised once
     wx2 = (hz_to_rad_s(reduction.excluded_hz.to(M.device)) ** 2)[:, None]  # (B, 1)
-    P = reduction.basis.to(torch.complex128)
+    P = reduction.projection.to(torch.complex128)
     # the speed-split matrices applied to the basis once: (B, N, r) each
     MP, C0P, C1P, K0P, K1P, K2P = (
         X.to(torch.complex128) @ P

@@ -34,12 +34,18 @@ WHIRL_ZONE = 1e-2
 WHIRL_TOL = 1e-6
 
 
+def circles(x, y):
+    """The forward and backward circles (f, g) of a motion with phasors x, y (numpy or torch):
+    x + j y = f e^{j w t} + g e^{-j w t}, f = (x + j y) / 2, g = (conj x + j conj y) / 2."""
+    return (x + 1j * y) / 2, (x.conj() + 1j * y.conj()) / 2
+
+
 def whirl_points(system: SystemMatrices) -> torch.Tensor:
     """(B, E, K + 1) where the whirl is read: K + 1 equally spaced points on each element of a
     local basis (K = WHIRL_POINTS; the last one ulp inside, so that each element's own functions
     give the slopes), or on the whole shaft for a global basis (K = WHIRL_POINTS x its largest
     number of functions)."""
-    basis, length = system.basis, system.batch.length
+    basis, length = system.shaft_basis, system.batch.length
     nodes = getattr(basis, "nodes", None)
     k = WHIRL_POINTS
     if nodes is None:
@@ -59,7 +65,7 @@ def _orbits(system: SystemMatrices, f: torch.Tensor, g: torch.Tensor, x: torch.T
     """s, ds/dx and a (B, S, m, P) at x (B, P) of the modes with circles f, g (B, S, N, m)."""
     ns = system.layout.n_shaft
     u = [
-        torch.einsum("bip,bsim->bsmp", deflection(system.basis, x, k).to(f.dtype), v[..., :ns, :])
+        torch.einsum("bip,bsim->bsmp", deflection(system.shaft_basis, x, k).to(f.dtype), v[..., :ns, :])
         for k in (0, 1)
         for v in (f, g)
     ]
@@ -74,7 +80,7 @@ def _exact(system: SystemMatrices, f: torch.Tensor, g: torch.Tensor, where: torc
     s, a = x.new_empty(x.shape), x.new_empty(x.shape)
     for b in where[:, 0].unique().tolist():
         pick = where[:, 0] == b
-        phi = deflection(system.basis, x[pick].expand(B, -1))[b].T.to(f.dtype)  # (K_b, NS)
+        phi = deflection(system.shaft_basis, x[pick].expand(B, -1))[b].T.to(f.dtype)  # (K_b, NS)
         i, m = where[pick, 1], where[pick, 2]
         s[pick], a[pick] = _area((phi * f[b, i, :ns, m]).sum(-1), (phi * g[b, i, :ns, m]).sum(-1))
     return s, a

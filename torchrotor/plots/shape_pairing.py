@@ -8,7 +8,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .compare import PRESENT_IN_BOTH
+from ..analyses.compare import PRESENT_IN_BOTH
 
 
 def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:

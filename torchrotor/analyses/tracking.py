@@ -10,10 +10,9 @@ import torch
 from scipy.optimize import linear_sum_assignment
 
 from ..validation import integer, real
-from .modes import Modes
 
 if TYPE_CHECKING:
-    from .stationary_modes import StationaryModes
+    from ..modes.base import SolvedModes
 
 
 def mac(a: torch.Tensor, b: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
@@ -27,7 +26,7 @@ def mac(a: torch.Tensor, b: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
     return ab.abs() ** 2 / (aa[..., :, None] * bb[..., None, :])
 
 
-def track(modes: Modes | StationaryModes, member: int = 0, frequency_weight: float = 2.0) -> np.ndarray:
+def track(modes: SolvedModes, member: int = 0, frequency_weight: float = 2.0) -> np.ndarray:
     """Permutation (S, m): column k follows one branch through the speeds.
 
     Neighbouring speeds are matched by the assignment that minimises

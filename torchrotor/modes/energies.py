@@ -1,5 +1,5 @@
 """Where each solved mode keeps its strain energy, and whether the disks' moments on the shaft
-cancel: what the mode types are read from (a part of `Modes`).
+cancel: what the mode types are read from (a part of every form's modes, modes/base.py).
 
 A reduced solve's modes are Z = P q on its basis P (M-orthonormal, the same at every speed), so
 each part's energy z^H K z is q^H (P^T K P) q: the part matrices are projected once and the
@@ -14,20 +14,19 @@ from typing import TYPE_CHECKING
 import torch
 
 if TYPE_CHECKING:
-    from .modes import Modes
+    from .base import SolvedModes
 
 
-def part_names(modes: Modes) -> list[str]:
+def part_names(modes: SolvedModes) -> list[str]:
     """Names of the last axis of strain_energy_fractions(); disks count from 0, as everywhere (disk_0 is disks[0])."""
     return ["shaft_bending", "shaft_shear", "bearings"] + [f"disk_{i}" for i in range(modes.system.layout.n_disks)]
 
 
-def _on_rows(modes: Modes, rows: slice) -> tuple[torch.Tensor | None, torch.Tensor]:
+def _on_rows(modes: SolvedModes, rows: slice) -> tuple[torch.Tensor | None, torch.Tensor]:
     """(P_rows (B, n_rows, r), q (B, S, r, m)) for a reduced solve (Z[rows] = P_rows q), or
-    (None, Z[..., rows, :]) for a full one."""
-    if modes._coordinates is None or modes.reduction is None:
-        return None, modes.vectors[..., rows, :]
-    return modes.reduction.basis[:, rows, :], modes._coordinates
+    (None, Z[..., rows, :]) for a full one (`basis_coordinates`)."""
+    P, X = modes.basis_coordinates()
+    return (None, X[..., rows, :]) if P is None else (P[:, rows, :], X)
 
 
 def _energy(K: torch.Tensor, P: torch.Tensor | None, z: torch.Tensor) -> torch.Tensor:
@@ -45,7 +44,7 @@ def _energy(K: torch.Tensor, P: torch.Tensor | None, z: torch.Tensor) -> torch.T
     return (z.conj() * Kz).sum(-2).real
 
 
-def strain_energy_fractions(modes: Modes) -> torch.Tensor:
+def strain_energy_fractions(modes: SolvedModes) -> torch.Tensor:
     """Share of each mode's potential energy per part (B, S, m, parts), rows sum to 1: shaft
     bending (E I), shaft shear (k G A), bearings (direct k), and each disk's plate strain +
     centrifugal membrane energy.  Rigid-body modes of a free rotor have none and give NaN."""
@@ -63,7 +62,7 @@ def strain_energy_fractions(modes: Modes) -> torch.Tensor:
     return E / E.sum(-1, keepdim=True)
 
 
-def disk_moment_balance(modes: Modes) -> torch.Tensor:
+def disk_moment_balance(modes: SolvedModes) -> torch.Tensor:
     """|sum_i m_i| / sum_i |m_i| (B, S, m): how far the disks' inertia moments on the shaft,
     m_i = g_i . Z_Di, cancel (0: they cancel, 1: all in phase); needs disks with modes."""
     L = modes.system.layout

@@ -12,16 +12,18 @@ from ..basis.local import LocalShaftBasis
 from ..validation import is_integer, to_int
 
 if TYPE_CHECKING:
-    from .modes import Modes
+    from ..modes.complex import Modes
 
 
-def table(modes: Modes, member: int = 0, speed: int = 0, n: int = 15, whirl: str | None = "forward") -> list[dict]:
-    """Rows for the n lowest modes of one rotor at one speed (plain Python numbers)."""
-    for name, value in (("member", member), ("speed", speed), ("n", n)):
+def table(
+    modes: Modes, member: int = 0, speed: int = 0, n_modes: int = 15, whirl: str | None = "forward"
+) -> list[dict]:
+    """Rows for the n_modes lowest modes of one rotor at one speed (plain Python numbers)."""
+    for name, value in (("member", member), ("speed", speed), ("n_modes", n_modes)):
         if not is_integer(value):
             raise ValueError(f"{name} = {value!r}: must be an integer")
-    member, speed, n = to_int(member), to_int(speed), to_int(n)
-    sel = modes.lowest(n, whirl) if (whirl or n < modes.n_modes) else modes
+    member, speed, n_modes = to_int(member), to_int(speed), to_int(n_modes)
+    sel = modes.lowest(n_modes, whirl) if (whirl or n_modes < modes.n_modes) else modes
     idx = (member, speed)
     fr = sel.strain_energy_fractions()[idx]
     est = sel.error_estimate()
@@ -61,7 +63,7 @@ def basis_dict(modes: Modes) -> dict:
     }
     if b.family == "local":
         out.update(
-            elements_per_span=list(typing.cast(LocalShaftBasis, sysm.basis).elements_per_span),
+            elements_per_span=list(typing.cast(LocalShaftBasis, sysm.shaft_basis).elements_per_span),
             chosen=b.chosen,
             tolerance=b.tolerance,
             modes=b.modes,
@@ -90,7 +92,7 @@ def solved_basis_label(modes: Modes) -> str:
     sysm, L = modes.system, modes.system.layout
     b = sysm.batch.basis
     paper = b.family == "paper"
-    counts = (L.n_bending, L.n_shear) if paper else typing.cast(LocalShaftBasis, sysm.basis).elements_per_span
+    counts = (L.n_bending, L.n_shear) if paper else typing.cast(LocalShaftBasis, sysm.shaft_basis).elements_per_span
     return basis_label(b.family, counts, L.n_disks, L.n_disk_modes, b.tolerance if b.chosen else None)
 
 

@@ -15,31 +15,26 @@ in the stationary real form instead (ResponseSolver), and the orbit is an ellips
 and backward parts reported apart.  The full assembled system is
 solved (no modal truncation): one complex solve per speed, with the speed-independent
 matrices built once per geometry.  Peaks, half-power amplification factors and API 684
-separation margins are in results/response_peaks.py.
+separation margins are in analyses/response_peaks.py.
 """
 
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import torch
 
-from ..assembly import SystemMatrices, assemble
-from ..basis import deflection
+from ..assembly import SystemMatrices
 from ..batch import RotorBatch
-from ..model import AXIAL_TOLERANCE, Rotor
-from ..solve.state_space import speeds_rad_s
-from ..solve.stationary import circles, stationary_real_form
-from ..solve.threads import solve_each
-from ..validation import floats, integer, real, speeds, speeds_per_member
-
-#: speeds solved at once: K(Omega) for all of them is (B, chunk, N, N) complex
-CHUNK = 64
+from ..model import Rotor
+from ..modes.whirl import circles
+from ..reports.tables import write_csv
+from ..validation import floats, integer, real, speeds, speeds_per_member, speeds_rad_s
+from .discretise import discretise
+from .response_solver import ResponseSolver, check_load_knots, major_semi_axis, with_load_knots
 
 
 @dataclass(frozen=True)
@@ -121,7 +116,7 @@ class UnbalanceResponse:
     def amplitude_m(self) -> np.ndarray:
         """(B, S, P) 0-peak amplitude of the orbit, m: its major semi-axis |forward| + |backward|
         (a circle's radius for isotropic supports)."""
-        return _major(self.xy)
+        return major_semi_axis(self.xy)
 
     @property
     def amplitude_xy_m(self) -> np.ndarray:
@@ -151,7 +146,7 @@ class UnbalanceResponse:
         return self.solver(speeds(rpm, "rpm").numpy().reshape(-1))[member]
 
     def peaks(self, member: int = 0):
-        """Every resonance peak of each station's amplitude (results.response_peaks)."""
+        """Every resonance peak of each station's amplitude (analyses.response_peaks)."""
         from .response_peaks import find_peaks
 
         if member not in self._peaks:
@@ -161,13 +156,13 @@ class UnbalanceResponse:
     def refined(self, member: int = 0) -> UnbalanceResponse:
         """This response with speeds added through every resonance of `member`'s stations and
         re-solved (every member at them), until each half-power band holds BAND_INTERVALS
-        intervals (results.response_peaks.refine_sweep): its drawn peaks are within 0.1 % of the
+        intervals (analyses.response_peaks.refine_sweep): its drawn peaks are within 0.1 % of the
         refined `peaks()`, its polar loops smooth; `requested_rpm` holds this sweep's speeds.
         What the Bode and polar plots draw; remembered."""
         from .response_peaks import refine_sweep
 
         if member not in self._refined:
-            rpm, xy = refine_sweep(self.solver, self.rpm, self.xy, lambda xy: _major(xy[member : member + 1]))
+            rpm, xy = refine_sweep(self.solver, self.rpm, self.xy, lambda xy: major_semi_axis(xy[member : member + 1]))
             out = self
             if rpm.size > self.rpm.size:
                 out = UnbalanceResponse(
@@ -177,13 +172,13 @@ class UnbalanceResponse:
             self._refined[member] = out
         return self._refined[member]
 
-    def peak_table(self, operating: tuple[float, float] | None = None, member: int = 0) -> list[dict]:
+    def peak_table(self, operating_rpm: tuple[float, float] | None = None, member: int = 0) -> list[dict]:
         """One dict per peak: station, x_m, rpm, amplitude_m, rpm_half_power, amplification_factor
         and, with an operating range (min, max) rpm, its API 684 margin (margin_percent,
         required_percent, inside_operating_range, ok)."""
         from .response_peaks import peak_rows
 
-        return peak_rows(self.peaks(member), operating)
+        return peak_rows(self.peaks(member), operating_rpm)
 
     def rows(self, member: int = 0) -> list[dict]:
         """One dict per (speed, station): rpm, station, x_m, amplitude_m (major semi-axis),
@@ -206,111 +201,17 @@ class UnbalanceResponse:
         ]
 
     def write_csv(self, path, member: int = 0) -> Path:
-        from .critical_speeds import write_csv
-
         return write_csv(path, self.rows(member))
 
-    def plot_bode(self, path=None, member: int = 0, operating=None):
-        from .response_plot import plot_bode
+    def plot_bode(self, path=None, member: int = 0, operating_rpm=None):
+        from ..plots.response import plot_bode
 
-        return plot_bode(self, path, member, operating)
+        return plot_bode(self, path, member, operating_rpm)
 
     def plot_polar(self, path=None, member: int = 0):
-        from .response_plot import plot_polar
+        from ..plots.response import plot_polar
 
         return plot_polar(self, path, member)
-
-
-def _load_positions(unbalances: Sequence[Unbalance]) -> list[float]:
-    """The positions (m) of the unbalances placed by `position` (a disk's is a knot already)."""
-    return [float(u.position) for u in unbalances if u.position is not None]
-
-
-def with_load_knots(batch: RotorBatch, unbalances: Sequence[Unbalance]) -> RotorBatch:
-    """The batch with every unbalance's position a knot of its local basis (`basis.extra_knots`):
-    inside an element the jump of the shear force at the load is smeared over the element."""
-    xs = _load_positions(unbalances)
-    if batch.basis.family != "local" or not xs:
-        return batch
-    rotors = [r.with_basis(extra_knots=(*(r.basis.extra_knots or ()), *xs)) for r in batch.rotors]
-    return RotorBatch.stack(rotors, device=batch.device)
-
-
-def check_load_knots(system: SystemMatrices, unbalances: Sequence[Unbalance]) -> SystemMatrices:
-    """An assembled system is used as it is: warn where a load falls inside an element of its
-    local basis (the response there is then off by up to ~1e-4; give the rotors' basis
-    `extra_knots` at the loads, as `unbalance_response` does when it assembles the system)."""
-    nodes = getattr(system.basis, "nodes", None)
-    if nodes is None:
-        return system
-    tol = AXIAL_TOLERANCE * system.batch.length
-    for x in _load_positions(unbalances):
-        if ((nodes - x).abs().amin(1) > tol).any():
-            warnings.warn(
-                f"unbalance position = {x:g} m falls inside an element of the given system's local basis: "
-                f"assemble it from rotor.with_basis(extra_knots=[{x:g}]) for the response at the load",
-                stacklevel=3,
-            )
-    return system
-
-
-def _major(xy: np.ndarray) -> np.ndarray:
-    """The major semi-axis |forward| + |backward| of orbits with phasors xy (..., 2) of v and w."""
-    forward, backward = circles(xy[..., 0], xy[..., 1])
-    return np.abs(forward) + np.abs(backward)
-
-
-class ResponseSolver:
-    """The response (B, S, P, 2) of a system to unbalances at stations, for any speeds: the force
-    (per unit Omega^2) and the stations' shapes are built once, each call is one solve per speed.
-    Isotropic supports: the static solve in the rotating frame (module docstring), v = z,
-    w = -j z.  Anisotropic ones: the stationary real form (solve/stationary.py) driven at Omega,
-    (-Omega^2 M2 + j Omega D2 + K2) [x; y] = Omega^2 [f; -j f], f the unbalances' force vector."""
-
-    def __init__(self, system: SystemMatrices, unbalances: Sequence[Unbalance], stations_m):
-        self.system = system
-        batch, L = system.batch, system.layout
-        B, dev = len(batch), system.mass.device
-        xu = torch.tensor([[u.x(r) for u in unbalances] for r in batch.rotors], dtype=torch.float64, device=dev)
-        me = torch.tensor(
-            [u.magnitude * np.exp(1j * math.radians(u.phase_deg)) for u in unbalances],
-            dtype=torch.complex128,
-            device=dev,
-        )
-        self.force = torch.zeros(B, L.n, dtype=torch.complex128, device=dev)
-        self.force[:, : L.n_shaft] = deflection(system.basis, xu).to(torch.complex128) @ me
-        xs = torch.as_tensor(np.asarray(stations_m, dtype=np.float64), device=dev).expand(B, -1)
-        self.stations = deflection(system.basis, xs).to(torch.complex128)  # (B, NS, P)
-        self._memo: dict[tuple[int, float], np.ndarray] = {}
-
-    def __call__(self, rpm: np.ndarray) -> np.ndarray:
-        """(B, S, P, 2) complex phasors of v and w at rpm (S,)."""
-        om = speeds_per_member(speeds_rad_s(rpm, None), len(self.system.batch), self.force.device)
-        ns, n = self.system.layout.n_shaft, self.system.layout.n
-        out = []
-        for start in range(0, om.shape[1], CHUNK):
-            w = om[:, start : start + CHUNK]
-            rhs = (w.to(torch.complex128) ** 2)[..., None] * self.force[:, None, :]  # (B, s, N)
-            if self.system.batch.anisotropic_bearings:
-                M2, D2, K2 = stationary_real_form(self.system, w)
-                o = w.to(torch.complex128)[..., None, None]
-                q = solve_each(K2 - o**2 * M2 + 1j * o * D2, torch.cat([rhs, -1j * rhs], -1)[..., None])[..., 0]
-                x, y = q[..., :n], q[..., n:]
-            else:
-                _, _, K = self.system.at(w)  # (B, s, N, N) rotating-frame stiffness at each speed
-                x = solve_each(K, rhs[..., None])[..., 0]  # (B, s, N): the orbit z, v = z
-                y = -1j * x  # w = Im(z e^{j Omega t}) = Re(-j z e^{j Omega t})
-            v = torch.einsum("bip,bsi->bsp", self.stations, x[..., :ns])
-            out.append(torch.stack([v, torch.einsum("bip,bsi->bsp", self.stations, y[..., :ns])], -1))
-        return torch.cat(out, dim=1).cpu().numpy()
-
-    def amplitude(self, rpm: float, member: int) -> np.ndarray:
-        """(P,) the major semi-axis at one speed of one member, remembered (a peak's refinement
-        asks for the same speeds at every station: bounded Brent starts from the same points)."""
-        key = (member, float(rpm))
-        if key not in self._memo:
-            self._memo[key] = _major(self(np.array([rpm]))[member, 0])
-        return self._memo[key]
 
 
 def unbalance_response(
@@ -355,6 +256,6 @@ def unbalance_response(
                 raise ValueError(f"station x = {x!r} m: off the shaft, which spans [0, {each.length:g}] m")
     the_batch = system.batch if system is not None else batch
     the_batch.check_bearing_speeds(speeds_per_member(speeds_rad_s(r, None), len(the_batch), the_batch.device))
-    system = assemble(with_load_knots(batch, unb)) if system is None else check_load_knots(system, unb)
+    system = discretise(with_load_knots(batch, unb)) if system is None else check_load_knots(system, unb)
     solver = ResponseSolver(system, unb, xs)
     return UnbalanceResponse(r, np.asarray(xs, dtype=np.float64), names, solver(r), unb, solver)

@@ -20,8 +20,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.optimize import brentq, newton
 
+from ..modes.base import DAMPING_ROUND_OFF
 from ..units import rpm_to_hz
-from .modes import DAMPING_ROUND_OFF
 from .tracking import mac
 
 if TYPE_CHECKING:

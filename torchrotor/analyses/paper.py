@@ -10,9 +10,9 @@ import numpy as np
 
 from ..model import Rotor
 from ..progress import Progress
-from ..solve import solve
+from ..reports.modes_table import solved_basis_label
 from ..validation import integer, real
-from .modes_report import solved_basis_label
+from .modal import solve
 
 # (NS1, NS2, ND) -> the paper's 15 lowest frequencies at rest (Hz), as printed.
 TABLE_1 = {
@@ -197,11 +197,11 @@ class TableRow:
 
 
 def convergence_table(
-    rotor: Rotor, table: int, paper_shear_scaling: bool = False, n: int = 15, progress: Progress | None = None
+    rotor: Rotor, table: int, paper_shear_scaling: bool = False, n_modes: int = 15, progress: Progress | None = None
 ) -> list[TableRow]:
     """Our frequencies for every row of the paper's Table `table` (1, 2 or 3), at rest.
     paper_hz is NaN where `rotor` is not the paper's rotor (its numbers are not for this one)."""
-    table, n = integer(table, "table"), integer(n, "n", 1)
+    table, n_modes = integer(table, "table"), integer(n_modes, "n_modes", 1)
     if table not in TABLES:
         raise ValueError(f"table = {table}: the paper has Tables 1, 2 and 3")
     rows = []
@@ -209,36 +209,20 @@ def convergence_table(
     theirs = is_paper_rotor(rotor)
     for sizes, paper in TABLES[table].items():
         r = base.with_basis(family="paper", bending=sizes[0], shear=sizes[1], disk=sizes[2])
-        f = solve(r, rpm=[0.0]).lowest(n, "forward").shaft_view_hz[0, 0].cpu().numpy()
+        f = solve(r, rpm=[0.0]).lowest(n_modes, "forward").shaft_view_hz[0, 0].cpu().numpy()
         dof = 2 * (sizes[0] + sizes[1] + len(r.disks) * sizes[2])
-        rows.append(TableRow(sizes, dof, f, np.array(paper[:n]) if theirs else np.full(n, np.nan)))
+        rows.append(TableRow(sizes, dof, f, np.array(paper[:n_modes]) if theirs else np.full(n_modes, np.nan)))
         if progress is not None:
             progress.update()
     return rows
 
 
 def convergence_tables(
-    rotor: Rotor, paper_shear_scaling: bool = False, n: int = 15, progress: bool = False
+    rotor: Rotor, paper_shear_scaling: bool = False, n_modes: int = 15, progress: bool = False
 ) -> dict[int, list[TableRow]]:
     """All three of the paper's tables (see convergence_table), with one progress report."""
     with Progress(sum(map(len, TABLES.values())), "tables", "solve", enabled=progress) as bar:
-        return {t: convergence_table(rotor, t, paper_shear_scaling, n, bar) for t in TABLES}
-
-
-def format_table(rows: list[TableRow], digits: int = 3) -> str:
-    """Ours above the paper's (where it is the paper's rotor), row by row, with the rms relative difference."""
-    lines = []
-    for row in rows:
-        ns1, ns2, nd = row.sizes
-        head = f"{row.dof:4d} {ns1:3d} {ns2:3d} {nd:2d}"
-        lines.append(f"{head}  ours  " + " ".join(f"{v:8.{digits}f}" for v in row.ours_hz))
-        if not np.isnan(row.paper_hz).all():
-            lines.append(
-                f"{'':15}paper "
-                + " ".join(f"{v:8.{digits}f}" for v in row.paper_hz)
-                + f"   rms {100 * row.rms_error:.2f} %"
-            )
-    return "\n".join(lines)
+        return {t: convergence_table(rotor, t, paper_shear_scaling, n_modes, bar) for t in TABLES}
 
 
 @dataclass
@@ -262,18 +246,18 @@ class StudyRow:
 def convergence_study(
     rotor: Rotor,
     rpm: float = 0.0,
-    n: int = 15,
+    n_modes: int = 15,
     bending=(10, 15, 20, 22, 24, 26),
     shear=(0, 5, 10, 15),
     disk=(0, 1, 2, 5),
     progress: bool = False,
 ) -> dict[str, list[StudyRow]]:
-    """The paper's study (Tables 1-3) on any rotor and speed: the n lowest forward frequencies as
+    """The paper's study (Tables 1-3) on any rotor and speed: the n_modes lowest forward frequencies as
     NS1, NS2 and ND vary one at a time, the others as in the rotor file.  NS1 and NS2 size the
     paper's basis, so those two studies use it whatever the file's family; the ND study keeps
     the file's basis (the converged local one by default).  Every row is the full problem on its
     basis (no reduction) and carries the basis as solved: its sizes, DOF and label."""
-    rpm, n = real(rpm, "rpm"), integer(n, "n", 1)
+    rpm, n_modes = real(rpm, "rpm"), integer(n_modes, "n_modes", 1)
     settings = {
         "bending functions NS1 (paper basis)": [dict(family="paper", bending=v) for v in bending],
         "shear functions NS2 (paper basis)": [dict(family="paper", shear=v) for v in shear],
@@ -287,9 +271,9 @@ def convergence_study(
             rows = []
             for r in variants:
                 modes = solve(r, rpm=[rpm], cutoff_hz=None)  # the basis itself, not a reduction of it
-                f = modes.lowest(n, "forward").shaft_view_hz[0, 0].tolist()
+                f = modes.lowest(n_modes, "forward").shaft_view_hz[0, 0].tolist()
                 L = modes.system.layout
-                mesh = getattr(modes.system.basis, "elements_per_span", None)
+                mesh = getattr(modes.system.shaft_basis, "elements_per_span", None)
                 rows.append(
                     StudyRow(
                         (L.n_bending, L.n_shear, L.n_disk_modes),
@@ -303,33 +287,3 @@ def convergence_study(
                 bar.update()
             out[title] = rows
     return out
-
-
-def study_title(title: str, rows: list[StudyRow]) -> str:
-    """`Convergence in <title>`, with the other sizes every row shares as solved (e.g. NS2 = 10, ND = 2)."""
-    names = ("NS1", "NS2", "ND")
-    varied = [k for k, name in enumerate(names) if name in title.split()]
-    same = [
-        f"{names[k]} = {rows[0].sizes[k]}" for k in range(3) if k not in varied and len({r.sizes[k] for r in rows}) == 1
-    ]
-    return f"Convergence in {title}" + (f"; every row: {', '.join(same)}" if same else "")
-
-
-def format_study(title: str, rows: list[StudyRow], digits: int = 3) -> str:
-    """The paper's convergence layout: a '*' marks a value unchanged (to `digits`) from the row above;
-    each row labelled by the basis it solved (NS1, NS2: its shaft bending and shear functions)."""
-    width = max([5, *(len(r.short_basis) for r in rows)])
-    lines = [title, f"{'DOF':>4} {'NS1':>4} {'NS2':>4} {'ND':>3}  {'basis':<{width}}  frequencies (Hz), * = unchanged"]
-    prev = None
-    for row in rows:
-        cells = []
-        for k, v in enumerate(row.frequencies_hz):
-            txt = f"{v:.{digits}f}"
-            same = prev is not None and k < len(prev) and f"{prev[k]:.{digits}f}" == txt
-            cells.append(f"{txt + ('*' if same else ' '):>{digits + 6}}")
-        lines.append(
-            f"{row.dof:4d} {row.sizes[0]:4d} {row.sizes[1]:4d} {row.sizes[2]:3d}  {row.short_basis:<{width}}  "
-            + "".join(cells)
-        )
-        prev = row.frequencies_hz
-    return "\n".join(lines)

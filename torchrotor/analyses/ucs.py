@@ -24,14 +24,14 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from ..assembly import assemble
-from ..batch import RotorBatch
 from ..model import Rotor
 from ..model.components import ANISOTROPIC
+from ..reports.tables import write_csv
 from ..solve.state_space import congruence
 from ..solve.threads import one_thread
 from ..units import rad_s_to_rpm
 from ..validation import as_float64_numpy, floats, integer
+from .discretise import discretise
 
 
 @dataclass
@@ -44,7 +44,7 @@ class CriticalSpeedMap:
     critical_rpm: np.ndarray  #: (K, n_modes) rev/min, ascending per stiffness
     swept: tuple[int, ...]  #: the bearings set to each stiffness (0-based)
     gyroscopic: bool
-    operating: tuple[float, float] | None = None
+    operating_rpm: tuple[float, float] | None = None
 
     @property
     def bearing_stiffness(self) -> dict[int, float]:
@@ -97,12 +97,10 @@ class CriticalSpeedMap:
         ]
 
     def write_csv(self, path):
-        from .critical_speeds import write_csv
-
         return write_csv(path, self.rows())
 
     def plot(self, path=None):
-        from .response_plot import plot_ucs
+        from ..plots.response import plot_ucs
 
         return plot_ucs(self, path)
 
@@ -119,7 +117,7 @@ def critical_speed_map(
     n_modes: int = 4,
     bearings: Sequence[int] | None = None,
     gyroscopic: bool = True,
-    operating: tuple[float, float] | None = None,
+    operating_rpm: tuple[float, float] | None = None,
     device="cpu",
 ) -> CriticalSpeedMap:
     """The undamped critical speed map of `rotor`: the `n_modes` lowest forward synchronous critical
@@ -137,11 +135,11 @@ def critical_speed_map(
     k = _default_stiffness(rotor, swept) if stiffness is None else as_float64_numpy(floats(stiffness, "stiffness"))
     if k.size == 0 or not np.isfinite(k).all() or (k <= 0).any() or (np.diff(k) <= 0).any():
         raise ValueError(f"stiffness = {k.tolist()[:8]}: must be finite, > 0 N/m and increasing")
-    if operating is not None:
-        lo, hi = floats(operating, "operating")
+    if operating_rpm is not None:
+        lo, hi = floats(operating_rpm, "operating_rpm")
         if not 0 <= lo <= hi:
-            raise ValueError(f"operating = {operating!r}: must be (min, max) rpm with 0 <= min <= max")
-        operating = (lo, hi)
+            raise ValueError(f"operating_rpm = {operating_rpm!r}: must be (min, max) rpm with 0 <= min <= max")
+        operating_rpm = (lo, hi)
     held = [i for i, b in enumerate(rotor.bearings) if (b.tabulated or b.anisotropic) and i not in swept]
     if held:
         raise ValueError(
@@ -154,7 +152,7 @@ def critical_speed_map(
     members = [
         rotor.with_values({**undamped, **constant, **{f"bearings[{i}].k": float(kk) for i in swept}}) for kk in k
     ]
-    system = assemble(RotorBatch.stack(members, device=device))
+    system = discretise(members, device)
     K0 = system.stiffness.real
     K0 = 0.5 * (K0 + K0.transpose(-1, -2))
     with one_thread():
@@ -169,4 +167,4 @@ def critical_speed_map(
     rpm = rad_s_to_rpm(omega).cpu().numpy()[:, :n_modes]
     if rpm.shape[1] < n_modes:
         rpm = np.pad(rpm, ((0, 0), (0, n_modes - rpm.shape[1])), constant_values=np.nan)
-    return CriticalSpeedMap(rotor, k, rpm, swept, bool(gyroscopic), operating)
+    return CriticalSpeedMap(rotor, k, rpm, swept, bool(gyroscopic), operating_rpm)

@@ -13,13 +13,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 import torch
 
+from ..modes.types import MODE_TYPES
 from ..units import hz_to_rpm, rpm_to_hz
 from ..validation import floats, integer
-from .mode_types import MODE_TYPES
 from .shape_pairing import PAIR_MAC, pair_by_shape
 
 if TYPE_CHECKING:
-    from .modes import Modes
+    from ..modes.complex import Modes
 
 TYPE_COLORS = {0: "tab:blue", 1: "tab:orange", 2: "tab:green"}
 
@@ -205,7 +205,7 @@ def _disk_lines(ax, modes, k, member, speed, scale, scale_x):
         b = batch.disk_rim[member, i].item()
         r = np.linspace(batch.disk_hub[member, i].item(), b, 30)
         u_d = (modes.shaft_deflection(x_d[0])[member, speed, k, 0] * scale).real.item()
-        phi1 = sysm.basis.bending(x_d, 1)[0, :, 0].to(modes.vectors.dtype)
+        phi1 = sysm.shaft_basis.bending(x_d, 1)[0, :, 0].to(modes.vectors.dtype)
         slope = ((phi1 @ modes.vectors[member, speed, sysm.layout.bending, k]) * scale).real.item()
         plate = (modes.disk_deflection(i, r)[member, speed, k] * scale).real.cpu().numpy()
         for side in (1, -1):  # theta = 0 (+y) and theta = pi (-y)
@@ -221,27 +221,29 @@ def _supports(ax, batch, member):
     ax.plot(xb, np.zeros_like(xb), "k^", ms=6, clip_on=False, zorder=4)
 
 
-def plot_mode_shapes(models: Sequence[tuple[str, Modes]], n: int = 10, path=None, speed: int = 0, member: int = 0):
-    """The n lowest forward mode shapes of each (title, Modes) side by side (Fig. 8), each row one
+def plot_mode_shapes(
+    models: Sequence[tuple[str, Modes]], n_modes: int = 10, path=None, speed: int = 0, member: int = 0
+):
+    """The n_modes lowest forward mode shapes of each (title, Modes) side by side (Fig. 8), each row one
     shape: the models' modes paired by the MAC of the shaft deflection (`pair_by_shape`, among the
     2n lowest of each), not by index; a mode without a partner has a row of its own. Bearings and
     disk stations marked on the shaft axis, a legend above."""
     from matplotlib.lines import Line2D
 
-    n, speed, member = integer(n, "n", 1), integer(speed, "speed"), integer(member, "member")
+    n_modes, speed, member = integer(n_modes, "n_modes", 1), integer(speed, "speed"), integer(member, "member")
     # partners are looked for among twice as many modes (all there are, if fewer), drawn where one of a row is among
-    # its model's n lowest
-    pool = n if len(models) == 1 else 2 * n
-    sels = [m.lowest(min(pool, max(n, int((m.whirl == 1).sum(-1).min()))), "forward") for _, m in models]
+    # its model's n_modes lowest
+    pool = n_modes if len(models) == 1 else 2 * n_modes
+    sels = [m.lowest(min(pool, max(n_modes, int((m.whirl == 1).sum(-1).min()))), "forward") for _, m in models]
     L = sels[0].system.batch.length[member].item()
     x = torch.linspace(0, L, 300, dtype=torch.float64)  # float32 (the default dtype) ends past L
     shapes, peaks, freqs = [], [], []
     for sel in sels:
-        u = sel.shaft_deflection(x)[member, speed].cpu().numpy()  # (n, X)
+        u = sel.shaft_deflection(x)[member, speed].cpu().numpy()  # (n_modes, X)
         peaks.append(u[np.arange(len(u)), np.abs(u).argmax(1)])
         shapes.append(u / peaks[-1][:, None])  # real, unit peak
         freqs.append(sel.shaft_view_hz[member, speed].cpu().numpy())
-    rows = [row for row in pair_by_shape(shapes, freqs) if any(e is not None and e[0] < n for e in row)]
+    rows = [row for row in pair_by_shape(shapes, freqs) if any(e is not None and e[0] < n_modes for e in row)]
     fig, axes = plt.subplots(len(rows), len(models), figsize=(5.5 * len(models), 1.3 * len(rows) + 0.8), squeeze=False)
     for r, row in enumerate(rows):
         for col, entry in enumerate(row):

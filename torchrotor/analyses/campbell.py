@@ -3,33 +3,33 @@
 A sweep solves one rotor at S speeds, then follows each mode from speed to speed (MAC of the
 mass-weighted mode shapes, with the predicted frequency as the fallback where shapes mix at
 crossings and veerings), so every branch is one continuous line with one label; each point carries its mode type
-(torchrotor.results.mode_types).  Anisotropic supports are swept in the stationary real form
-(results.stationary_modes): the same branches, views, critical speeds and margins, the whirl of
+(torchrotor.modes.types).  Anisotropic supports are swept in the stationary real form
+(modes.stationary): the same branches, views, critical speeds and margins, the whirl of
 an elliptical orbit being its dominant circle's (or mixed, M, where the stations disagree).
 """
 
 from __future__ import annotations
 
-import typing
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import torch
 
-from ..assembly import SystemMatrices, assemble
+from ..assembly import SystemMatrices
 from ..batch import RotorBatch
 from ..model import Rotor
+from ..modes.base import FORM, SolvedModes
+from ..modes.types import MODE_TYPES
 from ..progress import Progress
-from ..solve import solve
+from ..reports.tables import table, write_csv
+from ..solve import SolveOptions, Workspace, solve_workspace
 from ..units import rpm_to_hz
 from ..validation import floats, integer, real, speeds
-from .critical_speeds import CriticalSpeed, Margin, api684_margin, table, write_csv
+from .critical_speeds import CriticalSpeed, Margin, api684_margin
 from .crossings import refine_crossings, refine_onset
-from .mode_types import MODE_TYPES, mode_types
-from .modes import Modes
-from .stationary_modes import StationaryModes, stationary_modes
+from .discretise import discretise
+from .modal import checked_speeds, resolve
 from .tracking import track
 
 
@@ -47,7 +47,7 @@ class Campbell:
     unstable: np.ndarray
     labels: list[str]
     system: SystemMatrices = field(repr=False)
-    modes: Modes | StationaryModes = field(repr=False)
+    modes: SolvedModes = field(repr=False)
     perm: np.ndarray = field(repr=False)  # (S, K): branch k is mode perm[s, k] of `modes`
     _refined: dict = field(default_factory=dict, repr=False, compare=False)  # (k, s, order) -> rpm
 
@@ -66,7 +66,7 @@ class Campbell:
     @property
     def form(self) -> str:
         """'complex' (eq. 17's N-coordinate form: isotropic supports) or 'stationary' (the real 2N form)."""
-        return "stationary" if isinstance(self.modes, StationaryModes) else "complex"
+        return self.modes.form.name
 
     @property
     def tracking_hz(self) -> np.ndarray:
@@ -76,20 +76,12 @@ class Campbell:
     def whirl_name(self, code: int) -> str:
         """'forward' (+1), 'backward' (-1), or for 0: 'mixed' (an orbit whose stations disagree,
         stationary form) or 'none' (a mode that does not whirl, complex form)."""
-        return {1: "forward", -1: "backward"}.get(int(code), "mixed" if self.form == "stationary" else "none")
+        return self.modes.form.whirl_name(code)
 
-    def resolve(self, rpm: np.ndarray, vectors: bool = True) -> Modes | StationaryModes:
-        """The sweep's rotor solved again at other speeds, as the sweep was: its system, its
-        reduction, its form (crossings are refined by these re-solves)."""
-        if isinstance(self.modes, StationaryModes):
-            return stationary_modes(self.system, rpm=rpm, vectors=vectors)
-        red = self.modes.reduction
-        solved_as = (
-            {"cutoff_hz": None}
-            if red is None
-            else {"cutoff_hz": red.cutoff_hz, "margin": red.margin, "enrich": red.enrich}
-        )
-        return solve(self.system, rpm=rpm, vectors=vectors, **solved_as)
+    def resolve(self, rpm: np.ndarray, vectors: bool = True) -> SolvedModes:
+        """The sweep's rotor solved again at other speeds, as the sweep was: its workspace (system,
+        reduction), its options and form (crossings are refined by these re-solves)."""
+        return resolve(self.modes, rpm, vectors)
 
     def branch(self, label: str) -> int:
         """Column of the branch called `label` (e.g. 'F3': the third forward branch)."""
@@ -115,7 +107,7 @@ class Campbell:
     ) -> list[CriticalSpeed]:
         """Crossings of each branch's |shaft-view frequency| with the lines f = n rpm / 60.
 
-        Bracketed on the sweep, then refined by re-solving the rotor (results.crossings: all
+        Bracketed on the sweep, then refined by re-solving the rotor (analyses.crossings: all
         crossings together) unless refine=False (the linear estimate between sweep points).
         """
         window_hz = None if window_hz is None else real(window_hz, "window_hz")
@@ -236,7 +228,7 @@ class Campbell:
         with the excitation lines `orders`, within +-window_hz (None: framing the crossings), the
         operating band and the critical speeds' API 684 verdicts where operating_rpm is given;
         saved to `path` if given."""
-        from .plot import plot_campbell  # matplotlib is imported on the first plot, not with the solver
+        from ..plots.figures import plot_campbell  # matplotlib is imported on the first plot, not with the solver
 
         return plot_campbell(self, view, orders, window_hz, path, ax, operating_rpm)
 
@@ -268,40 +260,30 @@ def campbell(
     """
     rpm = speeds(rpm, "rpm").numpy()  # refused by name: a bool, a string, none, NaN, negative
     chunk = None if chunk is None else integer(chunk, "chunk", 1)
-    cutoff_hz = (
-        cutoff_hz
-        if cutoff_hz is None or isinstance(cutoff_hz, str) and cutoff_hz in ("auto", "ceiling")
-        else real(cutoff_hz, "cutoff_hz")
-    )
     if rpm.ndim != 1 or rpm.size < 2 or not np.all(np.isfinite(rpm)) or np.any(np.diff(rpm) <= 0):
         raise ValueError(f"rpm = {rpm.tolist()[:6]}...: need at least two finite, increasing speeds")
-    if form not in ("auto", "complex", "stationary"):
-        raise ValueError(f"form = {form!r}: must be 'auto', 'complex' or 'stationary'")
     batch = RotorBatch.stack(rotor)
-    stationary = form == "stationary" or form == "auto" and batch.anisotropic_bearings
-    system = assemble(batch)
+    options = SolveOptions.checked(batch, form, cutoff_hz, margin, enrich)
+    om = checked_speeds(batch, rpm)
+    workspace = Workspace(discretise(batch))
+    system = workspace.system
     if chunk is None:  # fewer, larger eig calls: the batch splits evenly over the cores
-        chunk = max(8, CHUNK_BYTES // (16 * (4 if stationary else 2) ** 2 * system.layout.n**2))
-    parts: list = []
-    chunks = [rpm[i : i + chunk] for i in range(0, rpm.size, chunk)]
+        chunk = max(8, CHUNK_BYTES // (16 * FORM[options.form].state_per_coordinate ** 2 * system.layout.n**2))
+    parts: list[SolvedModes] = []
     with Progress(rpm.size, "campbell", "speed", enabled=progress) as bar:
-        for c in chunks:
-            if stationary:
-                parts.append(stationary_modes(system, rpm=c))
-            else:
-                parts.append(solve(system, rpm=c, cutoff_hz=cutoff_hz, margin=margin, enrich=enrich))
-            bar.update(c.size)
-    modes = _joined(parts, system)
+        for start in range(0, rpm.size, chunk):
+            parts.append(solve_workspace(workspace, om[:, start : start + chunk], options))
+            bar.update(parts[-1].omega.shape[1])
+    modes = type(parts[0]).cat(parts)
     perm = track(modes)
     take = lambda a: np.take_along_axis(a[0].cpu().numpy(), perm, axis=1)  # noqa: E731
     f0 = take(modes.shaft_view_hz)
     whirl = take(modes.whirl)
-    # label branches by whirl and order of |frequency| at the first speed: F1, F2, ..., B1, ...
-    # (stationary form: by the whirl most of the sweep has: at rest an anisotropic support's
-    # orbits are all straight lines, M for mixed)
-    labelled = np.sign(whirl.sum(0)) if stationary else whirl[0]
+    # label branches by whirl (as the form reads a branch's: Form.branch_whirl) and order of
+    # |frequency| at the first speed: F1, F2, ..., B1, ..., and R1 or M1 for modes of neither
+    labelled = modes.form.branch_whirl(whirl)
     labels = [""] * f0.shape[1]
-    for sign, name in ((1, "F"), (-1, "B"), (0, "M" if stationary else "R")):
+    for sign, name in ((1, "F"), (-1, "B"), (0, modes.form.non_whirling_label)):
         ks = [k for k in np.argsort(np.abs(f0[0])) if np.sign(labelled[k]) == sign]
         for i, k in enumerate(ks):
             labels[k] = f"{name}{i + 1}"
@@ -312,7 +294,7 @@ def campbell(
         take(modes.rotating_hz),
         take(modes.damping_ratio),
         whirl,
-        take(modes.mode_types() if isinstance(modes, StationaryModes) else mode_types(modes)).astype(np.int8),
+        take(modes.mode_types()).astype(np.int8),
         take(modes.unstable),
         labels,
         system,
@@ -320,17 +302,3 @@ def campbell(
         perm,
     )
     return out
-
-
-def _joined(parts: list, system: SystemMatrices) -> Modes | StationaryModes:
-    """The chunks' modes as one result over all the speeds (dimension 1)."""
-    cat = lambda name: torch.cat([getattr(p, name) for p in parts], 1)  # noqa: E731
-    if isinstance(parts[0], StationaryModes):
-        return StationaryModes(
-            cat("eigenvalues"), cat("omega"), cat("forward_fraction"), cat("whirl"), system, cat("coordinates")
-        )
-    lam, om = cat("eigenvalues"), cat("omega")
-    if parts[0].reduction is not None:  # the same reduction for every chunk: kept unexpanded
-        q = torch.cat([typing.cast(torch.Tensor, p._coordinates) for p in parts], 1)
-        return Modes(lam, None, om, system, reduction=parts[0].reduction, _coordinates=q)
-    return Modes(lam, cat("vectors"), om, system)

@@ -11,13 +11,14 @@ reason.
 
 from __future__ import annotations
 
+import typing
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..model import Rotor
-from ..solve import solve
+from ..modes.complex import Modes
 from ..units import HZ_PER_RPM
 from .campbell import campbell
 from .critical_speeds import CriticalSpeed
@@ -53,17 +54,18 @@ def critical_speed_sensitivities(
     """The critical speeds of `rotor` on the sweep `rpm` (rev/min) for the excitation `orders`
     (Campbell.critical_speeds), each with d rpm* / d p for every path."""
     options = {"cutoff_hz": cutoff_hz, "margin": margin, "enrich": enrich}
-    criticals = campbell(rotor, rpm, **options).critical_speeds(orders, window_hz)
+    sweep = campbell(rotor, rpm, form="complex", **options)  # d f / d p: the complex form (isotropic supports)
+    criticals = sweep.critical_speeds(orders, window_hz)
     if not criticals:
         return []
     at = [c.rpm for c in criticals]
     # the branch's mode at its critical speed: the signed frequency nearest order x rpm / 60
     paths = expand_paths(rotor, paths)
-    modes = solve(rotor, rpm=at, **options)
+    modes = typing.cast(Modes, sweep.resolve(np.array(at)))  # the sweep's workspace and options, reused
     probe = modes.shaft_view_hz[0].cpu().numpy()  # (C, m), by |f|
     target = np.array([(1.0 if c.whirl == "forward" else -1.0) * c.frequency_hz for c in criticals])
     index = np.abs(probe - target[:, None]).argmin(-1)
-    found = sensitivities_of(rotor, modes, paths, n=int(index.max()) + 1)  # the same solve
+    found = sensitivities_of(rotor, modes, paths, n_modes=int(index.max()) + 1)  # the same solve
     out = []
     for i, (c, k) in enumerate(zip(criticals, index)):
         sign = np.sign(found.shaft_view_hz[i, k])

@@ -62,7 +62,7 @@ class TuneResult:
     def plot(self, path=None):
         """Before and after: the Campbell diagrams (shaft view) with the operating band, the
         excitation lines and the critical speeds' required margins drawn; saved to `path` if given."""
-        from .plot import plot_tune  # matplotlib on the first plot
+        from ..plots.figures import plot_tune  # matplotlib on the first plot
 
         return plot_tune(self, path)
 

@@ -11,10 +11,10 @@ import torch
 from ..validation import as_float64, is_integer, snap_tensor, to_int
 
 if TYPE_CHECKING:
-    from .modes import Modes
+    from .base import SolvedModes
 
 
-def shaft_deflection(modes: Modes, x, part: str = "total") -> torch.Tensor:
+def shaft_deflection(modes: SolvedModes, x, part: str = "total") -> torch.Tensor:
     """Complex deflection v + j w of the shaft at x (P,) or (B, P) metres: (B, S, m, P).
 
     part: 'total', 'bending' or 'shear'.  Rotating-frame amplitude of each mode.
@@ -33,15 +33,15 @@ def shaft_deflection(modes: Modes, x, part: str = "total") -> torch.Tensor:
     Z = modes.vectors
     u: Any = 0
     if part in ("total", "bending"):
-        u = u + torch.einsum("bip,bsim->bsmp", sysm.basis.bending(x).to(Z.dtype), Z[..., L.bending, :])
+        u = u + torch.einsum("bip,bsim->bsmp", sysm.shaft_basis.bending(x).to(Z.dtype), Z[..., L.bending, :])
     if part in ("total", "shear"):
-        u = u + torch.einsum("bip,bsim->bsmp", sysm.basis.shear(x).to(Z.dtype), Z[..., L.shear, :])
+        u = u + torch.einsum("bip,bsim->bsmp", sysm.shaft_basis.shear(x).to(Z.dtype), Z[..., L.shear, :])
     if part not in ("total", "bending", "shear"):
         raise ValueError(f"part must be 'total', 'bending' or 'shear', got {part!r}")
     return u
 
 
-def disk_deflection(modes: Modes, disk: int, r) -> torch.Tensor:
+def disk_deflection(modes: SolvedModes, disk: int, r) -> torch.Tensor:
     """Complex amplitude of the one-nodal-diameter deflection of disk `disk` (0-based) at
     radii r (P,) in metres, relative to the disk frame: u_D = Re(conj(.) e^{j theta}) ...
     returned as Phi_D(r) Z_D, shape (B, S, m, P).  Zero for rigid disks (ND = 0)."""

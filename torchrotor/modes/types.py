@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import torch
 
 if TYPE_CHECKING:
-    from .modes import Modes
+    from .base import SolvedModes
 
 SHAFT, COUPLED, DISK = 0, 1, 2
 #: code -> label, as tables, plots and critical-speed lists print it
@@ -32,7 +32,7 @@ RULE = (
 )
 
 
-def mode_types(modes: Modes, energy: torch.Tensor | None = None) -> torch.Tensor:
+def mode_types(modes: SolvedModes, energy: torch.Tensor | None = None) -> torch.Tensor:
     """Mode type codes (B, S, m): SHAFT, COUPLED or DISK (see the module docstring).
 
     energy: modes.strain_energy_fractions(), if the caller has it already."""

@@ -8,11 +8,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .plot import declutter, plt, save_figure
+from .figures import declutter, plt, save_figure
 
 if TYPE_CHECKING:
-    from .response import UnbalanceResponse
-    from .ucs import CriticalSpeedMap
+    from ..analyses.response import UnbalanceResponse
+    from ..analyses.ucs import CriticalSpeedMap
 
 
 def _af_label(group) -> str | None:
@@ -23,11 +23,11 @@ def _af_label(group) -> str | None:
     return f"AF {afs[0]:.0f}" if afs[-1] <= 1.1 * afs[0] else f"AF {afs[0]:.0f}-{afs[-1]:.0f}"
 
 
-def plot_bode(resp: UnbalanceResponse, path=None, member: int = 0, operating=None):
+def plot_bode(resp: UnbalanceResponse, path=None, member: int = 0, operating_rpm=None):
     """Amplitude (0-peak, um, log) and phase lag (deg) against rpm at every station, on the sweep
     refined through every resonance (`resp.refined`); each peak marked, each resonance labelled
     once with its AF (its stations' range), labels kept apart; the operating range shaded where given."""
-    from .response_peaks import resonances
+    from ..analyses.response_peaks import resonances
 
     fig, (ax_a, ax_p) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     shown = resp.refined(member)
@@ -38,9 +38,9 @@ def plot_bode(resp: UnbalanceResponse, path=None, member: int = 0, operating=Non
     peaks = resp.peaks(member)
     if peaks:
         ax_a.plot([pk.rpm for pk in peaks], [pk.amplitude_m * 1e6 for pk in peaks], "kv", ms=4, label="peak")
-    if operating is not None:
+    if operating_rpm is not None:
         for ax in (ax_a, ax_p):
-            ax.axvspan(*operating, color="0.88", zorder=0, label="operating range" if ax is ax_a else None)
+            ax.axvspan(*operating_rpm, color="0.88", zorder=0, label="operating range" if ax is ax_a else None)
     top = np.nanmax(np.where(amp > 0, amp, np.nan)) if (amp > 0).any() else 1.0
     ax_a.set_ylim(top * 1e-4, top * 20)  # four decades below the highest peak; room above it for its label
     ax_a.set_xlim(shown.rpm[0], shown.rpm[-1])
@@ -85,7 +85,7 @@ def plot_polar(resp: UnbalanceResponse, path=None, member: int = 0):
     resonance (`resp.refined`: smooth loops), dots at round speeds; each resonance's speed written
     at its largest loop's peak and the round speeds along the largest station's curve, where it is
     clear of the origin, labels kept apart."""
-    from .response_peaks import resonances
+    from ..analyses.response_peaks import resonances
 
     fig, ax = plt.subplots(figsize=(7.5, 6.5))
     shown = resp.refined(member)
@@ -154,8 +154,8 @@ def plot_ucs(ucs: CriticalSpeedMap, path=None):
     points = ucs.actual()
     if points:
         ax.plot(*zip(*points), "ko", ms=4, label="at the bearings' stiffness")
-    if ucs.operating is not None:
-        ax.axhspan(*ucs.operating, color="0.9", zorder=0, label="operating range")
+    if ucs.operating_rpm is not None:
+        ax.axhspan(*ucs.operating_rpm, color="0.9", zorder=0, label="operating range")
     ax.set_xlabel("bearing stiffness (N/m)")
     ax.set_ylabel("undamped critical speed (rpm)")
     ax.yaxis.set_major_formatter(ScalarFormatter())

@@ -1,4 +1,5 @@
-"""Modes of the stationary real form (solve/stationary.py): any supports, anisotropic included.
+"""Modes of the stationary real form (solve/stationary.py): any supports, anisotropic included
+(the `SolvedModes` contract, modes/base.py).
 
 Each physical mode is one eigenvalue lambda = -sigma + j w (w >= 0) of the real 2N form with
 its coordinates q = [x; y].  The motion W(t) = x(t) + j y(t) of every coordinate is the sum of a
@@ -8,28 +9,28 @@ motion, |f|_M^2 / (|f|_M^2 + |g|_M^2): 1 for a forward circle, 0 for a backward 
 straight line.  `whirl` is +1 (forward) where the shaft whirls forward (|f(x)| > |g(x)|)
 wherever its orbit is at least 1 % of the largest, -1 where it whirls backward there, 0 (mixed)
 where a zone of such an orbit whirls the other way or the orbit is a line (read from the shape
-functions on every element, so that a thin zone is not missed: results/whirl.py).  The shaft
+functions on every element, so that a thin zone is not missed: modes/whirl.py).  The shaft
 view is w signed by the dominant part (eq. 18's sign: forward > 0); the rotating-frame
-frequency (shaft view - Omega), the disk view (eq. 21) and the mode type are the dominant
-circle's: for isotropic supports, where every orbit is a circle, they are the complex form's
-(tested to 1e-8).
+frequency (shaft view - Omega), the disk view (eq. 21), the energies, the mode type and the
+shapes (`vectors`) are the dominant circle's: for isotropic supports, where every orbit is a
+circle, they are the complex form's (tested to 1e-8).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import torch
 
-from ..assembly import SystemMatrices, assemble
-from ..batch import RotorBatch
-from ..solve.state_space import speeds_rad_s
-from ..solve.stationary import circles, solve_stationary
 from ..units import TWO_PI
-from ..validation import integer, speeds_per_member
-from .mode_types import mode_types
-from .modes import Modes, damping_ratio, disk_view, growing
-from .whirl import whirl_direction
+from .base import STATIONARY, SolvedModes, unit_phase_fixed
+from .whirl import circles, whirl_direction
+
+if TYPE_CHECKING:
+    from ..solve.options import SolveOptions
+    from ..solve.workspace import Workspace
 
 #: speeds whose whirl is read at once: the readings are (B, speeds, m, points)
 WHIRL_CHUNK = 8
@@ -38,26 +39,49 @@ LINE_TOL = 1e-6
 
 
 @dataclass
-class StationaryModes:
+class StationaryModes(SolvedModes):
     """Modes at B rotors x S speeds, (B, S, m) each, ordered by frequency."""
+
+    form = STATIONARY
 
     eigenvalues: torch.Tensor  #: stationary frame, Im >= 0
     omega: torch.Tensor  #: (B, S) rad/s
+    workspace: Workspace
+    options: SolveOptions
     forward_fraction: torch.Tensor
-    whirl: torch.Tensor  #: +1 forward, -1 backward, 0 mixed
-    system: SystemMatrices
+    whirl_codes: torch.Tensor  #: +1 forward, -1 backward, 0 mixed (`whirl`)
     #: (B, S, 2N, m) real-form coordinates q = [x; y] of each mode (None: solved without vectors)
     coordinates: torch.Tensor | None = field(repr=False)
+    failure_reasons: tuple = ()
+
+    @classmethod
+    def from_eig(cls, lam, q, omega, workspace, options) -> StationaryModes:
+        """From the real form's eigenvalues (B, S, 4N) and coordinates (B, S, 2N, 4N) (None: no
+        vectors): one of each conjugate pair (Im >= 0), by frequency, the whirl read."""
+        order = torch.argsort(lam.imag, dim=-1, descending=True)[..., : lam.shape[-1] // 2].flip(-1)
+        lam = torch.gather(lam, -1, order)
+        if q is None:
+            unknown = torch.full(lam.shape, torch.nan, dtype=torch.float64, device=lam.device)
+            return cls(lam, omega, workspace, options, unknown, torch.zeros_like(unknown, dtype=torch.int64), None)
+        q = torch.gather(q, -1, order[..., None, :].expand(-1, -1, q.shape[-2], -1))
+        fraction, whirl = _whirl(workspace.system, q)
+        return cls(lam, omega, workspace, options, fraction, whirl, q)
 
     @property
     def frequency_hz(self) -> torch.Tensor:
         """Damped natural frequency w / 2 pi, Hz (>= 0)."""
         return self.eigenvalues.imag / TWO_PI
 
+    # -- the contract (modes/base.py) ----------------------------------------------------------
     @property
-    def spin_hz(self) -> torch.Tensor:
-        """Spin speed Omega / 2 pi (B, S, 1), Hz."""
-        return self.omega[..., None] / TWO_PI
+    def stationary_eigenvalues(self) -> torch.Tensor:
+        """The eigenvalues themselves: this form is the stationary frame's."""
+        return self.eigenvalues
+
+    @property
+    def whirl(self) -> torch.Tensor:
+        """+1 forward, -1 backward, 0 mixed (the stations disagree, or a line)."""
+        return self.whirl_codes
 
     @property
     def shaft_view_hz(self) -> torch.Tensor:
@@ -69,7 +93,7 @@ class StationaryModes:
 
     @property
     def tracking_hz(self) -> torch.Tensor:
-        """What branches are followed by between speeds (results.tracking): the frequency
+        """What branches are followed by between speeds (analyses.tracking): the frequency
         unsigned, as an orbit's whirl may change along a branch (a line at rest, an ellipse at
         speed) and its direction is in the 2N shape that the MAC compares."""
         return self.frequency_hz
@@ -80,47 +104,54 @@ class StationaryModes:
         backwards), Hz: what the complex form's rotating_hz is for isotropic supports."""
         return self.shaft_view_hz - self.spin_hz
 
-    @property
-    def damping_ratio(self) -> torch.Tensor:
-        return damping_ratio(self.eigenvalues)
-
-    @property
-    def unstable(self) -> torch.Tensor:
-        """Re(lambda) > 0 beyond round-off (Modes.unstable's rule)."""
-        return growing(self.eigenvalues)
-
-    @property
-    def disk_view_hz(self) -> torch.Tensor:
-        """Eq. (21) (..., 2) of the dominant circle: |omega| + Omega and ||omega| - Omega|, Hz."""
-        return disk_view(self.rotating_hz, self.spin_hz, self.system.layout.n_disk_modes == 0)
-
     def _shapes(self) -> torch.Tensor:
         if self.coordinates is None:
             raise ValueError("these modes were solved with vectors=False: solve again with vectors=True for shapes")
         return self.coordinates
 
-    def mode_types(self) -> torch.Tensor:
-        """Mode type codes (B, S, m) (results.mode_types) of each mode's dominant circle."""
+    @property
+    def vectors(self) -> torch.Tensor:
+        """(B, S, N, m) eq. (17)'s coordinates of each mode's dominant circle (f where it whirls
+        forward, g where backward), unit norm, phase fixed."""
         f, g = _circles(self._shapes())
-        dominant = torch.where((self.shaft_view_hz >= 0)[..., None, :], f, g)
-        return mode_types(Modes(self.eigenvalues, dominant, self.omega, self.system))
+        return unit_phase_fixed(torch.where((self.shaft_view_hz >= 0)[..., None, :], f, g))
 
     def mass_coordinates(self, member: int = 0) -> tuple[torch.Tensor, torch.Tensor]:
         """(q (S, 2N, m), M2 (2N, 2N)) of member's modes, for mass-weighted comparisons (MAC)."""
         M = self.system.mass[member]
         return self._shapes()[member], torch.block_diag(M, M)
 
-    def lowest(self, n: int) -> StationaryModes:
-        """The n lowest modes by frequency."""
-        n = integer(n, "n", minimum=1)
-        pick = lambda t: t[..., :n]  # noqa: E731
+    def select(self, index) -> StationaryModes:
+        """Keep the modes index (B, S, k) (or (k,)) in that order."""
+        index = self.index(index)
+        pick = lambda t: torch.gather(t, -1, index)  # noqa: E731
+        q = self.coordinates
         return StationaryModes(
             pick(self.eigenvalues),
             self.omega,
+            self.workspace,
+            self.options,
             pick(self.forward_fraction),
-            pick(self.whirl),
-            self.system,
-            None if self.coordinates is None else pick(self.coordinates),
+            pick(self.whirl_codes),
+            None if q is None else torch.gather(q, -1, index[..., None, :].expand(*q.shape[:-1], -1)),
+            self.failure_reasons,
+        )
+
+    @classmethod
+    def cat(cls, parts: Sequence[StationaryModes]) -> StationaryModes:
+        """Solves of one workspace at successive speeds as one result."""
+        first = parts[0]
+        cat = lambda get: torch.cat([get(p) for p in parts], 1)  # noqa: E731
+        maybe = lambda get: None if get(first) is None else cat(get)  # noqa: E731
+        return StationaryModes(
+            cat(lambda p: p.eigenvalues),
+            cat(lambda p: p.omega),
+            first.workspace,
+            first.options,
+            cat(lambda p: p.forward_fraction),
+            cat(lambda p: p.whirl_codes),
+            maybe(lambda p: p.coordinates),
+            first.failure_reasons,
         )
 
 
@@ -130,7 +161,7 @@ def _circles(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     return circles(q[..., :N, :], q[..., N:, :])
 
 
-def _whirl(system: SystemMatrices, q: torch.Tensor):
+def _whirl(system, q: torch.Tensor):
     """(forward_fraction, whirl) (B, S, m) of coordinates q (B, S, 2N, m)."""
     f, g = _circles(q)
     M = system.mass.to(q.dtype)[:, None]
@@ -140,23 +171,3 @@ def _whirl(system: SystemMatrices, q: torch.Tensor):
     chunks = zip(f.split(WHIRL_CHUNK, 1), g.split(WHIRL_CHUNK, 1))
     whirl = torch.cat([whirl_direction(system, fc, gc) for fc, gc in chunks], 1)
     return fraction, whirl
-
-
-def stationary_modes(rotors, rpm=None, omega=None, device="cpu", vectors: bool = True) -> StationaryModes:
-    """The modes of one rotor or rotors of one layout, any supports (anisotropic included), at
-    every speed, from the stationary real form (solve/stationary.py): the full problem, no
-    reduction (for isotropic supports `torchrotor.solve` is the fast path and agrees to 1e-9).
-    vectors=False: frequencies and damping alone (about half the time; no whirl, NaN shaft view)."""
-    system = rotors if isinstance(rotors, SystemMatrices) else assemble(RotorBatch.stack(rotors, device=device))
-    om = speeds_per_member(speeds_rad_s(rpm, omega), len(system.batch), system.mass.device)
-    system.batch.check_bearing_speeds(om)
-    lam, q = solve_stationary(system, om, vectors=vectors)
-    # one of each conjugate pair: Im >= 0, the 2N of them, by frequency
-    order = torch.argsort(lam.imag, dim=-1, descending=True)[..., : lam.shape[-1] // 2].flip(-1)
-    lam = torch.gather(lam, -1, order)
-    if q is None:
-        unknown = torch.full(lam.shape, torch.nan, dtype=torch.float64, device=lam.device)
-        return StationaryModes(lam, om, unknown, torch.zeros_like(unknown, dtype=torch.int64), system, None)
-    q = torch.gather(q, -1, order[..., None, :].expand(-1, -1, q.shape[-2], -1))
-    fraction, whirl = _whirl(system, q)
-    return StationaryModes(lam, om, fraction, whirl, system, q)

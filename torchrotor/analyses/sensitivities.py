@@ -30,14 +30,15 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from ..assembly import MATRIX_FIELDS, assemble
-from ..batch import RotorBatch
+from ..assembly import MATRIX_FIELDS
 from ..model import Rotor
 from ..model.paths import EACH, TIED, resolve
-from ..solve import solve, solve_each
+from ..modes.complex import Modes
+from ..solve import solve_each
 from ..units import HZ_PER_RPM, TWO_PI, rad_s_to_rpm
 from ..validation import RotorValidationError
-from .modes import Modes
+from .discretise import discretise, with_mesh_of
+from .modal import solve
 
 #: relative step of the central differences of the matrices
 STEP = 1e-6
@@ -129,14 +130,6 @@ def expand_paths(rotor: Rotor, paths: Sequence[str]) -> list[str]:
     return out
 
 
-def _frozen(rotor: Rotor, modes: Modes) -> Rotor:
-    """The rotor with its basis as solved (a chosen mesh's elements per span written out)."""
-    info = modes.basis_dict()
-    if info["family"] == "local":
-        return rotor.with_basis(elements_per_span=tuple(info["elements_per_span"]))
-    return rotor
-
-
 def _matrix_derivatives(rotor: Rotor, paths: list[str]) -> tuple[list[torch.Tensor], np.ndarray]:
     """dX/dp (P, N, N) of each speed-independent matrix, by central differences of the assembly
     (one-sided where a step would leave the field's valid range), and the values p (P,)."""
@@ -155,7 +148,7 @@ def _matrix_derivatives(rotor: Rotor, paths: list[str]) -> tuple[list[torch.Tens
             raise RotorValidationError(path, p, "cannot be varied either way")
         variants += [plus, minus]
         spans.append(hp - hm)
-    system = assemble(RotorBatch.stack(variants))
+    system = discretise(variants)
     span = torch.tensor(spans, dtype=torch.float64)[:, None, None]
     return [(getattr(system, f)[0::2] - getattr(system, f)[1::2]) / span for f in MATRIX_FIELDS], values
 
@@ -182,16 +175,16 @@ def _inverse_iteration(sysm, lam: torch.Tensor, om: torch.Tensor, z: torch.Tenso
     return out
 
 
-def sensitivities(rotor: Rotor, paths: Sequence[str], rpm, n: int = 10, **solve_options) -> Sensitivities:
-    """d f / d p and d zeta / d p of the n lowest modes (by |shaft-view frequency|) of `rotor`
+def sensitivities(rotor: Rotor, paths: Sequence[str], rpm, n_modes: int = 10, **solve_options) -> Sensitivities:
+    """d f / d p and d zeta / d p of the n_modes lowest modes (by |shaft-view frequency|) of `rotor`
     at each speed of `rpm` (rev/min), for every path (`Rotor.with_values` paths; '[*]' is one
     number on every entry, '[each]' one per entry: `expand_paths`).  solve_options go to
     `torchrotor.solve` (cutoff_hz, ...)."""
     paths = expand_paths(rotor, paths)
-    return sensitivities_of(rotor, solve(rotor, rpm=rpm, **solve_options), paths, n)
+    return sensitivities_of(rotor, solve(rotor, rpm=rpm, **solve_options), paths, n_modes)
 
 
-def sensitivities_of(rotor: Rotor, modes: Modes, paths: list[str], n: int) -> Sensitivities:
+def sensitivities_of(rotor: Rotor, modes: Modes, paths: list[str], n_modes: int) -> Sensitivities:
     """`sensitivities` of modes already solved for `rotor` (one rotor; paths expanded)."""
     tabulated = [i for i, b in enumerate(rotor.bearings) if b.tabulated]
     if tabulated:
@@ -199,9 +192,9 @@ def sensitivities_of(rotor: Rotor, modes: Modes, paths: list[str], n: int) -> Se
             f"bearings[{tabulated[0]}] has coefficients tabulated against speed (rpm = ...): sensitivities,"
             " critical-speed sensitivities and tune need constant bearing coefficients (not yet for tables)"
         )
-    dX, values = _matrix_derivatives(_frozen(rotor, modes), paths)
+    dX, values = _matrix_derivatives(with_mesh_of(rotor, modes.system), paths)
     sysm = modes.system
-    low = modes.lowest(n)
+    low = modes.lowest(n_modes)
     lam, om = low.eigenvalues[0], low.omega[0].to(torch.complex128)  # (S, k), (S,)
     z = low.vectors[0]  # (S, N, k)
     if low.reduction is not None:

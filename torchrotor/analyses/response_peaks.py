@@ -179,18 +179,18 @@ def resonances(peaks: list[ResponsePeak]) -> list[list[ResponsePeak]]:
     return [sorted(g, key=lambda q: -q.amplitude_m) for g in groups]
 
 
-def peak_margins(peaks: list[ResponsePeak], operating: tuple[float, float]) -> list[Margin | None]:
+def peak_margins(peaks: list[ResponsePeak], operating_rpm: tuple[float, float]) -> list[Margin | None]:
     """API 684's separation margin of each peak from the operating range (lo, hi) rpm, by its
     half-power AF (None where the AF is undefined: a half-power point outside the sweep)."""
-    lo, hi = operating
+    lo, hi = operating_rpm
     return [None if math.isnan(pk.amplification_factor) else api684_margin(pk, lo, hi) for pk in peaks]
 
 
-def peak_rows(peaks: list[ResponsePeak], operating: tuple[float, float] | None = None) -> list[dict]:
+def peak_rows(peaks: list[ResponsePeak], operating_rpm: tuple[float, float] | None = None) -> list[dict]:
     """One plain dict per peak, with its margin where an operating range is given."""
     rows = [pk.as_dict() for pk in peaks]
-    if operating is not None:
-        for row, m in zip(rows, peak_margins(peaks, operating)):
+    if operating_rpm is not None:
+        for row, m in zip(rows, peak_margins(peaks, operating_rpm)):
             row.update(
                 margin_percent=None if m is None else m.margin_percent,
                 required_percent=None if m is None else m.required_percent,
