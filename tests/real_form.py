@@ -22,7 +22,7 @@ def real_form(system: SystemMatrices, omega: torch.Tensor):
     checks it; a reference for the tests, not a path of the solver.
     """
     L = system.layout
-    Mt, Rd, Rp, Ks, G = shaft_blocks(system.layout, system.shaft, system.disks)
+    Mt, Rd, Rp, Ks, G = shaft_blocks(system.layout, system.shaft, system.disks, system.masses)
     br = system.bearings
     dk = system.disks
     om = speeds_per_member(omega, len(system.batch), Mt.device)[..., None, None]  # (B, S, 1, 1)

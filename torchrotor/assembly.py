@@ -27,18 +27,36 @@ from .basis import ShaftBasis
 from .batch import RotorBatch
 from .substructures.bearing import BearingMatrices, bearing_matrices
 from .substructures.disk import DiskMatrices, disk_matrices
+from .substructures.mass import RigidBodyMatrices, mass_matrices
 from .substructures.shaft import ShaftMatrices, shaft_matrices
 from .validation import speeds_per_member
 
 
 @dataclass(frozen=True)
 class DofLayout:
-    """Where each substructure's coordinates sit in Z: bending, shear, then each disk's modes."""
+    """Where each substructure's coordinates sit in Z: bending, shear, then each elastic disk's
+    ND plate modes (a rigid disk has none: its inertia acts on the shaft coordinates alone)."""
 
     n_bending: int
     n_shear: int
     n_disks: int
-    n_disk_modes: int
+    n_disk_modes: int  #: ND of each elastic disk (0: every disk rigid)
+    #: per disk, True where it is rigid (default: every disk rigid where ND = 0, else none)
+    rigid: tuple[bool, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.n_disk_modes == 0 or not self.rigid:  # ND = 0: all rigid; none said: none rigid
+            object.__setattr__(self, "rigid", (self.n_disk_modes == 0,) * self.n_disks)
+        assert len(self.rigid) == self.n_disks, "one flag per disk"
+
+    @property
+    def elastic(self) -> tuple[int, ...]:
+        """The disks with plate modes, in order."""
+        return tuple(i for i, rigid in enumerate(self.rigid) if not rigid)
+
+    def elastic_slot(self, i: int) -> int | None:
+        """Disk i's place among the elastic disks (their plate blocks), None for a rigid disk."""
+        return None if self.rigid[i] else self.elastic.index(i)
 
     @property
     def n_shaft(self) -> int:
@@ -46,7 +64,7 @@ class DofLayout:
 
     @property
     def n(self) -> int:
-        return self.n_shaft + self.n_disks * self.n_disk_modes
+        return self.n_shaft + len(self.elastic) * self.n_disk_modes
 
     @property
     def bending(self) -> slice:
@@ -57,7 +75,11 @@ class DofLayout:
         return slice(self.n_bending, self.n_shaft)
 
     def disk(self, i: int) -> slice:
-        start = self.n_shaft + i * self.n_disk_modes
+        """Disk i's plate coordinates (empty for a rigid disk)."""
+        slot = self.elastic_slot(i)
+        if slot is None:
+            return slice(self.n, self.n)
+        start = self.n_shaft + slot * self.n_disk_modes
         return slice(start, start + self.n_disk_modes)
 
 
@@ -70,21 +92,23 @@ def blockdiag(blocks: torch.Tensor) -> torch.Tensor:
     return out
 
 
-def shaft_blocks(layout: DofLayout, shaft: ShaftMatrices, disks: DiskMatrices):
+def shaft_blocks(layout: DofLayout, shaft: ShaftMatrices, disks: DiskMatrices, masses: RigidBodyMatrices):
     """The shaft-coordinate blocks summed over the substructures: translational mass M_t,
-    diametral and polar inertia R_d, R_p, shaft stiffness, and the disk coupling G (B, M ND, NS)."""
+    diametral and polar inertia R_d, R_p (the shaft's, every disk's rigid-body part and the point
+    masses'), shaft stiffness, and the elastic disks' coupling G (B, M_e ND, NS)."""
     L = layout
-    Mt = shaft.translational_mass + disks.translational_mass
+    rigid = disks.rigid_body + masses
+    Mt = shaft.translational_mass + rigid.translational_mass
     Rd = torch.zeros_like(Mt)
     Rp = torch.zeros_like(Mt)
-    Rd[:, L.bending, L.bending] = shaft.diametral_inertia + disks.diametral_inertia
-    Rp[:, L.bending, L.bending] = shaft.polar_inertia + disks.polar_inertia
+    Rd[:, L.bending, L.bending] = shaft.diametral_inertia + rigid.diametral_inertia
+    Rp[:, L.bending, L.bending] = shaft.polar_inertia + rigid.polar_inertia
     Ks = torch.zeros_like(Mt)
     Ks[:, L.bending, L.bending] = shaft.bending_stiffness
     Ks[:, L.shear, L.shear] = shaft.shear_stiffness
     # disk coupling G (B, M ND, NS), zero on the shear columns
     B = Mt.shape[0]
-    G = Mt.new_zeros(B, L.n_disks * L.n_disk_modes, L.n_shaft)
+    G = Mt.new_zeros(B, len(L.elastic) * L.n_disk_modes, L.n_shaft)
     G[:, :, L.bending] = disks.coupling.reshape(B, -1, L.n_bending)
     return Mt, Rd, Rp, Ks, G
 
@@ -152,6 +176,7 @@ class SystemMatrices:
     shaft: ShaftMatrices
     disks: DiskMatrices
     bearings: BearingMatrices
+    masses: RigidBodyMatrices
     shaft_basis: ShaftBasis  #: the admissible functions Phi_S1, Phi_S2 it was built on
     batch: RotorBatch
     #: bearings tabulated against speed (None: every coefficient constant, in the six matrices)
@@ -168,7 +193,9 @@ class SystemMatrices:
 
     def disk_radial_shapes(self, disk: int, r) -> torch.Tensor:
         """The plate functions Phi_D(r) of disk `disk` at radii r (P,) m, per member: (B, ND, P)."""
-        phi = np.stack([self.disks.modes[b][disk].radial(np.asarray(r)) for b in range(len(self.batch))])
+        slot = self.layout.elastic_slot(disk)
+        assert slot is not None, "a rigid disk has no plate functions"
+        phi = np.stack([self.disks.modes[b][slot].radial(np.asarray(r)) for b in range(len(self.batch))])
         return torch.as_tensor(phi, device=self.mass.device)
 
 
@@ -178,11 +205,13 @@ def assemble(batch: RotorBatch, shaft_basis: ShaftBasis, n_disk_modes: int | Non
     choosing the functions (a mesh for a tolerance) is the front door's (analyses/discretise.py)."""
     nd = batch.basis.n_disk_modes if n_disk_modes is None else n_disk_modes
     basis = shaft_basis
-    layout = DofLayout(basis.n_bending, basis.n_shear, batch.n_disks, nd)
+    rigid = tuple(disk.rigid for disk in batch.rotors[0].disks)  # the batch shares them (its layout)
+    layout = DofLayout(basis.n_bending, basis.n_shear, batch.n_disks, nd, rigid)
     shaft = shaft_matrices(batch, basis)
-    disks = disk_matrices(batch, basis, nd)
+    disks = disk_matrices(batch, basis, nd, layout.elastic)
     bearings = bearing_matrices(batch, basis)
-    Mt, Rd, Rp, Ks, G = shaft_blocks(layout, shaft, disks)
+    masses = mass_matrices(batch, basis)
+    Mt, Rd, Rp, Ks, G = shaft_blocks(layout, shaft, disks, masses)
     B, N, ns = len(batch), layout.n, layout.n_shaft
     real = lambda: Mt.new_zeros(B, N, N)  # noqa: E731
     M, K0, K2 = real(), real(), real()
@@ -212,6 +241,7 @@ def assemble(batch: RotorBatch, shaft_basis: ShaftBasis, n_disk_modes: int | Non
         shaft=shaft,
         disks=disks,
         bearings=bearings,
+        masses=masses,
         shaft_basis=basis,
         batch=batch,
         bearing_tables=BearingTables(big(bearings.units), batch) if batch.speed_dependent_bearings else None,

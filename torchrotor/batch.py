@@ -58,6 +58,12 @@ class RotorBatch:
         self.disk_density = _t([[m.density for m in ms] for ms in dm], dev).reshape(shape)
         self.disk_youngs = _t([[m.youngs_modulus for m in ms] for ms in dm], dev).reshape(shape)
         self.disk_poisson = _t([[m.poisson_ratio for m in ms] for ms in dm], dev).reshape(shape)
+        nm = len(R[0].masses)
+        lumped = [[(m.position, m.mass, m.polar_inertia, m.transverse_inertia) for m in r.masses] for r in R]
+        zeros = [torch.zeros((len(R), nm), dtype=torch.float64, device=dev)] * 4
+        self.mass_position, self.mass_mass, self.mass_polar_inertia, self.mass_transverse_inertia = (
+            _t(lumped, dev).unbind(-1) if nm else zeros
+        )
         nb = len(R[0].bearings)
         brg = [[(b.position, *b.reference) for b in r.bearings] for r in R]
         bshape = (len(R), nb)
@@ -144,6 +150,20 @@ class RotorBatch:
     @property
     def n_bearings(self) -> int:
         return len(self.rotors[0].bearings)
+
+    @property
+    def n_masses(self) -> int:
+        return len(self.rotors[0].masses)
+
+    @property
+    def rigid_disks(self) -> tuple[bool, ...]:
+        """Per disk: True where it has no plate modes (its `rigid`, or basis.disk = 0): its inertia alone."""
+        return self.rotors[0].layout().rigid_disks
+
+    @property
+    def elastic_disks(self) -> tuple[int, ...]:
+        """The disks that carry plate modes (coordinates of their own in eq. 17), in order."""
+        return tuple(i for i, rigid in enumerate(self.rigid_disks) if not rigid)
 
     @property
     def paper_shear_scaling(self) -> bool:

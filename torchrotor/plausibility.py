@@ -195,10 +195,10 @@ def _support_findings(rotor) -> list[Finding]:
 
 
 def _thin_plate_findings(rotor) -> list[Finding]:
-    if rotor.basis.n_disk_modes == 0:  # rigid disks: the thickness only sets mass and inertia
-        return []
     out = []
     for i, d in enumerate(rotor.disks):
+        if rotor.disk_is_rigid(i):  # a rigid disk: its thickness only sets its mass and inertia
+            continue
         width = d.rim_radius - d.hub_radius
         if d.thickness > MAX_THIN_PLATE_RATIO * width:
             out.append(
@@ -207,7 +207,7 @@ def _thin_plate_findings(rotor) -> list[Finding]:
                     d.thickness,
                     "m",
                     f"{d.thickness / width:.2g} x its radial width ({width:g} m): beyond the thin-plate (Kirchhoff)"
-                    f" model of its elastic modes (at most {MAX_THIN_PLATE_RATIO:g}); model it as a rigid disk (ND = 0)"
+                    f" model of its elastic modes (at most {MAX_THIN_PLATE_RATIO:g}); model it as a rigid disk (rigid = true)"
                     " or check its units",
                 )
             )

@@ -101,7 +101,7 @@ def _knots(start: np.ndarray, length: float, points) -> np.ndarray:
 
 
 def shaft_knots(batch, extra: bool = True) -> torch.Tensor:
-    """Section boundaries, disk and bearing positions and the basis's `extra_knots` (extra=False:
+    """Section boundaries, disk, bearing and point-mass positions and the basis's `extra_knots` (extra=False:
     not those) of every member, sorted (B, K).
 
     A point within the axial tolerance of another knot is merged into it.  Every member must
@@ -109,7 +109,7 @@ def shaft_knots(batch, extra: bool = True) -> torch.Tensor:
     """
     starts = batch.section_start.cpu().numpy()
     lengths = batch.length.cpu().numpy()
-    points = torch.cat([batch.disk_position, batch.bearing_position], dim=1).cpu().numpy()
+    points = torch.cat([batch.disk_position, batch.bearing_position, batch.mass_position], dim=1).cpu().numpy()
     more = list(batch.basis.extra_knots or ()) if extra else []
     rows = [_knots(starts[b], lengths[b], list(points[b]) + more) for b in range(len(lengths))]
     counts = [len(r) for r in rows]

@@ -15,6 +15,7 @@ from typing import Any
 
 from ..validation import RotorValidationError, non_negative_field, number_field, positive_field
 from .speed_tables import COEFFICIENTS, SpeedTable, is_table, outside_field, speed_field, table_field
+from .tables import OMIT_DEFAULT
 
 MAX_BEARING_STIFFNESS = 1e14  # N/m; journal bearings are 1e7..1e10, a rigid support 1e12
 MAX_BEARING_DAMPING = 1e12  # N s/m; journal bearings are 1e4..1e7
@@ -124,6 +125,8 @@ class Disk:
     rim_radius: float  #: m, b > a
     thickness: float  #: m, h > 0
     material: Material | None = None  #: None -> the rotor's material
+    #: True: the disk's inertia alone, no plate modes of its own (a coupling hub, a stiff impeller)
+    rigid: bool = dataclasses.field(default=False, metadata={OMIT_DEFAULT: True})
 
     def __post_init__(self) -> None:
         number_field(self, "position")
@@ -133,6 +136,8 @@ class Disk:
             raise RotorValidationError("rim_radius", rim, f"must be larger than hub_radius ({hub!r})")
         positive_field(self, "thickness")
         _optional_material(self)
+        if not isinstance(self.rigid, bool):
+            raise RotorValidationError("rigid", self.rigid, "must be true or false")
 
     def mass(self, material: Material) -> float:
         """m = rho h pi (b^2 - a^2), kg."""
@@ -145,6 +150,23 @@ class Disk:
     def diametral_inertia(self, material: Material) -> float:
         """J_y = J_x / 2 about a diameter (thin-plate kinematics, as in the paper), kg m^2."""
         return self.polar_inertia(material) / 2.0
+
+
+@dataclass(frozen=True)
+class PointMass:
+    """A rigid part lumped at a point of the shaft (a coupling, an impeller, a thrust collar): its
+    mass and its moments of inertia about the spin axis (polar) and about a diameter (transverse)."""
+
+    position: float  #: m, axial coordinate, within [0, shaft length]
+    mass: float  #: kg, > 0
+    polar_inertia: float = 0.0  #: I_p about the spin axis, kg m^2, >= 0
+    transverse_inertia: float = 0.0  #: I_t about a diameter through it, kg m^2, >= 0
+
+    def __post_init__(self) -> None:
+        number_field(self, "position")
+        positive_field(self, "mass")
+        non_negative_field(self, "polar_inertia")
+        non_negative_field(self, "transverse_inertia")
 
 
 @functools.lru_cache(maxsize=4096)

@@ -19,9 +19,9 @@ from ..plausibility import check_plausible
 from ..validation import NO_VALUE, RotorValidationError, is_number, snap, to_float, within
 from .basis_settings import Basis
 from .checks import axial_tolerance, check_disks, check_on_shaft, check_representable, check_sections, place_on_shaft
-from .components import Bearing, Disk, Material, Section
+from .components import Bearing, Disk, Material, PointMass, Section
 from .paths import read, resolve, several, slot_values
-from .tables import dump_toml, from_table, to_dict
+from .tables import OMIT_DEFAULT, dump_toml, from_table, to_dict
 
 
 class Layout(NamedTuple):
@@ -30,6 +30,8 @@ class Layout(NamedTuple):
     n_sections: int
     n_disks: int
     n_bearings: int
+    n_masses: int
+    rigid_disks: tuple[bool, ...]
     basis: Basis
     paper_shear_scaling: bool
     section_has_material: tuple[bool, ...]
@@ -48,6 +50,8 @@ class Rotor:
     sections: tuple[Section, ...]  #: contiguous, in axial order, the first starting at 0
     disks: tuple[Disk, ...] = ()
     bearings: tuple[Bearing, ...] = ()
+    #: rigid parts lumped at points ([[masses]]): couplings, impellers, collars
+    masses: tuple[PointMass, ...] = dataclasses.field(default=(), metadata={OMIT_DEFAULT: True})
     basis: Basis = Basis()
     #: multiply kGA by S^2 (S = shaft length), as the paper's Table 2 appears to do; off by default
     paper_shear_scaling: bool = False
@@ -57,7 +61,7 @@ class Rotor:
     def __post_init__(self) -> None:
         if not isinstance(self.material, Material):
             raise RotorValidationError("material", self.material, "must be a Material")
-        for name, cls in (("sections", Section), ("disks", Disk), ("bearings", Bearing)):
+        for name, cls in (("sections", Section), ("disks", Disk), ("bearings", Bearing), ("masses", PointMass)):
             items = getattr(self, name)
             if isinstance(items, (str, bytes, Mapping)) or not hasattr(items, "__iter__"):
                 raise RotorValidationError(name, items, f"must be a sequence of {cls.__name__}")
@@ -83,6 +87,7 @@ class Rotor:
         check_sections(self)
         check_disks(self)
         place_on_shaft(self, "bearings")
+        place_on_shaft(self, "masses")
         for i, x in enumerate(self.basis.extra_knots or ()):
             check_on_shaft(self, f"basis.extra_knots[{i}]", x)
         check_representable(self)
@@ -141,12 +146,18 @@ class Rotor:
         """J_y = J_x / 2 of disks[i], kg m^2."""
         return self.disks[i].diametral_inertia(self.disk_material(i))
 
+    def disk_is_rigid(self, i: int) -> bool:
+        """disks[i] has no plate modes: its own `rigid`, or every disk's (basis.disk = 0)."""
+        return self.disks[i].rigid or self.basis.n_disk_modes == 0
+
     def layout(self) -> Layout:
         """Hashable summary of everything that must match for rotors to be batched together."""
         return Layout(
             n_sections=len(self.sections),
             n_disks=len(self.disks),
             n_bearings=len(self.bearings),
+            n_masses=len(self.masses),
+            rigid_disks=tuple(self.disk_is_rigid(i) for i in range(len(self.disks))),
             basis=self.basis,
             paper_shear_scaling=self.paper_shear_scaling,
             section_has_material=tuple(s.material is not None for s in self.sections),

@@ -17,6 +17,9 @@ import tomli_w
 
 from ..validation import NO_VALUE, RotorValidationError, join, within
 
+#: dataclasses.field metadata key: leave the field out of the file while it is at its default
+OMIT_DEFAULT = "omit_default"
+
 
 def _table_of(hint: Any) -> tuple[type, bool] | None:
     """(dataclass, is an array of tables) if a field of this type hint holds tables, else None."""
@@ -49,11 +52,12 @@ def unknown_key(where: str, cls: type) -> RotorValidationError:
 
 
 def to_dict(obj: Any) -> dict[str, Any]:
-    """Plain nested dict in the TOML layout; fields that are None are left out (TOML has no null)."""
+    """Plain nested dict in the TOML layout; fields that are None are left out (TOML has no null),
+    and so are fields marked OMIT_DEFAULT while at their default (a newer option an older file lacks)."""
     out: dict[str, Any] = {}
     for f in fields(obj):
         value = getattr(obj, f.name)
-        if value is None:
+        if value is None or (f.metadata.get(OMIT_DEFAULT) and value == f.default):
             continue
         if dataclasses.is_dataclass(value):
             value = to_dict(value)

@@ -192,9 +192,9 @@ class SolvedModes:
     def disk_view_hz(self) -> torch.Tensor:
         """Eq. (21): the two branches |omega| + Omega and ||omega| - Omega| (..., 2), Hz.
 
-        Rigid disks (ND = 0) have no deflection of their own to see: their disk view is the
-        shaft view (the paper, section 5.1), |shaft_view_hz| in both columns."""
-        return disk_view(self.rotating_hz, self.spin_hz, self.system.layout.n_disk_modes == 0)
+        Rigid disks (every one rigid, or ND = 0) have no deflection of their own to see: their disk
+        view is the shaft view (the paper, section 5.1), |shaft_view_hz| in both columns."""
+        return disk_view(self.rotating_hz, self.spin_hz, not self.system.layout.elastic)
 
     @property
     def damping_ratio(self) -> torch.Tensor:

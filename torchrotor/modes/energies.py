@@ -56,21 +56,27 @@ def strain_energy_fractions(modes: SolvedModes) -> torch.Tensor:
     ]
     om2 = modes.omega[..., None] ** 2  # (B, S, 1)
     for i in range(L.n_disks):
+        slot = L.elastic_slot(i)
+        if slot is None:  # a rigid disk holds no strain energy
+            parts.append(torch.zeros_like(parts[0]))
+            continue
         rows = _on_rows(modes, L.disk(i))
-        parts.append(_energy(sysm.disks.elastic[:, i], *rows) + om2 * _energy(sysm.disks.centrifugal[:, i], *rows))
+        parts.append(
+            _energy(sysm.disks.elastic[:, slot], *rows) + om2 * _energy(sysm.disks.centrifugal[:, slot], *rows)
+        )
     E = torch.stack(parts, dim=-1)
     return E / E.sum(-1, keepdim=True)
 
 
 def disk_moment_balance(modes: SolvedModes) -> torch.Tensor:
     """|sum_i m_i| / sum_i |m_i| (B, S, m): how far the disks' inertia moments on the shaft,
-    m_i = g_i . Z_Di, cancel (0: they cancel, 1: all in phase); needs disks with modes."""
+    m_i = g_i . Z_Di, cancel (0: they cancel, 1: all in phase), over the elastic disks (needs one)."""
     L = modes.system.layout
-    g = modes.system.disks.moment  # (B, M, ND)
+    g = modes.system.disks.moment  # (B, M_e, ND)
     moments = []
-    for i in range(L.n_disks):
+    for slot, i in enumerate(L.elastic):
         P, z = _on_rows(modes, L.disk(i))
-        gi = g[:, i] if P is None else torch.einsum("bk,bkr->br", g[:, i], P)
+        gi = g[:, slot] if P is None else torch.einsum("bk,bkr->br", g[:, slot], P)
         moments.append(torch.einsum("bk,bskm->bsm", gi.to(z.dtype), z))
     m = torch.stack(moments, dim=-1)  # (B, S, m, M)
     return m.sum(-1).abs() / m.abs().sum(-1).clamp_min(1e-300)

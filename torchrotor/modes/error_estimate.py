@@ -69,7 +69,7 @@ def embedding(system: SystemMatrices, richer: SystemMatrices) -> tuple[torch.Ten
     x = x[None].expand(len(system.batch), -1) * (system.batch.length[:, None] / length)
     bend = _selection(system.shaft_basis.bending(x)[0], richer.shaft_basis.bending(x)[0], "bending")
     shear = _selection(system.shaft_basis.shear(x)[0], richer.shaft_basis.shear(x)[0], "shear") + Lp.n_bending
-    disks = [Lp.n_shaft + i * Lp.n_disk_modes + torch.arange(L.n_disk_modes) for i in range(L.n_disks)]
+    disks = [Lp.n_shaft + k * Lp.n_disk_modes + torch.arange(L.n_disk_modes) for k in range(len(L.elastic))]
     keep = torch.cat([bend, shear.to(bend.dtype)] + [d.to(bend.device) for d in disks])
     new = torch.ones(Lp.n, dtype=torch.bool, device=keep.device)
     new[keep] = False

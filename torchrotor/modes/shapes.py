@@ -60,7 +60,7 @@ def disk_deflection(modes: SolvedModes, disk: int, r) -> torch.Tensor:
             f" from its hub {hub.min():g} to its rim {rim.max():g} m"
         )
     B, S, _, m = modes.vectors.shape
-    if L.n_disk_modes == 0:
+    if L.elastic_slot(disk) is None:  # a rigid disk: no deflection of its own
         return modes.vectors.new_zeros(B, S, m, r.size)
     phi_t = sysm.disk_radial_shapes(disk, r).to(modes.vectors.device, modes.vectors.dtype)  # (B, ND, P)
     return torch.einsum("bip,bsim->bsmp", phi_t, modes.vectors[..., L.disk(disk), :])

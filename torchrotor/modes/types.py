@@ -37,7 +37,7 @@ def mode_types(modes: SolvedModes, energy: torch.Tensor | None = None) -> torch.
 
     energy: modes.strain_energy_fractions(), if the caller has it already."""
     L = modes.system.layout
-    if L.n_disks == 0 or L.n_disk_modes == 0:  # rigid disks hold no strain energy: no energies needed
+    if not L.elastic:  # rigid disks hold no strain energy: no energies needed
         return torch.full(modes.eigenvalues.shape, SHAFT, dtype=torch.int8, device=modes.eigenvalues.device)
     E = modes.strain_energy_fractions() if energy is None else energy
     disk_share = E[..., 3:].sum(-1).nan_to_num(0.0)

@@ -14,40 +14,36 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from ..basis import deflection
 from ..basis.disk import disk_blocks
 from ..batch import RotorBatch
+from .mass import RigidBodyMatrices, rigid_bodies
 
 
 @dataclass
 class DiskMatrices:
     """Every disk's energies as matrices: rigid-body terms on the shaft, plate blocks, coupling."""
 
-    # rigid-disk terms on the shaft coordinates (B, NS, NS) / (B, NS1, NS1)
-    translational_mass: torch.Tensor  # sum m Phi(d)^T Phi(d)
-    diametral_inertia: torch.Tensor  # sum J_y Phi1'(d)^T Phi1'(d)
-    polar_inertia: torch.Tensor  # sum J_x Phi1'(d)^T Phi1'(d)
-    # elastic disk blocks (B, M, ND, ND) and coupling (B, M, ND, NS1)
+    # rigid-disk terms of every disk on the shaft coordinates (substructures/mass.py)
+    rigid_body: RigidBodyMatrices
+    # the elastic disks' (layout.elastic, M_e of them) plate blocks (B, M_e, ND, ND) and coupling (B, M_e, ND, NS1)
     mass: torch.Tensor
     elastic: torch.Tensor
     centrifugal: torch.Tensor  # per Omega^2
     moment: torch.Tensor  # g = pi rho h int Phi_D r^2 dr (B, M, ND): the disk's moment on the shaft
     coupling: torch.Tensor  # G = g^T Phi1'(d): (M_SD)^T of eq. (17)
-    modes: list  # DiskModes per (batch member, disk), for mode shapes
+    modes: list  # DiskModes per (batch member, elastic disk), for mode shapes
 
 
-def disk_matrices(batch: RotorBatch, basis, n_disk_modes: int) -> DiskMatrices:
-    """The disks' kinetic and strain energies as matrices (docs/theory.md, disks)."""
+def disk_matrices(batch: RotorBatch, basis, n_disk_modes: int, elastic: tuple[int, ...]) -> DiskMatrices:
+    """The disks' kinetic and strain energies as matrices (docs/theory.md, disks): every disk's
+    rigid-body part, and the plate blocks of the `elastic` ones (the others are rigid)."""
     x = batch.disk_position
-    phi = deflection(basis, x)  # (B, NS, M)
-    slope = basis.bending(x, 1)  # (B, NS1, M)
-    trans = torch.einsum("bk,bik,bjk->bij", batch.disk_mass, phi, phi)
-    diam = torch.einsum("bk,bik,bjk->bij", batch.disk_diametral_inertia, slope, slope)
-    polar = torch.einsum("bk,bik,bjk->bij", batch.disk_polar_inertia, slope, slope)
+    rigid = rigid_bodies(basis, x, batch.disk_mass, batch.disk_diametral_inertia, batch.disk_polar_inertia)
+    slope = basis.bending(x[:, list(elastic)], 1)  # (B, NS1, M_e)
 
-    B, M, nd = len(batch), batch.n_disks, n_disk_modes
+    B, M, nd = len(batch), len(elastic), n_disk_modes
     mass = np.zeros((B, M, nd, nd))
-    elastic, centrifugal = np.zeros_like(mass), np.zeros_like(mass)
+    stiffness, centrifugal = np.zeros_like(mass), np.zeros_like(mass)
     moment = np.zeros((B, M, nd))
     modes = []
     if nd:
@@ -64,10 +60,11 @@ def disk_matrices(batch: RotorBatch, basis, n_disk_modes: int) -> DiskMatrices:
         ]
         for b in range(B):
             row = []
-            for m in range(M):
+            for m in elastic:
                 hub, rim, h, rho, E, nu = (float(c[b, m]) for c in cols)
                 dm, mats = disk_blocks(hub, rim, h, rho, E, nu, nd)
-                mass[b, m], elastic[b, m], centrifugal[b, m], moment[b, m] = (
+                k = elastic.index(m)
+                mass[b, k], stiffness[b, k], centrifugal[b, k], moment[b, k] = (
                     mats.mass,
                     mats.elastic,
                     mats.centrifugal,
@@ -79,4 +76,4 @@ def disk_matrices(batch: RotorBatch, basis, n_disk_modes: int) -> DiskMatrices:
     as_t = lambda a: torch.as_tensor(a, dtype=torch.float64, device=dev)  # noqa: E731
     moment_t = as_t(moment)
     coupling = moment_t[..., :, None] * slope.transpose(1, 2)[:, :, None, :]  # (B, M, ND, NS1)
-    return DiskMatrices(trans, diam, polar, as_t(mass), as_t(elastic), as_t(centrifugal), moment_t, coupling, modes)
+    return DiskMatrices(rigid, as_t(mass), as_t(stiffness), as_t(centrifugal), moment_t, coupling, modes)
