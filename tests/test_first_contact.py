@@ -126,6 +126,7 @@ def _cases(tmp: Path) -> dict[str, tuple[list, bool]]:
             True,
         ),
         "bare ucs": (["ucs", r, "--stiffness", "1e8:1e10:3", "-n", "2", "--out", tmp / "u"], True),
+        "bare static": (["static", r, "--out", tmp / "st"], True),
         "bare sensitivities": (["sensitivities", r, "--paths", "disks[0].thickness", "-n", "2", "--rpm", "0"], True),
         "bare tune": (
             ["tune", r, "--vary", "disks[*].thickness=0.16:0.24", "--operating", "100:200", "--out", tmp / "t"],
@@ -166,7 +167,20 @@ def results(tmp_path_factory):
 
 
 @pytest.mark.parametrize(
-    "name", ["modes", "tables", "campbell", "shapes", "compare", "converge", "response", "ucs", "sensitivities", "tune"]
+    "name",
+    [
+        "modes",
+        "tables",
+        "campbell",
+        "shapes",
+        "compare",
+        "converge",
+        "response",
+        "ucs",
+        "static",
+        "sensitivities",
+        "tune",
+    ],
 )
 def test_every_solver_command_runs_on_a_bare_install(results, name):
     proc = results[f"bare {name}"]

@@ -16,11 +16,12 @@ from .analyses.discretise import discretise
 from .analyses.modal import solve, stationary_modes
 from .analyses.response import Unbalance, UnbalanceResponse, unbalance_response
 from .analyses.sensitivities import Sensitivities, sensitivities
+from .analyses.static import StaticDeflection, static
 from .analyses.tune import TuneResult, tune
 from .analyses.ucs import CriticalSpeedMap, critical_speed_map
 from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
-from .model import PAPER_BASIS, Basis, Bearing, Disk, Material, Rotor, Section
+from .model import PAPER_BASIS, Basis, Bearing, Disk, Material, Pedestal, PointMass, Rotor, Section
 from .modes.complex import Modes
 from .modes.stationary import StationaryModes
 from .modes.types import MODE_TYPES, mode_types
@@ -54,12 +55,15 @@ __all__ = [
     "DesignSpace",
     "Disk",
     "Material",
+    "Pedestal",
+    "PointMass",
     "Modes",
     "Rotor",
     "RotorBatch",
     "RotorValidationError",
     "Section",
     "Sensitivities",
+    "StaticDeflection",
     "StationaryModes",
     "SystemMatrices",
     "TuneResult",
@@ -77,6 +81,7 @@ __all__ = [
     "read_dataset",
     "sensitivities",
     "solve",
+    "static",
     "stationary_modes",
     "tune",
     "unbalance_response",

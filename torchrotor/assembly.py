@@ -1,16 +1,19 @@
 """Eq. (17): the coupled shaft/disk/bearing system in complex rotating coordinates.
 
-Coordinates Z = [Z_S1 (NS1) | Z_S2 (NS2) | Z_D1 (ND) | ... | Z_DM (ND)], Z = Q_V + j Q_W
-(shaft) and Z_D = Q_xi + j Q_eta (disks).  For every rotor of the batch,
+Coordinates Z = [Z_S1 (NS1) | Z_S2 (NS2) | Z_D1 (ND) | ... | Z_DM (ND) | Z_P (P)], Z = Q_V + j Q_W
+(shaft), Z_D = Q_xi + j Q_eta (each elastic disk) and Z_P the pedestals' deflections (those with a
+mass).  A bearing acts on a_b^T Z = U(x_b) - P_b (a_b = [Phi_b; -e_p]; Phi_b alone on the ground).
+For every rotor of the batch,
 
     M Z'' + (C0 + Omega C1) Z' + (K0 + Omega K1 + Omega^2 K2) Z = 0,
 
   M  = [[M_t + R_d, -M_SD], [-M_SD^T, M_D]]            (M_t translational, R_d diametral)
-  C0 = sum_b (c - j c_x) Phi_b^T Phi_b                  (bearing damping)
-  C1 = j (2 M_t + 2 R_d - R_p)                          (Coriolis + gyroscopic; R_p polar)
-  K0 = E I, k G A, K_D elastic + sum_b (k - j k_x) Phi_b^T Phi_b
-  K1 = sum_b (c_x + j c) Phi_b^T Phi_b                  (damping seen from the rotating frame)
-  K2 = -M_t + R_p - R_d + K_D centrifugal,  -M_SD off the diagonal
+  C0 = sum_b (c - j c_x) a_b a_b^T + c_p                (bearing and pedestal damping)
+  C1 = j (2 M_t + 2 R_d - R_p + 2 m_p)                  (Coriolis + gyroscopic; R_p polar)
+  K0 = E I, k G A, K_D elastic + sum_b (k - j k_x) a_b a_b^T + k_p
+  K1 = sum_b (c_x + j c) a_b a_b^T + j c_p              (damping seen from the rotating frame)
+  K2 = -M_t + R_p - R_d - m_p + K_D centrifugal,  -M_SD off the diagonal
+  (M carries m_p, the pedestals' masses, on their coordinates)
 
 The matrices that do not depend on the speed are built once per geometry; `at(omega)` only
 recombines them.  docs/theory.md derives every block from the energies.
@@ -43,6 +46,8 @@ class DofLayout:
     n_disk_modes: int  #: ND of each elastic disk (0: every disk rigid)
     #: per disk, True where it is rigid (default: every disk rigid where ND = 0, else none)
     rigid: tuple[bool, ...] = ()
+    #: pedestals with a mass: one complex coordinate each, after the disks'
+    n_pedestals: int = 0
 
     def __post_init__(self) -> None:
         if self.n_disk_modes == 0 or not self.rigid:  # ND = 0: all rigid; none said: none rigid
@@ -64,7 +69,17 @@ class DofLayout:
 
     @property
     def n(self) -> int:
-        return self.n_shaft + len(self.elastic) * self.n_disk_modes
+        return self.n_shaft + len(self.elastic) * self.n_disk_modes + self.n_pedestals
+
+    @property
+    def pedestals(self) -> slice:
+        """The pedestals' coordinates (the last ones)."""
+        return slice(self.n - self.n_pedestals, self.n)
+
+    @property
+    def supports(self) -> torch.Tensor:
+        """The coordinates the bearings act on: the shaft's, then the pedestals' (index into Z)."""
+        return torch.cat([torch.arange(self.n_shaft), torch.arange(self.pedestals.start, self.n)])
 
     @property
     def bending(self) -> slice:
@@ -78,7 +93,7 @@ class DofLayout:
         """Disk i's plate coordinates (empty for a rigid disk)."""
         slot = self.elastic_slot(i)
         if slot is None:
-            return slice(self.n, self.n)
+            return slice(self.n_shaft, self.n_shaft)
         start = self.n_shaft + slot * self.n_disk_modes
         return slice(start, start + self.n_disk_modes)
 
@@ -199,6 +214,14 @@ class SystemMatrices:
         return torch.as_tensor(phi, device=self.mass.device)
 
 
+def on_supports(layout: DofLayout, X: torch.Tensor) -> torch.Tensor:
+    """(..., S, S) on the support coordinates (the shaft's, then the pedestals') as (..., N, N)."""
+    idx = layout.supports.to(X.device)
+    out = X.new_zeros(*X.shape[:-2], layout.n, layout.n)
+    out[..., idx[:, None], idx[None, :]] = X
+    return out
+
+
 def assemble(batch: RotorBatch, shaft_basis: ShaftBasis, n_disk_modes: int | None = None) -> SystemMatrices:
     """Build the speed-independent parts of eq. (17) for every rotor of the batch on the shaft
     functions `shaft_basis` and n_disk_modes plate modes per disk (None: the rotors' ND).  Pure:
@@ -206,7 +229,7 @@ def assemble(batch: RotorBatch, shaft_basis: ShaftBasis, n_disk_modes: int | Non
     nd = batch.basis.n_disk_modes if n_disk_modes is None else n_disk_modes
     basis = shaft_basis
     rigid = tuple(disk.rigid for disk in batch.rotors[0].disks)  # the batch shares them (its layout)
-    layout = DofLayout(basis.n_bending, basis.n_shear, batch.n_disks, nd, rigid)
+    layout = DofLayout(basis.n_bending, basis.n_shear, batch.n_disks, nd, rigid, len(batch.pedestal_bearings))
     shaft = shaft_matrices(batch, basis)
     disks = disk_matrices(batch, basis, nd, layout.elastic)
     bearings = bearing_matrices(batch, basis)
@@ -215,7 +238,7 @@ def assemble(batch: RotorBatch, shaft_basis: ShaftBasis, n_disk_modes: int | Non
     B, N, ns = len(batch), layout.n, layout.n_shaft
     real = lambda: Mt.new_zeros(B, N, N)  # noqa: E731
     M, K0, K2 = real(), real(), real()
-    sh, dd = slice(0, ns), slice(ns, N)
+    sh, dd = slice(0, ns), slice(ns, layout.pedestals.start)
     M[:, sh, sh] = Mt + Rd
     M[:, dd, dd] = blockdiag(disks.mass)
     M[:, dd, sh] = -G
@@ -226,17 +249,22 @@ def assemble(batch: RotorBatch, shaft_basis: ShaftBasis, n_disk_modes: int | Non
     K2[:, dd, dd] = blockdiag(disks.centrifugal)
     K2[:, dd, sh] = -G
     K2[:, sh, dd] = -G.transpose(1, 2)
+    # the pedestals: a translational mass each (as M_t: 2 j Omega m_p, -Omega^2 m_p), held by k_p, c_p
+    Mp = on_supports(layout, bearings.pedestal_mass)
+    M, K2 = M + Mp, K2 - Mp
     j = 1j
     cplx = lambda a: a.to(torch.complex128)  # noqa: E731
     big = lambda a: torch.nn.functional.pad(a, (0, N - ns, 0, N - ns))  # noqa: E731
+    on = lambda a: on_supports(layout, a)  # noqa: E731
     br = bearings
+    c_direct, k_direct = br.damping + br.pedestal_damping, br.stiffness + br.pedestal_stiffness
     return SystemMatrices(
         layout,
         mass=M,
-        damping=big(cplx(br.damping) - j * br.cross_damping),
-        gyroscopic=j * cplx(big(2 * Mt + 2 * Rd - Rp)),
-        stiffness=cplx(K0) + big(cplx(br.stiffness) - j * br.cross_stiffness),
-        stiffness_1=big(cplx(br.cross_damping) + j * br.damping),
+        damping=on(cplx(c_direct) - j * br.cross_damping),
+        gyroscopic=j * cplx(big(2 * Mt + 2 * Rd - Rp) + 2 * Mp),
+        stiffness=cplx(K0) + on(cplx(k_direct) - j * br.cross_stiffness),
+        stiffness_1=on(cplx(br.cross_damping) + j * c_direct),
         stiffness_2=cplx(K2),
         shaft=shaft,
         disks=disks,
@@ -244,5 +272,5 @@ def assemble(batch: RotorBatch, shaft_basis: ShaftBasis, n_disk_modes: int | Non
         masses=masses,
         shaft_basis=basis,
         batch=batch,
-        bearing_tables=BearingTables(big(bearings.units), batch) if batch.speed_dependent_bearings else None,
+        bearing_tables=BearingTables(on(bearings.units), batch) if batch.speed_dependent_bearings else None,
     )

@@ -74,6 +74,16 @@ class RotorBatch:
         self.speed_dependent_bearings = any(b.tabulated for r in R for b in r.bearings)
         if self.speed_dependent_bearings:
             self._speed_pieces(dev)
+        #: the pedestals with a mass (coordinates of their own), in bearing order: (B, n_pedestals) each,
+        #: the mass, the isotropic part of their stiffness and damping (k_xx + k_yy) / 2 ... and the
+        #: anisotropic part (B, n_pedestals, 2): ((k_xx - k_yy) / 2, (c_xx - c_yy) / 2)
+        self.pedestal_bearings = tuple(i for i, b in enumerate(R[0].bearings) if b.has_pedestal_coordinates)
+        peds = [[r.bearings[i].pedestal for i in self.pedestal_bearings] for r in R]
+        np_ = len(self.pedestal_bearings)
+        cols = [[(p.mass, *p.stiffness_xy, *p.damping_xy) for p in row] for row in peds]
+        m, kx, ky, cx, cy = _t(cols, dev).reshape(len(R), np_, 5).unbind(-1)
+        self.pedestal_mass, self.pedestal_k, self.pedestal_c = m, (kx + ky) / 2, (cx + cy) / 2
+        self.pedestal_anisotropy = torch.stack([(kx - ky) / 2, (cx - cy) / 2], -1)
         #: (B, n_bearings, 4) the anisotropic parts (dk, dk_x, dc, dc_x) that act on conj(U); zero if isotropic
         self.bearing_anisotropy = _t([[b.anisotropy for b in r.bearings] for r in R], dev).reshape(len(R), nb, 4)
         self.anisotropic_bearings = any(b.anisotropic for r in R for b in r.bearings)

@@ -207,8 +207,8 @@ def _thin_plate_findings(rotor) -> list[Finding]:
                     d.thickness,
                     "m",
                     f"{d.thickness / width:.2g} x its radial width ({width:g} m): beyond the thin-plate (Kirchhoff)"
-                    f" model of its elastic modes (at most {MAX_THIN_PLATE_RATIO:g}); model it as a rigid disk (rigid = true)"
-                    " or check its units",
+                    f" model of its elastic modes (at most {MAX_THIN_PLATE_RATIO:g}); model it as a rigid disk"
+                    " (rigid = true) or check its units",
                 )
             )
     return out

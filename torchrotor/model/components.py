@@ -13,6 +13,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from ..validation import RotorValidationError, non_negative_field, number_field, positive_field
 from .speed_tables import COEFFICIENTS, SpeedTable, is_table, outside_field, speed_field, table_field
 from .tables import OMIT_DEFAULT
@@ -181,6 +183,47 @@ def _speed_table(bearing: Bearing) -> SpeedTable:
 
 
 @dataclass(frozen=True)
+class Pedestal:
+    """What a bearing sits on: a mass on a spring and a damper to the ground, per direction (x; y
+    where k_yy, c_yy are given, else the same).  The bearing then acts between the shaft and the
+    pedestal, which has coordinates of its own (a massless pedestal is condensed: the series of
+    the two springs; massless and damped is not modelled)."""
+
+    k: float  #: N/m, > 0, to the ground (x; both directions unless k_yy)
+    mass: float = 0.0  #: kg, >= 0
+    c: float = 0.0  #: N s/m, >= 0 (x; both unless c_yy)
+    k_yy: float | None = None  #: N/m, > 0
+    c_yy: float | None = None  #: N s/m, >= 0
+
+    def __post_init__(self) -> None:
+        positive_field(self, "k")
+        non_negative_field(self, "mass")
+        non_negative_field(self, "c")
+        if self.k_yy is not None:
+            positive_field(self, "k_yy")
+        if self.c_yy is not None:
+            non_negative_field(self, "c_yy")
+        for name in ("k", "k_yy"):
+            value = getattr(self, name)
+            if value is not None and value > MAX_BEARING_STIFFNESS:
+                raise RotorValidationError(name, value, f"must be at most {MAX_BEARING_STIFFNESS:g} N/m")
+        if self.mass == 0 and (self.c or self.c_yy):
+            raise RotorValidationError(
+                "mass", self.mass, "a massless pedestal with damping is a first-order element: give its mass (kg)"
+            )
+
+    @property
+    def stiffness_xy(self) -> tuple[float, float]:
+        """(k_xx, k_yy), N/m."""
+        return (self.k, self.k if self.k_yy is None else self.k_yy)
+
+    @property
+    def damping_xy(self) -> tuple[float, float]:
+        """(c_xx, c_yy), N s/m."""
+        return (self.c, self.c if self.c_yy is None else self.c_yy)
+
+
+@dataclass(frozen=True)
 class Bearing:
     """Isotropic journal bearing: direct and cross-coupled stiffness and damping, constant or
     tabulated against speed (give `rpm` and any coefficient as a list of one value per speed;
@@ -200,9 +243,13 @@ class Bearing:
     k_yx: float | None = None  #: N/m
     c_yy: float | None = None  #: N s/m, >= 0
     c_yx: float | None = None  #: N s/m
+    #: what the bearing sits on (None: the ground)
+    pedestal: Pedestal | None = None
 
     def __post_init__(self) -> None:
         number_field(self, "position")
+        if self.pedestal is not None and not isinstance(self.pedestal, Pedestal):
+            raise RotorValidationError("pedestal", self.pedestal, "must be a Pedestal")
         outside_field(self)
         if self.rpm is None:
             for name in COEFFICIENTS:
@@ -234,22 +281,66 @@ class Bearing:
             raise RotorValidationError(
                 given[0], getattr(self, given[0]), "anisotropic coefficients are constants: no rpm table"
             )
+        if self.condensed_pedestal and (self.tabulated or any(map(any, self.damping_matrix_own))):
+            raise RotorValidationError(
+                "pedestal.mass",
+                0.0,
+                "a massless pedestal is condensed into the series of the two springs, which needs a constant,"
+                " undamped bearing: give the pedestal its mass (kg)",
+            )
 
     @property
-    def stiffness_matrix(self) -> tuple[tuple[float, float], tuple[float, float]]:
-        """[[k_xx, k_xy], [k_yx, k_yy]], N/m (constant coefficients)."""
+    def condensed_pedestal(self) -> bool:
+        """True where the bearing sits on a massless pedestal: the two in series, no coordinates of its own."""
+        return self.pedestal is not None and self.pedestal.mass == 0
+
+    @property
+    def has_pedestal_coordinates(self) -> bool:
+        """True where the bearing sits on a pedestal with a mass: a coordinate of its own in eq. (17)."""
+        return self.pedestal is not None and self.pedestal.mass > 0
+
+    @property
+    def stiffness_matrix_own(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """[[k_xx, k_xy], [k_yx, k_yy]] of the bearing itself, N/m (constant coefficients)."""
         k, kx = float(self.k), float(self.k_cross)  # type: ignore[arg-type]
         return ((k, kx), (-kx if self.k_yx is None else self.k_yx, k if self.k_yy is None else self.k_yy))
 
     @property
-    def damping_matrix(self) -> tuple[tuple[float, float], tuple[float, float]]:
-        """[[c_xx, c_xy], [c_yx, c_yy]], N s/m (constant coefficients)."""
+    def damping_matrix_own(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """[[c_xx, c_xy], [c_yx, c_yy]] of the bearing itself, N s/m (constant coefficients)."""
         c, cx = float(self.c), float(self.c_cross)  # type: ignore[arg-type]
         return ((c, cx), (-cx if self.c_yx is None else self.c_yx, c if self.c_yy is None else self.c_yy))
 
     @property
+    def stiffness_matrix(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """[[k_xx, k_xy], [k_yx, k_yy]] as the shaft sees it, N/m: the bearing's own, or on a massless
+        pedestal the series of the two, (K_b^-1 + K_p^-1)^-1."""
+        own = self.stiffness_matrix_own
+        if not self.condensed_pedestal:
+            return own
+        assert self.pedestal is not None
+        kp = np.diag(self.pedestal.stiffness_xy)
+        series = kp @ np.linalg.solve(np.array(own) + kp, np.array(own))  # = (K_b^-1 + K_p^-1)^-1
+        return ((float(series[0, 0]), float(series[0, 1])), (float(series[1, 0]), float(series[1, 1])))
+
+    @property
+    def damping_matrix(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """[[c_xx, c_xy], [c_yx, c_yy]] as the shaft sees it, N s/m (a condensed pedestal's bearing is undamped)."""
+        return self.damping_matrix_own
+
+    @property
     def anisotropic(self) -> bool:
-        """True where the supports differ between directions: k_xx != k_yy or k_xy != -k_yx (or c)."""
+        """True where the supports differ between directions: k_xx != k_yy or k_xy != -k_yx (or c),
+        the bearing's (with a massless pedestal, the series') or its pedestal's (k_yy, c_yy)."""
+        if self.has_pedestal_coordinates:
+            assert self.pedestal is not None
+            kp, cp = self.pedestal.stiffness_xy, self.pedestal.damping_xy
+            if kp[0] != kp[1] or cp[0] != cp[1]:
+                return True
+        return self._bearing_anisotropic()
+
+    def _bearing_anisotropic(self) -> bool:
+        """The bearing's coefficients (with a massless pedestal, the series') differ between directions."""
         if self.tabulated:
             return False
         return any(_split(A)[1] != (0.0, 0.0) for A in (self.stiffness_matrix, self.damping_matrix))
@@ -277,7 +368,7 @@ class Bearing:
         """k, k_cross, c, c_cross as the speed-independent matrices carry them: the constants, or
         each table's mean (the solve adds each table's difference from it at every speed); for
         anisotropic supports their isotropic part a = k - j k_cross (solve/stationary.py)."""
-        if self.anisotropic:
+        if self._bearing_anisotropic() or self.condensed_pedestal:
             (ak, _), (ac, _) = _split(self.stiffness_matrix), _split(self.damping_matrix)
             return (ak[0], ak[1], ac[0], ac[1])
         return self.table().reference  # type: ignore[return-value]

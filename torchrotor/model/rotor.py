@@ -32,6 +32,7 @@ class Layout(NamedTuple):
     n_bearings: int
     n_masses: int
     rigid_disks: tuple[bool, ...]
+    pedestals: tuple[bool, ...]  #: per bearing: True where it sits on a pedestal with a mass
     basis: Basis
     paper_shear_scaling: bool
     section_has_material: tuple[bool, ...]
@@ -158,6 +159,7 @@ class Rotor:
             n_bearings=len(self.bearings),
             n_masses=len(self.masses),
             rigid_disks=tuple(self.disk_is_rigid(i) for i in range(len(self.disks))),
+            pedestals=tuple(b.has_pedestal_coordinates for b in self.bearings),
             basis=self.basis,
             paper_shear_scaling=self.paper_shear_scaling,
             section_has_material=tuple(s.material is not None for s in self.sections),

@@ -261,7 +261,7 @@ class SolvedModes:
     def strain_energy_fractions(self) -> torch.Tensor:
         """Share of each mode's potential energy per part (B, S, m, parts), rows sum to 1.
 
-        Parts: shaft bending (E I), shaft shear (k G A), bearings (direct k), and each disk's
+        Parts: shaft bending (E I), shaft shear (k G A), bearings (direct k, with their pedestals), and each disk's
         plate strain + centrifugal membrane energy.  Rigid-body modes of a free rotor have
         no strain energy and give NaN.
         """

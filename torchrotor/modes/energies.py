@@ -22,7 +22,7 @@ def part_names(modes: SolvedModes) -> list[str]:
     return ["shaft_bending", "shaft_shear", "bearings"] + [f"disk_{i}" for i in range(modes.system.layout.n_disks)]
 
 
-def _on_rows(modes: SolvedModes, rows: slice) -> tuple[torch.Tensor | None, torch.Tensor]:
+def _on_rows(modes: SolvedModes, rows: slice | torch.Tensor) -> tuple[torch.Tensor | None, torch.Tensor]:
     """(P_rows (B, n_rows, r), q (B, S, r, m)) for a reduced solve (Z[rows] = P_rows q), or
     (None, Z[..., rows, :]) for a full one (`basis_coordinates`)."""
     P, X = modes.basis_coordinates()
@@ -52,7 +52,8 @@ def strain_energy_fractions(modes: SolvedModes) -> torch.Tensor:
     parts = [
         _energy(sysm.shaft.bending_stiffness, *_on_rows(modes, L.bending)),
         _energy(sysm.shaft.shear_stiffness, *_on_rows(modes, L.shear)),
-        _energy(sysm.bearings.stiffness, *_on_rows(modes, slice(0, L.n_shaft))),
+        # the bearings' springs on their relative deflections, and the pedestals' to the ground
+        _energy(sysm.bearings.stiffness + sysm.bearings.pedestal_stiffness, *_on_rows(modes, L.supports)),
     ]
     om2 = modes.omega[..., None] ** 2  # (B, S, 1)
     for i in range(L.n_disks):

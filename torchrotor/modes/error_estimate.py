@@ -70,7 +70,8 @@ def embedding(system: SystemMatrices, richer: SystemMatrices) -> tuple[torch.Ten
     bend = _selection(system.shaft_basis.bending(x)[0], richer.shaft_basis.bending(x)[0], "bending")
     shear = _selection(system.shaft_basis.shear(x)[0], richer.shaft_basis.shear(x)[0], "shear") + Lp.n_bending
     disks = [Lp.n_shaft + k * Lp.n_disk_modes + torch.arange(L.n_disk_modes) for k in range(len(L.elastic))]
-    keep = torch.cat([bend, shear.to(bend.dtype)] + [d.to(bend.device) for d in disks])
+    pedestals = torch.arange(Lp.pedestals.start, Lp.n)  # the same coordinates in both
+    keep = torch.cat([bend, shear.to(bend.dtype)] + [d.to(bend.device) for d in [*disks, pedestals]])
     new = torch.ones(Lp.n, dtype=torch.bool, device=keep.device)
     new[keep] = False
     return keep, torch.nonzero(new).flatten()

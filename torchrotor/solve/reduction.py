@@ -16,7 +16,6 @@ from __future__ import annotations
 import torch
 
 from ..assembly import MATRIX_FIELDS, SystemMatrices
-from ..basis import deflection
 from ..basis.refine import ceiling_from_frequencies
 from ..modes.complex import sort_order
 from ..units import hz_to_rad_s, rad_s_to_hz
@@ -119,16 +118,21 @@ class ModalReduction:
 
     @staticmethod
     def _static_shapes(system: SystemMatrices, shifted: _SPDSolver) -> torch.Tensor:
-        """(B, N, e): the (shifted) static deflections under unit bearing forces and unit disk
-        moments.  Bearing damping acts at points and needs the local flexibility there; the
-        disks' gyroscopic moments act on the shaft slope there."""
-        M = system.mass
-        n, ns = M.shape[-1], system.layout.n_shaft
+        """(B, N, e): the (shifted) static deflections under unit bearing forces (on the shaft
+        and its pedestal, a_b), unit pedestal forces and unit disk moments.  Bearing damping acts at
+        points and needs the local flexibility there; the disks' gyroscopic moments act on the
+        shaft slope there."""
+        M, L = system.mass, system.layout
+        n = M.shape[-1]
         loads = []
         if system.batch.n_bearings:
-            x_b = system.batch.bearing_position
-            phi_b = deflection(system.shaft_basis, x_b)
-            loads.append(torch.nn.functional.pad(phi_b, (0, 0, 0, n - ns)))
+            a = system.bearings.connections  # (B, S, n_bearings) on the support coordinates
+            full = a.new_zeros(a.shape[0], n, a.shape[-1])
+            full[:, L.supports.to(a.device)] = a
+            loads.append(full)
+        if L.n_pedestals:
+            eye = torch.eye(n, dtype=M.dtype, device=M.device)[:, L.pedestals]
+            loads.append(eye.expand(M.shape[0], -1, -1))
         if system.batch.n_disks:
             slope = system.shaft_basis.bending(system.batch.disk_position, 1)
             loads.append(torch.nn.functional.pad(slope, (0, 0, 0, n - system.layout.n_bending)))

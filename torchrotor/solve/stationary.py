@@ -24,7 +24,8 @@ from __future__ import annotations
 
 import torch
 
-from ..assembly import SystemMatrices
+from ..assembly import SystemMatrices, on_supports
+from ..substructures.bearing import pedestal_anisotropy
 from ..validation import speeds_per_member
 from .state_space import companion, congruence
 from .threads import eig
@@ -43,14 +44,15 @@ def _conjugate_blocks(X: torch.Tensor) -> torch.Tensor:
 
 
 def anisotropic_parts(system: SystemMatrices) -> tuple[torch.Tensor, torch.Tensor]:
-    """(B_k, B_c) (B, N, N) complex: sum_b b_b U_b of the bearings' anisotropic stiffness and damping."""
+    """(B_k, B_c) (B, N, N) complex: sum_b b_b U_b of the bearings' anisotropic stiffness and damping,
+    and the pedestals' (on their own coordinates)."""
     batch, L = system.batch, system.layout
     d = batch.bearing_anisotropy.to(torch.complex128)  # (B, n_bearings, 4): dk, dk_x, dc, dc_x
-    units = system.bearings.units.to(torch.complex128)  # (B, n_bearings, NS, NS)
-    pad = L.n - L.n_shaft
-    Bk = torch.einsum("bk,bkij->bij", d[..., 0] + 1j * d[..., 1], units)
-    Bc = torch.einsum("bk,bkij->bij", d[..., 2] + 1j * d[..., 3], units)
-    return tuple(torch.nn.functional.pad(X, (0, pad, 0, pad)) for X in (Bk, Bc))  # type: ignore[return-value]
+    units = system.bearings.units.to(torch.complex128)  # (B, n_bearings, S, S)
+    pk, pc = pedestal_anisotropy(batch, L.n_shaft)
+    Bk = torch.einsum("bk,bkij->bij", d[..., 0] + 1j * d[..., 1], units) + pk
+    Bc = torch.einsum("bk,bkij->bij", d[..., 2] + 1j * d[..., 3], units) + pc
+    return on_supports(L, Bk), on_supports(L, Bc)
 
 
 def stationary_real_form(system: SystemMatrices, omega) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:

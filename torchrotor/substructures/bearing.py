@@ -1,9 +1,17 @@
-"""The bearings: virtual work of eq. (11) in matrices.
+"""The bearings and their pedestals: virtual work of eq. (11) in matrices.
 
 A bearing at x_b with direct/cross stiffness k, k_x and damping c, c_x acts in the inertial
-frame as F = -(k - j k_x) U - (c - j c_x) U_dot (U = V + j W, eq. 9).  In the rotating frame
-(U = u e^{j Omega t}) this is f = -(c - j c_x) u_dot - [(k + Omega c_x) - j (k_x - Omega c)] u,
-i.e. e_1 - j e_2 and e_3 - j e_4 of Appendix C.
+frame as F = -(k - j k_x) R - (c - j c_x) R_dot on the relative deflection R = U(x_b) - P_b (U =
+V + j W, eq. 9; P_b its pedestal's deflection, or 0 where it stands on the ground).  In the
+rotating frame (R = r e^{j Omega t}) this is f = -(c - j c_x) r_dot - [(k + Omega c_x) - j (k_x
+- Omega c)] r, i.e. e_1 - j e_2 and e_3 - j e_4 of Appendix C, on the connection a_b = [Phi_b;
+-e_p], r = a_b^T Z.  A pedestal with a mass m_p, held to the ground by k_p and c_p, has the
+kinetic energy of a point mass (its rotating-frame terms are the shaft's translational mass's:
+m_p, Coriolis 2 j Omega m_p, spin softening -Omega^2 m_p) and the virtual work of a bearing
+without cross terms (docs/theory.md, section 3).  A massless one is condensed into its bearing
+(Bearing.stiffness_matrix: the series of the two).
+
+Every matrix here is on the support coordinates: the shaft's (NS), then the pedestals' (P).
 """
 
 from __future__ import annotations
@@ -18,27 +26,54 @@ from ..batch import RotorBatch
 
 @dataclass
 class BearingMatrices:
-    """Sum over bearings of coefficient * Phi_b^T Phi_b, Phi_b = [Phi1 Phi2] at x_b: (B, NS, NS)."""
+    """Sum over bearings of coefficient * a_b a_b^T, and the pedestals' own terms: (B, S, S),
+    S = NS + P support coordinates."""
 
     stiffness: torch.Tensor  # k
     cross_stiffness: torch.Tensor  # k_cross
     damping: torch.Tensor  # c
     cross_damping: torch.Tensor  # c_cross
-    units: torch.Tensor  # (B, n_bearings, NS, NS): Phi_b^T Phi_b of each bearing (speed-dependent coefficients)
+    units: torch.Tensor  # (B, n_bearings, S, S): a_b a_b^T of each bearing (speed-dependent coefficients)
+    connections: torch.Tensor  # (B, S, n_bearings): a_b = [Phi_b; -e_p]
+    pedestal_mass: torch.Tensor  # (B, S, S): m_p on the pedestals' coordinates
+    pedestal_stiffness: torch.Tensor  # (B, S, S): the isotropic part (k_xx + k_yy) / 2 of k_p
+    pedestal_damping: torch.Tensor  # (B, S, S): the isotropic part of c_p
+
+
+def _on_pedestals(values: torch.Tensor, ns: int) -> torch.Tensor:
+    """diag(values (B, P)) on the pedestal rows and columns of (B, S, S)."""
+    B, P = values.shape
+    out = values.new_zeros(B, ns + P, ns + P)
+    out[:, ns:, ns:] = torch.diag_embed(values)
+    return out
 
 
 def bearing_matrices(batch: RotorBatch, basis) -> BearingMatrices:
-    """The bearings' stiffness and damping on the shaft coordinates (docs/theory.md, bearings)."""
-    x = batch.bearing_position
-    phi = deflection(basis, x)  # (B, NS, n_bearings)
+    """The bearings' and pedestals' stiffness, damping and mass on the support coordinates."""
+    phi = deflection(basis, batch.bearing_position)  # (B, NS, n_bearings)
+    B, ns, nb = phi.shape
+    P = len(batch.pedestal_bearings)
+    a = torch.cat([phi, phi.new_zeros(B, P, nb)], dim=1)
+    for p, b in enumerate(batch.pedestal_bearings):
+        a[:, ns + p, b] = -1.0
 
     def weighted(coef: torch.Tensor) -> torch.Tensor:
-        return torch.einsum("bk,bik,bjk->bij", coef, phi, phi)
+        return torch.einsum("bk,bik,bjk->bij", coef, a, a)
 
     return BearingMatrices(
         weighted(batch.bearing_k),
         weighted(batch.bearing_k_cross),
         weighted(batch.bearing_c),
         weighted(batch.bearing_c_cross),
-        torch.einsum("bik,bjk->bkij", phi, phi),
+        torch.einsum("bik,bjk->bkij", a, a),
+        a,
+        _on_pedestals(batch.pedestal_mass, ns),
+        _on_pedestals(batch.pedestal_k, ns),
+        _on_pedestals(batch.pedestal_c, ns),
     )
+
+
+def pedestal_anisotropy(batch: RotorBatch, ns: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """(B_k, B_c) (B, S, S): the pedestals' anisotropic parts ((k_xx - k_yy) / 2, (c_xx - c_yy) / 2),
+    which act on conj(P) (solve/stationary.py)."""
+    return _on_pedestals(batch.pedestal_anisotropy[..., 0], ns), _on_pedestals(batch.pedestal_anisotropy[..., 1], ns)
