@@ -381,7 +381,8 @@ def test_unknown_key_without_a_close_match_lists_the_keys(tmp_path):
         message,
         "bearings[0].colour",
         NO_VALUE,
-        "unknown key (expected one of: position, k, k_cross, c, c_cross, rpm, outside, k_yy, k_yx, c_yy, c_yx, pedestal)",
+        "unknown key (expected one of: position, k, k_cross, c, c_cross, rpm, outside, k_yy, k_yx, c_yy, c_yx,"
+        " pedestal)",
     )
 
 
