@@ -13,6 +13,7 @@ from torchrotor.plausibility import (
     SpinStrainWarning,
     UnitsWarning,
     UnusualValueError,
+    check_plausible,
     findings,
     support_scales,
     unit_findings,
@@ -136,3 +137,36 @@ def test_real_supports_pass(paper):
     assert findings(paper.with_values({"bearings[*].k": 0.0, "bearings[*].c": 0.0})) == []
     assert findings(paper.with_values({"bearings[*].k": 2e-4 * k, "bearings[*].c": 2e-4 * c})) == []
     assert findings(paper.with_value("disks[0].thickness", 1.0).rigid_disks()) == []
+
+
+@pytest.mark.parametrize(
+    "change, field, says",
+    [
+        (
+            "pedestal_k",
+            "bearings[0].pedestal.k",
+            r"bearings\[0\]\.pedestal\.k = 4 N/m: .* of the shaft's bending stiffness",
+        ),
+        ("pedestal_mass", "bearings[0].pedestal.mass", r"bearings\[0\]\.pedestal\.mass = 0\.6 kg: .*tonnes\?"),
+        ("mass", "masses[0].mass", r"masses\[0\]\.mass = 1\.5 kg: 7e-06 of the rotor's mass .*tonnes\?"),
+        ("inertia", "masses[0].polar_inertia", r"masses\[0\]\.polar_inertia = 2\.5e\+08 kg m\^2: .*kg mm\^2\?"),
+    ],
+)
+def test_masses_and_pedestals_in_the_wrong_units_are_named(paper, change, field, says):
+    """Issue 26: a pedestal's k in N/mm-like magnitude, a pedestal or point mass in tonnes, an
+    inertia in kg mm^2 are refused by name with the likely unit, as the bearings' are."""
+    import dataclasses
+
+    from torchrotor.model import Pedestal, PointMass
+
+    pedestal = Pedestal(k=4.0 if change == "pedestal_k" else 4e9, mass=0.6 if change == "pedestal_mass" else 6000.0)
+    coupling = PointMass(
+        23.0, 1.5 if change == "mass" else 2500.0, polar_inertia=2.5e8 if change == "inertia" else 250.0
+    )
+    rotor = paper.replace(
+        masses=(coupling,), bearings=(dataclasses.replace(paper.bearings[0], pedestal=pedestal), *paper.bearings[1:])
+    )
+    (finding,) = findings(rotor)
+    assert finding.field == field
+    with pytest.raises(UnusualValueError, match=says):
+        check_plausible(rotor, False, "rotor.toml")

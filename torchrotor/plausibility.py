@@ -38,6 +38,8 @@ MAX_DENSITY = 1e5  # tungsten 19 300 kg/m^3; in g/m^3 or kg/m^3 x 1000 it is 1e7
 # rotor's mass) for damping) does not carry the rotor: rubber mounts and magnetic bearings sit at
 # 1e-3..1e-2 of it, the paper's bearings at 30-40; N/m written for GN/m is ~1e-8, for MN/m ~3e-5.
 MIN_SUPPORT_RATIO = 1e-4
+#: a point mass or a pedestal lighter than this share of the rotor's mass looks like tonnes for kg
+MIN_LUMPED_RATIO = 1e-5
 # thickness / (rim - hub) past which a disk is no thin plate (the paper's disks: 0.15-0.17)
 MAX_THIN_PLATE_RATIO = 0.5
 ACCEPT_HINT = "if this is meant, accept it with accept_unusual=True (command line: --accept-unusual)"
@@ -147,16 +149,12 @@ def support_scales(rotor) -> tuple[float, float]:
     """(stiffness N/m, damping N s/m) of the shaft itself: 48 EI / L^3, the midspan stiffness of
     the whole shaft simply supported at its ends (EI averaged along it), and sqrt(that x the
     rotor's mass), the damping that would make that spring with the rotor's mass critical / 2."""
-    ei = mass = 0.0
-    for i, s in enumerate(rotor.sections):
-        m = rotor.section_material(i)
-        area = math.pi * (s.outer_radius**2 - s.inner_radius**2)
-        ei += m.youngs_modulus * math.pi / 4 * (s.outer_radius**4 - s.inner_radius**4) * s.length
-        mass += m.density * area * s.length
-    for i, d in enumerate(rotor.disks):
-        mass += rotor.disk_material(i).density * math.pi * (d.rim_radius**2 - d.hub_radius**2) * d.thickness
+    ei = sum(
+        rotor.section_material(i).youngs_modulus * math.pi / 4 * (s.outer_radius**4 - s.inner_radius**4) * s.length
+        for i, s in enumerate(rotor.sections)
+    )
     stiffness = 48 * (ei / rotor.length) / rotor.length**3
-    return stiffness, math.sqrt(stiffness * mass)
+    return stiffness, math.sqrt(stiffness * rotor_mass(rotor))
 
 
 def _likely_unit(ratio: float, units: tuple[str, ...]) -> str:
@@ -173,10 +171,12 @@ def _support_findings(rotor) -> list[Finding]:
         (("k", "k_yy"), k_scale, "N/m", ("kN/m", "MN/m", "GN/m")),
         (("c", "c_yy"), c_scale, "N s/m", ("kN s/m", "MN s/m", "GN s/m")),
     )
-    for i, b in enumerate(rotor.bearings):
+    parts = [(f"bearings[{i}]", b) for i, b in enumerate(rotor.bearings)]
+    parts += [(f"bearings[{i}].pedestal", b.pedestal) for i, b in enumerate(rotor.bearings) if b.pedestal]
+    for where, part in parts:
         for names, scale, unit, bigger in checks:
             for name in names:
-                value = getattr(b, name)
+                value = getattr(part, name)
                 values = () if value is None else value if isinstance(value, tuple) else (value,)
                 small = [v for v in values if 0 < v < MIN_SUPPORT_RATIO * scale]
                 if small:
@@ -184,13 +184,47 @@ def _support_findings(rotor) -> list[Finding]:
                     what = "bending stiffness" if unit == "N/m" else "damping"
                     out.append(
                         Finding(
-                            f"bearings[{i}].{name}",
+                            f"{where}.{name}",
                             small[0],
                             unit,
                             f"{ratio:.0e} of the shaft's {what} scale ({scale:.2g} {unit});"
                             f" {_likely_unit(ratio, bigger)}?",
                         )
                     )
+    return out
+
+
+def rotor_mass(rotor) -> float:
+    """The shaft's and the disks' mass, kg (the scale of a point mass or a pedestal)."""
+    mass = sum(
+        rotor.section_material(i).density * math.pi * (s.outer_radius**2 - s.inner_radius**2) * s.length
+        for i, s in enumerate(rotor.sections)
+    )
+    return mass + sum(rotor.disk_mass(i) for i in range(len(rotor.disks)))
+
+
+def _lumped_findings(rotor) -> list[Finding]:
+    """A point mass or a pedestal lighter than MIN_LUMPED_RATIO of the rotor (tonnes for kg?), a
+    point mass's inertia larger than its mass at the shaft's length (kg mm^2 or kg cm^2 for kg m^2?)."""
+    scale, out = rotor_mass(rotor), []
+    masses = [(f"masses[{i}].mass", m.mass) for i, m in enumerate(rotor.masses)]
+    masses += [(f"bearings[{i}].pedestal.mass", b.pedestal.mass) for i, b in enumerate(rotor.bearings) if b.pedestal]
+    for where, m in masses:
+        if 0 < m < MIN_LUMPED_RATIO * scale:
+            out.append(Finding(where, m, "kg", f"{m / scale:.0e} of the rotor's mass ({scale:.3g} kg); tonnes? (kg)"))
+    for i, m in enumerate(rotor.masses):
+        for name in ("polar_inertia", "transverse_inertia"):
+            inertia = getattr(m, name)
+            if inertia > m.mass * rotor.length**2:
+                out.append(
+                    Finding(
+                        f"masses[{i}].{name}",
+                        inertia,
+                        "kg m^2",
+                        f"more than its mass at the shaft's length ({m.mass * rotor.length**2:.3g} kg m^2):"
+                        " kg cm^2 or kg mm^2? (a rotor file is in kg m^2)",
+                    )
+                )
     return out
 
 
@@ -216,7 +250,12 @@ def _thin_plate_findings(rotor) -> list[Finding]:
 
 def findings(rotor) -> list[Finding]:
     """What looks like the wrong units, or beyond the model, in `rotor` (empty if nothing)."""
-    return _length_and_material_findings(rotor) + _support_findings(rotor) + _thin_plate_findings(rotor)
+    return (
+        _length_and_material_findings(rotor)
+        + _support_findings(rotor)
+        + _lumped_findings(rotor)
+        + _thin_plate_findings(rotor)
+    )
 
 
 def unit_findings(rotor) -> list[str]:
