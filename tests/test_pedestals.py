@@ -133,3 +133,20 @@ def test_bearing_loads_on_pedestals_are_the_rotors_weight(paper_rotor):
     on, ground = tr.static(rotor), tr.static(paper_rotor)
     assert abs(on.reactions_n[:, 1].sum() - ground.reactions_n[:, 1].sum()) < 1e-10 * ground.weight_n
     assert on.max_deflection()[1] > ground.max_deflection()[1] + 0.5 * ground.reactions_n[:, 1].min() / 2e9
+
+
+def test_masses_and_pedestals_are_design_numbers_with_exact_derivatives():
+    """Issue 26: their numbers are paths like any other; d f / d p through them equals central
+    finite differences of full solves (1e-5 of the derivative's scale)."""
+    machine = tr.Rotor.from_toml("data/turbine_generator_train.toml")
+    paths = ["masses[0].mass", "bearings[1].pedestal.k"]
+    s = tr.sensitivities(machine, paths, rpm=[3000.0], n_modes=4)
+    for j, path in enumerate(paths):
+        p = machine.get(path)
+        h = 1e-4 * p
+        up, down = (
+            tr.solve(machine.with_value(path, p + d), rpm=[3000.0]).lowest(4).shaft_view_hz[0, 0].numpy()
+            for d in (h, -h)
+        )
+        fd = (up - down) / (2 * h)
+        assert np.abs(s.df_dp[0, :, j] - fd).max() < 1e-5 * np.abs(fd).max(), path
