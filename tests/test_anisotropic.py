@@ -107,7 +107,7 @@ def test_the_complex_form_refuses_anisotropic_supports_by_name():
         (dict(c_yy=-1.0), "c_yy", "not be negative"),
         (dict(k_yx=float("inf")), "k_yx", "finite"),
         (dict(k_yy=1e20), "k_yy", "at most"),
-        (dict(k_yy=2e9, rpm=[0.0, 100.0]), "k_yy", "constants: no rpm table"),
+        (dict(k_yy=[2e9, 3e9, 4e9], rpm=[0.0, 100.0]), "k_yy", "has 3 values for the 2 speeds of rpm"),
     ],
 )
 def test_bad_anisotropic_coefficients_are_refused_by_name(kwargs, field, rule):

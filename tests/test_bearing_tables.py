@@ -238,3 +238,62 @@ def test_a_design_space_scales_a_table_and_its_rows_solve_it(tabulated, tmp_path
             },
             base=tabulated,
         )
+
+
+def _anisotropic_tables(paper_rotor, rows: dict) -> tr.Rotor:
+    """The paper rotor (its own basis: a small full solve) with bearings[0] tabulated in all eight
+    coefficients (rows: name -> values at RPM_AT) and the others as they are."""
+    import dataclasses
+
+    base = paper_rotor.with_basis(**tr.PAPER_BASIS)
+    b0 = dataclasses.replace(base.bearings[0], rpm=tuple(RPM_AT), **rows)
+    return base.replace(bearings=(b0, *base.bearings[1:]))
+
+
+RPM_AT = [0.0, 1200.0, 2400.0, 3600.0]
+ROWS = dict(
+    k=(1.0e9, 1.4e9, 2.0e9, 2.2e9),
+    k_cross=(0.0, 1e8, 3e8, 4e8),
+    c=(4e5, 5e5, 6e5, 6.5e5),
+    c_cross=(0.0, 1e4, 2e4, 3e4),
+    k_yy=(2.0e9, 2.4e9, 3.0e9, 3.6e9),
+    k_yx=(0.0, -2e8, -5e8, -6e8),
+    c_yy=(5e5, 6e5, 7e5, 8e5),
+    c_yx=(0.0, -1e4, -3e4, -2e4),
+)
+
+
+def test_anisotropic_tables_equal_constant_bearings_at_their_speeds(paper_rotor):
+    """Issue 26 / 28: all eight coefficients tabulated against speed.  At each table speed the
+    stationary form's modes equal those of constant anisotropic coefficients from that row (1e-10);
+    between them the stationary stiffness follows scipy's PCHIP of each raw coefficient (1e-12)."""
+    import dataclasses
+
+    from scipy.interpolate import PchipInterpolator
+
+    from torchrotor.solve.stationary import stationary_real_form
+
+    rotor = _anisotropic_tables(paper_rotor, ROWS)
+    assert rotor.bearings[0].anisotropic and tr.campbell(rotor, rpm=[0.0, 600.0]).form == "stationary"
+    system = tr.discretise(rotor)
+    for i, rpm in enumerate(RPM_AT[1:], start=1):
+        row = {name: values[i] for name, values in ROWS.items()}
+        constant = rotor.replace(
+            bearings=(dataclasses.replace(rotor.bearings[0], rpm=None, **row), *rotor.bearings[1:])
+        )
+        a = tr.stationary_modes(system, rpm=[rpm], vectors=False).eigenvalues
+        b = tr.stationary_modes(constant, rpm=[rpm], vectors=False).eigenvalues
+        assert ((a - b).abs() / b.abs().clamp_min(1.0)).max() < 1e-10, rpm
+    between = 1800.0
+    row = {name: float(PchipInterpolator(RPM_AT, values)(between)) for name, values in ROWS.items()}
+    constant = rotor.replace(bearings=(dataclasses.replace(rotor.bearings[0], rpm=None, **row), *rotor.bearings[1:]))
+    omega = torch.tensor([[between * RAD_S_PER_RPM]], dtype=torch.float64)
+    K_table = stationary_real_form(system, omega)[2]
+    K_constant = stationary_real_form(tr.discretise(constant), omega)[2]
+    assert (K_table - K_constant).abs().max() <= 1e-12 * K_constant.abs().max()
+
+
+def test_static_loads_on_anisotropic_tables_sum_to_the_weight(paper_rotor):
+    rotor = _anisotropic_tables(paper_rotor, ROWS)
+    loads = tr.static(rotor, rpm=1800.0)
+    assert abs(loads.reactions_n.sum(0) + loads.total_load_n).max() < 1e-9 * loads.weight_n

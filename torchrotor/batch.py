@@ -9,6 +9,7 @@ import numpy as np
 import torch
 
 from .model import Rotor, annulus_area, annulus_second_moment, plate_mass, plate_polar_inertia
+from .model.speed_tables import RAW
 from .units import rad_s_to_rpm
 from .validation import RotorValidationError
 
@@ -102,11 +103,11 @@ class RotorBatch:
         """Every bearing's speed table as padded tensors, once: its speeds (B, nb, T), the number of
         its intervals (B, nb) and the cubics (B, nb, 4, 4, T - 1) of SpeedTable.pieces (a bearing
         with constants: one flat piece on [0, 1] rpm)."""
-        pieces = [[b.table().pieces() if b.tabulated else _flat(b.reference) for b in r.bearings] for r in self.rotors]
+        pieces = [[b.table().pieces() if b.tabulated else _flat(b) for b in r.bearings] for r in self.rotors]
         width = max(len(x) for row in pieces for x, _ in row)
         shape = (len(self.rotors), self.n_bearings)
         x = np.zeros((*shape, width))
-        c = np.zeros((*shape, 4, 4, width - 1))
+        c = np.zeros((*shape, len(RAW), 4, width - 1))
         n = np.zeros(shape, dtype=np.int64)
         for b, row in enumerate(pieces):
             for i, (xs, cs) in enumerate(row):
@@ -118,12 +119,36 @@ class RotorBatch:
         self.table_cubics = torch.as_tensor(c, device=dev)
 
     def bearing_coefficient_changes(self, omega: torch.Tensor, members: Sequence[int] | None = None) -> torch.Tensor:
-        """(B', S, n_bearings, 4): k, k_cross, c, c_cross of every bearing at speeds omega (B', S)
-        rad/s less the speed-independent ones (bearing_k etc.: each table's mean), for `members`
-        (None: all B).  Evaluated in torch on the batch's device: each table's PCHIP cubic on the
-        interval holding the speed, the speed held at the table's ends (outside = 'hold'; speeds a
-        table refuses were refused before any work, check_bearing_speeds)."""
-        idx = list(range(len(self.rotors))) if members is None else list(members)
+        """(B', S, n_bearings, 4): the isotropic parts k, k_cross, c, c_cross of every bearing at
+        speeds omega (B', S) rad/s less the speed-independent ones (bearing_k etc.: each table's
+        mean), for `members` (None: all B)."""
+        iso, _ = self._split_at(omega, members)
+        reference = torch.stack([self.bearing_k, self.bearing_k_cross, self.bearing_c, self.bearing_c_cross], -1)
+        return iso - reference[self._members(members)][:, None]
+
+    def bearing_anisotropy_changes(self, omega: torch.Tensor, members: Sequence[int] | None = None) -> torch.Tensor:
+        """(B', S, n_bearings, 4): the anisotropic parts dk, dk_x, dc, dc_x at speeds omega (B', S)
+        less `bearing_anisotropy` (each table's mean; zero for constants)."""
+        _, aniso = self._split_at(omega, members)
+        return aniso - self.bearing_anisotropy[self._members(members)][:, None]
+
+    def _members(self, members: Sequence[int] | None) -> list[int]:
+        return list(range(len(self.rotors))) if members is None else list(members)
+
+    def _split_at(self, omega: torch.Tensor, members: Sequence[int] | None):
+        """(isotropic, anisotropic) parts (B', S, n_bearings, 4) each of the tables at omega (split)."""
+        raw = self._table_values(omega, members)  # (B', S, nb, 8)
+        kxx, kxy, cxx, cxy, kyy, kyx, cyy, cyx = raw.unbind(-1)
+        iso = torch.stack([(kxx + kyy) / 2, (kxy - kyx) / 2, (cxx + cyy) / 2, (cxy - cyx) / 2], -1)
+        aniso = torch.stack([(kxx - kyy) / 2, (kyx + kxy) / 2, (cxx - cyy) / 2, (cyx + cxy) / 2], -1)
+        return iso, aniso
+
+    def _table_values(self, omega: torch.Tensor, members: Sequence[int] | None) -> torch.Tensor:
+        """(B', S, n_bearings, 8): every bearing's RAW coefficients at speeds omega (B', S) rad/s.
+        Evaluated in torch on the batch's device: each table's PCHIP cubic on the interval holding
+        the speed, the speed held at the table's ends (outside = 'hold'; speeds a table refuses were
+        refused before any work, check_bearing_speeds)."""
+        idx = self._members(members)
         x, n, c = self.table_rpm[idx], self.table_intervals[idx], self.table_cubics[idx]
         last = x.gather(-1, n[..., None])  # (B', nb, 1)
         rpm = rad_s_to_rpm(omega.to(x.device, torch.float64))[:, None, :].expand(-1, x.shape[1], -1)  # (B', nb, S)
@@ -131,12 +156,11 @@ class RotorBatch:
         k = (torch.searchsorted(x, r.contiguous(), right=True) - 1).clamp(min=0)
         k = torch.minimum(k, n[..., None] - 1)
         dx = r - x.gather(-1, k)
-        cubic = c.gather(-1, k[:, :, None, None, :].expand(-1, -1, 4, 4, -1))  # (B', nb, 4 coefficients, 4, S)
+        cubic = c.gather(-1, k[:, :, None, None, :].expand(-1, -1, len(RAW), 4, -1))  # (B', nb, 8 coefficients, 4, S)
         values = ((cubic[:, :, :, 0] * dx[:, :, None] + cubic[:, :, :, 1]) * dx[:, :, None] + cubic[:, :, :, 2]) * dx[
             :, :, None
         ] + cubic[:, :, :, 3]
-        reference = torch.stack([self.bearing_k, self.bearing_k_cross, self.bearing_c, self.bearing_c_cross], -1)
-        return values.permute(0, 3, 1, 2).to(omega.device) - reference[idx][:, None]
+        return values.permute(0, 3, 1, 2).to(omega.device)
 
     @classmethod
     def stack(cls, rotors: Sequence[Rotor] | Rotor, device="cpu") -> RotorBatch:
@@ -204,10 +228,13 @@ class RotorBatch:
         return self.disk_polar_inertia / 2
 
 
-def _flat(reference: tuple[float, float, float, float]) -> tuple[np.ndarray, np.ndarray]:
-    """SpeedTable.pieces of constant coefficients: one flat piece on [0, 1] rpm."""
-    c = np.zeros((4, 4, 1))
-    c[:, 3, 0] = reference
+def _flat(bearing) -> tuple[np.ndarray, np.ndarray]:
+    """SpeedTable.pieces of a bearing's constant coefficients (RAW, as the shaft sees them): one
+    flat piece on [0, 1] rpm."""
+    (kxx, kxy), (kyx, kyy) = bearing.stiffness_matrix
+    (cxx, cxy), (cyx, cyy) = bearing.damping_matrix
+    c = np.zeros((len(RAW), 4, 1))
+    c[:, 3, 0] = (kxx, kxy, cxx, cxy, kyy, kyx, cyy, cyx)
     return np.array([0.0, 1.0]), c
 
 

@@ -146,10 +146,12 @@ def bearing_stiffness(batch: RotorBatch, omega: torch.Tensor) -> torch.Tensor:
     terms of eq. 17 cancel in the stationary frame; tabulated coefficients at that speed), b =
     dk + j dk_x, as [[Re a + Re b, -Im a + Im b], [Im a + Im b, Re a - Re b]]."""
     k, kx = batch.bearing_k, batch.bearing_k_cross
+    dk, dkx = batch.bearing_anisotropy[..., 0], batch.bearing_anisotropy[..., 1]
     if batch.speed_dependent_bearings:
         changes = batch.bearing_coefficient_changes(omega)[:, 0]
         k, kx = k + changes[..., 0], kx + changes[..., 1]
-    dk, dkx = batch.bearing_anisotropy[..., 0], batch.bearing_anisotropy[..., 1]
+        aniso = batch.bearing_anisotropy_changes(omega)[:, 0]
+        dk, dkx = dk + aniso[..., 0], dkx + aniso[..., 1]
     return torch.stack([torch.stack([k + dk, kx + dkx], -1), torch.stack([dkx - kx, k - dk], -1)], -2)
 
 

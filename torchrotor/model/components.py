@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..validation import RotorValidationError, non_negative_field, number_field, positive_field
-from .speed_tables import COEFFICIENTS, SpeedTable, is_table, outside_field, speed_field, table_field
+from .speed_tables import ANISOTROPIC, COEFFICIENTS, SpeedTable, is_table, outside_field, speed_field, table_field
 from .tables import OMIT_DEFAULT
 
 MAX_BEARING_STIFFNESS = 1e14  # N/m; journal bearings are 1e7..1e10, a rigid support 1e12
@@ -178,7 +178,9 @@ def _speed_table(bearing: Bearing) -> SpeedTable:
         return SpeedTable(bearing)
     # constants: a two-point table; any k_yy ... given are isotropic here (equal to k ...)
     return SpeedTable(
-        dataclasses.replace(bearing, rpm=(0.0, 1.0), outside="hold", k_yy=None, k_yx=None, c_yy=None, c_yx=None)
+        dataclasses.replace(
+            bearing, rpm=(0.0, 1.0), outside="hold", k_yy=None, k_yx=None, c_yy=None, c_yx=None, pedestal=None
+        )
     )
 
 
@@ -238,7 +240,7 @@ class Bearing:
     #: speeds beyond the table: "refuse" (an error; None means this too) or "hold" (the end values)
     outside: str | None = None
     #: anisotropic supports (None: isotropic, k_yy = k, k_yx = -k_cross, c_yy = c, c_yx = -c_cross);
-    #: k and k_cross are then k_xx and k_xy, c and c_cross c_xx and c_xy.  Constants only.
+    #: k and k_cross are then k_xx and k_xy, c and c_cross c_xx and c_xy.  Constants, or tables against rpm.
     k_yy: float | None = None  #: N/m, >= 0
     k_yx: float | None = None  #: N/m
     c_yy: float | None = None  #: N s/m, >= 0
@@ -252,14 +254,14 @@ class Bearing:
             raise RotorValidationError("pedestal", self.pedestal, "must be a Pedestal")
         outside_field(self)
         if self.rpm is None:
-            for name in COEFFICIENTS:
+            for name in (*COEFFICIENTS, *ANISOTROPIC):
                 if is_table(getattr(self, name)):
                     raise RotorValidationError(
                         name, getattr(self, name), "a table of values needs its speeds: give rpm = [...] (rev/min)"
                     )
         else:
             n = len(speed_field(self))
-            for name in COEFFICIENTS:
+            for name in (*COEFFICIENTS, *ANISOTROPIC):
                 table_field(self, name, n, non_negative=name in NON_NEGATIVE, limit=_limit(name))
         given = [name for name in ANISOTROPIC if getattr(self, name) is not None]
         for name in (*COEFFICIENTS, *given):
@@ -277,10 +279,6 @@ class Bearing:
                     if name.startswith("k")
                     else f"must be at most {_limit(name):g} N s/m in magnitude",
                 )
-        if given and self.tabulated:
-            raise RotorValidationError(
-                given[0], getattr(self, given[0]), "anisotropic coefficients are constants: no rpm table"
-            )
         if self.condensed_pedestal and (self.tabulated or any(map(any, self.damping_matrix_own))):
             raise RotorValidationError(
                 "pedestal.mass",
@@ -342,15 +340,15 @@ class Bearing:
     def _bearing_anisotropic(self) -> bool:
         """The bearing's coefficients (with a massless pedestal, the series') differ between directions."""
         if self.tabulated:
-            return False
+            return self.table().anisotropic
         return any(_split(A)[1] != (0.0, 0.0) for A in (self.stiffness_matrix, self.damping_matrix))
 
     @property
     def anisotropy(self) -> tuple[float, float, float, float]:
         """(dk, dk_x, dc, dc_x): the anisotropic parts b = dk + j dk_x of stiffness and damping that
         act on conj(U) (solve/stationary.py); zero for isotropic supports."""
-        if self.tabulated:
-            return (0.0, 0.0, 0.0, 0.0)
+        if self.tabulated:  # each table's mean (the solve adds the difference at each speed)
+            return self.table().reference_anisotropy  # type: ignore[return-value]
         (_, bk), (_, bc) = _split(self.stiffness_matrix), _split(self.damping_matrix)
         return (*bk, *bc)
 
@@ -368,14 +366,12 @@ class Bearing:
         """k, k_cross, c, c_cross as the speed-independent matrices carry them: the constants, or
         each table's mean (the solve adds each table's difference from it at every speed); for
         anisotropic supports their isotropic part a = k - j k_cross (solve/stationary.py)."""
-        if self._bearing_anisotropic() or self.condensed_pedestal:
-            (ak, _), (ac, _) = _split(self.stiffness_matrix), _split(self.damping_matrix)
-            return (ak[0], ak[1], ac[0], ac[1])
-        return self.table().reference  # type: ignore[return-value]
+        if self.tabulated:
+            return self.table().reference  # type: ignore[return-value]
+        (ak, _), (ac, _) = _split(self.stiffness_matrix), _split(self.damping_matrix)
+        return (ak[0], ak[1], ac[0], ac[1])
 
 
-#: the anisotropic coefficients of a Bearing
-ANISOTROPIC = ("k_yy", "k_yx", "c_yy", "c_yx")
 #: the direct coefficients, which must not be negative
 NON_NEGATIVE = ("k", "c", "k_yy", "c_yy")
 

@@ -19,8 +19,12 @@ from scipy.interpolate import PchipInterpolator
 
 from ..validation import RotorValidationError, is_number, to_float
 
-#: the tabulated coefficients of a bearing, in the order the solver uses them
+#: a bearing's coefficients of eq. (11), in the order the solver uses them
 COEFFICIENTS = ("k", "k_cross", "c", "c_cross")
+#: its anisotropic ones (None: isotropic, k_yy = k, k_yx = -k_cross, c_yy = c, c_yx = -c_cross)
+ANISOTROPIC = ("k_yy", "k_yx", "c_yy", "c_yx")
+#: all eight, as tables give them: k = k_xx, k_cross = k_xy, c = c_xx, c_cross = c_xy, then ANISOTROPIC
+RAW = COEFFICIENTS + ANISOTROPIC
 OUTSIDE = ("refuse", "hold")
 
 
@@ -77,20 +81,43 @@ def outside_field(obj: Any) -> None:
         raise RotorValidationError("outside", obj.outside, f"must be one of {', '.join(map(repr, OUTSIDE))}")
 
 
-class SpeedTable:
-    """A bearing's four coefficients as functions of speed: constants and PCHIP tables.
+def _negated(value: Any) -> Any:
+    return tuple(-v for v in value) if is_table(value) else -value
 
-    `reference`: the coefficients the speed-independent matrices carry, each table's mean over
-    its speeds (the reduced solve's reference modes use them; the solve adds the difference at
-    each speed)."""
+
+def split(raw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Raw coefficients (8, ...) in RAW's order as the isotropic parts (k, k_cross, c, c_cross) and
+    the anisotropic ones (dk, dk_x, dc, dc_x), each (4, ...): a real 2x2 support A on (v, w) is
+    a U + b conj(U), a = ((A_xx + A_yy) + j (A_yx - A_xy)) / 2 = k - j k_cross, b = ((A_xx - A_yy)
+    + j (A_yx + A_xy)) / 2 = dk + j dk_x (solve/stationary.py)."""
+    kxx, kxy, cxx, cxy, kyy, kyx, cyy, cyx = raw
+    iso = np.stack([(kxx + kyy) / 2, (kxy - kyx) / 2, (cxx + cyy) / 2, (cxy - cyx) / 2])
+    aniso = np.stack([(kxx - kyy) / 2, (kyx + kxy) / 2, (cxx - cyy) / 2, (cyx + cxy) / 2])
+    return iso, aniso
+
+
+class SpeedTable:
+    """A bearing's eight coefficients (RAW: k_xx = k, k_xy = k_cross, c_xx, c_xy, then k_yy,
+    k_yx, c_yy, c_yx, which default to the isotropic k, -k_cross, c, -c_cross) as functions of
+    speed: constants and PCHIP tables of what the bearing code gave, split at each speed (`split`).
+
+    `reference`, `reference_anisotropy`: the isotropic and anisotropic parts the speed-independent
+    matrices carry, each table's mean over its speeds (the solve adds the difference at each
+    speed)."""
 
     def __init__(self, bearing: Any):
         self.rpm = np.asarray(bearing.rpm, dtype=np.float64)
         self.outside = bearing.outside or "refuse"
         self.position = bearing.position
         values = [getattr(bearing, name) for name in COEFFICIENTS]
+        isotropic = dict(zip(ANISOTROPIC, (values[0], _negated(values[1]), values[2], _negated(values[3]))))
+        values += [isotropic[n] if getattr(bearing, n) is None else getattr(bearing, n) for n in ANISOTROPIC]
         self.curves = [PchipInterpolator(self.rpm, np.asarray(v, float)) if is_table(v) else v for v in values]
-        self.reference = tuple(float(np.mean(v)) if is_table(v) else float(v) for v in values)
+        means = np.array([float(np.mean(v)) if is_table(v) else float(v) for v in values])
+        iso, aniso = split(means)
+        self.reference = tuple(float(v) for v in iso)
+        self.reference_anisotropy = tuple(float(v) for v in aniso)
+        self.anisotropic = bool(np.abs(split(self.raw(self.rpm))[1]).max() > 0)
 
     def check(self, rpm: np.ndarray, where: str = "bearing") -> None:
         """Refuse speeds outside the table (outside = 'refuse'), naming the bearing and the speed."""
@@ -106,10 +133,10 @@ class SpeedTable:
             )
 
     def pieces(self) -> tuple[np.ndarray, np.ndarray]:
-        """(x (T,), c (4, 4, T - 1)): the table's speeds and, per coefficient (k, k_cross, c,
-        c_cross), its cubic on each interval in powers of (rpm - x_i), highest first (PCHIP's own
-        pieces; a constant is flat on every interval), for evaluating in torch (RotorBatch)."""
-        c = np.zeros((4, 4, len(self.rpm) - 1))
+        """(x (T,), c (8, 4, T - 1)): the table's speeds and, per coefficient of RAW, its cubic on
+        each interval in powers of (rpm - x_i), highest first (PCHIP's own pieces; a constant is
+        flat on every interval), for evaluating in torch (RotorBatch)."""
+        c = np.zeros((len(RAW), 4, len(self.rpm) - 1))
         for j, curve in enumerate(self.curves):
             if callable(curve):
                 c[j] = curve.c
@@ -117,7 +144,12 @@ class SpeedTable:
                 c[j, 3] = curve
         return self.rpm, c
 
-    def __call__(self, rpm: np.ndarray) -> np.ndarray:
-        """(4, *rpm.shape) k, k_cross, c, c_cross at rpm (checked by `check` first)."""
+    def raw(self, rpm: np.ndarray) -> np.ndarray:
+        """(8, *rpm.shape) the RAW coefficients at rpm (checked by `check` first)."""
         r = np.clip(rpm, self.rpm[0], self.rpm[-1])  # 'hold', and round-off at the ends
         return np.stack([c(r) if callable(c) else np.full(r.shape, c) for c in self.curves])
+
+    def __call__(self, rpm: np.ndarray) -> np.ndarray:
+        """(4, *rpm.shape) the isotropic parts k, k_cross, c, c_cross at rpm (for an isotropic
+        bearing its coefficients themselves)."""
+        return split(self.raw(rpm))[0]

@@ -43,15 +43,19 @@ def _conjugate_blocks(X: torch.Tensor) -> torch.Tensor:
     return torch.cat([torch.cat([Xr, Xi], -1), torch.cat([Xi, -Xr], -1)], -2)
 
 
-def anisotropic_parts(system: SystemMatrices) -> tuple[torch.Tensor, torch.Tensor]:
-    """(B_k, B_c) (B, N, N) complex: sum_b b_b U_b of the bearings' anisotropic stiffness and damping,
-    and the pedestals' (on their own coordinates)."""
+def anisotropic_parts(system: SystemMatrices, omega: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """(B_k, B_c) (B, S, N, N) complex at speeds omega (B, S) rad/s: sum_b b_b U_b of the bearings'
+    anisotropic stiffness and damping (a table's at each speed), and the pedestals' (on their own
+    coordinates)."""
     batch, L = system.batch, system.layout
-    d = batch.bearing_anisotropy.to(torch.complex128)  # (B, n_bearings, 4): dk, dk_x, dc, dc_x
+    d = batch.bearing_anisotropy[:, None].expand(-1, omega.shape[1], -1, -1)  # (B, S, nb, 4): dk, dk_x, dc, dc_x
+    if batch.speed_dependent_bearings:
+        d = d + batch.bearing_anisotropy_changes(omega)
+    d = d.to(torch.complex128)
     units = system.bearings.units.to(torch.complex128)  # (B, n_bearings, S, S)
-    pk, pc = pedestal_anisotropy(batch, L.n_shaft)
-    Bk = torch.einsum("bk,bkij->bij", d[..., 0] + 1j * d[..., 1], units) + pk
-    Bc = torch.einsum("bk,bkij->bij", d[..., 2] + 1j * d[..., 3], units) + pc
+    pk, pc = (X[:, None] for X in pedestal_anisotropy(batch, L.n_shaft))
+    Bk = torch.einsum("bsk,bkij->bsij", d[..., 0] + 1j * d[..., 1], units) + pk
+    Bc = torch.einsum("bsk,bkij->bsij", d[..., 2] + 1j * d[..., 3], units) + pc
     return on_supports(L, Bk), on_supports(L, Bc)
 
 
@@ -62,7 +66,7 @@ def stationary_real_form(system: SystemMatrices, omega) -> tuple[torch.Tensor, t
     o = om.to(torch.complex128)[..., None, None]
     Cs = C - 2j * o * M
     Ks = K - 1j * o * C - o**2 * M
-    Bk, Bc = (X[:, None] for X in anisotropic_parts(system))
+    Bk, Bc = anisotropic_parts(system, om)
     M2 = _blocks(M)  # real: M's imaginary part is zero
     D2 = _blocks(Cs) + _conjugate_blocks(Bc.expand_as(Cs))
     K2 = _blocks(Ks) + _conjugate_blocks(Bk.expand_as(Ks))
