@@ -9,7 +9,7 @@ import numpy as np
 import torch
 
 from .model import Rotor, annulus_area, annulus_second_moment, plate_mass, plate_polar_inertia
-from .model.speed_tables import RAW
+from .model.speed_tables import RAW, split, split_support
 from .units import rad_s_to_rpm
 from .validation import RotorValidationError
 
@@ -83,8 +83,10 @@ class RotorBatch:
         np_ = len(self.pedestal_bearings)
         cols = [[(p.mass, *p.stiffness_xy, *p.damping_xy) for p in row] for row in peds]
         m, kx, ky, cx, cy = _t(cols, dev).reshape(len(R), np_, 5).unbind(-1)
-        self.pedestal_mass, self.pedestal_k, self.pedestal_c = m, (kx + ky) / 2, (cx + cy) / 2
-        self.pedestal_anisotropy = torch.stack([(kx - ky) / 2, (cx - cy) / 2], -1)
+        (k, _), (dk, _) = split_support(kx, 0.0, 0.0, ky)
+        (c, _), (dc, _) = split_support(cx, 0.0, 0.0, cy)
+        self.pedestal_mass, self.pedestal_k, self.pedestal_c = m, k, c
+        self.pedestal_anisotropy = torch.stack([dk, dc], -1)
         #: (B, n_bearings, 4) the anisotropic parts (dk, dk_x, dc, dc_x) that act on conj(U); zero if isotropic
         self.bearing_anisotropy = _t([[b.anisotropy for b in r.bearings] for r in R], dev).reshape(len(R), nb, 4)
         self.anisotropic_bearings = any(b.anisotropic for r in R for b in r.bearings)
@@ -137,11 +139,8 @@ class RotorBatch:
 
     def _split_at(self, omega: torch.Tensor, members: Sequence[int] | None):
         """(isotropic, anisotropic) parts (B', S, n_bearings, 4) each of the tables at omega (split)."""
-        raw = self._table_values(omega, members)  # (B', S, nb, 8)
-        kxx, kxy, cxx, cxy, kyy, kyx, cyy, cyx = raw.unbind(-1)
-        iso = torch.stack([(kxx + kyy) / 2, (kxy - kyx) / 2, (cxx + cyy) / 2, (cxy - cyx) / 2], -1)
-        aniso = torch.stack([(kxx - kyy) / 2, (kyx + kxy) / 2, (cxx - cyy) / 2, (cyx + cxy) / 2], -1)
-        return iso, aniso
+        iso, aniso = split(self._table_values(omega, members).unbind(-1))  # of (B', S, nb, 8)
+        return torch.stack(iso, -1), torch.stack(aniso, -1)
 
     def _table_values(self, omega: torch.Tensor, members: Sequence[int] | None) -> torch.Tensor:
         """(B', S, n_bearings, 8): every bearing's RAW coefficients at speeds omega (B', S) rad/s.

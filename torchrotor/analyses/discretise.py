@@ -28,6 +28,16 @@ def as_batch(rotors: Rotor | Sequence[Rotor] | RotorBatch, device="cpu") -> Roto
     return rotors if isinstance(rotors, RotorBatch) else RotorBatch.stack(rotors, device=device)
 
 
+def with_knots(batch: RotorBatch, xs) -> RotorBatch:
+    """The batch with knots of a local basis at xs (m, `basis.extra_knots`): inside an element the
+    jump of the shear force under a point load would be smeared over the element."""
+    xs = tuple(float(x) for x in xs)
+    if batch.basis.family != "local" or not xs:
+        return batch
+    rotors = [r.with_basis(extra_knots=(*(r.basis.extra_knots or ()), *xs)) for r in batch.rotors]
+    return RotorBatch.stack(rotors, device=batch.device)
+
+
 def frequency_ceiling(batch: RotorBatch, coarse: SystemMatrices | None = None) -> torch.Tensor:
     """(B,) Hz: the frequency up to which a chosen basis must converge: the basis's
     `max_frequency_hz`, else from the undamped frequencies of eq. (17) on one element per span

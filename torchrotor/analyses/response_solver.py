@@ -22,6 +22,7 @@ from ..solve import SolveOptions
 from ..solve.stationary import stationary_real_form
 from ..solve.threads import solve_each
 from ..validation import speeds_per_member, speeds_rad_s, user_stacklevel
+from .discretise import with_knots
 
 if TYPE_CHECKING:
     from .response import Unbalance
@@ -57,13 +58,8 @@ def _load_positions(unbalances: Sequence[Unbalance]) -> list[float]:
 
 
 def with_load_knots(batch: RotorBatch, unbalances: Sequence[Unbalance]) -> RotorBatch:
-    """The batch with every unbalance's position a knot of its local basis (`basis.extra_knots`):
-    inside an element the jump of the shear force at the load is smeared over the element."""
-    xs = _load_positions(unbalances)
-    if batch.basis.family != "local" or not xs:
-        return batch
-    rotors = [r.with_basis(extra_knots=(*(r.basis.extra_knots or ()), *xs)) for r in batch.rotors]
-    return RotorBatch.stack(rotors, device=batch.device)
+    """The batch with every unbalance's position a knot of its local basis (discretise.with_knots)."""
+    return with_knots(batch, _load_positions(unbalances))
 
 
 def check_load_knots(system: SystemMatrices, unbalances: Sequence[Unbalance]) -> SystemMatrices:

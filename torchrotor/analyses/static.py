@@ -34,7 +34,7 @@ from ..solve.stationary import stationary_real_form
 from ..solve.threads import solve_each
 from ..units import rpm_to_rad_s
 from ..validation import bounded, integer, real_values
-from .discretise import as_batch, discretise
+from .discretise import as_batch, discretise, with_knots
 
 #: standard gravity, m/s^2
 STANDARD_GRAVITY = 9.80665
@@ -209,16 +209,6 @@ def _stations(rotor: Rotor, forces, stations) -> np.ndarray:
     return xs[np.concatenate([[True], np.diff(xs) > AXIAL_TOLERANCE * rotor.length])]
 
 
-def _with_load_knots(batch: RotorBatch, forces) -> RotorBatch:
-    """A local basis with a knot at every point load (the shear force jumps there)."""
-    if batch.basis.family != "local" or not forces:
-        return batch
-    xs = tuple(f[0] for f in forces)
-    return RotorBatch.stack(
-        [r.with_basis(extra_knots=(*(r.basis.extra_knots or ()), *xs)) for r in batch.rotors], batch.device
-    )
-
-
 def static_solve(system: SystemMatrices, gravity: torch.Tensor, forces, rpm: float) -> dict[str, torch.Tensor]:
     """The batched static solve: q (B, 2N), the bearings' stiffness A (B, nb, 2, 2), the
     translation r (B, N) and the mass r^T M r (B,), the load f (B, 2N) (module docstring)."""
@@ -283,7 +273,7 @@ def static(
     loads = _forces(forces, batch.rotors)
     rotor = batch.rotors[member]
     xs = _stations(rotor, loads, stations)
-    system = discretise(_with_load_knots(batch, loads))
+    system = discretise(with_knots(batch, [x for x, _, _ in loads]))  # the shear force jumps at each load
     out = static_solve(system, a, loads, rpm)
     q, A = out["q"], out["A"]
     xb, xd = batch.bearing_position[member].cpu().numpy(), batch.disk_position[member].cpu().numpy()

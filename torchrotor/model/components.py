@@ -16,7 +16,16 @@ from typing import Any
 import numpy as np
 
 from ..validation import RotorValidationError, non_negative_field, number_field, positive_field
-from .speed_tables import ANISOTROPIC, COEFFICIENTS, SpeedTable, is_table, outside_field, speed_field, table_field
+from .speed_tables import (
+    ANISOTROPIC,
+    COEFFICIENTS,
+    SpeedTable,
+    is_table,
+    outside_field,
+    speed_field,
+    split_support,
+    table_field,
+)
 from .tables import OMIT_DEFAULT
 
 MAX_BEARING_STIFFNESS = 1e14  # N/m; journal bearings are 1e7..1e10, a rigid support 1e12
@@ -382,7 +391,6 @@ def _limit(name: str) -> float:
 
 
 def _split(A) -> tuple[tuple[float, float], tuple[float, float]]:
-    """A real 2x2 support matrix on (v, w) as a U + b conj(U) on U = v + j w: ((Re a, -Im a), (Re b, Im b)),
-    i.e. the isotropic part as (k, k_cross) of eq. (11) and the anisotropic part as (dk, dk_x)."""
+    """speed_tables.split_support of a 2x2 support matrix A = ((xx, xy), (yx, yy))."""
     (xx, xy), (yx, yy) = A
-    return ((xx + yy) / 2, (xy - yx) / 2), ((xx - yy) / 2, (yx + xy) / 2)
+    return split_support(xx, xy, yx, yy)

@@ -85,15 +85,22 @@ def _negated(value: Any) -> Any:
     return tuple(-v for v in value) if is_table(value) else -value
 
 
-def split(raw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Raw coefficients (8, ...) in RAW's order as the isotropic parts (k, k_cross, c, c_cross) and
-    the anisotropic ones (dk, dk_x, dc, dc_x), each (4, ...): a real 2x2 support A on (v, w) is
-    a U + b conj(U), a = ((A_xx + A_yy) + j (A_yx - A_xy)) / 2 = k - j k_cross, b = ((A_xx - A_yy)
-    + j (A_yx + A_xy)) / 2 = dk + j dk_x (solve/stationary.py)."""
+def split_support(xx, xy, yx, yy):
+    """A real 2x2 support [[A_xx, A_xy], [A_yx, A_yy]] on (v, w) as a U + b conj(U) on U = v + j w:
+    a = ((A_xx + A_yy) + j (A_yx - A_xy)) / 2 = k - j k_cross and b = ((A_xx - A_yy) + j (A_yx +
+    A_xy)) / 2 = dk + j dk_x (solve/stationary.py), returned as ((k, k_cross), (dk, dk_x)); numbers,
+    numpy arrays and torch tensors alike."""
+    return ((xx + yy) / 2, (xy - yx) / 2), ((xx - yy) / 2, (yx + xy) / 2)
+
+
+def split(raw) -> tuple[tuple, tuple]:
+    """The eight RAW coefficients (each a number or an array) as the isotropic parts (k, k_cross,
+    c, c_cross) and the anisotropic ones (dk, dk_x, dc, dc_x) (`split_support` of the stiffness and
+    of the damping)."""
     kxx, kxy, cxx, cxy, kyy, kyx, cyy, cyx = raw
-    iso = np.stack([(kxx + kyy) / 2, (kxy - kyx) / 2, (cxx + cyy) / 2, (cxy - cyx) / 2])
-    aniso = np.stack([(kxx - kyy) / 2, (kyx + kxy) / 2, (cxx - cyy) / 2, (cyx + cxy) / 2])
-    return iso, aniso
+    (k, kx), (dk, dkx) = split_support(kxx, kxy, kyx, kyy)
+    (c, cx), (dc, dcx) = split_support(cxx, cxy, cyx, cyy)
+    return (k, kx, c, cx), (dk, dkx, dc, dcx)
 
 
 class SpeedTable:
@@ -117,7 +124,7 @@ class SpeedTable:
         iso, aniso = split(means)
         self.reference = tuple(float(v) for v in iso)
         self.reference_anisotropy = tuple(float(v) for v in aniso)
-        self.anisotropic = bool(np.abs(split(self.raw(self.rpm))[1]).max() > 0)
+        self.anisotropic = bool(np.abs(np.stack(split(self.raw(self.rpm))[1])).max() > 0)
 
     def check(self, rpm: np.ndarray, where: str = "bearing") -> None:
         """Refuse speeds outside the table (outside = 'refuse'), naming the bearing and the speed."""
@@ -152,4 +159,4 @@ class SpeedTable:
     def __call__(self, rpm: np.ndarray) -> np.ndarray:
         """(4, *rpm.shape) the isotropic parts k, k_cross, c, c_cross at rpm (for an isotropic
         bearing its coefficients themselves)."""
-        return split(self.raw(rpm))[0]
+        return np.stack(split(self.raw(rpm))[0])

@@ -10,6 +10,7 @@ Every per-mode quantity has shape (B, S, m): B rotors, S speeds, m modes.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, ClassVar, TypeVar
@@ -106,9 +107,13 @@ class SolvedModes:
     Each form provides its eigenvalues (its own frame), the speeds `omega` (B, S) rad/s, the
     `workspace` it was solved in and the `options` it was solved with, and: `stationary_eigenvalues`,
     `rotating_hz`, `shaft_view_hz`, `tracking_hz`, `whirl`, `vectors` (eq. 17's coordinates Z),
-    `basis_coordinates`, `mass_coordinates`, `select` and `cat`.  The rest is shared here."""
+    `basis_coordinates`, `mass_coordinates`, and names its per-mode fields (PER_MODE).  The rest
+    is shared here, `select` and `cat` included."""
 
     form: ClassVar[Form]
+    #: the fields with one value per mode (last axis) at each speed (axis 1), None where not kept:
+    #: `select` gathers them, `cat` joins them (with omega); the others are the solve's, shared
+    PER_MODE: ClassVar[tuple[str, ...]]
     eigenvalues: torch.Tensor
     omega: torch.Tensor
     workspace: Workspace
@@ -156,14 +161,28 @@ class SolvedModes:
         X^H W X: the coordinates that tell this form's modes apart."""
         raise NotImplementedError
 
-    def select(self: M, index: torch.Tensor) -> M:
-        """Keep the modes index (B, S, k) in that order."""
-        raise NotImplementedError
+    def select(self: M, index) -> M:
+        """Keep the modes index (B, S, k) (or (k,)) in that order."""
+        index = self.index(index)
+
+        def take(V: torch.Tensor | None) -> torch.Tensor | None:
+            if V is None:
+                return None
+            shape = (*index.shape[:2], *(1,) * (V.dim() - 3), index.shape[-1])  # (B, S, 1.., k)
+            return torch.gather(V, -1, index.reshape(shape).expand(*V.shape[:-1], -1))
+
+        return dataclasses.replace(self, **{f: take(getattr(self, f)) for f in self.PER_MODE})  # type: ignore[type-var]
 
     @classmethod
     def cat(cls: type[M], parts: Sequence[M]) -> M:
-        """Solves of one workspace at successive speeds as one result over all the speeds."""
-        raise NotImplementedError
+        """Solves of one workspace at successive speeds as one result over all the speeds (a
+        reduced solve's coordinates kept unexpanded: one reduction for every part)."""
+        first = parts[0]
+        joined = {
+            f: None if getattr(first, f) is None else torch.cat([getattr(p, f) for p in parts], 1)
+            for f in (*cls.PER_MODE, "omega")
+        }
+        return dataclasses.replace(first, **joined)  # type: ignore[type-var]
 
     # -- shared -----------------------------------------------------------------------------------
     @property

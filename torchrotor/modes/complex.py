@@ -14,7 +14,6 @@ Modes are ordered by |shaft_view_hz|, backward before forward at equal magnitude
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -45,6 +44,7 @@ class Modes(SolvedModes):
     module docstring); every per-mode property has shape (B, S, n_modes)."""
 
     form = COMPLEX
+    PER_MODE = ("eigenvalues", "_vectors", "_coordinates")
 
     eigenvalues: torch.Tensor  # (B, S, m) complex, rotating frame, 1/s
     omega: torch.Tensor  # (B, S) spin speed, rad/s
@@ -103,38 +103,6 @@ class Modes(SolvedModes):
             q = self._coordinates[member]
             return q, torch.eye(q.shape[-2], dtype=torch.float64, device=q.device)
         return self.vectors[member], self.system.mass[member]
-
-    def select(self, index: torch.Tensor) -> Modes:
-        """Keep the modes index (B, S, k) (or (k,)) in that order."""
-        index = self.index(index)
-        take = lambda V: torch.gather(V, -1, index[..., None, :].expand(*V.shape[:-1], -1))  # noqa: E731
-        return Modes(
-            torch.gather(self.eigenvalues, -1, index),
-            self.omega,
-            self.workspace,
-            self.options,
-            self.failure_reasons,
-            self.reduction,
-            None if self._vectors is None else take(self._vectors),
-            None if self._coordinates is None else take(self._coordinates),
-        )
-
-    @classmethod
-    def cat(cls, parts: Sequence[Modes]) -> Modes:
-        """Solves of one workspace at successive speeds (one reduction: kept unexpanded) as one."""
-        first = parts[0]
-        cat = lambda get: torch.cat([get(p) for p in parts], 1)  # noqa: E731
-        maybe = lambda get: None if get(first) is None else cat(get)  # noqa: E731
-        return Modes(
-            cat(lambda p: p.eigenvalues),
-            cat(lambda p: p.omega),
-            first.workspace,
-            first.options,
-            first.failure_reasons,
-            first.reduction,
-            maybe(lambda p: p._vectors),
-            maybe(lambda p: p._coordinates),
-        )
 
     @property
     def stationary_eigenvalues(self) -> torch.Tensor:

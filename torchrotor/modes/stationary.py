@@ -18,7 +18,6 @@ circle, they are the complex form's (tested to 1e-8).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -43,6 +42,7 @@ class StationaryModes(SolvedModes):
     """Modes at B rotors x S speeds, (B, S, m) each, ordered by frequency."""
 
     form = STATIONARY
+    PER_MODE = ("eigenvalues", "forward_fraction", "whirl_codes", "coordinates")
 
     eigenvalues: torch.Tensor  #: stationary frame, Im >= 0
     omega: torch.Tensor  #: (B, S) rad/s
@@ -120,39 +120,6 @@ class StationaryModes(SolvedModes):
         """(q (S, 2N, m), M2 (2N, 2N)) of member's modes, for mass-weighted comparisons (MAC)."""
         M = self.system.mass[member]
         return self._shapes()[member], torch.block_diag(M, M)
-
-    def select(self, index) -> StationaryModes:
-        """Keep the modes index (B, S, k) (or (k,)) in that order."""
-        index = self.index(index)
-        pick = lambda t: torch.gather(t, -1, index)  # noqa: E731
-        q = self.coordinates
-        return StationaryModes(
-            pick(self.eigenvalues),
-            self.omega,
-            self.workspace,
-            self.options,
-            pick(self.forward_fraction),
-            pick(self.whirl_codes),
-            None if q is None else torch.gather(q, -1, index[..., None, :].expand(*q.shape[:-1], -1)),
-            self.failure_reasons,
-        )
-
-    @classmethod
-    def cat(cls, parts: Sequence[StationaryModes]) -> StationaryModes:
-        """Solves of one workspace at successive speeds as one result."""
-        first = parts[0]
-        cat = lambda get: torch.cat([get(p) for p in parts], 1)  # noqa: E731
-        maybe = lambda get: None if get(first) is None else cat(get)  # noqa: E731
-        return StationaryModes(
-            cat(lambda p: p.eigenvalues),
-            cat(lambda p: p.omega),
-            first.workspace,
-            first.options,
-            cat(lambda p: p.forward_fraction),
-            cat(lambda p: p.whirl_codes),
-            maybe(lambda p: p.coordinates),
-            first.failure_reasons,
-        )
 
 
 def _circles(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

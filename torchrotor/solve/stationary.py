@@ -44,12 +44,12 @@ def _conjugate_blocks(X: torch.Tensor) -> torch.Tensor:
 
 
 def anisotropic_parts(system: SystemMatrices, omega: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """(B_k, B_c) (B, S, N, N) complex at speeds omega (B, S) rad/s: sum_b b_b U_b of the bearings'
-    anisotropic stiffness and damping (a table's at each speed), and the pedestals' (on their own
-    coordinates)."""
+    """(B_k, B_c) (B, S, N, N) complex at speeds omega (B, S) rad/s ((B, 1, N, N) where no table
+    changes them with speed): sum_b b_b U_b of the bearings' anisotropic stiffness and damping, and
+    the pedestals' (on their own coordinates)."""
     batch, L = system.batch, system.layout
-    d = batch.bearing_anisotropy[:, None].expand(-1, omega.shape[1], -1, -1)  # (B, S, nb, 4): dk, dk_x, dc, dc_x
-    if batch.speed_dependent_bearings:
+    d = batch.bearing_anisotropy[:, None]  # (B, 1, nb, 4): dk, dk_x, dc, dc_x, the same at every speed...
+    if batch.speed_dependent_bearings:  # ...unless a table changes them: (B, S, nb, 4)
         d = d + batch.bearing_anisotropy_changes(omega)
     d = d.to(torch.complex128)
     units = system.bearings.units.to(torch.complex128)  # (B, n_bearings, S, S)
