@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 ROTOR = ROOT / "data" / "turbine_generator.toml"
 TORCHROTOR = Path(sys.executable).parent / "torchrotor"
 #: the commands that use several speeds; every other --rpm is one speed
-SEVERAL_SPEEDS = {"campbell", "response", "sensitivities", "whatif"}
+SEVERAL_SPEEDS = {"campbell", "response", "sensitivities", "static", "whatif"}
 
 
 def _run(*argv, cwd: Path, timeout: int = 300) -> subprocess.CompletedProcess:

@@ -1,4 +1,4 @@
-"""Plain journal bearings (torchrotor/substructures/journal.py, reynolds.py) against references
+"""Plain journal bearings (torchrotor/substructures/journal.py, finite_journal.py, reynolds.py) against references
 no one here wrote: the short bearing's pressure integrated here, the published closed forms and
 Friswell et al.'s worked example, the long bearing's closed form, Someya's tables, Lund's
 stability threshold."""
@@ -14,30 +14,32 @@ import torch
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
+import torchrotor.substructures.finite_journal as fj
 import torchrotor.substructures.journal as jb
+from torchrotor.model import Journal
 
 PI = math.pi
-G = jb.JournalGeometry(diameter_m=0.1, length_m=0.03, radial_clearance_m=1e-4, viscosity_pa_s=0.1)
+G = Journal(diameter=0.1, length=0.03, radial_clearance=1e-4, viscosity=0.1)
 
 
-def _short_force(g: jb.JournalGeometry, speed: float, q, q_dot) -> np.ndarray:
+def _short_force(g: Journal, speed: float, q, q_dot) -> np.ndarray:
     """The short bearing's force on the journal at q (m) moving at q_dot (m/s), any frame with
     the spin from its first axis to its second: d/dz (h^3 dp/dz) = 6 mu Omega dh/dtheta + 12 mu
     dh/dt, p = 0 at z = +-L/2 and where that is negative; integrated here by quad."""
-    mu, r, length = g.viscosity_pa_s, g.radius_m, g.length_m
+    mu, r, length = g.viscosity, g.radius, g.length
     (x, y), (xd, yd) = q, q_dot
     # source = a sin(theta) + b cos(theta) = rho sin(theta + beta): negative on (pi - beta, 2 pi - beta)
     a, b = 6 * mu * speed * x - 12 * mu * yd, -6 * mu * speed * y - 12 * mu * xd
     beta = math.atan2(b, a)
 
     def integrand(theta: float, axis: int) -> float:
-        h = g.radial_clearance_m - x * math.cos(theta) - y * math.sin(theta)
+        h = g.radial_clearance - x * math.cos(theta) - y * math.sin(theta)
         source = a * math.sin(theta) + b * math.cos(theta)
         # int p dz over the length = -source L^3 / (12 h^3); force = -int int p n R dtheta dz
         return r * source * length**3 / (12 * h**3) * (math.cos(theta), math.sin(theta))[axis]
 
     arc = (PI - beta, 2 * PI - beta)
-    tol = 1e-14 * r * length**3 * math.hypot(a, b) / (12 * (g.radial_clearance_m - math.hypot(x, y)) ** 3)
+    tol = 1e-14 * r * length**3 * math.hypot(a, b) / (12 * (g.radial_clearance - math.hypot(x, y)) ** 3)
     return np.array([quad(integrand, *arc, args=(i,), epsabs=tol, epsrel=1e-13, limit=200)[0] for i in range(2)])
 
 
@@ -49,11 +51,11 @@ def test_short_bearing_load_capacity_against_its_integrated_pressure_field():
     z, wz = np.polynomial.legendre.leggauss(4)
     for e in (0.1, 0.5, 0.9):
         psi = 1.5 * PI + 0.5 * PI * t  # pressure where the film converges: pi < psi < 2 pi from the thinnest
-        z_m, w_z = z * G.length_m / 2, wz * G.length_m / 2
-        h = G.radial_clearance_m * (1 - e * np.cos(psi))
-        dh = G.radial_clearance_m * e * np.sin(psi)
-        p = 3 * G.viscosity_pa_s * speed * dh[:, None] / h[:, None] ** 3 * (z_m[None, :] ** 2 - G.length_m**2 / 4)
-        area = (0.5 * PI * wt)[:, None] * w_z[None, :] * G.radius_m
+        z_m, w_z = z * G.length / 2, wz * G.length / 2
+        h = G.radial_clearance * (1 - e * np.cos(psi))
+        dh = G.radial_clearance * e * np.sin(psi)
+        p = 3 * G.viscosity * speed * dh[:, None] / h[:, None] ** 3 * (z_m[None, :] ** 2 - G.length**2 / 4)
+        area = (0.5 * PI * wt)[:, None] * w_z[None, :] * G.radius
         f_r, f_t = -(p * area * np.cos(psi)[:, None]).sum(), -(p * area * np.sin(psi)[:, None]).sum()
         assert p.min() >= 0
         assert jb.short_bearing_load_capacity(G, e, speed) == pytest.approx(math.hypot(f_r, f_t), rel=1e-10)
@@ -68,9 +70,9 @@ def test_short_bearing_coefficients_against_finite_differences_of_its_force(e):
     load = jb.short_bearing_load_capacity(G, e, speed)
     r = jb.short_bearing(G, load, speed)
     assert r.eccentricity_ratio == pytest.approx(e, rel=1e-10)
-    at = e * G.radial_clearance_m * np.array([math.cos(r.attitude_angle_rad), math.sin(r.attitude_angle_rad)])
+    at = e * G.radial_clearance * np.array([math.cos(r.attitude_angle_rad), math.sin(r.attitude_angle_rad)])
     np.testing.assert_allclose(_short_force(G, speed, at, (0, 0)), [-load, 0], atol=1e-9 * load)  # equilibrium
-    dq, dv = 1e-4 * G.radial_clearance_m, 1e-4 * G.radial_clearance_m * speed
+    dq, dv = 1e-4 * G.radial_clearance, 1e-4 * G.radial_clearance * speed
     k, c = np.empty((2, 2)), np.empty((2, 2))
     for j in range(2):
         s = np.eye(2)[j]
@@ -134,13 +136,13 @@ def test_the_finite_bearing_tends_to_the_short_one(e, ld, tol):
     """Reynolds' equation (240 x 20 grid, Swift-Stieber) against the closed forms as L/D -> 0: the
     load and the eight coefficients at the same epsilon.  The finite-length correction is about
     1.8 (L/D)^2 at epsilon = 0.5, so 2 % at L/D = 0.1, 1 % at 0.05; 0.8 % at epsilon = 0.3, L/D = 0.1."""
-    g = jb.JournalGeometry(0.1, 0.1 * ld, 1e-4, 0.1)
+    g = Journal(0.1, 0.1 * ld, 1e-4, 0.1)
     grid = {"n_theta": 240, "n_z": 20}
-    load, phi = jb.finite_bearing_load_capacity(g, e, 100.0, **grid)
+    load, phi = fj.finite_bearing_load_capacity(g, e, 100.0, **grid)
     short = jb.short_bearing(g, jb.short_bearing_load_capacity(g, e, 100.0), 100.0)
     assert load == pytest.approx(short.load_n, rel=tol)
     assert phi == pytest.approx(short.attitude_angle_rad, abs=tol)
-    r = jb.finite_bearing(g, load, 100.0, **grid)
+    r = fj.finite_bearing(g, load, 100.0, **grid)
     assert r.eccentricity_ratio == pytest.approx(e, abs=1e-9)
     for mine, closed in ((r.stiffness, short.stiffness), (r.damping, short.damping)):
         assert np.abs(mine - closed).max() <= tol * np.abs(closed).max()
@@ -154,9 +156,9 @@ def test_the_finite_bearing_tends_to_the_long_one():
     e, speed = 0.5, 100.0
     ratios = []
     for ld in (1, 2, 4, 16):
-        g = jb.JournalGeometry(0.1, 0.1 * ld, 1e-4, 0.1)
-        load, phi = jb.finite_bearing_load_capacity(g, e, speed, cavitation="half_sommerfeld")
-        long = 6 * g.viscosity_pa_s * speed * g.radius_m**3 * g.length_m / g.radial_clearance_m**2
+        g = Journal(0.1, 0.1 * ld, 1e-4, 0.1)
+        load, phi = fj.finite_bearing_load_capacity(g, e, speed, cavitation="half_sommerfeld")
+        long = 6 * g.viscosity * speed * g.radius**3 * g.length / g.radial_clearance**2
         long *= e * math.sqrt(PI**2 - e**2 * (PI**2 - 4)) / ((2 + e**2) * (1 - e**2))
         ratios.append(load / long)
         if ld == 4:
@@ -183,8 +185,8 @@ def test_someya_two_axial_groove_table_at_l_over_d_one_half(e):
     Sommerfeld number within 2 %; the grooves (+-90 deg from the load) start the film later there,
     so the attitude is within 6 deg and each coefficient within 20 % of its matrix's largest."""
     s, phi, k, b = SOMEYA[e]
-    g = jb.JournalGeometry(0.1, 0.05, 1e-4, 0.1)
-    r = jb.finite_bearing(g, jb.finite_bearing_load_capacity(g, e, 100.0)[0], 100.0)
+    g = Journal(0.1, 0.05, 1e-4, 0.1)
+    r = fj.finite_bearing(g, fj.finite_bearing_load_capacity(g, e, 100.0)[0], 100.0)
     assert r.sommerfeld_number == pytest.approx(s, rel=0.02)
     assert math.degrees(r.attitude_angle_rad) == pytest.approx(phi, abs=6.0)
     assert np.abs(r.dimensionless_stiffness - k).max() <= 0.2 * np.abs(k).max()
@@ -204,7 +206,7 @@ def test_oil_whip_onset_of_a_rigid_rotor_on_two_short_bearings():
     """A symmetric rigid rotor, m per bearing, W = m g on each: the speed where the least damped
     eigenvalue of [[0, I], [-K/m, -C/m]] crosses zero against Lund's closed form from the same
     coefficients (1e-6), and the whirl ratio there within 0.005 of 1/2 at this light load (epsilon 0.075)."""
-    g = jb.JournalGeometry(0.05, 0.015, 5e-5, 0.02)
+    g = Journal(0.05, 0.015, 5e-5, 0.02)
     m = 5.0
     load = m * 9.81
 
@@ -231,16 +233,16 @@ def test_oil_whip_onset_of_a_rigid_rotor_on_two_short_bearings():
 
 
 def test_inputs_of_any_kind_and_bad_input_refused_by_name():
-    g = jb.JournalGeometry(np.float32(0.1), torch.tensor(0.03, dtype=torch.float64), 1e-4, np.array(0.1))
-    assert type(g.length_m) is float and g.length_m == 0.03
+    g = Journal(np.float32(0.1), torch.tensor(0.03, dtype=torch.float64), 1e-4, np.array(0.1))
+    assert type(g.length) is float and g.length == 0.03
     r = jb.short_bearing(g, torch.tensor(525.0), np.float64(1500 * PI / 30))
     assert r.stiffness.dtype == np.float64 and r.stiffness[1, 0] == pytest.approx(-25.06e6, rel=5e-4)
-    with pytest.raises(ValueError, match=r"radial_clearance_m = 0\.05: must be less than the journal's radius 0\.05 m"):
-        jb.JournalGeometry(0.1, 0.03, 0.05, 0.1)
-    with pytest.raises(ValueError, match=r"viscosity_pa_s = -0\.1: must be positive"):
-        jb.JournalGeometry(0.1, 0.03, 1e-4, -0.1)
-    with pytest.raises(ValueError, match=r"length_m = nan: must be finite"):
-        jb.JournalGeometry(0.1, float("nan"), 1e-4, 0.1)
+    with pytest.raises(ValueError, match=r"radial_clearance = 0\.05: must be less than the journal's radius 0\.05 m"):
+        Journal(0.1, 0.03, 0.05, 0.1)
+    with pytest.raises(ValueError, match=r"viscosity = -0\.1: must be positive"):
+        Journal(0.1, 0.03, 1e-4, -0.1)
+    with pytest.raises(ValueError, match=r"length = nan: must be finite"):
+        Journal(0.1, float("nan"), 1e-4, 0.1)
     capacity = jb.short_bearing_load_capacity(G, 0.99, 100.0)
     with pytest.raises(
         ValueError,
@@ -250,12 +252,12 @@ def test_inputs_of_any_kind_and_bad_input_refused_by_name():
     with pytest.raises(ValueError, match=r"load_n = 525 N at speed_rad_s = 0: .* capacity, .* is 0 N"):
         jb.short_bearing(G, 525.0, 0.0)
     with pytest.raises(ValueError, match=r"load_n = 1e\+07 N: more than the bearing carries"):
-        jb.finite_bearing(G, 1e7, 100.0)
+        fj.finite_bearing(G, 1e7, 100.0)
     with pytest.raises(ValueError, match=r"speed_rad_s = -1\.0: must be finite and >= 0"):
         jb.short_bearing(G, 525.0, -1.0)
     with pytest.raises(ValueError, match=r"cavitation = 'elrod'"):
-        jb.finite_bearing(G, 525.0, 100.0, cavitation="elrod")
+        fj.finite_bearing(G, 525.0, 100.0, cavitation="elrod")
     unloaded = jb.short_bearing(G, 0.0, 100.0)  # epsilon = 0: K = mu Omega R L^3 / c^3 [[0, pi/4], [-pi/4, 0]]
-    scale = G.viscosity_pa_s * 100.0 * G.radius_m * G.length_m**3 / G.radial_clearance_m**3
+    scale = G.viscosity * 100.0 * G.radius * G.length**3 / G.radial_clearance**3
     np.testing.assert_allclose(unloaded.stiffness_load_frame / scale, [[0, PI / 4], [-PI / 4, 0]], atol=1e-15)
     np.testing.assert_allclose(unloaded.damping_load_frame * 100.0 / scale, [[PI / 2, 0], [0, PI / 2]], atol=1e-15)

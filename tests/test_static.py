@@ -17,9 +17,10 @@ from fe_reference import FERotor
 
 import torchrotor as tr
 from torchrotor import Basis, Bearing, Rotor, Section
-from torchrotor.analyses.static import STANDARD_GRAVITY, rigid_translation
 from torchrotor.basis import PaperShaftBasis
+from torchrotor.solve.static import rigid_translation
 from torchrotor.testing import STEEL
+from torchrotor.units import STANDARD_GRAVITY
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_ROTOR = ROOT / "data" / "turbine_generator.toml"

@@ -382,7 +382,7 @@ def test_unknown_key_without_a_close_match_lists_the_keys(tmp_path):
         "bearings[0].colour",
         NO_VALUE,
         "unknown key (expected one of: position, k, k_cross, c, c_cross, rpm, outside, k_yy, k_yx, c_yy, c_yx,"
-        " pedestal)",
+        " pedestal, journal)",
     )
 
 

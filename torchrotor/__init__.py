@@ -13,6 +13,7 @@ from .analyses.campbell import Campbell, campbell
 from .analyses.compare import compare_rigid_flexible
 from .analyses.critical_sensitivities import CriticalSpeedSensitivity, critical_speed_sensitivities
 from .analyses.discretise import discretise
+from .analyses.journals import resolve_journals
 from .analyses.modal import solve, stationary_modes
 from .analyses.response import Unbalance, UnbalanceResponse, unbalance_response
 from .analyses.sensitivities import Sensitivities, sensitivities
@@ -21,7 +22,7 @@ from .analyses.tune import TuneResult, tune
 from .analyses.ucs import CriticalSpeedMap, critical_speed_map
 from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
-from .model import PAPER_BASIS, Basis, Bearing, Disk, Material, Pedestal, PointMass, Rotor, Section
+from .model import PAPER_BASIS, Basis, Bearing, Disk, Journal, Material, Pedestal, PointMass, Rotor, Section
 from .modes.complex import Modes
 from .modes.stationary import StationaryModes
 from .modes.types import MODE_TYPES, mode_types
@@ -54,6 +55,7 @@ __all__ = [
     "CriticalSpeedSensitivity",
     "DesignSpace",
     "Disk",
+    "Journal",
     "Material",
     "Pedestal",
     "PointMass",
@@ -79,6 +81,7 @@ __all__ = [
     "generate",
     "mode_types",
     "read_dataset",
+    "resolve_journals",
     "sensitivities",
     "solve",
     "static",

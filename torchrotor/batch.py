@@ -31,6 +31,15 @@ class RotorBatch:
     def __post_init__(self):
         if not self.rotors:
             raise RotorValidationError("rotors", "[]", "a batch needs at least one rotor")
+        for i, r in enumerate(self.rotors):
+            journal = next((b for b, bearing in enumerate(r.bearings) if bearing.journal is not None), None)
+            if journal is not None:
+                raise RotorValidationError(
+                    f"rotors[{i}].bearings[{journal}]",
+                    "journal",
+                    "a journal bearing's coefficients come from the rotor's static equilibrium: pass the rotor"
+                    " to the analysis (tr.solve, tr.campbell, ...), or tabulate them with tr.resolve_journals",
+                )
         layout = self.rotors[0].layout()
         for i, r in enumerate(self.rotors[1:], start=1):
             if r.layout() != layout:

@@ -20,6 +20,8 @@ T = TypeVar("T", float, np.ndarray, torch.Tensor)
 TWO_PI = 2 * math.pi
 #: 1 rev/min in rad/s
 RAD_S_PER_RPM = TWO_PI / 60.0
+#: standard gravity, m/s^2
+STANDARD_GRAVITY = 9.80665
 #: 1 rev/min in rev/s (Hz): an excitation of order n at N rpm is at n N HZ_PER_RPM Hz
 HZ_PER_RPM = 1.0 / 60.0
 

@@ -17,7 +17,6 @@ from pathlib import Path
 import numpy as np
 
 from ..assembly import SystemMatrices
-from ..batch import RotorBatch
 from ..model import Rotor
 from ..modes.base import FORM, SolvedModes
 from ..modes.types import MODE_TYPES
@@ -28,7 +27,7 @@ from ..units import rpm_to_hz
 from ..validation import floats, integer, real, speeds
 from .critical_speeds import CriticalSpeed, Margin, api684_margin
 from .crossings import refine_crossings, refine_onset
-from .discretise import discretise
+from .discretise import as_batch, discretise
 from .modal import checked_speeds, resolve
 from .tracking import track
 
@@ -262,7 +261,7 @@ def campbell(
     chunk = None if chunk is None else integer(chunk, "chunk", 1)
     if rpm.ndim != 1 or rpm.size < 2 or not np.all(np.isfinite(rpm)) or np.any(np.diff(rpm) <= 0):
         raise ValueError(f"rpm = {rpm.tolist()[:6]}...: need at least two finite, increasing speeds")
-    batch = RotorBatch.stack(rotor)
+    batch = as_batch(rotor)
     options = SolveOptions.checked(batch, form, cutoff_hz, margin, enrich)
     om = checked_speeds(batch, rpm)
     workspace = Workspace(discretise(batch))

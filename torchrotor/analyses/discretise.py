@@ -21,11 +21,13 @@ from ..basis.refine import ceiling_from_frequencies, elements_per_span
 from ..batch import RotorBatch
 from ..model import Rotor
 from ..solve.reduction import undamped_frequencies_hz
+from .journals import resolve_journals
 
 
 def as_batch(rotors: Rotor | Sequence[Rotor] | RotorBatch, device="cpu") -> RotorBatch:
-    """One rotor, rotors of one layout, or a RotorBatch, as a RotorBatch."""
-    return rotors if isinstance(rotors, RotorBatch) else RotorBatch.stack(rotors, device=device)
+    """One rotor, rotors of one layout, or a RotorBatch, as a RotorBatch (journal bearings
+    tabulated from each rotor's static equilibrium, analyses/journals.py)."""
+    return rotors if isinstance(rotors, RotorBatch) else RotorBatch.stack(resolve_journals(rotors), device=device)
 
 
 def with_knots(batch: RotorBatch, xs) -> RotorBatch:

@@ -33,7 +33,7 @@ from ..model import Rotor
 from ..modes.whirl import circles
 from ..reports.tables import write_csv
 from ..validation import floats, integer, real, speeds, speeds_per_member, speeds_rad_s
-from .discretise import discretise
+from .discretise import as_batch, discretise
 from .response_solver import ResponseSolver, check_load_knots, major_semi_axis, with_load_knots
 
 
@@ -231,7 +231,7 @@ def unbalance_response(
     if isinstance(rotors, SystemMatrices):
         system = rotors
     else:
-        batch = rotors if isinstance(rotors, RotorBatch) else RotorBatch.stack(rotors, device=device)
+        batch = as_batch(rotors, device)
         system = None
     unb = (unbalances,) if isinstance(unbalances, Unbalance) else tuple(unbalances)
     if not unb or not all(isinstance(u, Unbalance) for u in unb):

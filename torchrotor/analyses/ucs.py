@@ -32,6 +32,7 @@ from ..solve.threads import one_thread
 from ..units import rad_s_to_rpm
 from ..validation import as_float64_numpy, floats, integer
 from .discretise import discretise
+from .journals import resolved
 
 
 @dataclass
@@ -106,7 +107,7 @@ class CriticalSpeedMap:
 
 
 def _default_stiffness(rotor: Rotor, swept: Sequence[int]) -> np.ndarray:
-    ks = [k for i in swept for k in np.atleast_1d(rotor.bearings[i].k) if k > 0]
+    ks = [k for i in swept for k in np.atleast_1d(rotor.bearings[i].k) if k > 0]  # type: ignore[arg-type]
     lo, hi = (min(ks) / 100, max(ks) * 100) if ks else (1e6, 1e11)
     return np.logspace(math.log10(lo), math.log10(hi), 41)
 
@@ -127,6 +128,7 @@ def critical_speed_map(
     above 0), every bearing undamped and without cross-coupling."""
     if not isinstance(rotor, Rotor):
         raise ValueError(f"rotor = {rotor!r}: give one torchrotor.Rotor")
+    rotor = resolved(rotor)  # journal bearings as their tables: their direct stiffness is swept like any
     n_modes = integer(n_modes, "n_modes", minimum=1)
     nb = len(rotor.bearings)
     swept = tuple(range(nb)) if bearings is None else tuple(integer(b, "bearings", minimum=0) for b in bearings)

@@ -18,10 +18,9 @@ from typing import Any
 import numpy as np
 import torch
 
-from ..analyses.discretise import frequency_ceiling
+from ..analyses.discretise import as_batch, frequency_ceiling
 from ..analyses.modal import solve
 from ..basis.refine import elements_per_span
-from ..batch import RotorBatch
 from ..model import Basis, Rotor
 from ..model.paths import EACH
 from ..solve import check_spin_strain
@@ -133,9 +132,9 @@ class DesignSpace:
         if not rotor.basis.chosen:
             return rotor
         lows, highs = (np.array([getattr(p, end) for p in self.parameters]) for end in ("low", "high"))
-        extremes = RotorBatch.stack([rotor, self._at(lows), self._at(highs)])
+        extremes = as_batch([rotor, self._at(lows), self._at(highs)])
         ceiling = frequency_ceiling(extremes).max()
-        corners = RotorBatch.stack([self._at(point) for point in self._box_points()[0]])
+        corners = as_batch([self._at(point) for point in self._box_points()[0]])
         counts = elements_per_span(corners, ceiling.expand(len(corners)), rotor.basis.tolerance)
         return rotor.with_basis(elements_per_span=counts)
 
@@ -263,7 +262,7 @@ class DesignSpace:
                     source=self.source,
                 ) from None
             try:  # centrifugal strain grows with radius and density, falls with E: corners bound it
-                check_spin_strain(RotorBatch.stack(rotor), omega_high)
+                check_spin_strain(as_batch(rotor), omega_high)
             except ValueError as err:
                 raise RotorValidationError(
                     "speed.rpm_high",

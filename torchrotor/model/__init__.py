@@ -25,11 +25,13 @@ from .components import (
     plate_mass,
     plate_polar_inertia,
 )
+from .journal import JOURNAL_MODELS, Journal
 from .rotor import Layout, Rotor
 
 __all__ = [
     "AXIAL_TOLERANCE",
     "FAMILIES",
+    "JOURNAL_MODELS",
     "MAX_BEARING_DAMPING",
     "MAX_BEARING_STIFFNESS",
     "MAX_CONVERGED_MODES",
@@ -42,6 +44,7 @@ __all__ = [
     "Basis",
     "Bearing",
     "Disk",
+    "Journal",
     "Layout",
     "Material",
     "Pedestal",

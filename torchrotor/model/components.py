@@ -15,7 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from ..validation import RotorValidationError, non_negative_field, number_field, positive_field
+from ..validation import NO_VALUE, RotorValidationError, non_negative_field, number_field, positive_field
+from .journal import Journal
 from .speed_tables import (
     ANISOTROPIC,
     COEFFICIENTS,
@@ -236,12 +237,14 @@ class Pedestal:
 
 @dataclass(frozen=True)
 class Bearing:
-    """Isotropic journal bearing: direct and cross-coupled stiffness and damping, constant or
-    tabulated against speed (give `rpm` and any coefficient as a list of one value per speed;
-    interpolated by PCHIP, torchrotor/model/speed_tables.py)."""
+    """A bearing: direct and cross-coupled stiffness and damping, constant or tabulated against
+    speed (give `rpm` and any coefficient as a list of one value per speed; interpolated by PCHIP,
+    torchrotor/model/speed_tables.py), isotropic or not; or a plain journal bearing from its
+    geometry (`journal`, at the speeds `rpm`: its eight coefficients follow from the rotor's
+    static equilibrium at each, analyses/journals.py)."""
 
     position: float  #: m, within [0, shaft length]
-    k: float | tuple[float, ...]  #: N/m, direct stiffness >= 0
+    k: float | tuple[float, ...] | None = None  #: N/m, direct stiffness >= 0 (None only for a journal)
     k_cross: float | tuple[float, ...] = 0.0  #: N/m, cross-coupled stiffness (any sign)
     c: float | tuple[float, ...] = 0.0  #: N s/m, direct damping >= 0
     c_cross: float | tuple[float, ...] = 0.0  #: N s/m, cross-coupled damping (any sign)
@@ -250,15 +253,26 @@ class Bearing:
     outside: str | None = None
     #: anisotropic supports (None: isotropic, k_yy = k, k_yx = -k_cross, c_yy = c, c_yx = -c_cross);
     #: k and k_cross are then k_xx and k_xy, c and c_cross c_xx and c_xy.  Constants, or tables against rpm.
-    k_yy: float | None = None  #: N/m, >= 0
-    k_yx: float | None = None  #: N/m
-    c_yy: float | None = None  #: N s/m, >= 0
-    c_yx: float | None = None  #: N s/m
+    k_yy: float | tuple[float, ...] | None = None  #: N/m, >= 0
+    k_yx: float | tuple[float, ...] | None = None  #: N/m
+    c_yy: float | tuple[float, ...] | None = None  #: N s/m, >= 0
+    c_yx: float | tuple[float, ...] | None = None  #: N s/m
     #: what the bearing sits on (None: the ground)
     pedestal: Pedestal | None = None
+    #: a plain journal bearing from its geometry, instead of k ... c_yx (needs rpm)
+    journal: Journal | None = None
 
     def __post_init__(self) -> None:
         number_field(self, "position")
+        if self.journal is not None:
+            self._check_journal()
+            return
+        if self.k is None:
+            raise RotorValidationError(
+                "k",
+                NO_VALUE,
+                "missing: give the bearing's stiffness k (N/m), or its geometry as a [bearings.journal] table",
+            )
         if self.pedestal is not None and not isinstance(self.pedestal, Pedestal):
             raise RotorValidationError("pedestal", self.pedestal, "must be a Pedestal")
         outside_field(self)
@@ -296,6 +310,37 @@ class Bearing:
                 " undamped bearing: give the pedestal its mass (kg)",
             )
 
+    def _check_journal(self) -> None:
+        """A journal bearing gives its geometry, the speeds to tabulate at, and no coefficients."""
+        if not isinstance(self.journal, Journal):
+            raise RotorValidationError("journal", self.journal, "must be a Journal")
+        if self.pedestal is not None and not isinstance(self.pedestal, Pedestal):
+            raise RotorValidationError("pedestal", self.pedestal, "must be a Pedestal")
+        given = {name: getattr(self, name) for name in ("k", *COEFFICIENTS[1:], *ANISOTROPIC)}
+        for name, value in given.items():
+            if value is not None and not (name in COEFFICIENTS[1:] and value == 0.0):
+                raise RotorValidationError(
+                    name, value, "a journal bearing's coefficients come from its geometry: leave k ... c_yx out"
+                )
+        if self.rpm is None:
+            raise RotorValidationError(
+                "rpm",
+                NO_VALUE,
+                "a journal bearing needs the speeds (rev/min) at which to find its coefficients: rpm = [...]",
+            )
+        speeds = speed_field(self)
+        if speeds[0] <= 0:
+            raise RotorValidationError(
+                "rpm", speeds[0], "a journal bearing carries its load only while it turns: its speeds must be > 0"
+            )
+        outside_field(self)
+        if self.condensed_pedestal:
+            raise RotorValidationError(
+                "pedestal.mass",
+                0.0,
+                "a journal bearing is damped, so it cannot sit on a massless pedestal: give the pedestal its mass (kg)",
+            )
+
     @property
     def condensed_pedestal(self) -> bool:
         """True where the bearing sits on a massless pedestal: the two in series, no coordinates of its own."""
@@ -310,13 +355,13 @@ class Bearing:
     def stiffness_matrix_own(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """[[k_xx, k_xy], [k_yx, k_yy]] of the bearing itself, N/m (constant coefficients)."""
         k, kx = float(self.k), float(self.k_cross)  # type: ignore[arg-type]
-        return ((k, kx), (-kx if self.k_yx is None else self.k_yx, k if self.k_yy is None else self.k_yy))
+        return ((k, kx), (-kx if self.k_yx is None else self.k_yx, k if self.k_yy is None else self.k_yy))  # type: ignore[return-value]
 
     @property
     def damping_matrix_own(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """[[c_xx, c_xy], [c_yx, c_yy]] of the bearing itself, N s/m (constant coefficients)."""
         c, cx = float(self.c), float(self.c_cross)  # type: ignore[arg-type]
-        return ((c, cx), (-cx if self.c_yx is None else self.c_yx, c if self.c_yy is None else self.c_yy))
+        return ((c, cx), (-cx if self.c_yx is None else self.c_yx, c if self.c_yy is None else self.c_yy))  # type: ignore[return-value]
 
     @property
     def stiffness_matrix(self) -> tuple[tuple[float, float], tuple[float, float]]:

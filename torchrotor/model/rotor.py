@@ -9,6 +9,7 @@ and raises `RotorValidationError` naming the offending field, its value and the 
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import tomllib
 from collections.abc import Mapping
@@ -16,12 +17,21 @@ from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 from ..plausibility import check_plausible
+from ..units import STANDARD_GRAVITY
 from ..validation import NO_VALUE, RotorValidationError, is_number, snap, to_float, within
 from .basis_settings import Basis
 from .checks import axial_tolerance, check_disks, check_on_shaft, check_representable, check_sections, place_on_shaft
 from .components import Bearing, Disk, Material, PointMass, Section
 from .paths import read, resolve, several, slot_values
 from .tables import OMIT_DEFAULT, dump_toml, from_table, to_dict
+
+
+def _gravity(value: Any) -> tuple[float, float]:
+    """(a_x, a_y) as floats, both finite, or refused by name."""
+    items = value if isinstance(value, (tuple, list)) else None
+    if items is None or len(items) != 2 or not all(is_number(v) and math.isfinite(to_float(v)) for v in items):
+        raise RotorValidationError("gravity", value, "must be [a_x, a_y], two finite numbers, m/s^2")
+    return (to_float(items[0]), to_float(items[1]))
 
 
 class Layout(NamedTuple):
@@ -58,6 +68,9 @@ class Rotor:
     paper_shear_scaling: bool = False
     name: str = ""
     description: str = ""
+    #: (a_x, a_y), m/s^2: the acceleration of gravity, whose weight loads the journal bearings
+    #: (analyses/journals.py) and tr.static by default; (0, 0) for a vertical machine
+    gravity: tuple[float, float] = dataclasses.field(default=(0.0, -STANDARD_GRAVITY), metadata={OMIT_DEFAULT: True})
 
     def __post_init__(self) -> None:
         if not isinstance(self.material, Material):
@@ -85,6 +98,7 @@ class Rotor:
                 raise RotorValidationError(
                     name, text, f"must be valid Unicode text (a rotor file is UTF-8: {err.reason})"
                 ) from None
+        object.__setattr__(self, "gravity", _gravity(self.gravity))
         check_sections(self)
         check_disks(self)
         place_on_shaft(self, "bearings")

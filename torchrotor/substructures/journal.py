@@ -25,56 +25,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from ..units import rad_s_to_hz
-from ..validation import RotorValidationError, bounded, positive_field
-from .reynolds import film
+from ..model.journal import Journal
+from ..validation import bounded
 
 #: the short bearing refuses a load that needs a larger eccentricity ratio (h_min < 1 % of c)
 SHORT_MAX_ECCENTRICITY = 0.99
-#: the finite-length solution refuses beyond this one (a 60 x 20 grid resolves the film to about 0.95)
-FINITE_MAX_ECCENTRICITY = 0.95
-#: perturbations of the finite-length film: position (in c) and velocity (in c Omega)
-STEP = 1e-4
 
 GRAVITY = -math.pi / 2  # the load along -y
-
-
-@dataclass(frozen=True)
-class JournalGeometry:
-    """A plain cylindrical journal bearing: all finite and positive, the clearance below the radius."""
-
-    diameter_m: float  #: journal diameter D
-    length_m: float  #: axial length L
-    radial_clearance_m: float  #: c = bore radius - journal radius
-    viscosity_pa_s: float  #: dynamic viscosity mu of the lubricant
-
-    def __post_init__(self) -> None:
-        for name in ("diameter_m", "length_m", "radial_clearance_m", "viscosity_pa_s"):
-            positive_field(self, name)
-        if self.radial_clearance_m >= self.radius_m:
-            raise RotorValidationError(
-                "radial_clearance_m",
-                self.radial_clearance_m,
-                f"must be less than the journal's radius {self.radius_m:g} m (diameter_m / 2)",
-            )
-
-    @property
-    def radius_m(self) -> float:
-        return self.diameter_m / 2
-
-    @property
-    def slenderness(self) -> float:
-        """L / D."""
-        return self.length_m / self.diameter_m
-
-    def sommerfeld_number(self, load_n: float, speed_rad_s: float) -> float:
-        """S = mu N L D / W (R / c)^2, N in rev/s (inf for no load)."""
-        load, speed = _load(load_n), _speed(speed_rad_s, load_n)
-        g = self
-        top = (
-            g.viscosity_pa_s * rad_s_to_hz(speed) * g.length_m * g.diameter_m * (g.radius_m / g.radial_clearance_m) ** 2
-        )
-        return math.inf if load == 0 else top / load
 
 
 @dataclass(frozen=True, eq=False)
@@ -82,7 +39,7 @@ class JournalCoefficients:
     """A bearing at its equilibrium: eccentricity, attitude and the eight coefficients."""
 
     model: str  #: "short (Ocvirk)" or "finite (n_theta x n_z, cavitation)"
-    geometry: JournalGeometry
+    geometry: Journal  #: the bearing
     load_n: float  #: W
     speed_rad_s: float  #: Omega
     load_angle_rad: float  #: direction of the load from x towards y
@@ -102,13 +59,13 @@ class JournalCoefficients:
 
     @property
     def min_film_thickness_m(self) -> float:
-        return self.geometry.radial_clearance_m * (1.0 - self.eccentricity_ratio)
+        return self.geometry.radial_clearance * (1.0 - self.eccentricity_ratio)
 
     @property
     def journal_position_m(self) -> np.ndarray:
         """(x, y) of the journal's centre from the bearing's, m."""
         angle = self.load_angle_rad + self.attitude_angle_rad
-        return self.eccentricity_ratio * self.geometry.radial_clearance_m * np.array([math.cos(angle), math.sin(angle)])
+        return self.eccentricity_ratio * self.geometry.radial_clearance * np.array([math.cos(angle), math.sin(angle)])
 
     @property
     def stiffness(self) -> np.ndarray:
@@ -123,12 +80,12 @@ class JournalCoefficients:
     @property
     def dimensionless_stiffness(self) -> np.ndarray:
         """k_ij c / W, load frame (Someya's K_ij)."""
-        return self.stiffness_load_frame * self.geometry.radial_clearance_m / self.load_n
+        return self.stiffness_load_frame * self.geometry.radial_clearance / self.load_n
 
     @property
     def dimensionless_damping(self) -> np.ndarray:
         """c_ij c Omega / W, load frame (Someya's B_ij)."""
-        return self.damping_load_frame * self.geometry.radial_clearance_m * self.speed_rad_s / self.load_n
+        return self.damping_load_frame * self.geometry.radial_clearance * self.speed_rad_s / self.load_n
 
     def coefficients(self) -> dict[str, float]:
         """The eight fixed-frame coefficients by name: k_xx, k_xy, k_yx, k_yy (N/m), c_xx ... (N s/m)."""
@@ -149,26 +106,28 @@ def load_frame_to_fixed(matrix: np.ndarray, load_angle_rad: float = GRAVITY) -> 
 # --- the short bearing (Ocvirk): pressure confined to the half of the film that converges ---
 
 
-def short_bearing_load_capacity(geometry: JournalGeometry, eccentricity_ratio: float, speed_rad_s: float) -> float:
+def short_bearing_load_capacity(geometry: Journal, eccentricity_ratio: float, speed_rad_s: float) -> float:
     """W = mu Omega R L^3 / c^2 * epsilon sqrt(pi^2 (1 - epsilon^2) + 16 epsilon^2) / (4 (1 - epsilon^2)^2), N."""
-    e = _eccentricity(eccentricity_ratio)
+    e = checked_eccentricity(eccentricity_ratio)
     speed = bounded(speed_rad_s, "speed_rad_s", 0.0)
     return _short_scale(geometry, speed) * _short_load(e)
 
 
 def short_bearing_attitude_angle(eccentricity_ratio: float) -> float:
     """tan(phi) = pi sqrt(1 - epsilon^2) / (4 epsilon), rad."""
-    e = _eccentricity(eccentricity_ratio)
+    e = checked_eccentricity(eccentricity_ratio)
     return math.atan2(math.pi * math.sqrt(1 - e * e), 4 * e)
 
 
 def short_bearing_eccentricity(
-    geometry: JournalGeometry, load_n: float, speed_rad_s: float, *, max_eccentricity: float = SHORT_MAX_ECCENTRICITY
+    geometry: Journal, load_n: float, speed_rad_s: float, *, max_eccentricity: float = SHORT_MAX_ECCENTRICITY
 ) -> float:
     """The eccentricity ratio that carries the load: the root of W(epsilon) = load (brentq)."""
-    load, speed = _load(load_n), _speed(speed_rad_s, load_n)
+    load, speed = checked_load(load_n), checked_speed(speed_rad_s, load_n)
     scale = _short_scale(geometry, speed)
-    return _root(lambda e: scale * _short_load(e) - load, load, scale * _short_load(max_eccentricity), max_eccentricity)
+    return eccentricity_root(
+        lambda e: scale * _short_load(e) - load, load, scale * _short_load(max_eccentricity), max_eccentricity
+    )
 
 
 def short_bearing_dimensionless(eccentricity_ratio: float) -> tuple[np.ndarray, np.ndarray]:
@@ -182,7 +141,7 @@ def short_bearing_dimensionless(eccentricity_ratio: float) -> tuple[np.ndarray, 
 
 
 def short_bearing(
-    geometry: JournalGeometry,
+    geometry: Journal,
     load_n: float,
     speed_rad_s: float,
     load_angle_rad: float = GRAVITY,
@@ -190,10 +149,10 @@ def short_bearing(
     max_eccentricity: float = SHORT_MAX_ECCENTRICITY,
 ) -> JournalCoefficients:
     """The short bearing's equilibrium and closed-form coefficients (no load: epsilon = 0, phi = pi/2)."""
-    load, speed = _load(load_n), _speed(speed_rad_s, load_n)
+    load, speed = checked_load(load_n), checked_speed(speed_rad_s, load_n)
     e = short_bearing_eccentricity(geometry, load, speed, max_eccentricity=max_eccentricity)
     k, c = _short_coefficients(e)
-    scale = _short_scale(geometry, speed) / geometry.radial_clearance_m  # mu Omega R L^3 / c^3
+    scale = _short_scale(geometry, speed) / geometry.radial_clearance  # mu Omega R L^3 / c^3
     return JournalCoefficients(
         "short (Ocvirk)",
         geometry,
@@ -211,10 +170,10 @@ def _short_load(e: float) -> float:
     return e * math.sqrt(math.pi**2 * (1 - e * e) + 16 * e * e) / (4 * (1 - e * e) ** 2)
 
 
-def _short_scale(geometry: JournalGeometry, speed: float) -> float:
+def _short_scale(geometry: Journal, speed: float) -> float:
     """mu Omega R L^3 / c^2."""
     g = geometry
-    return g.viscosity_pa_s * speed * g.radius_m * g.length_m**3 / g.radial_clearance_m**2
+    return g.viscosity * speed * g.radius * g.length**3 / g.radial_clearance**2
 
 
 def _short_coefficients(e: float) -> tuple[np.ndarray, np.ndarray]:
@@ -243,90 +202,14 @@ def _short_coefficients(e: float) -> tuple[np.ndarray, np.ndarray]:
     return k, c
 
 
-# --- the finite-length bearing: Reynolds' equation by finite differences (reynolds.py) ---
-
-
-def finite_bearing_load_capacity(
-    geometry: JournalGeometry,
-    eccentricity_ratio: float,
-    speed_rad_s: float,
-    *,
-    n_theta: int = 60,
-    n_z: int = 20,
-    cavitation: str = "reynolds",
-) -> tuple[float, float]:
-    """(W in N, attitude angle phi in rad) of the finite-length film at this eccentricity ratio."""
-    e = _eccentricity(eccentricity_ratio)
-    speed = bounded(speed_rad_s, "speed_rad_s", 0.0)
-    f = film(geometry.slenderness, (max(e, 1e-9), 0.0), n_theta=n_theta, n_z=n_z, cavitation=cavitation).force
-    size = float(np.hypot(*f)) * (e / max(e, 1e-9))  # the film is linear in epsilon near 0
-    return _finite_scale(geometry, speed) * size, math.atan2(f[1], -f[0])
-
-
-def finite_bearing(
-    geometry: JournalGeometry,
-    load_n: float,
-    speed_rad_s: float,
-    load_angle_rad: float = GRAVITY,
-    *,
-    n_theta: int = 60,
-    n_z: int = 20,
-    cavitation: str = "reynolds",
-    max_eccentricity: float = FINITE_MAX_ECCENTRICITY,
-) -> JournalCoefficients:
-    """The finite-length bearing's equilibrium (a root search on epsilon) and its eight coefficients
-    by central differences of the film force in the journal's position and velocity, the ruptured
-    zone held at the equilibrium's (first-order exact: p = dp/dn = 0 on its boundary)."""
-    load, speed = _load(load_n), _speed(speed_rad_s, load_n)
-    scale = _finite_scale(geometry, speed)
-    grid = {"n_theta": n_theta, "n_z": n_z, "cavitation": cavitation}
-    ld = geometry.slenderness
-
-    def excess(e: float) -> float:
-        return scale * float(np.hypot(*film(ld, (e, 0.0), **grid).force)) - load  # type: ignore[arg-type]
-
-    capacity = excess(max_eccentricity) + load
-    e = _root(excess, load, capacity, max_eccentricity)
-    f = film(ld, (max(e, 1e-9), 0.0), **grid).force  # type: ignore[arg-type]
-    phi = math.atan2(f[1], -f[0])  # the load is -f: the line of centres lies phi ahead of it
-    at = (e * math.cos(phi), e * math.sin(phi))  # the journal in the load frame
-    centre = film(ld, at, **grid)  # type: ignore[arg-type]
-
-    def force(dq: tuple[float, float], dq_dot: tuple[float, float]) -> np.ndarray:
-        moved = (at[0] + dq[0], at[1] + dq[1])
-        return film(ld, moved, dq_dot, start=centre, frozen=True, **grid).force  # type: ignore[arg-type]
-
-    k, c = np.empty((2, 2)), np.empty((2, 2))
-    for j, (plus, minus) in enumerate((((STEP, 0.0), (-STEP, 0.0)), ((0.0, STEP), (0.0, -STEP)))):
-        k[:, j] = -(force(plus, (0.0, 0.0)) - force(minus, (0.0, 0.0))) / (2 * STEP)
-        c[:, j] = -(force((0.0, 0.0), plus) - force((0.0, 0.0), minus)) / (2 * STEP)
-    r_c = geometry.radius_m**4 / geometry.radial_clearance_m**3
-    return JournalCoefficients(
-        f"finite ({n_theta} x {n_z}, {cavitation})",
-        geometry,
-        load,
-        speed,
-        bounded(load_angle_rad, "load_angle_rad"),
-        e,
-        phi,
-        geometry.viscosity_pa_s * speed * r_c * k,
-        geometry.viscosity_pa_s * r_c * c,
-    )
-
-
-def _finite_scale(geometry: JournalGeometry, speed: float) -> float:
-    """mu Omega R^4 / c^2: the film force in N."""
-    return geometry.viscosity_pa_s * speed * geometry.radius_m**4 / geometry.radial_clearance_m**2
-
-
 # --- input checks and the root search ---
 
 
-def _load(load_n: float) -> float:
+def checked_load(load_n: float) -> float:
     return bounded(load_n, "load_n", 0.0)
 
 
-def _speed(speed_rad_s: float, load_n: float) -> float:
+def checked_speed(speed_rad_s: float, load_n: float) -> float:
     speed = bounded(speed_rad_s, "speed_rad_s", 0.0)
     if speed == 0.0:
         raise ValueError(
@@ -336,14 +219,14 @@ def _speed(speed_rad_s: float, load_n: float) -> float:
     return speed
 
 
-def _eccentricity(value: float) -> float:
+def checked_eccentricity(value: float) -> float:
     e = bounded(value, "eccentricity_ratio", 0.0)
     if e >= 1.0:
         raise ValueError(f"eccentricity_ratio = {value!r}: must be below 1 (the journal touches the bore at 1)")
     return e
 
 
-def _root(excess, load: float, capacity: float, max_eccentricity: float) -> float:
+def eccentricity_root(excess, load: float, capacity: float, max_eccentricity: float) -> float:
     """The eccentricity ratio where excess(epsilon) = W(epsilon) - load crosses zero, in [0, max]."""
     if load == 0.0:
         return 0.0

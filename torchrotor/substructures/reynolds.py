@@ -30,8 +30,8 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
-#: the cavitation conditions film() knows
-CAVITATION = ("reynolds", "half_sommerfeld")
+from ..model.journal import JOURNAL_CAVITATION as CAVITATION
+
 #: at most this many active-set sweeps (a few to a dozen are needed; more means a cycle)
 MAX_SWEEPS = 200
 
@@ -57,14 +57,11 @@ def film(
     n_z: int = 20,
     cavitation: str = "reynolds",
     start: Film | None = None,
-    frozen: bool = False,
 ) -> Film:
     """The film of a journal at `position` (X, Y) moving at `velocity` (X', Y'), both dimensionless
     as in the module's docstring, on n_theta nodes around and n_z intervals over the half length.
     `start`: a nearby solution on the same grid whose ruptured zone starts the active set (fewer
-    sweeps; the answer is the same).  `frozen`: keep start's ruptured zone as it is, the film's
-    linearisation about start (the perturbations of the coefficients: to first order the zone's
-    boundary may stay, as p = dp/dn = 0 there, and the force is then smooth in the motion)."""
+    sweeps; the answer is the same)."""
     if cavitation not in CAVITATION:
         raise ValueError(f"cavitation = {cavitation!r}: must be one of {', '.join(CAVITATION)}")
     if n_theta < 8 or n_z < 2:
@@ -101,17 +98,9 @@ def film(
     source = -(6.0 * (h_face - np.roll(h_face, 1)) / d_theta + 12.0 * squeeze)
     rhs = np.kron(source, weight)
 
-    if frozen and (start is None or start.ruptured.shape != (n_theta, n_z)):
-        raise ValueError("frozen: needs start, a solution on the same grid")
     sweeps = 0
     if cavitation == "half_sommerfeld":
-        p = spsolve(system.tocsc(), rhs)
-        if frozen:
-            p[start.ruptured.ravel()] = 0.0  # type: ignore[union-attr]
-        else:
-            p = np.maximum(p, 0.0)
-    elif frozen:
-        p = _with_ruptured(system, rhs, start.ruptured.ravel())  # type: ignore[union-attr]
+        p = np.maximum(spsolve(system.tocsc(), rhs), 0.0)
     else:
         if start is not None and start.ruptured.shape == (n_theta, n_z):
             zero = start.ruptured.ravel().copy()
