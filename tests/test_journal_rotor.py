@@ -6,6 +6,8 @@ the oil-whip onset of the whole pipeline against Lund's threshold, and bad input
 from __future__ import annotations
 
 import math
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,6 +19,7 @@ import torchrotor.substructures.journal as jb
 from torchrotor.analyses.journals import resolved
 from torchrotor.units import STANDARD_GRAVITY, rad_s_to_rpm, rpm_to_rad_s
 
+ROOT = Path(__file__).resolve().parents[1]
 STEEL = tr.Material(density=7800.0, youngs_modulus=2.0e11, poisson_ratio=0.3)
 JOURNAL = tr.Journal(diameter=0.1, length=0.03, radial_clearance=1e-4, viscosity=0.1)
 SPEEDS = (600.0, 1500.0, 3000.0)
@@ -188,3 +191,17 @@ def test_a_journal_rotor_file_round_trips(tmp_path):
     assert "[bearings.journal]" in text and "gravity" in text and "k =" not in text
     assert tr.Rotor.from_toml(tmp_path / "r.toml") == rotor
     assert "gravity" not in _rotor().to_toml_string()  # the default is left out: old files unchanged
+
+
+def test_journal_numbers_in_the_wrong_units_are_flagged_by_name(tmp_path):
+    shipped = ROOT / "data" / "turbine_generator_journal.toml"
+    tr.Rotor.from_toml(shipped)  # plausible
+    text, path = shipped.read_text(), tmp_path / "r.toml"
+    for old, new, field in (
+        ("viscosity = 0.02", "viscosity = 20.0", "bearings[0].journal.viscosity = 20 Pa s: oils are"),
+        ("radial_clearance = 0.0005", "radial_clearance = 5e-7", "bearings[0].journal.radial_clearance = 5e-07 m"),
+        ("length = 0.4", "length = 400.0", "bearings[0].journal.length = 400 m: L / D = 800"),
+    ):
+        path.write_text(text.replace(old, new, 1))
+        with pytest.raises(tr.RotorValidationError, match=re.escape(field)):
+            tr.Rotor.from_toml(path)

@@ -134,26 +134,27 @@ def test_cli_runs_as_a_console_script_and_refuses_a_bad_path():
     assert bad.returncode == 2 and "disks[7]" in bad.stderr and "Traceback" not in bad.stderr
 
 
-@pytest.mark.parametrize("path", ["disks[0].thickness", "sections[3].outer_radius"])
-def test_critical_speed_sensitivities_match_finite_differences_of_the_refined_critical_speeds(path):
+def test_critical_speed_sensitivities_match_finite_differences_of_the_refined_critical_speeds():
     """d rpm*/dp from the implicit function f_branch(rpm*) = rpm* / 60 (1X) against central
     differences (step 3e-4 of p: truncation below 1e-5) of the refined critical speeds of re-swept
     rotors (full solves, 0-3000 rpm), to 1e-5 relative wherever the normalised sensitivity is
-    at least 1e-3."""
+    at least 1e-3, for a disk's and a section's number (one sweep gives both)."""
     rotor = tr.Rotor.from_toml(PAPER_ROTOR)
-    rpm = np.linspace(0, 3000, 31)
-    found = tr.critical_speed_sensitivities(rotor, [path], rpm)
+    rpm = np.linspace(0, 3000, 16)
+    paths = ["disks[0].thickness", "sections[3].outer_radius"]
+    found = tr.critical_speed_sensitivities(rotor, paths, rpm)
     frozen = with_mesh_of(rotor, tr.solve(rotor, rpm=[0.0]).system)
-    v = float(rotor.get(path))
+    for j, path in enumerate(paths):
+        v = float(rotor.get(path))
 
-    def central(h):
-        plus = tr.campbell(frozen.with_value(path, v + h), rpm).critical_speeds()
-        minus = tr.campbell(frozen.with_value(path, v - h), rpm).critical_speeds()
-        assert [c.branch for c in plus] == [c.branch for c in minus] == [c.critical.branch for c in found]
-        return np.array([(a.rpm - b.rpm) / (2 * h) for a, b in zip(plus, minus)])
+        def central(h):
+            plus = tr.campbell(frozen.with_value(path, v + h), rpm).critical_speeds()
+            minus = tr.campbell(frozen.with_value(path, v - h), rpm).critical_speeds()
+            assert [c.branch for c in plus] == [c.branch for c in minus] == [c.critical.branch for c in found]
+            return np.array([(a.rpm - b.rpm) / (2 * h) for a, b in zip(plus, minus)])
 
-    reference = central(3e-4 * abs(v))
-    mine = np.array([c.drpm_dp[0] for c in found])
-    check = np.abs(v * reference / np.array([c.critical.rpm for c in found])) >= 1e-3
-    assert check.sum() >= 5 and all(c.reason is None for c in found)
-    assert np.abs(mine / reference - 1)[check].max() < 1e-5
+        reference = central(3e-4 * abs(v))
+        mine = np.array([c.drpm_dp[j] for c in found])
+        check = np.abs(v * reference / np.array([c.critical.rpm for c in found])) >= 1e-3
+        assert check.sum() >= 5 and all(c.reason is None for c in found)
+        assert np.abs(mine / reference - 1)[check].max() < 1e-5, path

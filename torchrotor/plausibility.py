@@ -42,6 +42,14 @@ MIN_SUPPORT_RATIO = 1e-4
 MIN_LUMPED_RATIO = 1e-5
 # thickness / (rim - hub) past which a disk is no thin plate (the paper's disks: 0.15-0.17)
 MAX_THIN_PLATE_RATIO = 0.5
+#: a journal bearing's radial clearance over its radius: plain bearings run at 1e-3..3e-3
+MIN_CLEARANCE_RATIO, MAX_CLEARANCE_RATIO = 1e-4, 1e-2
+#: a journal's diameter this many times from the shaft's there (either way) looks like mm for m
+MAX_DIAMETER_RATIO = 4.0
+#: L / D of a plain bearing: 0.1..1.5 in practice
+MIN_SLENDERNESS, MAX_SLENDERNESS = 0.05, 4.0
+#: oils in a running bearing are 0.005-0.2 Pa s; 20 written for 0.02 is mPa s (cP) for Pa s
+MAX_VISCOSITY_PA_S = 2.0
 ACCEPT_HINT = "if this is meant, accept it with accept_unusual=True (command line: --accept-unusual)"
 
 
@@ -248,6 +256,49 @@ def _thin_plate_findings(rotor) -> list[Finding]:
     return out
 
 
+def _journal_findings(rotor) -> list[Finding]:
+    """A journal bearing whose numbers look like mm for m or cP for Pa s: a clearance ratio c / R
+    outside [MIN_CLEARANCE_RATIO, MAX_CLEARANCE_RATIO], a diameter far from the shaft's there,
+    L / D outside [MIN_SLENDERNESS, MAX_SLENDERNESS], a viscosity above MAX_VISCOSITY_PA_S."""
+    out = []
+    for i, b in enumerate(rotor.bearings):
+        j, where = b.journal, f"bearings[{i}].journal"
+        if j is None:
+            continue
+        ratio = j.radial_clearance / j.radius
+        if not MIN_CLEARANCE_RATIO <= ratio <= MAX_CLEARANCE_RATIO:
+            out.append(
+                Finding(
+                    f"{where}.radial_clearance",
+                    j.radial_clearance,
+                    "m",
+                    f"{ratio:.1e} of the radius (plain bearings run at 1e-3..3e-3); um or mm for m?",
+                )
+            )
+        shaft = 2 * rotor.outer_radius_at(b.position)
+        if not 1 / MAX_DIAMETER_RATIO <= j.diameter / shaft <= MAX_DIAMETER_RATIO:
+            out.append(
+                Finding(
+                    f"{where}.diameter",
+                    j.diameter,
+                    "m",
+                    f"{j.diameter / shaft:.2g} x the shaft's {shaft:g} m there; mm?",
+                )
+            )
+        if not MIN_SLENDERNESS <= j.length / j.diameter <= MAX_SLENDERNESS:
+            out.append(Finding(f"{where}.length", j.length, "m", f"L / D = {j.length / j.diameter:.3g}; mm?"))
+        if j.viscosity > MAX_VISCOSITY_PA_S:
+            out.append(
+                Finding(
+                    f"{where}.viscosity",
+                    j.viscosity,
+                    "Pa s",
+                    "oils are 0.005-0.2 Pa s in a running bearing (ISO VG 32 near 0.02 at 50 C); mPa s (cP) for Pa s?",
+                )
+            )
+    return out
+
+
 def findings(rotor) -> list[Finding]:
     """What looks like the wrong units, or beyond the model, in `rotor` (empty if nothing)."""
     return (
@@ -255,6 +306,7 @@ def findings(rotor) -> list[Finding]:
         + _support_findings(rotor)
         + _lumped_findings(rotor)
         + _thin_plate_findings(rotor)
+        + _journal_findings(rotor)
     )
 
 

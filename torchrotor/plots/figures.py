@@ -52,6 +52,10 @@ def declutter(fig, texts, pad_px: float = 2.0, tries: int = 60) -> None:
 CLEARS = dict(marker="o", color="black", mfc="white", mew=1.4, ms=6, ls="none", zorder=5)
 FAILS = dict(marker="s", color="tab:purple", ms=6, ls="none", zorder=5)
 EXCITATION = "0.35"  # dark grey: black is the marks'
+#: points of a branch damped beyond this are not drawn (nor their critical speeds marked): an
+#: overdamped or nearly critically damped mode has no resonance peak (amplification factor <= 1),
+#: and the stationary form has many, from the films' damping
+OVERDAMPED_ZETA = 0.5
 DISK_VIEW_STYLES = (("-", "disk+: |\u03c9| + \u03a9 (eq. 21)"), ("--", "disk\u2212: ||\u03c9| \u2212 \u03a9|"))
 
 
@@ -69,6 +73,16 @@ def _branch(ax, rpm, f, types, unstable, mask, ls="-", split_sign=False):
             ax.plot(rpm[a : b + 1], f[a : b + 1], color=TYPE_COLORS[int(types[a])], lw=1.3, ls=ls)
     if unstable.any():
         ax.plot(rpm[unstable], f[unstable], "x", color="red", ms=5)
+
+
+def _overdamped_note(c, window_hz: float, resonant: np.ndarray) -> list:
+    """A legend entry saying that the overdamped points in the window are not drawn (none if none are)."""
+    from matplotlib.lines import Line2D
+
+    inside = np.abs(c.shaft_view_hz) <= window_hz
+    if not (inside & ~resonant).any():
+        return []
+    return [Line2D([], [], ls="none", label=f"not drawn: modes with zeta >= {OVERDAMPED_ZETA:g} (no resonance)")]
 
 
 def _excitation(ax, rpm, orders, sign=1.0):
@@ -142,18 +156,25 @@ def plot_campbell(
     orders = floats(orders, "orders")
     window_hz = c.window(window_hz, orders)
     rpm = c.rpm
+    resonant = np.asarray(c.damping_ratio) < OVERDAMPED_ZETA
+    hidden = _overdamped_note(c, window_hz, resonant)
     if view == "shaft":
         fig, ax = (ax.figure, ax) if ax is not None else plt.subplots(figsize=(8.5, 6))
         for k in np.nonzero(c.in_window(window_hz))[0]:
             f = c.shaft_view_hz[:, k]
-            _branch(ax, rpm, f, c.mode_type[:, k], c.unstable[:, k], np.abs(f) <= 1.05 * window_hz, split_sign=True)
+            shown = (np.abs(f) <= 1.05 * window_hz) & resonant[:, k]
+            _branch(ax, rpm, f, c.mode_type[:, k], c.unstable[:, k], shown, split_sign=True)
         _excitation(ax, rpm, orders, +1)
         _excitation(ax, rpm, orders, -1)
         ax.axhline(0, color="0.5", lw=0.6)
         if operating_rpm is not None:
             _operating(ax, operating_rpm)
         if operating_rpm is not None and marks is None:
-            api = c.separation_margins(operating_rpm, orders, window_hz)
+            api = [
+                m
+                for m in c.separation_margins(operating_rpm, orders, window_hz)
+                if m.critical.damping_ratio < OVERDAMPED_ZETA
+            ]
             _criticals(ax, [(m.critical.rpm, signed_hz(c, m.critical), m.ok) for m in api], "its API 684 margin")
         elif marks:
             _criticals(ax, marks, "its required margin")
@@ -164,7 +185,7 @@ def plot_campbell(
         ax.set_xlabel("spin speed (rpm)")
         ax.grid(alpha=0.3)
         if legend:
-            _legend(ax, [c])
+            _legend(ax, [c], hidden)
         return save_figure(fig, path)
     if view != "disk":
         raise ValueError(f"view = {view!r}: must be 'shaft' or 'disk'")
@@ -179,7 +200,7 @@ def plot_campbell(
                 continue
             for b, (ls, _) in enumerate(DISK_VIEW_STYLES[: 1 if same else 2]):
                 f = dv[:, k, b]
-                _branch(ax, rpm, f, c.mode_type[:, k], c.unstable[:, k], f <= 1.05 * window_hz, ls)
+                _branch(ax, rpm, f, c.mode_type[:, k], c.unstable[:, k], (f <= 1.05 * window_hz) & resonant[:, k], ls)
         _excitation(ax, rpm, orders)
         if operating_rpm is not None:
             _operating(ax, operating_rpm)
@@ -190,7 +211,7 @@ def plot_campbell(
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("disk-view frequency (Hz)")
     styles = DISK_VIEW_STYLES[:1] if same else DISK_VIEW_STYLES
-    _legend(axes[1], [c], [Line2D([], [], color="k", ls=ls, lw=1.0, label=label) for ls, label in styles])
+    _legend(axes[1], [c], [Line2D([], [], color="k", ls=ls, lw=1.0, label=label) for ls, label in styles] + hidden)
     return save_figure(fig, path)
 
 
