@@ -129,8 +129,9 @@ def test_the_stationary_modes_at_a_table_speed_are_those_of_its_constant_coeffic
         )
         for b in resolved(rotor).bearings
     ]
-    got = tr.stationary_modes(rotor, rpm=[SPEEDS[row]]).eigenvalues.numpy().ravel()
-    want = tr.stationary_modes(rotor.replace(bearings=tuple(constants)), rpm=[SPEEDS[row]]).eigenvalues.numpy().ravel()
+    got = tr.stationary_modes(rotor, rpm=[SPEEDS[row]], cutoff_hz=None).eigenvalues.numpy().ravel()
+    want = tr.stationary_modes(rotor.replace(bearings=tuple(constants)), rpm=[SPEEDS[row]], cutoff_hz=None)
+    want = want.eigenvalues.numpy().ravel()
     # the modes of the model (below 1e5 rad/s), not the two overdamped ones of ~1e6 rad/s that
     # the shaft's stiffest functions and the films' damping make, which round-off moves
     got, want = got[np.abs(got) < 1e5], want[np.abs(want) < 1e5]

@@ -250,7 +250,7 @@ def campbell(
 
     cutoff_hz, margin, enrich: the solve's (`torchrotor.solve`); the critical speeds' re-solves
     use the same.  form: 'complex' (eq. 17, isotropic supports), 'stationary' (the real 2N form
-    of any supports, on the full basis: cutoff_hz, margin and enrich do not apply) or 'auto'
+    of any supports, reduced on the same modal basis as the complex form) or 'auto'
     (stationary where a bearing is anisotropic, else complex).
 
     The speed-independent matrices are built once; speeds are solved in chunks of `chunk`

@@ -86,12 +86,25 @@ def solve(
     return typing.cast(Modes, _solved(rotors, rpm, omega, device, "complex", cutoff_hz, margin, enrich, vectors))
 
 
-def stationary_modes(rotors: Rotors, rpm=None, omega=None, device="cpu", vectors: bool = True) -> StationaryModes:
+def stationary_modes(
+    rotors: Rotors,
+    rpm=None,
+    omega=None,
+    cutoff_hz: float | str | None = "auto",
+    margin: float = 2.0,
+    device="cpu",
+    enrich: bool = True,
+    vectors: bool = True,
+) -> StationaryModes:
     """The modes of one rotor or rotors of one layout, any supports (anisotropic included), at
-    every speed, from the stationary real form (solve/stationary.py): the full problem, no
-    reduction (for isotropic supports `torchrotor.solve` is the fast path and agrees to 1e-9).
-    vectors=False: frequencies and damping alone (about half the time; no whirl, NaN shaft view)."""
-    return typing.cast(StationaryModes, _solved(rotors, rpm, omega, device, "stationary", None, vectors=vectors))
+    every speed, from the stationary real form (solve/stationary.py).  cutoff_hz, margin and
+    enrich as `solve`'s: by default (a chosen local basis) reduced on the complex form's modal
+    basis, the same for x and y (solve/stationary_reduced.py), its error against the full
+    stationary solve in `StationaryModes.error_estimate()`; None: the full problem (for isotropic
+    supports it agrees with `torchrotor.solve`'s full solve to 1e-9).  vectors=False:
+    frequencies and damping alone (no whirl, NaN shaft view)."""
+    modes = _solved(rotors, rpm, omega, device, "stationary", cutoff_hz, margin, enrich, vectors)
+    return typing.cast(StationaryModes, modes)
 
 
 def _solved(rotors: Rotors, rpm, omega, device, form: str, cutoff_hz, margin=2.0, enrich=True, vectors=True):

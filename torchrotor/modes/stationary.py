@@ -29,6 +29,7 @@ from .whirl import circles, whirl_direction
 
 if TYPE_CHECKING:
     from ..solve.options import SolveOptions
+    from ..solve.stationary_reduced import StationaryReduction
     from ..solve.workspace import Workspace
 
 #: speeds whose whirl is read at once: the readings are (B, speeds, m, points)
@@ -42,7 +43,7 @@ class StationaryModes(SolvedModes):
     """Modes at B rotors x S speeds, (B, S, m) each, ordered by frequency."""
 
     form = STATIONARY
-    PER_MODE = ("eigenvalues", "forward_fraction", "whirl_codes", "coordinates")
+    PER_MODE = ("eigenvalues", "forward_fraction", "whirl_codes", "coordinates", "reduced_coordinates")
 
     eigenvalues: torch.Tensor  #: stationary frame, Im >= 0
     omega: torch.Tensor  #: (B, S) rad/s
@@ -53,19 +54,39 @@ class StationaryModes(SolvedModes):
     #: (B, S, 2N, m) real-form coordinates q = [x; y] of each mode (None: solved without vectors)
     coordinates: torch.Tensor | None = field(repr=False)
     failure_reasons: tuple = ()
+    #: what a reduced solve was solved on (solve/stationary_reduced.py; None: the full problem)
+    reduction: StationaryReduction | None = field(default=None, repr=False)
+    #: a reduced solve's coordinates y (B, S, 2 r_max, m) on the reduction's P2 (q = P2 y)
+    reduced_coordinates: torch.Tensor | None = field(default=None, repr=False)
 
     @classmethod
-    def from_eig(cls, lam, q, omega, workspace, options) -> StationaryModes:
+    def from_eig(cls, lam, q, omega, workspace, options, reduction=None, reduced=None) -> StationaryModes:
         """From the real form's eigenvalues (B, S, 4N) and coordinates (B, S, 2N, 4N) (None: no
-        vectors): one of each conjugate pair (Im >= 0), by frequency, the whirl read."""
-        order = torch.argsort(lam.imag, dim=-1, descending=True)[..., : lam.shape[-1] // 2].flip(-1)
-        lam = torch.gather(lam, -1, order)
+        vectors): one of each conjugate pair (Im >= 0), by frequency, the whirl read.  A reduced
+        solve (`reduction`) gives them already so, with its own coordinates `reduced`."""
+        if reduction is None:
+            order = torch.argsort(lam.imag, dim=-1, descending=True)[..., : lam.shape[-1] // 2].flip(-1)
+            lam = torch.gather(lam, -1, order)
+            if q is not None:
+                q = torch.gather(q, -1, order[..., None, :].expand(-1, -1, q.shape[-2], -1))
+        given = dict(reduction=reduction, reduced_coordinates=reduced)
         if q is None:
             unknown = torch.full(lam.shape, torch.nan, dtype=torch.float64, device=lam.device)
-            return cls(lam, omega, workspace, options, unknown, torch.zeros_like(unknown, dtype=torch.int64), None)
-        q = torch.gather(q, -1, order[..., None, :].expand(-1, -1, q.shape[-2], -1))
+            none = torch.zeros_like(unknown, dtype=torch.int64)
+            return cls(lam, omega, workspace, options, unknown, none, None, **given)
         fraction, whirl = _whirl(workspace.system, q)
-        return cls(lam, omega, workspace, options, fraction, whirl, q)
+        return cls(lam, omega, workspace, options, fraction, whirl, q, **given)
+
+    def error_estimate(self) -> torch.Tensor:
+        """Relative error (B, S, m) of each eigenvalue against the full stationary form on the
+        same basis: a reduced solve's projection error (solve/stationary_reduced.py), 0 for the
+        full solve.  (The basis's own discretisation error is the complex form's estimate, which
+        `torchrotor.solve` gives for the isotropic part.)"""
+        if self.reduction is None:
+            return torch.zeros(self.eigenvalues.shape, dtype=torch.float64, device=self.eigenvalues.device)
+        if self.reduced_coordinates is None:
+            raise ValueError("these modes were solved with vectors=False: solve again with vectors=True for estimates")
+        return self.reduction.errors(self.eigenvalues, self.reduced_coordinates, self.omega)
 
     @property
     def frequency_hz(self) -> torch.Tensor:

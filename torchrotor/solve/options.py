@@ -48,8 +48,8 @@ class SolveOptions:
         """The options for solving `batch`, each checked (ValueError naming it and its value):
         form 'auto' is 'stationary' where a bearing is anisotropic, else 'complex'; cutoff_hz
         'auto' is 'ceiling' for a local basis whose mesh is chosen for a tolerance (the
-        default), None for a basis named explicitly, and None in the stationary form (its solve
-        is the full one: cutoff_hz, margin and enrich do not apply)."""
+        default), None for a basis named explicitly, in either form (the stationary form is
+        reduced on the same basis, solve/stationary_reduced.py)."""
         if form not in ("auto", *FORMS):
             raise ValueError(f"form = {form!r}: must be 'auto', 'complex' or 'stationary'")
         if form == "auto":
@@ -66,9 +66,7 @@ class SolveOptions:
             raise ValueError(f"cutoff_hz = {cutoff_hz!r}: must be a positive frequency, 'auto', 'ceiling' or None")
         if not (is_number(margin) and to_float(margin) >= 1):
             raise ValueError(f"margin = {margin!r}: must be at least 1 (modes below margin x cutoff_hz)")
-        if form == "stationary":
-            cutoff_hz = None
-        elif cutoff_hz is not None and not isinstance(cutoff_hz, str):
+        if cutoff_hz is not None and not isinstance(cutoff_hz, str):
             cutoff_hz = to_float(cutoff_hz)
         return cls(form, cutoff_hz, to_float(margin), bool(enrich), bool(vectors))
 

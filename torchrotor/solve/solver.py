@@ -31,7 +31,12 @@ def solve_complex(workspace: Workspace, omega: torch.Tensor, options: SolveOptio
 
 
 def solve_stationary_form(workspace: Workspace, omega: torch.Tensor, options: SolveOptions) -> StationaryModes:
-    """The stationary real 2N form (any supports), the full problem."""
+    """The stationary real 2N form (any supports): the full problem, or on the complex form's
+    modal reduction (options.cutoff_hz; solve/stationary_reduced.py)."""
+    if options.reduced:
+        reduction = workspace.stationary_reduction(options, workspace.screened()[1])
+        lam, q, y = reduction.solve(omega, options.vectors)
+        return StationaryModes.from_eig(lam, q, omega, workspace, options, reduction=reduction, reduced=y)
     lam, q = solve_stationary(workspace.system, omega, vectors=options.vectors)
     return StationaryModes.from_eig(lam, q, omega, workspace, options)
 

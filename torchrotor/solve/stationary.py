@@ -31,13 +31,13 @@ from .state_space import companion, congruence
 from .threads import eig
 
 
-def _blocks(X: torch.Tensor) -> torch.Tensor:
+def real_blocks(X: torch.Tensor) -> torch.Tensor:
     """[[Xr, -Xi], [Xi, Xr]]: a complex matrix acting on W = x + j y, in q = [x; y]."""
     Xr, Xi = X.real, X.imag
     return torch.cat([torch.cat([Xr, -Xi], -1), torch.cat([Xi, Xr], -1)], -2)
 
 
-def _conjugate_blocks(X: torch.Tensor) -> torch.Tensor:
+def conjugate_blocks(X: torch.Tensor) -> torch.Tensor:
     """[[Xr, Xi], [Xi, -Xr]]: a complex matrix acting on conj(W) = x - j y, in q = [x; y]."""
     Xr, Xi = X.real, X.imag
     return torch.cat([torch.cat([Xr, Xi], -1), torch.cat([Xi, -Xr], -1)], -2)
@@ -67,9 +67,9 @@ def stationary_real_form(system: SystemMatrices, omega) -> tuple[torch.Tensor, t
     Cs = C - 2j * o * M
     Ks = K - 1j * o * C - o**2 * M
     Bk, Bc = anisotropic_parts(system, om)
-    M2 = _blocks(M)  # real: M's imaginary part is zero
-    D2 = _blocks(Cs) + _conjugate_blocks(Bc.expand_as(Cs))
-    K2 = _blocks(Ks) + _conjugate_blocks(Bk.expand_as(Ks))
+    M2 = real_blocks(M)  # real: M's imaginary part is zero
+    D2 = real_blocks(Cs) + conjugate_blocks(Bc.expand_as(Cs))
+    K2 = real_blocks(Ks) + conjugate_blocks(Bk.expand_as(Ks))
     return M2, D2, K2
 
 

@@ -13,6 +13,7 @@ from .options import SolveOptions
 from .reduction import ModalReduction
 from .screen import replace_matrices, screen_matrices
 from .state_space import StateSpace
+from .stationary_reduced import StationaryReduction
 from .threads import one_thread
 
 
@@ -24,6 +25,7 @@ class Workspace:
         self._screened: tuple[list, tuple] | None = None
         self._state_space: StateSpace | None = None
         self._reductions: dict[tuple, ModalReduction] = {}
+        self._stationary: dict[tuple, StationaryReduction] = {}
         self._hierarchy: list | None = None
 
     def screened(self) -> tuple[list, list]:
@@ -61,6 +63,15 @@ class Workspace:
                     self.screened_system, options.cutoff_hz, options.margin, enrich=options.enrich, members=ok
                 )
         return self._reductions[key]
+
+    def stationary_reduction(self, options: SolveOptions, reasons: list) -> StationaryReduction:
+        """The stationary real form on the reduction `options` ask for (its projections made once)."""
+        reduction = self.reduction(options, reasons)
+        key = (options.cutoff_hz, options.margin, options.enrich, tuple(r is None for r in reasons))
+        if key not in self._stationary:
+            with one_thread():
+                self._stationary[key] = StationaryReduction(self.screened_system, reduction)
+        return self._stationary[key]
 
     def hierarchy_blocks(self) -> list:
         """The error estimate's blocks of the next basis of the hierarchy (modes/error_estimate.py)."""
