@@ -264,6 +264,9 @@ def test_ctrl_c_prints_one_line(tmp_path, name, argv, says):
         cwd=tmp_path,
         env=_env(),
         stdin=subprocess.DEVNULL,
+        # as from a terminal: a suite started in the background (`&`) ignores SIGINT, and its
+        # children would inherit that and never see the Ctrl-C sent below
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     time.sleep(10)  # past the imports, inside the work
     proc.send_signal(signal.SIGINT)
