@@ -74,7 +74,11 @@ class StationaryModes(SolvedModes):
             unknown = torch.full(lam.shape, torch.nan, dtype=torch.float64, device=lam.device)
             none = torch.zeros_like(unknown, dtype=torch.int64)
             return cls(lam, omega, workspace, options, unknown, none, None, **given)
-        fraction, whirl = _whirl(workspace.system, q)
+        if reduction is None:
+            fraction, whirl = _whirl(workspace.system, _circles(q))
+        else:  # read on the basis: P is M-orthonormal, the same at every speed
+            P = reduction.reduction.projection
+            fraction, whirl = _whirl(workspace.system, _circles(reduced), P[:, : workspace.system.layout.n_shaft], True)
         return cls(lam, omega, workspace, options, fraction, whirl, q, **given)
 
     def error_estimate(self) -> torch.Tensor:
@@ -137,8 +141,20 @@ class StationaryModes(SolvedModes):
         f, g = _circles(self._shapes())
         return unit_phase_fixed(torch.where((self.shaft_view_hz >= 0)[..., None, :], f, g))
 
+    def basis_coordinates(self) -> tuple[torch.Tensor | None, torch.Tensor]:
+        """A reduced solve's dominant circles on its basis, (P (B, N, r), X (B, S, r, m)); else
+        (None, vectors) (what the energies are read from)."""
+        if self.reduction is None or self.reduced_coordinates is None:
+            return None, self.vectors
+        f, g = _circles(self.reduced_coordinates)
+        return self.reduction.reduction.projection, torch.where((self.shaft_view_hz >= 0)[..., None, :], f, g)
+
     def mass_coordinates(self, member: int = 0) -> tuple[torch.Tensor, torch.Tensor]:
-        """(q (S, 2N, m), M2 (2N, 2N)) of member's modes, for mass-weighted comparisons (MAC)."""
+        """(q (S, 2N, m), M2 (2N, 2N)) of member's modes, for mass-weighted comparisons (MAC);
+        for a reduced solve its own (y (S, 2r, m), I): P is M-orthonormal."""
+        if self.reduction is not None and self.reduced_coordinates is not None:
+            y = self.reduced_coordinates[member]
+            return y, torch.eye(y.shape[-2], dtype=torch.float64, device=y.device)
         M = self.system.mass[member]
         return self._shapes()[member], torch.block_diag(M, M)
 
@@ -149,13 +165,18 @@ def _circles(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     return circles(q[..., :N, :], q[..., N:, :])
 
 
-def _whirl(system, q: torch.Tensor):
-    """(forward_fraction, whirl) (B, S, m) of coordinates q (B, S, 2N, m)."""
-    f, g = _circles(q)
-    M = system.mass.to(q.dtype)[:, None]
-    energy = lambda v: (v.conj() * (M @ v)).sum(-2).real  # noqa: E731
+def _whirl(system, circles_fg: tuple[torch.Tensor, torch.Tensor], basis=None, orthonormal: bool = False):
+    """(forward_fraction, whirl) (B, S, m) of modes with circles f, g (B, S, n, m): eq. (17)'s
+    coordinates, or a reduction's (orthonormal=True: on an M-orthonormal basis, whose shaft
+    rows `basis` (B, NS, r) the whirl is read with)."""
+    f, g = circles_fg
+    if orthonormal:
+        energy = lambda v: (v.conj() * v).sum(-2).real  # noqa: E731
+    else:
+        M = system.mass.to(f.dtype)[:, None]
+        energy = lambda v: (v.conj() * (M @ v)).sum(-2).real  # noqa: E731
     ef, eg = energy(f), energy(g)
     fraction = ef / (ef + eg).clamp_min(1e-300)
     chunks = zip(f.split(WHIRL_CHUNK, 1), g.split(WHIRL_CHUNK, 1))
-    whirl = torch.cat([whirl_direction(system, fc, gc) for fc, gc in chunks], 1)
+    whirl = torch.cat([whirl_direction(system, fc, gc, basis) for fc, gc in chunks], 1)
     return fraction, whirl

@@ -61,11 +61,19 @@ def _area(uf: torch.Tensor, ug: torch.Tensor) -> tuple[torch.Tensor, torch.Tenso
     return uf.abs() ** 2 - ug.abs() ** 2, uf.abs() + ug.abs()
 
 
-def _orbits(system: SystemMatrices, f: torch.Tensor, g: torch.Tensor, x: torch.Tensor):
-    """s, ds/dx and a (B, S, m, P) at x (B, P) of the modes with circles f, g (B, S, N, m)."""
-    ns = system.layout.n_shaft
+def _shape_functions(system: SystemMatrices, x: torch.Tensor, basis: torch.Tensor | None, k: int = 0):
+    """(B, n, P) the deflection's k-th derivative at x (B, P) per coordinate of the circles: the
+    shaft's functions (n = NS), or on a reduction's basis (B, NS, r) their combinations (n = r)."""
+    phi = deflection(system.shaft_basis, x, k)
+    return phi if basis is None else torch.einsum("bip,bir->brp", phi, basis)
+
+
+def _orbits(system: SystemMatrices, f: torch.Tensor, g: torch.Tensor, x: torch.Tensor, basis=None):
+    """s, ds/dx and a (B, S, m, P) at x (B, P) of the modes with circles f, g (B, S, N, m), or
+    (B, S, r, m) on a reduction's shaft rows `basis` (B, NS, r)."""
+    n = system.layout.n_shaft if basis is None else basis.shape[-1]
     u = [
-        torch.einsum("bip,bsim->bsmp", deflection(system.shaft_basis, x, k).to(f.dtype), v[..., :ns, :])
+        torch.einsum("bip,bsim->bsmp", _shape_functions(system, x, basis, k).to(f.dtype), v[..., :n, :])
         for k in (0, 1)
         for v in (f, g)
     ]
@@ -74,13 +82,14 @@ def _orbits(system: SystemMatrices, f: torch.Tensor, g: torch.Tensor, x: torch.T
     return s, 2 * (uf.conj() * df - ug.conj() * dg).real, a
 
 
-def _exact(system: SystemMatrices, f: torch.Tensor, g: torch.Tensor, where: torch.Tensor, x: torch.Tensor):
+def _exact(system: SystemMatrices, f, g, where: torch.Tensor, x: torch.Tensor, basis=None):
     """s and a (K,) of modes where = (b, s, m) (K, 3) each at its own point x (K,)."""
-    ns, B = system.layout.n_shaft, f.shape[0]
+    B = f.shape[0]
+    ns = system.layout.n_shaft if basis is None else basis.shape[-1]
     s, a = x.new_empty(x.shape), x.new_empty(x.shape)
     for b in where[:, 0].unique().tolist():
         pick = where[:, 0] == b
-        phi = deflection(system.shaft_basis, x[pick].expand(B, -1))[b].T.to(f.dtype)  # (K_b, NS)
+        phi = _shape_functions(system, x[pick].expand(B, -1), basis)[b].T.to(f.dtype)  # (K_b, n)
         i, m = where[pick, 1], where[pick, 2]
         s[pick], a[pick] = _area((phi * f[b, i, :ns, m]).sum(-1), (phi * g[b, i, :ns, m]).sum(-1))
     return s, a
@@ -91,11 +100,13 @@ def _direction(s: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
     return torch.where(s > WHIRL_TOL * a**2, 1, torch.where(s < -WHIRL_TOL * a**2, -1, 0))
 
 
-def whirl_direction(system: SystemMatrices, f: torch.Tensor, g: torch.Tensor) -> torch.Tensor:
+def whirl_direction(system: SystemMatrices, f: torch.Tensor, g: torch.Tensor, basis=None) -> torch.Tensor:
     """+1, -1 or 0 (B, S, m): forward, backward or mixed along the shaft (module docstring), of
-    the modes with circles f, g (B, S, N, m)."""
+    the modes with circles f, g (B, S, N, m), or (B, S, r, m) on a reduction's shaft rows
+    `basis` (B, NS, r) (the orbits then read without expanding the modes)."""
     x = whirl_points(system)
-    s, ds, a = (v.unflatten(-1, x.shape[1:]) for v in _orbits(system, f, g, x.flatten(1)))  # (B, S, m, E, K+1)
+    orbits = _orbits(system, f, g, x.flatten(1), basis)
+    s, ds, a = (v.unflatten(-1, x.shape[1:]) for v in orbits)  # (B, S, m, E, K+1)
     largest = a.flatten(-2).amax(-1)  # (B, S, m)
     h = (x[..., 1:] - x[..., :-1])[:, None, None]
     d0, d1 = ds[..., :-1], ds[..., 1:]
@@ -110,7 +121,7 @@ def whirl_direction(system: SystemMatrices, f: torch.Tensor, g: torch.Tensor) ->
     if len(at):
         b, e, i = at[:, 0], at[:, 3], at[:, 4]
         xk = x[b, e, i] + (x[b, e, i + 1] - x[b, e, i]) * t[check]
-        s_ext[check], a_ext[check] = _exact(system, f, g, at[:, :3], xk)
+        s_ext[check], a_ext[check] = _exact(system, f, g, at[:, :3], xk, basis)
     s = torch.cat([s.flatten(-2), torch.where(check, s_ext, s[..., :-1]).flatten(-2)], -1)
     a = torch.cat([a.flatten(-2), torch.where(check, a_ext, a[..., :-1]).flatten(-2)], -1)
     counts = a >= WHIRL_ZONE * largest[..., None]
