@@ -196,7 +196,8 @@ def plot_campbell(
     same = np.allclose(dv[..., 0], dv[..., 1])  # rigid disks: the disk view is the shaft view
     for ax, sign, name in zip(axes, (1, -1), ("forward", "backward")):
         for k in np.nonzero(c.in_window(window_hz))[0]:
-            if np.sign(np.median(c.whirl[:, k])) != sign:
+            # the dominant circle's direction: a mixed branch of the stationary form is drawn where it mostly whirls
+            if np.sign(np.nanmedian(np.sign(c.shaft_view_hz[:, k]))) != sign:
                 continue
             for b, (ls, _) in enumerate(DISK_VIEW_STYLES[: 1 if same else 2]):
                 f = dv[:, k, b]
