@@ -17,12 +17,13 @@ from .analyses.journals import resolve_journals
 from .analyses.modal import solve, stationary_modes
 from .analyses.response import Unbalance, UnbalanceResponse, unbalance_response
 from .analyses.sensitivities import Sensitivities, sensitivities
+from .analyses.stability import Level1Stability, level1_stability
 from .analyses.static import StaticDeflection, static
 from .analyses.tune import TuneResult, tune
 from .analyses.ucs import CriticalSpeedMap, critical_speed_map
 from .assembly import SystemMatrices, assemble
 from .batch import RotorBatch
-from .model import PAPER_BASIS, Basis, Bearing, Disk, Journal, Material, Pedestal, PointMass, Rotor, Section
+from .model import PAPER_BASIS, Basis, Bearing, Disk, Journal, Material, Pedestal, PointMass, Rotor, Section, Stage
 from .modes.complex import Modes
 from .modes.stationary import StationaryModes
 from .modes.types import MODE_TYPES, mode_types
@@ -56,6 +57,7 @@ __all__ = [
     "DesignSpace",
     "Disk",
     "Journal",
+    "Level1Stability",
     "Material",
     "Pedestal",
     "PointMass",
@@ -64,6 +66,7 @@ __all__ = [
     "RotorBatch",
     "RotorValidationError",
     "Section",
+    "Stage",
     "Sensitivities",
     "StaticDeflection",
     "StationaryModes",
@@ -79,6 +82,7 @@ __all__ = [
     "dataset_info",
     "discretise",
     "generate",
+    "level1_stability",
     "mode_types",
     "read_dataset",
     "resolve_journals",

@@ -12,7 +12,15 @@ import warnings
 from ..arguments import positive_int
 from ..validation import RotorValidationError
 from ..version import __version__
-from . import commands, dataset_commands, response_commands, sensitivity_commands, static_command, whatif_command
+from . import (
+    commands,
+    dataset_commands,
+    response_commands,
+    sensitivity_commands,
+    stability_command,
+    static_command,
+    whatif_command,
+)
 from .common import (
     SPEEDS_HELP,
     ArgumentParser,
@@ -193,6 +201,7 @@ def build_parser() -> argparse.ArgumentParser:
     sensitivity_commands.register_tune(sub, _rotor_command)
     response_commands.register(sub, _rotor_command)
     static_command.register(sub, _rotor_command)
+    stability_command.register(sub, _rotor_command)
     dataset_commands.register(sub)
     whatif_command.register(sub)
     return p

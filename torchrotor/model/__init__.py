@@ -27,6 +27,7 @@ from .components import (
 )
 from .journal import JOURNAL_MODELS, Journal
 from .rotor import Layout, Rotor
+from .stages import STAGE_CONSTANTS, Stage
 
 __all__ = [
     "AXIAL_TOLERANCE",
@@ -50,7 +51,9 @@ __all__ = [
     "Pedestal",
     "PointMass",
     "Rotor",
+    "STAGE_CONSTANTS",
     "Section",
+    "Stage",
     "annulus_area",
     "annulus_second_moment",
     "plate_mass",

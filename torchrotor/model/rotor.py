@@ -23,6 +23,7 @@ from .basis_settings import Basis
 from .checks import axial_tolerance, check_disks, check_on_shaft, check_representable, check_sections, place_on_shaft
 from .components import Bearing, Disk, Material, PointMass, Section
 from .paths import read, resolve, several, slot_values
+from .stages import Stage
 from .tables import OMIT_DEFAULT, dump_toml, from_table, to_dict
 
 
@@ -63,6 +64,8 @@ class Rotor:
     bearings: tuple[Bearing, ...] = ()
     #: rigid parts lumped at points ([[masses]]): couplings, impellers, collars
     masses: tuple[PointMass, ...] = dataclasses.field(default=(), metadata={OMIT_DEFAULT: True})
+    #: aerodynamic stages ([[stages]]): API 617's anticipated cross-coupling (tr.level1_stability)
+    stages: tuple[Stage, ...] = dataclasses.field(default=(), metadata={OMIT_DEFAULT: True})
     basis: Basis = Basis()
     #: multiply kGA by S^2 (S = shaft length), as the paper's Table 2 appears to do; off by default
     paper_shear_scaling: bool = False
@@ -75,7 +78,14 @@ class Rotor:
     def __post_init__(self) -> None:
         if not isinstance(self.material, Material):
             raise RotorValidationError("material", self.material, "must be a Material")
-        for name, cls in (("sections", Section), ("disks", Disk), ("bearings", Bearing), ("masses", PointMass)):
+        parts = (
+            ("sections", Section),
+            ("disks", Disk),
+            ("bearings", Bearing),
+            ("masses", PointMass),
+            ("stages", Stage),
+        )
+        for name, cls in parts:
             items = getattr(self, name)
             if isinstance(items, (str, bytes, Mapping)) or not hasattr(items, "__iter__"):
                 raise RotorValidationError(name, items, f"must be a sequence of {cls.__name__}")
@@ -103,6 +113,7 @@ class Rotor:
         check_disks(self)
         place_on_shaft(self, "bearings")
         place_on_shaft(self, "masses")
+        place_on_shaft(self, "stages")
         for i, x in enumerate(self.basis.extra_knots or ()):
             check_on_shaft(self, f"basis.extra_knots[{i}]", x)
         check_representable(self)

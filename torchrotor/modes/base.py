@@ -49,6 +49,12 @@ def disk_view(rotating_hz: torch.Tensor, spin_hz: torch.Tensor, rigid_disks: boo
     return torch.stack([w + spin_hz, (w - spin_hz).abs()], dim=-1)
 
 
+#: a mode damped beyond this has no resonance peak (amplification factor <= 1): Campbell figures
+#: leave it out and Level I stability does not read it (the stationary form of a rotor on oil
+#: films has many such, from the films' damping)
+OVERDAMPED_ZETA = 0.5
+
+
 def damping_ratio(lam: torch.Tensor) -> torch.Tensor:
     """-Re(lambda) / |lambda| of stationary-frame eigenvalues."""
     return -lam.real / lam.abs().clamp_min(torch.finfo(torch.float64).tiny)

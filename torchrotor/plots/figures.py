@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import torch
 
+from ..modes.base import OVERDAMPED_ZETA
 from ..modes.types import MODE_TYPES
 from ..units import hz_to_rpm, rpm_to_hz
 from ..validation import floats, integer
@@ -52,10 +53,6 @@ def declutter(fig, texts, pad_px: float = 2.0, tries: int = 60) -> None:
 CLEARS = dict(marker="o", color="black", mfc="white", mew=1.4, ms=6, ls="none", zorder=5)
 FAILS = dict(marker="s", color="tab:purple", ms=6, ls="none", zorder=5)
 EXCITATION = "0.35"  # dark grey: black is the marks'
-#: points of a branch damped beyond this are not drawn (nor their critical speeds marked): an
-#: overdamped or nearly critically damped mode has no resonance peak (amplification factor <= 1),
-#: and the stationary form has many, from the films' damping
-OVERDAMPED_ZETA = 0.5
 DISK_VIEW_STYLES = (("-", "disk+: |\u03c9| + \u03a9 (eq. 21)"), ("--", "disk\u2212: ||\u03c9| \u2212 \u03a9|"))
 
 
