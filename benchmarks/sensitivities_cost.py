@@ -35,7 +35,7 @@ def main(argv=None) -> None:
     fresh = iter([base.with_value("disks[0].rim_radius", 1.75 + 1e-9 * i) for i in range(2 * args.repeats + 2)])
     calls = {
         "tr.solve": lambda: tr.solve(next(fresh), rpm=rpm),
-        "tr.sensitivities": lambda: tr.sensitivities(next(fresh), PATHS, rpm, n=10),
+        "tr.sensitivities": lambda: tr.sensitivities(next(fresh), PATHS, rpm, n_modes=10),
     }
     times: dict[str, list[float]] = {name: [] for name in calls}
     for fn in calls.values():

@@ -19,8 +19,8 @@ import torch
 from scipy.stats import qmc
 
 import torchrotor as tr
-from torchrotor.analyses.sensitivities import concrete_paths, expand_paths
 from torchrotor.analyses.tune import SWEEP_SPEEDS, TOP_FACTOR, check_margin, required_margins
+from torchrotor.model.design_numbers import concrete_paths, expand_paths
 from torchrotor.units import rpm_to_hz
 
 #: speeds per candidate at which the surrogate's branches are crossed with the excitation lines

@@ -11,18 +11,17 @@ reason.
 
 from __future__ import annotations
 
-import typing
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..model import Rotor
-from ..modes.complex import Modes
+from ..model.design_numbers import expand_paths
 from ..units import HZ_PER_RPM
 from .campbell import campbell
 from .critical_speeds import CriticalSpeed
-from .sensitivities import expand_paths, sensitivities_of
+from .sensitivities import sensitivities_of
 
 
 @dataclass
@@ -54,24 +53,27 @@ def critical_speed_sensitivities(
     """The critical speeds of `rotor` on the sweep `rpm` (rev/min) for the excitation `orders`
     (Campbell.critical_speeds), each with d rpm* / d p for every path."""
     options = {"cutoff_hz": cutoff_hz, "margin": margin, "enrich": enrich}
-    sweep = campbell(rotor, rpm, form="complex", **options)  # d f / d p: the complex form (isotropic supports)
+    sweep = campbell(rotor, rpm, **options)  # stationary where a bearing is anisotropic
     criticals = sweep.critical_speeds(orders, window_hz)
     if not criticals:
         return []
     at = [c.rpm for c in criticals]
     # the branch's mode at its critical speed: the signed frequency nearest order x rpm / 60
     paths = expand_paths(rotor, paths)
-    modes = typing.cast(Modes, sweep.resolve(np.array(at)))  # the sweep's workspace and options, reused
-    probe = modes.shaft_view_hz[0].cpu().numpy()  # (C, m), by |f|
-    target = np.array([(1.0 if c.whirl == "forward" else -1.0) * c.frequency_hz for c in criticals])
+    modes = sweep.resolve(np.array(at))  # the sweep's workspace, options and form, reused
+    # as the sweep follows branches: the signed frequency (complex form), or |f| (stationary form,
+    # whose orbit may change its whirl along a branch)
+    probe = modes.tracking_hz[0].cpu().numpy()  # (C, m)
+    signed = modes.form.name == "complex"
+    target = np.array([(-1.0 if signed and c.whirl == "backward" else 1.0) * c.frequency_hz for c in criticals])
     index = np.abs(probe - target[:, None]).argmin(-1)
-    found = sensitivities_of(rotor, modes, paths, n_modes=int(index.max()) + 1)  # the same solve
+    found = sensitivities_of(rotor, modes, paths, index=index[None, :, None])  # each speed's branch mode
     out = []
-    for i, (c, k) in enumerate(zip(criticals, index)):
-        sign = np.sign(found.shaft_view_hz[i, k])
-        dg_dp = sign * found.df_dp[i, k]
-        dg_drpm = sign * found.df_drpm[i, k] - c.order * HZ_PER_RPM
-        reason = found.reasons[i][k]
+    for i, c in enumerate(criticals):
+        sign = np.sign(found.shaft_view_hz[i, 0])
+        dg_dp = sign * found.df_dp[i, 0]
+        dg_drpm = sign * found.df_drpm[i, 0] - c.order * HZ_PER_RPM
+        reason = found.reasons[i][0]
         if reason is None and not abs(dg_drpm) > 1e-9 * c.order * HZ_PER_RPM:
             reason = "the branch runs along its excitation line here: no isolated crossing"
         drpm = np.full(len(found.paths), np.nan) if reason else -dg_dp / dg_drpm

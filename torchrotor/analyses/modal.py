@@ -107,6 +107,22 @@ def stationary_modes(
     return typing.cast(StationaryModes, modes)
 
 
+def solve_form(
+    rotors: Rotors,
+    rpm=None,
+    omega=None,
+    form: str = "auto",
+    cutoff_hz: float | str | None = "auto",
+    margin: float = 2.0,
+    device="cpu",
+    enrich: bool = True,
+    vectors: bool = True,
+) -> SolvedModes:
+    """`solve` (form 'complex'), `stationary_modes` ('stationary') or, for 'auto', the stationary
+    form where a bearing is anisotropic and the complex one otherwise."""
+    return _solved(rotors, rpm, omega, device, form, cutoff_hz, margin, enrich, vectors)
+
+
 def _solved(rotors: Rotors, rpm, omega, device, form: str, cutoff_hz, margin=2.0, enrich=True, vectors=True):
     batch = _batch(rotors, device)
     om = checked_speeds(batch, rpm, omega)  # before any work

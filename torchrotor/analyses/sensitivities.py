@@ -1,22 +1,26 @@
 """Design sensitivities: how each natural frequency and damping ratio moves with a rotor number.
 
-For a mode (lambda, z) of eq. (17), T(lambda) z = 0 with T = lambda^2 M + lambda C(Omega) + K(Omega).
-Every block of eq. (17) is complex symmetric (T^T = T), so z^T is the mode's left eigenvector and
-differentiating T(lambda(p)) z(p) = 0 with respect to a design number p gives
+A mode of either form of eq. (17) at a speed solves T(s) x = 0, T(s) = s^2 A2 + s A1 + A0, and
+its eigenvalue moves with a design number p as
 
-    d lambda / d p = - z^T (lambda^2 dM + lambda dC + dK) z / z^T (2 lambda M + C) z,
+    d s / d p = - y^T (s^2 dA2 + s dA1 + dA0) x / y^T (2 s A2 + A1) x
 
-dX = dX/dp of each speed-independent matrix, recombined at each speed as the solve does.  The
-matrix derivatives are central differences of the assembled matrices (step 1e-6 of the value),
-with the basis held as solved: the same elements per span (a chosen mesh is piecewise constant
-in p: its derivative is taken on the mesh the rotor was solved on), knots that move with the
-geometry (a section end, a disk or bearing position moves its knot: the difference includes it)
-and the disks' plate modes recomputed (their Bessel roots move with the disk's radii: the
-difference includes that too).  The assembly is smooth in every number, so the differences are
-accurate to ~1e-10; no eigenvalue problem is differenced, so crossings cannot corrupt them.  A
-reduced solve's z = P q (a Ritz vector, ~1e-3 from the full problem's eigenvector) is made the
-full problem's by one step of inverse iteration, and its eigenvalue by one Newton step, so the
+(analyses/eigen_derivatives.py: y = x for the complex form, whose blocks are complex symmetric;
+the left eigenvector for the stationary real form of anisotropic supports).  dA = dA/dp of the
+matrices at that speed, tables included, are central differences of the assembled matrices
+(step 1e-6 of the value), with the basis held as solved: the same elements per span (a chosen
+mesh is piecewise constant in p: its derivative is taken on the mesh the rotor was solved on),
+knots that move with the geometry (a section end, a disk or bearing position moves its knot:
+the difference includes it), the disks' plate modes recomputed (their Bessel roots move with
+the disk's radii) and journal bearings' coefficients found again from each rotor's static
+equilibrium (their load moves with p).  The assembly is smooth in every number, so the
+differences are accurate to ~1e-10; no eigenvalue problem is differenced, so crossings cannot
+corrupt them.  A reduced solve's Ritz vectors are made the full problem's first, so the
 derivatives are those of the converged answer.
+
+The numbers are named by paths (model/design_numbers.py): a number, an entry of a table
+against speed ('bearings[0].k[3]'), or a whole table ('bearings[0].k'), whose number is its
+scale (1 as given).
 
 A mode whose eigenvalue lies within NEAR_DEGENERATE of another's is near-degenerate (a crossing
 or a veering): its derivative is not defined by one mode, and it is NaN, with the reason.
@@ -24,21 +28,24 @@ or a veering): its derivative is not defined by one mode, and it is NaN, with th
 
 from __future__ import annotations
 
+import typing
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import torch
 
-from ..assembly import MATRIX_FIELDS
+from ..assembly import SystemMatrices
 from ..model import Rotor
-from ..model.paths import EACH, TIED, resolve
+from ..model.design_numbers import expand_paths, number_at, with_numbers
+from ..modes.base import SolvedModes
 from ..modes.complex import Modes
-from ..solve import solve_each
+from ..modes.stationary import StationaryModes
 from ..units import HZ_PER_RPM, TWO_PI, rad_s_to_rpm
 from ..validation import RotorValidationError
 from .discretise import discretise, with_mesh_of
-from .modal import solve
+from .eigen_derivatives import eigenvalue_derivatives
+from .modal import solve_form
 
 #: relative step of the central differences of the matrices
 STEP = 1e-6
@@ -92,47 +99,9 @@ class Sensitivities:
         return out
 
 
-def concrete_paths(rotor: Rotor, paths: Sequence[str]) -> list[str]:
-    """Every slot the paths name, one concrete path each ('bearings[*].k' and 'bearings[each].k'
-    -> 'bearings[0].k', 'bearings[1].k', ...)."""
-    tree = rotor.to_dict()
-    return [where for path in paths for _, _, where in resolve(tree, Rotor, path)]
-
-
-def number_at(rotor: Rotor, path: str) -> float:
-    """The number at a concrete path, or the one number of a tied path ('[*]': its entries must
-    hold one value); a RotorValidationError names the path otherwise."""
-    value = rotor.get(path)
-    if TIED in path:
-        if len(set(value)) != 1:
-            raise RotorValidationError(
-                path,
-                value,
-                "[*] is one number on every entry, and these differ; vary each on its own with"
-                f" {path.replace(TIED, EACH)}, or set them equal first",
-            )
-        value = value[0]
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise RotorValidationError(path, value, "is not a number: it has no derivative")
-    return float(value)
-
-
-def expand_paths(rotor: Rotor, paths: Sequence[str]) -> list[str]:
-    """The numbers `paths` name, one path per number: a concrete path is one, a tied path
-    ('disks[*].thickness': one value on every entry) is one, an '[each]' path is one per entry
-    ('disks[each].thickness' -> 'disks[0].thickness', ...); each must hold a number (a
-    RotorValidationError names the path otherwise)."""
-    if isinstance(paths, str) or not all(isinstance(p, str) for p in paths):
-        raise ValueError(f"paths = {paths!r}: must be a list of paths such as 'disks[0].thickness'")
-    out = [q for p in paths for q in (concrete_paths(rotor, [p]) if EACH in p else [p])]
-    for path in out:
-        number_at(rotor, path)
-    return out
-
-
-def _matrix_derivatives(rotor: Rotor, paths: list[str]) -> tuple[list[torch.Tensor], np.ndarray]:
-    """dX/dp (P, N, N) of each speed-independent matrix, by central differences of the assembly
-    (one-sided where a step would leave the field's valid range), and the values p (P,)."""
+def _matrix_derivatives(rotor: Rotor, paths: list[str]) -> tuple[SystemMatrices, torch.Tensor, np.ndarray]:
+    """The rotors at each number p +- h assembled (2P members, plus then minus; one-sided where a
+    step would leave the field's valid range), the spans between them (P,) and the values p (P,)."""
     values = np.array([number_at(rotor, p) for p in paths])
     steps = STEP * np.where(values != 0, np.abs(values), 1.0)
     variants, spans = [], []
@@ -140,7 +109,7 @@ def _matrix_derivatives(rotor: Rotor, paths: list[str]) -> tuple[list[torch.Tens
         pair = []
         for sign in (1.0, -1.0):
             try:
-                pair.append((rotor.with_value(path, p + sign * h), sign * h))
+                pair.append((with_numbers(rotor, {path: p + sign * h}), sign * h))
             except RotorValidationError:  # at a bound (a bore radius of 0): one-sided
                 pair.append((rotor, 0.0))
         (plus, hp), (minus, hm) = pair
@@ -148,93 +117,60 @@ def _matrix_derivatives(rotor: Rotor, paths: list[str]) -> tuple[list[torch.Tens
             raise RotorValidationError(path, p, "cannot be varied either way")
         variants += [plus, minus]
         spans.append(hp - hm)
-    system = discretise(variants)
-    span = torch.tensor(spans, dtype=torch.float64)[:, None, None]
-    return [(getattr(system, f)[0::2] - getattr(system, f)[1::2]) / span for f in MATRIX_FIELDS], values
+    return discretise(variants), torch.tensor(spans, dtype=torch.float64), values
 
 
-def _inverse_iteration(sysm, lam: torch.Tensor, om: torch.Tensor, z: torch.Tensor, chunk: int = 4) -> torch.Tensor:
-    """A reduced solve's Ritz vectors z (S, N, k) made the full problem's eigenvectors: one step of
-    inverse iteration, T(lambda) z' = (2 lambda M + C) z, at each mode's own eigenvalue (its
-    Ritz value is within the reduction's ~1e-6, so one step leaves the vector's error at that
-    times the distance to the next mode's eigenvalue, relatively: round-off).  Without it the
-    derivative would carry the Ritz vector's error, ~1e-3."""
-    M, C0, C1 = (X[0].to(torch.complex128) for X in (sysm.mass, sysm.damping, sysm.gyroscopic))
-    K0, K1, K2 = (X[0].to(torch.complex128) for X in (sysm.stiffness, sysm.stiffness_1, sysm.stiffness_2))
-    out = torch.empty_like(z)
-    for start in range(0, z.shape[0], chunk):  # (chunk, k, N, N) matrices at a time
-        sl = slice(start, start + chunk)
-        o = om[sl, None, None]
-        C, K = C0 + o * C1, K0 + o * K1 + o**2 * K2  # (c, N, N)
-        L = lam[sl, :, None, None]  # (c, k, 1, 1)
-        T = M * L  # T = K + lambda (C + lambda M), in place: one (c, k, N, N) tensor
-        T.add_(C[:, None]).mul_(L).add_(K[:, None])
-        rhs = 2 * lam[sl, None, :] * (M @ z[sl]) + C @ z[sl]  # (2 lambda M + C) z: (c, N, k)
-        w = solve_each(T, rhs.transpose(-1, -2)).transpose(-1, -2)  # (c, N, k)
-        out[sl] = w / torch.linalg.vector_norm(w, dim=-2, keepdim=True)
-    return out
-
-
-def sensitivities(rotor: Rotor, paths: Sequence[str], rpm, n_modes: int = 10, **solve_options) -> Sensitivities:
+def sensitivities(
+    rotor: Rotor, paths: Sequence[str], rpm, n_modes: int = 10, form: str = "auto", **solve_options
+) -> Sensitivities:
     """d f / d p and d zeta / d p of the n_modes lowest modes (by |shaft-view frequency|) of `rotor`
-    at each speed of `rpm` (rev/min), for every path (`Rotor.with_values` paths; '[*]' is one
-    number on every entry, '[each]' one per entry: `expand_paths`).  solve_options go to
-    `torchrotor.solve` (cutoff_hz, ...)."""
+    at each speed of `rpm` (rev/min), for every path (torchrotor/model/design_numbers.py: a number,
+    '[*]' one number on every entry, '[each]' one per entry, a table's entry 'bearings[0].k[3]',
+    a whole table 'bearings[0].k': its scale).  form: 'complex' (eq. 17), 'stationary' (the
+    real form: any supports) or 'auto' (stationary where a bearing is anisotropic).
+    solve_options go to the solve (cutoff_hz, ...)."""
     paths = expand_paths(rotor, paths)
-    return sensitivities_of(rotor, solve(rotor, rpm=rpm, **solve_options), paths, n_modes)
+    return sensitivities_of(rotor, solve_form(rotor, rpm=rpm, form=form, **solve_options), paths, n_modes)
 
 
-def sensitivities_of(rotor: Rotor, modes: Modes, paths: list[str], n_modes: int) -> Sensitivities:
-    """`sensitivities` of modes already solved for `rotor` (one rotor; paths expanded)."""
-    tabulated = [i for i, b in enumerate(rotor.bearings) if b.tabulated]
-    if tabulated:
-        raise ValueError(
-            f"bearings[{tabulated[0]}] has coefficients tabulated against speed (rpm = ...): sensitivities,"
-            " critical-speed sensitivities and tune need constant bearing coefficients (not yet for tables)"
-        )
-    dX, values = _matrix_derivatives(with_mesh_of(rotor, modes.system), paths)
-    sysm = modes.system
-    low = modes.lowest(n_modes)
-    lam, om = low.eigenvalues[0], low.omega[0].to(torch.complex128)  # (S, k), (S,)
-    z = low.vectors[0]  # (S, N, k)
-    if low.reduction is not None:
-        z = _inverse_iteration(sysm, lam, om, z)
-
-    def form(X: torch.Tensor) -> torch.Tensor:
-        """z^T X z of every mode: (S, k) for X (N, N), (S, k, P) for X (P, N, N)."""
-        return torch.einsum("srk,...rq,sqk->sk...", z, X.to(torch.complex128), z)
-
-    fM, fC0, fC1, fK0, fK1, fK2 = (form(getattr(sysm, f)[0]) for f in MATRIX_FIELDS)
-    dM, dC0, dC1, dK0, dK1, dK2 = (form(d) for d in dX)  # (S, k, P)
-    o = om[:, None]  # (S, 1)
-    if low.reduction is not None:  # the eigenvalue on the improved vector: one Newton step on z^T T(lambda) z = 0
-        lam = lam - (lam**2 * fM + lam * (fC0 + o * fC1) + fK0 + o * fK1 + o**2 * fK2) / (2 * lam * fM + fC0 + o * fC1)
-    denominator = 2 * lam * fM + fC0 + o * fC1  # z^T (2 lambda M + C(Omega)) z
-    op, lp = o[..., None], lam[..., None]
-    numerator = lp**2 * dM + lp * (dC0 + op * dC1) + dK0 + op * dK1 + op**2 * dK2
-    dlam = -numerator / denominator[..., None]  # (S, k, P)
-    # and with the speed: d T / d Omega = lambda C1 + K1 + 2 Omega K2 (for critical speeds)
-    dlam_domega = -(lam * fC1 + fK1 + 2 * o * fK2) / denominator
-    return _assemble_result(rotor, paths, values, modes, low, lam, dlam, dlam_domega)
-
-
-def _assemble_result(rotor, paths, values, modes: Modes, low: Modes, lam, dlam, dlam_domega) -> Sensitivities:
+def sensitivities_of(
+    rotor: Rotor, modes: SolvedModes, paths: list[str], n_modes: int = 10, index=None
+) -> Sensitivities:
+    """`sensitivities` of modes already solved for `rotor` (one rotor; paths expanded), in the form
+    they were solved in: the n_modes lowest, or the modes `index` (1, S, k) of each speed."""
+    variants, spans, values = _matrix_derivatives(with_mesh_of(rotor, modes.system), paths)
+    low = modes.lowest(n_modes) if index is None else modes.select(index)
     om = low.omega[0]
-    stationary = lam + 1j * om[:, None]  # (S, k)
+    if isinstance(low, StationaryModes):
+        form, x = "stationary", low._shapes()[0].to(torch.complex128)  # (S, 2N, k)
+    else:
+        form, x = "complex", typing.cast(Modes, low).vectors[0]  # rotating frame: (S, N, k)
+    ritz = getattr(low, "reduction", None) is not None
+    s, ds_dp, ds_domega = eigenvalue_derivatives(modes.system, variants, spans, om, low.eigenvalues[0], x, form, ritz)
+    if form == "complex":  # to the stationary frame: s + j Omega, whose frequency is the shaft view's
+        s, ds_domega = s + 1j * om[:, None], ds_domega + 1j
+        sign = torch.ones_like(om)[:, None]
+    else:  # the frequency (Im s >= 0) signed by the whirl
+        sign = torch.where(low.shaft_view_hz[0] >= 0, 1.0, -1.0)
+    return _assemble_result(rotor, paths, values, modes, low, s, sign, ds_dp, ds_domega)
+
+
+def _assemble_result(rotor, paths, values, modes, low, stationary, sign, ds, ds_domega) -> Sensitivities:
+    """The result from the stationary-frame eigenvalues (S, k), their whirl signs and derivatives."""
+    om = low.omega[0]
     # zeta = -Re(s) / |s| with s the stationary eigenvalue: d zeta = -(Re ds |s| - Re s Re(conj(s) ds) / |s|) / |s|^2
     r = stationary.abs()[..., None]
-    ds = dlam
     dzeta = -(ds.real * r - stationary.real[..., None] * (stationary.conj()[..., None] * ds).real / r) / r**2
-    df = ds.imag / TWO_PI
+    df = sign[..., None] * ds.imag / TWO_PI
     # near-degenerate: another eigenvalue (of all those solved) within NEAR_DEGENERATE
-    solved = low.eigenvalues[0]  # as solved: each equals itself among all the modes solved
-    gap = (solved[..., :, None] - modes.eigenvalues[0][:, None, :]).abs()  # (S, k, m)
+    solved = low.stationary_eigenvalues[0]  # as solved: each equals itself among all the modes solved
+    gap = (solved[..., :, None] - modes.stationary_eigenvalues[0][:, None, :]).abs()  # (S, k, m)
     gap = torch.where(gap == 0, torch.full_like(gap, float("inf")), gap).amin(-1)
     reasons: list[list[str | None]] = []
-    bad = np.zeros(lam.shape, dtype=bool)
-    for s in range(lam.shape[0]):
+    bad = np.zeros(stationary.shape, dtype=bool)
+    for s in range(stationary.shape[0]):
         row: list[str | None] = []
-        for k in range(lam.shape[1]):
+        for k in range(stationary.shape[1]):
             scale = float(stationary[s, k].abs())
             if scale == 0 or not np.isfinite(scale):
                 row.append("rigid-body or failed mode: no frequency to differentiate")
@@ -254,8 +190,8 @@ def _assemble_result(rotor, paths, values, modes: Modes, low: Modes, lam, dlam, 
         shaft_view_hz=low.shaft_view_hz[0].numpy(),
         damping_ratio=low.damping_ratio[0].numpy(),
         df_dp=torch.where(mask, nan, df).numpy(),
-        # shaft view f = (Im lambda + Omega) / 2 pi: per rpm, Omega = 2 pi rpm / 60
-        df_drpm=torch.where(mask[..., 0], nan, (dlam_domega.imag + 1) * HZ_PER_RPM).numpy(),
+        # the shaft view f = sign Im(s) / 2 pi: per rpm, Omega = 2 pi rpm / 60
+        df_drpm=torch.where(mask[..., 0], nan, sign * ds_domega.imag * HZ_PER_RPM).numpy(),
         dzeta_dp=torch.where(mask, nan, dzeta).numpy(),
         reasons=reasons,
     )

@@ -23,11 +23,11 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..model import Rotor
+from ..model.design_numbers import expand_paths, is_scale, number_at, with_numbers
 from ..validation import floats
 from .campbell import Campbell, campbell
 from .critical_sensitivities import critical_speed_sensitivities
 from .critical_speeds import CriticalSpeed, Margin, required_separation_percent
-from .sensitivities import expand_paths, number_at
 
 #: the sweep for critical speeds reaches this multiple of the band's top (API 684's largest
 #: required margin above the band is 27 %)
@@ -133,7 +133,7 @@ def _bounds(rotor: Rotor, vary: Mapping[str, tuple[float, float]]) -> tuple[list
             raise ValueError(f"bounds of {path} = {bound!r}: need LOW < HIGH")
         for p in expand_paths(rotor, [path]):
             for value in lo_hi:  # each bound must be a valid rotor (refused by name otherwise)
-                rotor.with_value(p, value)
+                with_numbers(rotor, {p: value})
             paths.append(p)
             bounds.append((lo_hi[0], lo_hi[1]))
     return paths, bounds
@@ -164,6 +164,9 @@ def tune(
     margin = check_margin(margin)
     paths, bounds = _bounds(rotor, vary)
     p0 = np.array([number_at(rotor, p) for p in paths])
+    # a table's number is its scale against the rotor it is read on: at a design p, d/d(its own
+    # scale) is p d/dp
+    tables = np.array([is_scale(rotor, p) for p in paths])
     scale = np.where(p0 != 0, np.abs(p0), np.array([b - a for a, b in bounds]))
     if initial is not None:
         unknown = sorted(set(initial) - set(paths))
@@ -175,7 +178,7 @@ def tune(
     cache: dict[tuple, tuple[float, np.ndarray, CriticalSpeed | None]] = {}
 
     def design(p: np.ndarray) -> Rotor:
-        return rotor.with_values(dict(zip(paths, (float(v) for v in p))))
+        return with_numbers(rotor, dict(zip(paths, (float(v) for v in p))))
 
     def worst(u: np.ndarray) -> tuple[float, np.ndarray, CriticalSpeed | None]:
         key = tuple(np.round(u, 14))
@@ -187,7 +190,8 @@ def tune(
                 cache[key] = (1.0, np.zeros_like(u), None)
             else:
                 (g, dg_dn, _), c = min(sides, key=lambda t: t[0][0])
-                cache[key] = (g, dg_dn * c.drpm_dp * scale, c.critical)
+                drpm_dp = np.where(tables, c.drpm_dp / np.where(tables, p, 1.0), c.drpm_dp)
+                cache[key] = (g, dg_dn * drpm_dp * scale, c.critical)
         return cache[key]
 
     def iteration(u: np.ndarray) -> None:

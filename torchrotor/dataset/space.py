@@ -22,6 +22,7 @@ from ..analyses.discretise import as_batch, frequency_ceiling
 from ..analyses.modal import solve
 from ..basis.refine import elements_per_span
 from ..model import Basis, Rotor
+from ..model.design_numbers import scaled
 from ..model.paths import EACH
 from ..solve import check_spin_strain
 from ..units import rpm_to_rad_s
@@ -157,9 +158,7 @@ class DesignSpace:
                     changes[path] = float(v)
                     continue
                 for concrete in _concrete_paths(rotor, path):  # each entry times v: numbers and tables
-                    base = rotor.get(concrete)
-                    scaled = [float(v) * x for x in base] if isinstance(base, (list, tuple)) else float(v) * base
-                    changes[concrete] = scaled
+                    changes[concrete] = scaled(rotor.get(concrete), v)
         return rotor.with_values(changes)
 
     def _box_points(self):

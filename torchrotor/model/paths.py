@@ -1,6 +1,7 @@
 """Paths into a rotor: 'sections[2].outer_radius', 'disks[1].material.density', 'bearings[*].k',
-'bearings[each].k': the grammar `Rotor.get`, `Rotor.with_values`, design spaces, `tune` and
-`sensitivities` use.  Entries count from 0, as in Python.
+'bearings[each].k', and a table's entries 'bearings[0].k[3]' (k given against rpm): the grammar
+`Rotor.get`, `Rotor.with_values`, design spaces, `tune` and `sensitivities` use.  Entries count
+from 0, as in Python.
 
 '[*]' is one number on every entry (tied): `with_values` sets it on all of them, a design space,
 `tune --vary` and `sensitivities --paths` treat it as one number.  '[each]' is each entry on its
@@ -46,9 +47,9 @@ def resolve(tree: dict[str, Any], root: type, path: str) -> list[tuple[Any, Any,
                     )
                 slots.append((table, key, where, None if is_array else child))
                 continue
-            if not is_array:
-                raise RotorValidationError(f"{where}[{index}]", NO_VALUE, f"{key} is not an array")
             items = table.get(key, [])
+            if not is_array and not (last and _is_table(items)):  # a table's entries: 'bearings[0].k[3]'
+                raise RotorValidationError(f"{where}[{index}]", NO_VALUE, f"{key} is not an array")
             indices: range | list[int]
             if index in ("*", "each"):
                 indices = range(len(items))
@@ -70,6 +71,11 @@ def resolve(tree: dict[str, Any], root: type, path: str) -> list[tuple[Any, Any,
                 raise RotorValidationError(where, NO_VALUE, "not set (the rotor's default applies)")
             nodes.append((value, child, where))
     raise AssertionError("unreachable")
+
+
+def _is_table(value: Any) -> bool:
+    """A table of numbers against speed (a bearing's k = [...] with rpm = [...])."""
+    return isinstance(value, list) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
 
 
 def several(path: str) -> bool:
