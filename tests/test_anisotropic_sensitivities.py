@@ -193,3 +193,22 @@ def test_bad_table_paths_are_refused_by_name():
         tr.sensitivities(rotor, ["bearings[*].k"], rpm=[1000.0])
     with pytest.raises(tr.RotorValidationError, match=r"bearings\[1\]\.k\[0\].*not an array"):
         tr.sensitivities(rotor, ["bearings[1].k[0]"], rpm=[1000.0])
+
+
+def test_tune_scales_an_anisotropic_table_until_the_mixed_critical_clears_the_band_by_the_margin():
+    """Bearing 2 anisotropic and tabulated: M1 (1X, mixed whirl, 1099 rpm) sits 0.8 % above a
+    1000-1090 rpm band; the scale of its k_yy table (the number that moves M1 most) is raised
+    until M1 is exactly 2 % above (1e-4, verified by a fresh stationary sweep), the table every
+    entry times that scale, the other criticals clear."""
+    k_yy = [2e9, 2.4e9, 2.8e9]
+    rotor = tr.Rotor.from_toml(PAPER_ROTOR).with_values(
+        {"bearings[2].rpm": [0.0, 1500.0, 3000.0], "bearings[2].k": [2.5e9, 3e9, 3.5e9], "bearings[2].k_yy": k_yy}
+    )
+    result = tr.tune(rotor, {"bearings[2].k_yy": (0.5, 2.0)}, (1000.0, 1090.0), margin=0.02)
+    assert result.success, result.message
+    (change,) = result.changes()
+    assert change["before"] == 1.0 and 1.0 < change["after"] < 2.0
+    np.testing.assert_allclose(result.rotor.get("bearings[2].k_yy"), np.array(k_yy) * change["after"], rtol=1e-12)
+    margins = [m.margin_percent for m in result.margins_after]
+    assert min(margins) == pytest.approx(2.0, abs=1e-4) and all(m >= 2.0 - 1e-6 for m in margins)
+    assert result.sweeps[1].form == "stationary"
