@@ -210,14 +210,14 @@ def test_a_failed_geometry_is_recorded_not_dropped(space_file, reference, tmp_pa
     # the eigensolver "fails" on every batch that holds sample 5's rotor (the test's own solve)
     space = ds.DesignSpace.from_toml(space_file)
     bad_rotor = space.rotor_at(space.sample(N_SAMPLES)[5])
-    real_solve = ds.shard.solve
+    real_solve = ds.shard.solve_form
 
     def failing_solve(rotors, *args, **kwargs):
         if bad_rotor in rotors:
             raise RuntimeError("injected failure of sample 5 (test)")
         return real_solve(rotors, *args, **kwargs)
 
-    monkeypatch.setattr(ds.shard, "solve", failing_solve)  # where a shard calls it
+    monkeypatch.setattr(ds.shard, "solve_form", failing_solve)  # where a shard calls it
     manifest = ds.generate(space_file, N_SAMPLES, tmp_path, shard_size=SHARD_SIZE, progress=False)
     df, ref = pd.read_parquet(tmp_path), pd.read_parquet(reference)
     assert len(df) == N_ROWS

@@ -34,6 +34,7 @@ METHODS = ("sobol", "lhs")
 
 
 VIEWS = ("shaft", "rotating", "disk")
+FORMS = ("auto", "complex", "stationary")
 
 
 #: `type{k}` column values; stored dictionary-encoded with these codes 0, 1, 2 (torchrotor.modes.types)
@@ -43,7 +44,7 @@ MODE_TYPES = tuple(SHORT_LABELS.values())
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
-_RESERVED = re.compile(r"(sample|rpm|status|f\d+_.*|whirl\d+|zeta\d+|type\d+)\Z")
+_RESERVED = re.compile(r"(sample|rpm|status|f\d+_.*|whirl\d+|forward\d+|zeta\d+|type\d+)\Z")
 
 
 @dataclass(frozen=True)
@@ -158,10 +159,17 @@ class Outputs:
     modes: int = 20
     cutoff_hz: float | None = None  #: reduced solve (solve(..., cutoff_hz=)); None = full solve
     views: tuple[str, ...] = ("shaft",)
+    #: the form the rows are solved in: "complex" (eq. 17, isotropic supports), "stationary" (the
+    #: real form of anisotropic ones: its rows also carry each mode's forward fraction) or "auto"
+    #: (stationary where the base rotor or a parameter is anisotropic; DesignSpace resolves it)
+    form: str = "auto"
 
     @classmethod
     def from_dict(cls, table: Any, where: str = "outputs") -> Outputs:
-        check_keys(table, where, ("modes", "cutoff_hz", "views"))
+        check_keys(table, where, ("modes", "cutoff_hz", "views", "form"))
+        form = table.get("form", cls.form)
+        if form not in FORMS:
+            raise RotorValidationError(f"{where}.form", form, f"must be one of: {', '.join(FORMS)}")
         modes = integer_key(table, "modes", where, cls.modes, 1)
         cutoff = None
         if "cutoff_hz" in table:
@@ -178,13 +186,14 @@ class Outputs:
             raise RotorValidationError(
                 f"{where}.views", views, f"must be a list of distinct views from: {', '.join(VIEWS)}"
             )
-        return cls(modes, cutoff, tuple(views))
+        return cls(modes, cutoff, tuple(views), form)
 
     @property
     def patterns(self) -> list[str]:
         """Per-mode column names, '{k}' standing for the mode number 1..modes."""
         names = {"shaft": ["f{k}_hz"], "rotating": ["f{k}_rot_hz"], "disk": ["f{k}_disk_plus_hz", "f{k}_disk_minus_hz"]}
-        return [p for view in VIEWS if view in self.views for p in names[view]] + ["whirl{k}", "zeta{k}", "type{k}"]
+        whirl = ["whirl{k}", "forward{k}"] if self.form == "stationary" else ["whirl{k}"]
+        return [p for view in VIEWS if view in self.views for p in names[view]] + [*whirl, "zeta{k}", "type{k}"]
 
     def columns(self) -> list[str]:
         return [p.format(k=k) for p in self.patterns for k in range(1, self.modes + 1)]

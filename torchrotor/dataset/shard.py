@@ -12,9 +12,10 @@ import numpy as np
 import pyarrow as pa
 import torch
 
-from ..analyses.modal import solve
+from ..analyses.modal import solve_form
 from ..model import Rotor
-from ..modes.complex import Modes
+from ..modes.base import SolvedModes
+from ..modes.stationary import StationaryModes
 from ..modes.types import mode_types
 from ..validation import RotorValidationError
 from .files import atomic_write, parquet_bytes, shard_entry
@@ -26,7 +27,7 @@ from .space import DesignSpace
 MATRICES_PER_SOLVE = 2048
 
 
-def _mode_types(modes: Modes) -> torch.Tensor:
+def _mode_types(modes: SolvedModes) -> torch.Tensor:
     """0 shaft / 1 coupled / 2 disk (MODE_TYPES, the rule of torchrotor.analyses.campbell.mode_types),
     -1 where there is no strain energy (rigid-body modes)."""
     energy = modes.strain_energy_fractions()
@@ -39,7 +40,7 @@ def _solve_geometries(
     """The output arrays (geometries, speeds, modes) by column pattern, and per geometry why its
     solve failed (None if it did not; solve reports a member that fails numerically this way)."""
     out = space.outputs
-    solved = solve(rotors, rpm=torch.as_tensor(rpm), cutoff_hz=space.cutoff_hz)
+    solved = solve_form(rotors, rpm=torch.as_tensor(rpm), form=out.form, cutoff_hz=space.cutoff_hz)
     modes = solved.lowest(out.modes)
     result = {
         "f{k}_hz": modes.shaft_view_hz,
@@ -48,6 +49,8 @@ def _solve_geometries(
         "type{k}": _mode_types(modes),
         "error_estimate": modes.error_estimate().amax(-1),
     }
+    if isinstance(modes, StationaryModes):  # the orbit's forward share: 1 forward, 0 backward, 1/2 a line
+        result["forward{k}"] = modes.forward_fraction
     if "rotating" in out.views:
         result["f{k}_rot_hz"] = modes.rotating_hz
     if "disk" in out.views:

@@ -19,11 +19,12 @@ import numpy as np
 import torch
 
 from ..analyses.discretise import as_batch, frequency_ceiling
-from ..analyses.modal import solve
+from ..analyses.modal import solve_form
 from ..basis.refine import elements_per_span
 from ..model import Basis, Rotor
 from ..model.design_numbers import scaled
-from ..model.paths import EACH
+from ..model.paths import EACH, SEGMENT
+from ..model.speed_tables import ANISOTROPIC
 from ..solve import check_spin_strain
 from ..units import rpm_to_rad_s
 from ..validation import NO_VALUE, RotorValidationError, check_keys, integer, integer_key
@@ -43,6 +44,15 @@ def _concrete_paths(rotor: Rotor, path: str) -> list[str]:
     head = path[: path.index("[*]")]
     count = len(rotor.get(head))
     return [p for i in range(count) for p in _concrete_paths(rotor, path.replace("[*]", f"[{i}]", 1))]
+
+
+def _anisotropic(base: Rotor, parameters: Sequence[Parameter]) -> bool:
+    """Whether a space's rotors may have anisotropic supports: the base's bearings (journal ones
+    are), or a parameter that sets k_yy, k_yx, c_yy or c_yx (a bearing's or a pedestal's)."""
+    if any(b.journal is not None or b.anisotropic for b in base.bearings):
+        return True
+    leaves = [SEGMENT.match(path.split(".")[-1]) for p in parameters for path in p.paths]
+    return any(leaf is not None and leaf.group(1) in ANISOTROPIC for leaf in leaves)
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,11 +107,23 @@ class DesignSpace:
         if not isinstance(raw, list) or not raw:
             raise RotorValidationError("parameters", NO_VALUE, "needs at least one [[parameters]] table")
         parameters = tuple(Parameter.from_dict(p, f"parameters[{i}]") for i, p in enumerate(raw))
+        outputs = Outputs.from_dict(table.get("outputs", {}))
+        if outputs.form == "auto":
+            outputs = replace(outputs, form="stationary" if _anisotropic(base, parameters) else "complex")
+        elif outputs.form == "complex" and _anisotropic(base, parameters):
+            raise RotorValidationError(
+                "outputs.form",
+                "complex",
+                "this space's supports are anisotropic (its base rotor's bearings, or a parameter setting"
+                " k_yy, k_yx, c_yy or c_yx): the complex form holds for isotropic ones only;"
+                ' use "stationary" or "auto"',
+                source=source,
+            )
         space = cls(
             base,
             parameters,
             SpeedGrid.from_dict(table["speed"]),
-            Outputs.from_dict(table.get("outputs", {})),
+            outputs,
             Sampling.from_dict(table.get("sampling", {})),
             table.get("name", ""),
             table.get("description", ""),
@@ -269,7 +291,9 @@ class DesignSpace:
                     f"at the {'corner' if full else 'point'} ({at()}): {err}",
                     source=self.source,
                 ) from None
-        modes = solve(self.solved_rotor, rpm=[self.speed.rpm_high], cutoff_hz=self.cutoff_hz)
+        modes = solve_form(
+            self.solved_rotor, rpm=[self.speed.rpm_high], form=self.outputs.form, cutoff_hz=self.cutoff_hz
+        )
         if modes.n_modes < self.outputs.modes:
             raise RotorValidationError(
                 "outputs.modes",

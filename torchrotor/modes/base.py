@@ -147,6 +147,10 @@ class SolvedModes:
         """What branches are followed by between speeds (analyses.tracking), Hz."""
         raise NotImplementedError
 
+    def error_estimate(self) -> torch.Tensor:
+        """Relative error (B, S, m) of each eigenvalue (the form's own estimate)."""
+        raise NotImplementedError
+
     @property
     def whirl(self) -> torch.Tensor:
         """+1 forward, -1 backward, 0 (`form.non_whirling`)."""
