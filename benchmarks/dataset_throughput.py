@@ -31,7 +31,9 @@ from unittest import mock
 import torch
 
 from torchrotor import PAPER_BASIS, dataset, solve
+from torchrotor.analyses.modal import solve_form
 from torchrotor.basis import disk as disk_basis
+from torchrotor.basis import plate_roots
 
 SPACE = Path(__file__).resolve().parents[1] / "data" / "design_spaces" / "turbine_generator.toml"
 
@@ -47,10 +49,15 @@ class Clock:
         self.wall += time.perf_counter()
 
 
-def bare(space: dataset.DesignSpace, rotors, shard_size: int) -> Clock:
-    disk_basis._unit_modes.cache_clear()
-    disk_basis._LARGEST.clear()
+def clear_plate_caches() -> None:
+    """Every new disk computes its plate modes afresh, as in a first run."""
+    plate_roots._unit_modes.cache_clear()
+    plate_roots._LARGEST.clear()
     disk_basis._BLOCKS.clear()
+
+
+def bare(space: dataset.DesignSpace, rotors, shard_size: int) -> Clock:
+    clear_plate_caches()
     rpm = torch.as_tensor(space.speed.rpm)
     with Clock() as clock:
         for i in range(0, len(rotors), shard_size):
@@ -60,22 +67,20 @@ def bare(space: dataset.DesignSpace, rotors, shard_size: int) -> Clock:
 
 def generation(space: dataset.DesignSpace, n: int, shard_size: int) -> tuple[Clock, float]:
     """The whole run, and the wall time spent inside solve() during it."""
-    disk_basis._unit_modes.cache_clear()
-    disk_basis._LARGEST.clear()
-    disk_basis._BLOCKS.clear()
+    clear_plate_caches()
     inside = [0.0]
 
     def timed_solve(*args, **kwargs):
         start = time.perf_counter()
         try:
-            return solve(*args, **kwargs)
+            return solve_form(*args, **kwargs)
         finally:
             inside[0] += time.perf_counter() - start
 
     with (
         tempfile.TemporaryDirectory() as out,
         mock.patch.object(dataset.DesignSpace, "check"),
-        mock.patch.object(dataset, "solve", timed_solve),
+        mock.patch.object(dataset.shard, "solve_form", timed_solve),
         Clock() as clock,
     ):
         dataset.generate(space, n, out, shard_size=shard_size, progress=False)

@@ -28,7 +28,10 @@ from ..units import hz_to_rad_s
 from .reduction import ModalReduction
 from .state_space import StateSpace, companion
 from .stationary import conjugate_blocks, real_blocks, stationary_real_form
-from .threads import eig
+from .threads import eig, solve_each
+
+#: the left vectors' inverse iteration's shift from the eigenvalue, relative
+SHIFT = 1e-12
 
 
 @dataclass(frozen=True)
@@ -111,9 +114,12 @@ class StationaryReduction:
             y[idx, :, r_max : r_max + r] = yg[..., r:, :]
         return lam, q, y
 
-    def left_vectors(self, lam: torch.Tensor, omega: torch.Tensor) -> torch.Tensor:
+    def left_vectors(self, lam: torch.Tensor, omega: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
         """(B, S, 2 r_max, m): each mode's left eigenvector w of the reduced form, T_r(lambda)^T w
-        = 0, the null vector of the smallest singular value (laid out as `solve`'s y)."""
+        = 0 (laid out as `solve`'s y), by one step of inverse iteration from the right one's
+        conjugate: T_r^T w = conj(y) at lambda (1 + SHIFT) (T_r(lambda) is singular to round-off;
+        conj(y) is what the left null direction's inverse iteration starts from: conj of
+        T_r^H u = y), an LU per mode where a singular value decomposition cost ten times more."""
         B, S, m = lam.shape
         r_max = int(self.reduction.sizes.max())
         out = torch.zeros((B, S, 2 * r_max, m), dtype=torch.complex128, device=lam.device)
@@ -123,8 +129,12 @@ class StationaryReduction:
                 D2, K2 = (X[:, 0] for X in self.matrices(group, omega[idx, s : s + 1]))
                 lg = lam[idx, s].nan_to_num(0.0)[..., None, None]  # (g, m, 1, 1)
                 eye = torch.eye(2 * r, dtype=torch.complex128, device=lam.device)
+                lg = lg * (1 + SHIFT)
                 T = lg**2 * eye + lg * D2[:, None].to(lg.dtype) + K2[:, None].to(lg.dtype)
-                w = torch.linalg.svd(T.transpose(-1, -2))[2][..., -1, :].conj()  # (g, m, 2r)
+                yg = y[idx, s]  # (g, 2 r_max, m) -> this group's (g, m, 2r)
+                start = torch.cat([yg[:, :r], yg[:, r_max : r_max + r]], dim=1).transpose(-1, -2).conj()
+                w = solve_each(T.transpose(-1, -2), start)
+                w = w / torch.linalg.vector_norm(w, dim=-1, keepdim=True)
                 out[idx, s, :r] = w[..., :r].transpose(-1, -2)
                 out[idx, s, r_max : r_max + r] = w[..., r:].transpose(-1, -2)
         return out
@@ -145,7 +155,7 @@ class StationaryReduction:
         s2 = hz_to_rad_s(red.shift_hz.to(M.device)) ** 2  # (B,)
         wx2 = (hz_to_rad_s(red.excluded_hz.to(M.device)) ** 2)[:, None]  # (B, 1)
         P = red.projection.to(torch.complex128)
-        w = self.left_vectors(lam, omega)
+        w = self.left_vectors(lam, omega, y)
 
         def full(v: torch.Tensor) -> torch.Tensor:  # P2 v: (B, 2 r_max, m) -> (B, 2N, m)
             return torch.cat([P @ v[:, :r_max], P @ v[:, r_max:]], dim=-2)
