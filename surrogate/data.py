@@ -18,7 +18,7 @@ from torch.utils.data import DataLoader, TensorDataset
 
 from torchrotor.dataset import read_manifest
 
-from .targets import branch_names, branch_targets, feature_logs, feature_names, load_space
+from .targets import branch_names, branch_targets, branch_whirl, feature_logs, feature_names, load_space
 
 
 def read_rows(data_dir: str | Path, n_per_whirl: int):
@@ -46,7 +46,7 @@ def read_rows(data_dir: str | Path, n_per_whirl: int):
     X = np.column_stack([column(c) for c in feature_names(space)])
     f = np.column_stack([column(f"f{k}_hz") for k in modes])
     whirl = np.column_stack([column(f"whirl{k}") for k in modes])
-    Y, _ = branch_targets(f, whirl, n_per_whirl)
+    Y, _ = branch_targets(f, branch_whirl(space, f, whirl), n_per_whirl)
     complete = np.isfinite(Y).all(-1)
     return manifest, space, sample[complete], X[complete], Y[complete]
 

@@ -1,5 +1,10 @@
 """What the surrogate learns, without Lightning: the features of a query (design numbers, rpm)
 and its targets, the whirl branches F1..Fn, B1..Bn, from the dataset's rows or the exact solver.
+
+On anisotropic supports (a dataset solved in the stationary real form) an orbit is an ellipse
+whose stations may disagree (whirl 0, mixed, for most modes): a branch's whirl is then its
+dominant circle's, the sign of the shaft-view frequency (forward fraction >= 1/2), so F1..Fn are
+the lowest modes whirling mostly forward and B1..Bn mostly backward.
 """
 
 from __future__ import annotations
@@ -7,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-import torchrotor as tr
+from torchrotor.analyses.modal import solve_form
 from torchrotor.dataset import DesignSpace
 from torchrotor.progress import Progress
 
@@ -33,6 +38,12 @@ def feature_logs(space: DesignSpace) -> list[bool]:
 def branch_names(n: int) -> list[str]:
     """F1..Fn (forward, ascending |f|) then B1..Bn (backward)."""
     return [f"F{k}" for k in range(1, n + 1)] + [f"B{k}" for k in range(1, n + 1)]
+
+
+def branch_whirl(space: DesignSpace, f_hz: np.ndarray, whirl: np.ndarray) -> np.ndarray:
+    """The whirl each mode's branch is sorted by: the rows' own (complex form), or the dominant
+    circle's (stationary form: the sign of the shaft-view frequency; module docstring)."""
+    return np.sign(f_hz) if space.outputs.form == "stationary" else whirl
 
 
 def branch_targets(f_hz: np.ndarray, whirl: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -64,16 +75,17 @@ def exact_branches(
     with Progress(len(values), "exact solves", "sample", enabled=progress) as bar:
         for i in range(0, len(values), chunk):
             rotors = [space.rotor_at(v) for v in values[i : i + chunk]]
+            form = space.outputs.form
             if rpm.ndim == 1:  # one batched solve
-                solved = [tr.solve(rotors, rpm=torch.as_tensor(rpm), cutoff_hz=space.cutoff_hz).lowest(M)]
+                solved = [solve_form(rotors, rpm=torch.as_tensor(rpm), form=form, cutoff_hz=space.cutoff_hz).lowest(M)]
             else:  # each geometry at its own speeds
                 solved = [
-                    tr.solve(r, rpm=torch.as_tensor(s), cutoff_hz=space.cutoff_hz).lowest(M)
+                    solve_form(r, rpm=torch.as_tensor(s), form=form, cutoff_hz=space.cutoff_hz).lowest(M)
                     for r, s in zip(rotors, rpm[i : i + chunk])
                 ]
             f = np.concatenate([m.shaft_view_hz.cpu().numpy() for m in solved])
             w = np.concatenate([m.whirl.cpu().numpy() for m in solved])
-            y, g = branch_targets(f, w, n)
+            y, g = branch_targets(f, branch_whirl(space, f, w), n)
             out.append(y)
             gaps.append(g)
             bar.update(len(rotors))
