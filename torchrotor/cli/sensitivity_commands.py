@@ -10,6 +10,7 @@ from pathlib import Path
 from ..analyses.sensitivities import sensitivities
 from ..analyses.tune import tune
 from ..arguments import print_json
+from ..model.design_numbers import is_scale
 from .common import (
     SPEEDS_HELP,
     load_rotor,
@@ -59,7 +60,8 @@ def run_sensitivities(args) -> int:
         return 0
     print(f"{rotor.name or args.rotor}: (p / f) d f / d p, the relative change of each frequency per relative change")
     for j, path in enumerate(result.paths):
-        print(f"  p{j + 1} = {path} = {result.values[j]:.6g}")
+        what = f"{path}, the scale of its table" if is_scale(rotor, path) else path
+        print(f"  p{j + 1} = {what} = {result.values[j]:.6g}")
     head = " ".join(f"{'p' + str(j + 1):>9}" for j in range(len(result.paths)))
     for s, rpm in enumerate(result.rpm):
         print(f"{rpm:g} rpm\n{'mode':>4} {'f (Hz)':>10} {head}")
