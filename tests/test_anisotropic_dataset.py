@@ -118,3 +118,32 @@ def test_the_shipped_anisotropic_space_is_valid_and_stationary():
     assert space.outputs.form == "stationary" and space.rotor.bearings[0].tabulated
     names = space.parameter_names
     assert {"bearing_k_yy", "bearing_k_xy", "bearing_k_yx", "bearing0_k_scale"} <= set(names)
+
+
+def test_a_space_on_journal_bearings_finds_each_geometrys_coefficients_from_its_load(tmp_path):
+    """A shaft with a mass on two short journal bearings, the mass varied: each row is the
+    stationary solve of its own rotor, whose bearings' coefficients follow from that rotor's
+    static equilibrium (the rows differ as the load does), 1e-12."""
+    steel = tr.Material(density=7800.0, youngs_modulus=2.0e11, poisson_ratio=0.3)
+    journal = tr.Journal(diameter=0.1, length=0.03, radial_clearance=1e-4, viscosity=0.1)
+    rotor = tr.Rotor(
+        material=steel,
+        sections=(tr.Section(start=0.0, end=1.0, outer_radius=0.05),),
+        bearings=tuple(tr.Bearing(position=x, journal=journal, rpm=(600.0, 1500.0, 3000.0)) for x in (0.0, 1.0)),
+        masses=(tr.PointMass(position=0.5, mass=50.0),),
+        basis=tr.Basis(elements_per_span=4),
+    )
+    rotor.to_toml(tmp_path / "journal_rotor.toml")
+    (tmp_path / "space.toml").write_text(
+        '\nbase = "journal_rotor.toml"\n[[parameters]]\nname = "mass"\npaths = ["masses[0].mass"]\nlow = 30.0\n'
+        "high = 80.0\n[speed]\nrpm_low = 1000.0\nrpm_high = 2500.0\ncount = 2\n[outputs]\nmodes = 4\n"
+    )
+    space = ds.DesignSpace.from_toml(tmp_path / "space.toml")
+    assert space.outputs.form == "stationary"
+    ds.generate(tmp_path / "space.toml", 3, tmp_path / "out", progress=False)
+    df = pd.read_parquet(tmp_path / "out")
+    assert (df.status == "ok").all() and df.f3_hz.nunique() == len(df)  # f1, f2: overdamped (0 Hz)
+    for _, row in df.iloc[[0, 3]].iterrows():
+        modes = tr.stationary_modes(space.rotor_at([row["mass"]]), rpm=[row["rpm"]], cutoff_hz=space.cutoff_hz)
+        got = row[[f"f{k}_hz" for k in range(1, 5)]].to_numpy(float)
+        np.testing.assert_allclose(got, modes.lowest(4).shaft_view_hz[0, 0].numpy(), rtol=1e-12)

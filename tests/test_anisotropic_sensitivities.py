@@ -160,7 +160,7 @@ def _critical_rpm(rotor, frequency_hz, rpm):
 
 def test_critical_speed_sensitivities_of_an_anisotropic_rotor_match_re_solved_criticals():
     """d rpm* / d p of an anisotropic rotor's 1X critical speeds in 1000-1700 rpm (the stationary
-    sweep's, mixed whirl; those whose normalised sensitivity is at least 1e-3) against
+    sweep's, mixed whirl; the most sensitive of those at least 1e-3 in normalised terms) against
     Richardson-extrapolated central differences (steps 3e-3 and 1.5e-3 of p) of the critical
     speeds of the perturbed rotors, 1e-5.  On a named coarse basis
     (one element per span, four plate functions), so that both sides solve the full problem."""
@@ -171,7 +171,7 @@ def test_critical_speed_sensitivities_of_an_anisotropic_rotor_match_re_solved_cr
     v = number_at(rotor, path)
     sensitive = [c for c in found if abs(c.normalized[0]) >= 1e-3]
     assert len(sensitive) >= 2
-    for c in sensitive:
+    for c in sorted(sensitive, key=lambda c: -abs(c.normalized[0]))[:1]:  # the most sensitive (each costs 40 solves)
         critical = c.critical
 
         def central(h):

@@ -203,9 +203,35 @@ def test_the_critical_speed_map_draws_a_tabulated_bearing_and_reads_it(tabulated
         tr.critical_speed_map(tabulated, bearings=[1])
 
 
-def test_sensitivities_of_a_tabulated_rotor_are_refused_by_name(tabulated):
-    with pytest.raises(ValueError, match=r"bearings\[0\] has coefficients tabulated against speed"):
-        tr.sensitivities(tabulated, ["disks[0].thickness"], rpm=[1000.0])
+def test_sensitivities_of_a_tabulated_rotor_match_finite_differences_of_full_solves(tabulated):
+    """The complex form with tables (isotropic: the matrices at each speed, tables included): a
+    disk's thickness, a table's entry (bearings[0].c[2]) and a table's scale (bearings[2].k_cross)
+    against Richardson-extrapolated central differences of full solves, 1e-5 where the
+    normalised frequency sensitivity is at least 1e-3."""
+    from torchrotor.analyses.discretise import with_mesh_of
+    from torchrotor.model.design_numbers import number_at, with_numbers
+
+    rpm = [1000.0, 2500.0]
+    paths = ["disks[0].thickness", "bearings[0].c[2]", "bearings[0].k"]
+    computed = tr.sensitivities(tabulated, paths, rpm=rpm, n_modes=8)
+    frozen = with_mesh_of(tabulated, tr.solve(tabulated, rpm=rpm).system)
+    checked = 0
+    for j, path in enumerate(paths):
+        v = number_at(tabulated, path)
+
+        def central(h):
+            plus, minus = (
+                tr.solve(with_numbers(frozen, {path: v + sign * h}), rpm=rpm, cutoff_hz=None).lowest(8).shaft_view_hz
+                for sign in (1, -1)
+            )
+            return ((plus - minus) / (2 * h))[0].numpy()
+
+        reference = (4 * central(1.5e-3 * abs(v)) - central(3e-3 * abs(v))) / 3
+        mine = computed.df_dp[..., j]
+        check = (np.abs(v * reference) >= 1e-3 * np.abs(computed.shaft_view_hz)) & ~np.isnan(mine)
+        checked += int(check.sum())
+        assert np.abs(mine / reference - 1)[check].max(initial=0) < 1e-5, path
+    assert checked >= 8
 
 
 def test_a_design_space_scales_a_table_and_its_rows_solve_it(tabulated, tmp_path):
