@@ -7,6 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from conftest import PAPER_ROTOR, ROOT
+from test_journal_rotor import journal_rotor
 
 import torchrotor as tr
 from torchrotor import dataset as ds
@@ -124,15 +125,7 @@ def test_a_space_on_journal_bearings_finds_each_geometrys_coefficients_from_its_
     """A shaft with a mass on two short journal bearings, the mass varied: each row is the
     stationary solve of its own rotor, whose bearings' coefficients follow from that rotor's
     static equilibrium (the rows differ as the load does), 1e-12."""
-    steel = tr.Material(density=7800.0, youngs_modulus=2.0e11, poisson_ratio=0.3)
-    journal = tr.Journal(diameter=0.1, length=0.03, radial_clearance=1e-4, viscosity=0.1)
-    rotor = tr.Rotor(
-        material=steel,
-        sections=(tr.Section(start=0.0, end=1.0, outer_radius=0.05),),
-        bearings=tuple(tr.Bearing(position=x, journal=journal, rpm=(600.0, 1500.0, 3000.0)) for x in (0.0, 1.0)),
-        masses=(tr.PointMass(position=0.5, mass=50.0),),
-        basis=tr.Basis(elements_per_span=4),
-    )
+    rotor = journal_rotor(basis=tr.Basis(elements_per_span=4))
     rotor.to_toml(tmp_path / "journal_rotor.toml")
     (tmp_path / "space.toml").write_text(
         '\nbase = "journal_rotor.toml"\n[[parameters]]\nname = "mass"\npaths = ["masses[0].mass"]\nlow = 30.0\n'

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from conftest import PAPER_ROTOR
 from scipy.optimize import brentq
+from test_journal_rotor import journal_rotor
 
 import torchrotor as tr
 from torchrotor.analyses.discretise import with_mesh_of
@@ -128,15 +129,7 @@ def test_journal_coefficients_follow_the_load_in_the_derivative():
     """A rotor on two short journal bearings: d f / d viscosity and d f / d (the mass it carries)
     include the coefficients' change through the static equilibrium, against differences of
     rotors whose equilibrium is solved again."""
-    steel = tr.Material(density=7800.0, youngs_modulus=2.0e11, poisson_ratio=0.3)
-    journal = tr.Journal(diameter=0.1, length=0.03, radial_clearance=1e-4, viscosity=0.1)
-    rotor = tr.Rotor(
-        material=steel,
-        sections=(tr.Section(start=0.0, end=1.0, outer_radius=0.05),),
-        bearings=tuple(tr.Bearing(position=x, journal=journal, rpm=(600.0, 1500.0, 3000.0)) for x in (0.0, 1.0)),
-        masses=(tr.PointMass(position=0.5, mass=50.0),),
-        basis=tr.Basis(elements_per_span=4),  # named: full solves, quick, on both sides
-    )
+    rotor = journal_rotor(basis=tr.Basis(elements_per_span=4))  # named: full solves, quick, on both sides
     paths = ["bearings[0].journal.viscosity", "masses[0].mass"]
     rpm = [1000.0, 2000.0]
     computed = tr.sensitivities(rotor, paths, rpm=rpm, n_modes=4)

@@ -9,7 +9,7 @@ from conftest import ROOT
 
 lightning = pytest.importorskip("lightning")
 
-from test_surrogate import _train  # noqa: E402
+from test_surrogate import train_small  # noqa: E402
 
 from surrogate.data import read_rows  # noqa: E402
 from surrogate.targets import exact_branches  # noqa: E402
@@ -70,7 +70,7 @@ def test_the_surrogate_trains_on_it_and_the_check_reports_it(dataset, tmp_path):
     mean on held-out geometries, and `surrogate.check` reports per branch, its bands and figures."""
     from surrogate.check import check
 
-    trainer, model, dm = _train(dataset)
+    trainer, model, dm = train_small(dataset)
     X, Y, _ = dm.parts["test"]
     with torch.no_grad():
         error = ((model.network(X)[0] - Y.abs()).abs() / Y.abs()).mean()

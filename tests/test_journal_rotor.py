@@ -25,13 +25,17 @@ JOURNAL = tr.Journal(diameter=0.1, length=0.03, radial_clearance=1e-4, viscosity
 SPEEDS = (600.0, 1500.0, 3000.0)
 
 
-def _rotor(journal=JOURNAL, positions=(0.0, 1.0), length=1.0, radius=0.05, mass=50.0, rpm=SPEEDS, **bearing):
-    """A uniform shaft with a point mass at its middle on identical journal bearings."""
+def journal_rotor(
+    journal=JOURNAL, positions=(0.0, 1.0), length=1.0, radius=0.05, mass=50.0, rpm=SPEEDS, basis=None, **bearing
+):
+    """A uniform shaft with a point mass at its middle on identical journal bearings (basis: the
+    rotor's, None the default)."""
     return tr.Rotor(
         material=STEEL,
         sections=(tr.Section(start=0.0, end=length, outer_radius=radius),),
         bearings=tuple(tr.Bearing(position=x, journal=journal, rpm=rpm, **bearing) for x in positions),
         masses=(tr.PointMass(position=length / 2, mass=mass),) if mass else (),
+        **({} if basis is None else {"basis": basis}),
     )
 
 
@@ -44,7 +48,7 @@ def _weight(rotor) -> float:
 def test_a_symmetric_rotor_tabulates_the_short_bearing_at_half_its_weight():
     """Each bearing carries W / 2 (statically determinate): its table at each speed is the short
     bearing's eight coefficients at that load (1e-9), and the shaft sits where the film puts it."""
-    rotor = _rotor()
+    rotor = journal_rotor()
     tables = resolved(rotor)
     for b in tables.bearings:
         assert b.journal is None and b.rpm == SPEEDS
@@ -65,7 +69,7 @@ def test_a_symmetric_rotor_tabulates_the_short_bearing_at_half_its_weight():
 def test_the_finite_model_in_a_rotor_is_the_finite_bearing_at_its_load():
     journal = tr.Journal(diameter=0.1, length=0.03, radial_clearance=1e-4, viscosity=0.1, model="finite", n_theta=24)
     journal = tr.Journal(**{**journal.__dict__, "n_z": 6})
-    rotor = _rotor(journal, rpm=(1500.0, 3000.0))
+    rotor = journal_rotor(journal, rpm=(1500.0, 3000.0))
     want = fj.finite_bearing(journal, _weight(rotor) / 2, rpm_to_rad_s(1500.0), n_theta=24, n_z=6).coefficients()
     b = resolved(rotor).bearings[1]
     # the rotor's load is W / 2 to 1e-8 (its static solve); the finite film is smooth to 1e-6 in it
@@ -81,7 +85,7 @@ def test_three_journal_bearings_share_the_load_as_the_beams_compatibility_says()
     position under the load it carries, solved here by scipy's fsolve, in both directions (the
     films' attitude angles push the journals sideways)."""
     span, r = 1.2, 0.04
-    rotor = _rotor(positions=(0.0, span / 2, span), length=span, radius=r, mass=0.0)
+    rotor = journal_rotor(positions=(0.0, span / 2, span), length=span, radius=r, mass=0.0)
     area, inertia = math.pi * r**2, math.pi * r**4 / 4
     kga = rotor.shear_coefficients()[0] * STEEL.shear_modulus * area
     ei = STEEL.youngs_modulus * inertia
@@ -113,7 +117,7 @@ def _load(vector) -> tuple[float, float]:
 
 
 def test_the_stationary_modes_at_a_table_speed_are_those_of_its_constant_coefficients():
-    rotor = _rotor()
+    rotor = journal_rotor()
     row = 1
     constants = [
         tr.Bearing(
@@ -146,7 +150,7 @@ def test_the_whole_pipeline_whips_where_lund_says():
     flexibility and the table's interpolation; measured 5e-4)."""
     journal = tr.Journal(diameter=0.05, length=0.015, radial_clearance=5e-5, viscosity=0.02)
     table = tuple(np.linspace(4000.0, 16000.0, 25))
-    rotor = _rotor(journal, positions=(0.0, 0.2), length=0.2, radius=0.03, mass=0.0, rpm=table)
+    rotor = journal_rotor(journal, positions=(0.0, 0.2), length=0.2, radius=0.03, mass=0.0, rpm=table)
     half = _weight(rotor) / STANDARD_GRAVITY / 2
 
     def growth(speed: float) -> float:
@@ -175,23 +179,23 @@ def test_bad_journal_input_is_refused_by_name():
     with pytest.raises(ValueError, match=r"model = 'long': must be one of short, finite"):
         tr.Journal(0.1, 0.03, 1e-4, 0.1, model="long")
     with pytest.raises(ValueError, match=r"gravity = \[0, 'down'\]: must be \[a_x, a_y\]"):
-        _rotor().replace(gravity=[0, "down"])
-    heavy = _rotor(mass=1e6)  # 4.9e6 N on each bearing: it carries 2.1e6 N at 600 rpm
+        journal_rotor().replace(gravity=[0, "down"])
+    heavy = journal_rotor(mass=1e6)  # 4.9e6 N on each bearing: it carries 2.1e6 N at 600 rpm
     with pytest.raises(ValueError, match=r"bearings\[0\] \(a journal bearing\) at 600 rpm: load_n = .* N: more than"):
         tr.campbell(heavy, rpm=[600.0, 1500.0])
     with pytest.raises(ValueError, match=r"rotors\[0\]\.bearings\[0\] = 'journal': a journal bearing's coefficients"):
-        tr.RotorBatch.stack(_rotor())
+        tr.RotorBatch.stack(journal_rotor())
     with pytest.raises(ValueError, match=r"rpm = 0: bearings\[0\] is a journal bearing"):
-        tr.static(_rotor())
+        tr.static(journal_rotor())
 
 
 def test_a_journal_rotor_file_round_trips(tmp_path):
-    rotor = _rotor().replace(gravity=(1.0, -9.0))
+    rotor = journal_rotor().replace(gravity=(1.0, -9.0))
     rotor.to_toml(tmp_path / "r.toml")
     text = (tmp_path / "r.toml").read_text()
     assert "[bearings.journal]" in text and "gravity" in text and "k =" not in text
     assert tr.Rotor.from_toml(tmp_path / "r.toml") == rotor
-    assert "gravity" not in _rotor().to_toml_string()  # the default is left out: old files unchanged
+    assert "gravity" not in journal_rotor().to_toml_string()  # the default is left out: old files unchanged
 
 
 def test_journal_numbers_in_the_wrong_units_are_flagged_by_name(tmp_path):

@@ -56,7 +56,7 @@ def dataset(tmp_path_factory):
     return d / "ds"
 
 
-def _train(dataset, epochs=40, seed=0, members=3):
+def train_small(dataset, epochs=40, seed=0, members=3):
     lightning.seed_everything(seed, workers=True)
     dm = FrequencyData(str(dataset), n_per_whirl=2, batch_size=64, seed=0)
     model = FrequencySurrogate(
@@ -78,7 +78,7 @@ def _train(dataset, epochs=40, seed=0, members=3):
 
 @pytest.fixture(scope="module")
 def trained(dataset, tmp_path_factory):
-    trainer, model, dm = _train(dataset)
+    trainer, model, dm = train_small(dataset)
     path = tmp_path_factory.mktemp("model") / "m.ckpt"
     trainer.save_checkpoint(path)
     return path, model, dm

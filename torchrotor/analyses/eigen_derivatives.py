@@ -118,27 +118,21 @@ def eigenvalue_derivatives(
             ((getattr(variants, f)[0::2] - getattr(variants, f)[1::2]) / spans[:, None, None]).to(torch.complex128)
             for f in MATRIX_FIELDS
         ]
-        speed_fields = [
-            getattr(system, f)[0].to(torch.complex128) for f in ("gyroscopic", "stiffness_1", "stiffness_2")
-        ]
     for start in range(0, len(omega), chunk):
         om = omega[start : start + chunk]
         A = tuple(X[0] for X in matrices_at(system, om[None], form))
         si, xi, yi = refined(A, s[start : start + chunk], x[start : start + chunk], form == "complex", ritz)
         denominator = _at(_forms(yi, A, xi), si)[1]
+        step = SPEED_STEP * om.abs().clamp(min=1.0)
+        high, low = om + step, (om - step).clamp(min=0.0)  # one-sided at rest: speeds are >= 0
+        up, down = (matrices_at(system, speeds[None], form) for speeds in (high, low))
+        dA = tuple((a[0] - b[0]) / (high - low)[:, None, None] for a, b in zip(up, down))
+        ds_dom.append(-_at(_forms(yi, dA, xi), si)[0] / denominator)
         if fields is not None:  # from the speed-independent fields: no (P, c, n, n) matrices
-            o = om.to(torch.complex128)[:, None]
-            gC1, gK1, gK2 = (torch.einsum("cnk,nm,cmk->ck", yi, X, xi) for X in speed_fields)
-            ds_dom.append(-(si * gC1 + gK1 + 2 * o * gK2) / denominator)  # d T / d Omega = s C1 + K1 + 2 Omega K2
             fM, fC0, fC1, fK0, fK1, fK2 = (torch.einsum("cnk,pnm,cmk->ckp", yi, X, xi) for X in fields)
-            o = o[..., None]
-            forms = [fM, fC0 + o * fC1, fK0 + o * fK1 + o**2 * fK2]
+            o = om.to(torch.complex128)[:, None, None]
+            forms = [fM, fC0 + o * fC1, fK0 + o * fK1 + o**2 * fK2]  # eq. (17)'s C(Omega), K(Omega)
         else:
-            step = SPEED_STEP * om.abs().clamp(min=1.0)
-            high, low = om + step, (om - step).clamp(min=0.0)  # one-sided at rest: speeds are >= 0
-            up, down = (matrices_at(system, speeds[None], form) for speeds in (high, low))
-            dA = tuple((a[0] - b[0]) / (high - low)[:, None, None] for a, b in zip(up, down))
-            ds_dom.append(-_at(_forms(yi, dA, xi), si)[0] / denominator)
             variant_speeds = om[None].expand(len(variants.batch), -1)
             Av = matrices_at(variants, variant_speeds, form)  # (2P, c, n, n) each
             dAv = tuple((X[0::2] - X[1::2]) / spans[:, None, None, None] for X in Av)  # (P, c, n, n)

@@ -83,7 +83,7 @@ def solve(
     `stationary_modes`).
     `Modes.error_estimate()` includes the reduction's error, `Modes.residual()` its backward error.
     """
-    return typing.cast(Modes, _solved(rotors, rpm, omega, device, "complex", cutoff_hz, margin, enrich, vectors))
+    return typing.cast(Modes, solve_form(rotors, rpm, omega, "complex", cutoff_hz, margin, device, enrich, vectors))
 
 
 def stationary_modes(
@@ -103,7 +103,7 @@ def stationary_modes(
     stationary solve in `StationaryModes.error_estimate()`; None: the full problem (for isotropic
     supports it agrees with `torchrotor.solve`'s full solve to 1e-9).  vectors=False:
     frequencies and damping alone (no whirl, NaN shaft view)."""
-    modes = _solved(rotors, rpm, omega, device, "stationary", cutoff_hz, margin, enrich, vectors)
+    modes = solve_form(rotors, rpm, omega, "stationary", cutoff_hz, margin, device, enrich, vectors)
     return typing.cast(StationaryModes, modes)
 
 
@@ -120,10 +120,6 @@ def solve_form(
 ) -> SolvedModes:
     """`solve` (form 'complex'), `stationary_modes` ('stationary') or, for 'auto', the stationary
     form where a bearing is anisotropic and the complex one otherwise."""
-    return _solved(rotors, rpm, omega, device, form, cutoff_hz, margin, enrich, vectors)
-
-
-def _solved(rotors: Rotors, rpm, omega, device, form: str, cutoff_hz, margin=2.0, enrich=True, vectors=True):
     batch = _batch(rotors, device)
     om = checked_speeds(batch, rpm, omega)  # before any work
     options = SolveOptions.checked(batch, form, cutoff_hz, margin, enrich, vectors)

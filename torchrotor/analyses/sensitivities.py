@@ -140,11 +140,14 @@ def sensitivities_of(
     they were solved in: the n_modes lowest, or the modes `index` (1, S, k) of each speed."""
     variants, spans, values = _matrix_derivatives(with_mesh_of(rotor, modes.system), paths)
     low = modes.lowest(n_modes) if index is None else modes.select(index)
-    om = low.omega[0]
-    if isinstance(low, StationaryModes):
-        form, x = "stationary", low._shapes()[0].to(torch.complex128)  # (S, 2N, k)
+    om, form = low.omega[0], low.form.name
+    if form == "stationary":  # the real form's coordinates q = [x; y]: (S, 2N, k)
+        q = typing.cast(StationaryModes, low).coordinates
+        if q is None:
+            raise ValueError("these modes were solved with vectors=False: solve again with vectors=True")
+        x = q[0].to(torch.complex128)
     else:
-        form, x = "complex", typing.cast(Modes, low).vectors[0]  # rotating frame: (S, N, k)
+        x = typing.cast(Modes, low).vectors[0]  # rotating frame: (S, N, k)
     ritz = getattr(low, "reduction", None) is not None
     s, ds_dp, ds_domega = eigenvalue_derivatives(modes.system, variants, spans, om, low.eigenvalues[0], x, form, ritz)
     if form == "complex":  # to the stationary frame: s + j Omega, whose frequency is the shaft view's

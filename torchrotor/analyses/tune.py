@@ -190,7 +190,7 @@ def tune(
                 cache[key] = (1.0, np.zeros_like(u), None)
             else:
                 (g, dg_dn, _), c = min(sides, key=lambda t: t[0][0])
-                drpm_dp = np.where(tables, c.drpm_dp / np.where(tables, p, 1.0), c.drpm_dp)
+                drpm_dp = c.drpm_dp / np.where(tables, p, 1.0)
                 cache[key] = (g, dg_dn * drpm_dp * scale, c.critical)
         return cache[key]
 

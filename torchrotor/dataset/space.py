@@ -22,7 +22,7 @@ from ..analyses.discretise import as_batch, frequency_ceiling
 from ..analyses.modal import solve_form
 from ..basis.refine import elements_per_span
 from ..model import Basis, Rotor
-from ..model.design_numbers import scaled
+from ..model.design_numbers import concrete_paths, scaled
 from ..model.paths import EACH, SEGMENT
 from ..model.speed_tables import ANISOTROPIC
 from ..solve import check_spin_strain
@@ -35,15 +35,6 @@ FULL_CORNER_CHECK = 12
 
 
 SPARSE_CHECK_POINTS = 2048
-
-
-def _concrete_paths(rotor: Rotor, path: str) -> list[str]:
-    """'bearings[*].k' -> ['bearings[0].k', ...], to find paths two parameters both set."""
-    if "[*]" not in path:
-        return [path]
-    head = path[: path.index("[*]")]
-    count = len(rotor.get(head))
-    return [p for i in range(count) for p in _concrete_paths(rotor, path.replace("[*]", f"[{i}]", 1))]
 
 
 def _anisotropic(base: Rotor, parameters: Sequence[Parameter]) -> bool:
@@ -179,7 +170,7 @@ class DesignSpace:
                 if not p.scale:
                     changes[path] = float(v)
                     continue
-                for concrete in _concrete_paths(rotor, path):  # each entry times v: numbers and tables
+                for concrete in concrete_paths(rotor, [path]):  # each entry times v: numbers and tables
                     changes[concrete] = scaled(rotor.get(concrete), v)
         return rotor.with_values(changes)
 
@@ -230,7 +221,7 @@ class DesignSpace:
                     )
                 if any(isinstance(v, bool) or not isinstance(v, numbers.Real) for v in values if v is not None):
                     raise RotorValidationError(where, path, "must name a number")
-                for concrete in _concrete_paths(rotor, path):
+                for concrete in concrete_paths(rotor, [path]):
                     if concrete in owner:
                         raise RotorValidationError(where, path, f"sets {concrete}, which {owner[concrete]} also sets")
                     owner[concrete] = f"parameters[{i}] ({p.name})"
