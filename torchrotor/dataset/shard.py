@@ -4,6 +4,7 @@ with its reason) and laid out as an Arrow table of rows; `write_shard` is the un
 
 from __future__ import annotations
 
+import typing
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -49,8 +50,8 @@ def _solve_geometries(
         "type{k}": _mode_types(modes),
         "error_estimate": modes.error_estimate().amax(-1),
     }
-    if isinstance(modes, StationaryModes):  # the orbit's forward share: 1 forward, 0 backward, 1/2 a line
-        result["forward{k}"] = modes.forward_fraction
+    if "forward{k}" in out.patterns:  # the orbit's forward share: 1 forward, 0 backward, 1/2 a line
+        result["forward{k}"] = typing.cast(StationaryModes, modes).forward_fraction
     if "rotating" in out.views:
         result["f{k}_rot_hz"] = modes.rotating_hz
     if "disk" in out.views:

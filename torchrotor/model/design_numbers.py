@@ -16,10 +16,7 @@ from typing import Any
 from ..validation import RotorValidationError
 from .paths import EACH, TIED, resolve
 from .rotor import Rotor
-
-
-def _is_table(value: Any) -> bool:
-    return isinstance(value, (list, tuple))
+from .speed_tables import is_table
 
 
 def concrete_paths(rotor: Rotor, paths: Sequence[str]) -> list[str]:
@@ -33,7 +30,7 @@ def is_scale(rotor: Rotor, path: str) -> bool:
     """Whether the number at `path` is a table's scale (the path names tables against speed)."""
     value = rotor.get(path)
     entries = value if TIED in path else (value,)
-    tables = [_is_table(v) for v in entries]
+    tables = [is_table(v) for v in entries]
     if any(tables) and not all(tables):
         raise RotorValidationError(
             path, value, "names tables and numbers at once: vary them on their own ([each], or one path each)"
@@ -89,6 +86,6 @@ def with_numbers(rotor: Rotor, numbers: Mapping[str, float]) -> Rotor:
 
 def scaled(value: Any, factor: float) -> Any:
     """A number or a table of numbers times `factor`."""
-    if _is_table(value):
+    if is_table(value):
         return [float(factor) * float(x) for x in value]
     return float(factor) * float(value)
