@@ -13,6 +13,7 @@ from .analyses.campbell import Campbell, campbell
 from .analyses.compare import compare_rigid_flexible
 from .analyses.critical_sensitivities import CriticalSpeedSensitivity, critical_speed_sensitivities
 from .analyses.discretise import discretise
+from .analyses.frequency_response import FrequencyResponse, frequency_response
 from .analyses.journals import resolve_journals
 from .analyses.modal import solve, stationary_modes
 from .analyses.response import Unbalance, UnbalanceResponse, unbalance_response
@@ -56,6 +57,7 @@ __all__ = [
     "CriticalSpeedSensitivity",
     "DesignSpace",
     "Disk",
+    "FrequencyResponse",
     "Journal",
     "Level1Stability",
     "Material",
@@ -78,6 +80,7 @@ __all__ = [
     "campbell",
     "compare_rigid_flexible",
     "critical_speed_map",
+    "frequency_response",
     "critical_speed_sensitivities",
     "dataset_info",
     "discretise",

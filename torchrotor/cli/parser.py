@@ -15,6 +15,7 @@ from ..version import __version__
 from . import (
     commands,
     dataset_commands,
+    frf_command,
     response_commands,
     sensitivity_commands,
     stability_command,
@@ -202,6 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
     response_commands.register(sub, _rotor_command)
     static_command.register(sub, _rotor_command)
     stability_command.register(sub, _rotor_command)
+    frf_command.register(sub, _rotor_command)
     dataset_commands.register(sub)
     whatif_command.register(sub)
     return p
