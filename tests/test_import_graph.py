@@ -158,7 +158,7 @@ LAYERS = [
     {"modes"},
     {"solve"},
     {"analyses", "plots"},
-    {"dataset", "testing"},
+    {"dataset", "testing", "report"},
     {"cli"},
 ]
 

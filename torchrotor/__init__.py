@@ -28,6 +28,7 @@ from .model import PAPER_BASIS, Basis, Bearing, Disk, Journal, Material, Pedesta
 from .modes.complex import Modes
 from .modes.stationary import StationaryModes
 from .modes.types import MODE_TYPES, mode_types
+from .report import LateralReport, lateral_report
 from .validation import RotorValidationError
 from .version import __version__ as __version__  # re-exported: the one version source is version.py
 
@@ -59,6 +60,7 @@ __all__ = [
     "Disk",
     "FrequencyResponse",
     "Journal",
+    "LateralReport",
     "Level1Stability",
     "Material",
     "Pedestal",
@@ -85,6 +87,7 @@ __all__ = [
     "dataset_info",
     "discretise",
     "generate",
+    "lateral_report",
     "level1_stability",
     "mode_types",
     "read_dataset",

@@ -6,9 +6,11 @@ The cross-coupling is a pure cross-coupled stiffness, k_xy = Q, k_yx = -Q (no di
 no damping): in eq. (17) a bearing with k = 0 and k_cross = Q, whose force -(k - j k_x) U drives
 forward whirl.  It acts at the stages, each its share q_i / Q_A of the total (API 617 places
 each stage's q_i at it), or where `at` says (default for a rotor without stages and on two
-bearings: midspan between them).  The sweep solves one batch of rotors that differ only in Q
-(the mesh and the modal basis are the same: a cross-coupling adds nothing to the undamped
-reference problem); Q_0 is refined by root-finding on fresh solves.
+bearings: midspan between them).  The rotor with a bearing of no coefficients at each station
+is assembled once (each station a knot of its mesh); the cross-coupling Q adds Q times its unit
+matrix to K0 and nothing else (a cross-coupling adds nothing to the undamped reference
+problem), so each point of the curve, and each step of Q_0's root-finding, is one eigenvalue
+solve on those matrices.
 
 API 617 (Level I screening): a Level II analysis is required where Q_0 / Q_A < 2 or where the log
 decrement at Q_A is below 0.1; the third criterion (2 <= Q_0 / Q_A < 10 inside region B of the
@@ -19,20 +21,23 @@ and is not checked here.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+import torch
 from scipy.optimize import brentq
 
+from ..assembly import SystemMatrices, on_supports
 from ..model import Bearing, Rotor
 from ..modes.base import OVERDAMPED_ZETA
 from ..reports.tables import write_csv
 from ..units import rpm_to_rad_s
 from ..validation import bounded, integer, real_values
+from .discretise import discretise
 from .journals import resolved
-from .modal import solve, stationary_modes
+from .modal import solve_form
 
 #: API 617's Level I screening limits
 MIN_LOG_DECREMENT = 0.1
@@ -123,22 +128,35 @@ def _with_cross_coupling(rotor: Rotor, stations, shares, q: float) -> Rotor:
     return rotor.replace(bearings=(*rotor.bearings, *extra))
 
 
-def _first_forward(rotors: Sequence[Rotor], rpm: float) -> tuple[np.ndarray, np.ndarray]:
-    """(log decrement, frequency Hz) (B,) of each rotor's first forward mode: the lowest whose
+def cross_coupled_systems(rotor: Rotor, stations, shares) -> Callable[[float], SystemMatrices]:
+    """Q -> eq. (17) of the rotor with the cross-coupling Q at the stations, assembled once: the
+    rotor with a bearing of no coefficients at each station (a knot of its mesh), and K0 plus Q
+    times the unit cross-coupling, -j sum_i share_i a_i a_i^T (assembly: a bearing adds
+    k - j k_cross on its a_b a_b^T).  Nothing else of eq. (17) depends on Q."""
+    base = discretise(_with_cross_coupling(rotor, stations, shares, 0.0))
+    extra = base.bearings.units[:, len(rotor.bearings) :].to(torch.complex128)  # (1, n_stations, S, S)
+    w = torch.tensor(shares, dtype=torch.complex128, device=extra.device)
+    unit = on_supports(base.layout, -1j * torch.einsum("k,bkij->bij", w, extra))
+    return lambda q: replace(base, stiffness=base.stiffness + q * unit)
+
+
+def _first_forward(systems: Sequence[SystemMatrices], rpm: float) -> tuple[np.ndarray, np.ndarray]:
+    """(log decrement, frequency Hz) (B,) of each system's first forward mode: the lowest whose
     orbit whirls mostly forward (shaft view > 0) and that oscillates (damping ratio below
     OVERDAMPED_ZETA), as API 617's practice and ROSS's run_level1 read it (a higher, lightly
-    damped shaft mode far above the running speed is not the question)."""
-    anisotropic = any(b.anisotropic for b in rotors[0].bearings)
-    modes = (stationary_modes if anisotropic else solve)(list(rotors), rpm=[rpm]).lowest(MODES)
-    hz = modes.shaft_view_hz[:, 0].numpy()
-    dec = modes.log_decrement[:, 0].numpy()
-    oscillating = modes.damping_ratio[:, 0].numpy() < OVERDAMPED_ZETA
-    forward = np.where((hz > 0) & oscillating, hz, np.inf)
-    pick = np.argmin(forward, axis=-1)
-    rows = np.arange(len(rotors))
-    if not np.isfinite(forward[rows, pick]).all():
-        raise ValueError(f"rpm = {rpm:g}: no forward mode among the {MODES} lowest")
-    return dec[rows, pick], hz[rows, pick]
+    damped shaft mode far above the running speed is not the question).  One solve per system,
+    each an eigenvalue problem on the matrices given."""
+    dec, hz = np.empty(len(systems)), np.empty(len(systems))
+    for i, system in enumerate(systems):
+        modes = solve_form(system, rpm=[rpm]).lowest(MODES)
+        f = modes.shaft_view_hz[0, 0].numpy()
+        oscillating = modes.damping_ratio[0, 0].numpy() < OVERDAMPED_ZETA
+        forward = np.where((f > 0) & oscillating, f, np.inf)
+        pick = int(np.argmin(forward))
+        if not np.isfinite(forward[pick]):
+            raise ValueError(f"rpm = {rpm:g}: no forward mode among the {MODES} lowest")
+        dec[i], hz[i] = float(modes.log_decrement[0, 0, pick]), float(f[pick])
+    return dec, hz
 
 
 def level1_stability(
@@ -171,8 +189,9 @@ def level1_stability(
             " the rotor file or the anticipated cross-coupling itself, qa_n_per_m (N/m)"
         )
     q = np.unique(np.concatenate([np.linspace(0.0, up_to * qa, points), [qa]]))
-    dec, hz = _first_forward([_with_cross_coupling(rotor, stations, shares, float(v)) for v in q], rpm)
-    q0 = _zero_crossing(rotor, stations, shares, rpm, q, dec)
+    with_q = cross_coupled_systems(rotor, stations, shares)
+    dec, hz = _first_forward([with_q(float(v)) for v in q], rpm)
+    q0 = _zero_crossing(with_q, rpm, q, dec)
     at_qa = float(dec[np.searchsorted(q, qa)])
     checks = {
         "log_decrement_at_qa": (at_qa, MIN_LOG_DECREMENT, at_qa >= MIN_LOG_DECREMENT),
@@ -181,8 +200,8 @@ def level1_stability(
     return Level1Stability(rotor.name or "rotor", rpm, stations, shares, q, dec, hz, qa, q0, at_qa, checks)
 
 
-def _zero_crossing(rotor, stations, shares, rpm, q, dec) -> float | None:
-    """Q_0: where the first forward mode's decrement crosses zero, refined by brentq on fresh solves
+def _zero_crossing(with_q, rpm, q, dec) -> float | None:
+    """Q_0: where the first forward mode's decrement crosses zero, refined by brentq on solves
     (0 where the rotor is already unstable without cross-coupling; None: stable over the sweep)."""
     if dec[0] <= 0:
         return 0.0
@@ -192,6 +211,6 @@ def _zero_crossing(rotor, stations, shares, rpm, q, dec) -> float | None:
     i = int(below[0])
 
     def decrement(v: float) -> float:
-        return float(_first_forward([_with_cross_coupling(rotor, stations, shares, v)], rpm)[0][0])
+        return float(_first_forward([with_q(v)], rpm)[0][0])
 
     return float(brentq(decrement, float(q[i - 1]), float(q[i]), xtol=1e-12 * q[-1], rtol=1e-12))

@@ -16,6 +16,7 @@ from . import (
     commands,
     dataset_commands,
     frf_command,
+    report_command,
     response_commands,
     sensitivity_commands,
     stability_command,
@@ -204,6 +205,7 @@ def build_parser() -> argparse.ArgumentParser:
     static_command.register(sub, _rotor_command)
     stability_command.register(sub, _rotor_command)
     frf_command.register(sub, _rotor_command)
+    report_command.register(sub, _rotor_command)
     dataset_commands.register(sub)
     whatif_command.register(sub)
     return p
