@@ -17,6 +17,7 @@ from .analyses.frequency_response import FrequencyResponse, frequency_response
 from .analyses.journals import resolve_journals
 from .analyses.modal import solve, stationary_modes
 from .analyses.response import Unbalance, UnbalanceResponse, unbalance_response
+from .analyses.run_up import RunUp, RunUpTrace, run_up
 from .analyses.sensitivities import Sensitivities, sensitivities
 from .analyses.stability import Level1Stability, level1_stability
 from .analyses.static import StaticDeflection, static
@@ -68,6 +69,8 @@ __all__ = [
     "Modes",
     "Rotor",
     "RotorBatch",
+    "RunUp",
+    "RunUpTrace",
     "RotorValidationError",
     "Section",
     "Stage",
@@ -92,6 +95,7 @@ __all__ = [
     "mode_types",
     "read_dataset",
     "resolve_journals",
+    "run_up",
     "sensitivities",
     "solve",
     "static",

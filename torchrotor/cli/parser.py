@@ -18,6 +18,7 @@ from . import (
     frf_command,
     report_command,
     response_commands,
+    run_up_command,
     sensitivity_commands,
     stability_command,
     static_command,
@@ -202,6 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
     sensitivity_commands.register(sub, _rotor_command)
     sensitivity_commands.register_tune(sub, _rotor_command)
     response_commands.register(sub, _rotor_command)
+    run_up_command.register(sub, _rotor_command)
     static_command.register(sub, _rotor_command)
     stability_command.register(sub, _rotor_command)
     frf_command.register(sub, _rotor_command)
