@@ -125,7 +125,7 @@ def test_attenuation_and_shift_of_the_peak_against_solve_ivp_of_the_full_system(
     """Run-ups at 8000 and 20000 rpm/s and a coast-down at -20000 rpm/s (steps_per_revolution=128)
     against Radau on the full system: the peak within 5e-4 in amplitude and speed (measured 2e-4,
     the midpoint rule's h^2: 8e-4 at 64 steps per revolution), the attenuation 1 - A / A_steady
-    (8.7 %, 19.6 %, ~10 %) and the shift from the steady peak's speed (+402, +737, -200 rpm)
+    (8.7 %, 19.6 %, 31 %) and the shift from the steady peak's speed (+402, +737, -615 rpm)
     within 1 % of themselves."""
     rotor = small_rotor()
     peak = _steady_peak(rotor)
@@ -218,6 +218,43 @@ def test_the_reduced_matrices_interpolate_the_speed_dependence_exactly():
     for mine, full in ((D, D2), (K, K2)):
         exact = torch.einsum("bir,bsij,bjq->bsrq", P, full, P)
         assert float((mine - exact).abs().max()) < 1e-10 * float(exact.abs().max())
+
+
+def test_a_slow_run_up_on_anisotropic_bearings_tends_to_the_steady_peak():
+    """k_yy = 1.5 k_xx: the orbit an ellipse (its x and y criticals merge in one broad peak on
+    this flexible shaft, at 4173 rpm, AF 14).  At 200 rpm/s the run's
+    largest radius against the steady response's largest major semi-axis: within 1 % in amplitude
+    and speed (measured -0.67 % and +0.67 %; -0.11 % and +0.12 % at 50 rpm/s)."""
+    rotor = small_rotor(k_yy=1.5e7)
+    resp = tr.unbalance_response(rotor, UNBALANCE, np.linspace(3000, 6000, 31), stations=[0.5]).refined()
+    top = max(resp.peaks(), key=lambda pk: pk.amplitude_m)
+    assert np.abs(resp.backward).max() > 0.05 * np.abs(resp.response).max()  # an ellipse, not a circle
+    run = tr.run_up(rotor, UNBALANCE, 3400, 5600, 200, stations=[0.5], steady=False)
+    assert run.peak_amplitude_m[0, 0, 0] == pytest.approx(top.amplitude_m, rel=0.01)
+    assert run.peak_rpm[0, 0, 0] == pytest.approx(top.rpm, rel=0.01)
+
+
+def test_the_interpolation_converges_for_a_tabulated_bearing():
+    """Bearings tabulated against speed (PCHIP): the reduced matrices between the nodes come
+    closer to the exact projection as the nodes are refined (9 -> 33: more than 10x; 33 nodes
+    within 1e-3 of the largest entry)."""
+    rotor = small_rotor().with_values(
+        {"bearings[*].k": (1e7, 1.6e7, 1.2e7), "bearings[*].rpm": (1000.0, 4000.0, 7000.0)}
+    )
+    system = discretise(with_load_knots(as_batch(rotor), [UNBALANCE]))
+    solver = ResponseSolver(system, [UNBALANCE], [0.5])
+    span = (1000 * math.pi / 30, 7000 * math.pi / 30)
+    errors = []
+    for nodes in (9, 33):
+        model = modal_model(system, solver.force, solver.stations.real, span, 400.0, None, nodes)
+        mid = (model.nodes[:-1] + model.nodes[1:]) / 2
+        _, D2, K2 = stationary_real_form(system, mid)
+        err = 0.0
+        for mine, full in zip(model.matrices(mid), (D2, K2)):
+            exact = torch.einsum("bir,bsij,bjq->bsrq", model.P, full, model.P)
+            err = max(err, float((mine - exact).abs().max() / exact.abs().max()))
+        errors.append(err)
+    assert errors[1] < errors[0] / 10 and errors[1] < 1e-3, errors
 
 
 def test_a_batch_of_rotors_equals_each_rotor_alone():

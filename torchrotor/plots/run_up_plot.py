@@ -45,6 +45,7 @@ def plot_run_up(result: RunUp, path=None, member: int = 0):
     title = result.steady.system.batch.rotors[member].name if result.steady is not None else None
     fig.suptitle(f"{title or 'rotor'}: {kind} {result.rpm_from:g} -> {result.rpm_to:g} rpm, envelope per revolution")
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, fontsize=7, loc="upper right", ncol=min(len(labels), 4))
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.5 / fig.get_figheight()))
+    top = 1 - 0.36 / fig.get_figheight()  # under the title
+    fig.legend(handles, labels, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, top), ncol=min(len(labels), 6))
     return save_figure(fig, path)
