@@ -70,7 +70,8 @@ def main(argv=None) -> None:
     for p_, name in enumerate(result.station_names):
         k = steady.amplitude_m[0, :, p_].argmax()
         a, s = run.peak_amplitude_m[0, p_], steady.amplitude_m[0, k, p_]
-        print(f"{name:>10} {a * 1e6:9.3f} um {run.peak_rpm[0, p_]:8.1f} {s * 1e6:9.3f} um {steady.rpm[k]:8.1f}  {a / s:.3f}")
+        line = f"{name:>10} {a * 1e6:9.3f} um {run.peak_rpm[0, p_]:8.1f} {s * 1e6:9.3f} um {steady.rpm[k]:8.1f}"
+        print(f"{line}  {a / s:.3f}")
 
 
 if __name__ == "__main__":
