@@ -20,7 +20,7 @@ import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Rotor, Section
 from torchrotor.analyses.discretise import as_batch, discretise
 from torchrotor.analyses.response_solver import ResponseSolver, with_load_knots
-from torchrotor.analyses.run_up_integrator import Schedule, integrate, modal_model
+from torchrotor.analyses.run_up_integrator import Schedule, integrate, modal_model, recur
 from torchrotor.solve.stationary import stationary_real_form
 from torchrotor.testing import STEEL
 
@@ -194,6 +194,29 @@ def test_energy_balance_of_an_undamped_rotor():
     e0 = 0.5 * (v[:-1] * v[:-1]).sum(-1) + 0.5 * torch.einsum("ni,nij,nj->n", eta[:-1], Km, eta[:-1])
     step_work = h * (bm * (v[1:] + v[:-1]) / 2).sum(-1)
     assert float((e1 - e0 - step_work).abs().max()) < 1e-10 * float(energy.abs().max())
+
+
+def test_the_torch_loop_equals_the_numpy_loop():
+    """The sequential loop runs in numpy on the CPU and in torch elsewhere (a GPU): both give the
+    same states (1e-12) for the same step matrices, here a chunk of a real run."""
+    system = discretise(with_load_knots(as_batch([small_rotor(), small_rotor(c=2e4)]), [UNBALANCE]))
+    solver = ResponseSolver(system, [UNBALANCE], [0.5])
+    model = modal_model(system, solver.force, solver.stations.real, (300.0, 600.0), 300.0, None, 5)
+    schedule = Schedule(300.0, 2000.0, 0.15, 300)
+    chunks = []
+    integrate(model, schedule, lambda first, z: chunks.append(z.clone()))
+    z0 = chunks[0][0]
+    r, h = model.size, schedule.h
+    tm = (torch.arange(10, dtype=torch.float64) + 0.5) * h
+    D, K = (X.transpose(0, 1) for X in model.matrices(schedule.omega(tm)))  # (s, B, r, r)
+    eye = torch.eye(r, dtype=torch.float64)
+    G = eye + h / 2 * D + h * h / 4 * K
+    b = (model.force * ((schedule.omega(tm) ** 2 - 2000j) * torch.exp(1j * schedule.angle(tm)))[:, None, None]).real
+    Gi = torch.linalg.inv(G)
+    W, g = torch.cat([-h * K, 2 * eye - G], -1), h * (Gi @ b[..., None])
+    a, c = (recur(W, Gi, g, z0[..., None], h, in_numpy=flag)[..., 0] for flag in (True, False))
+    torch.testing.assert_close(a, c, rtol=1e-12, atol=1e-12 * float(a.abs().max()))
+    torch.testing.assert_close(a, chunks[1][:10], rtol=1e-12, atol=1e-12 * float(a.abs().max()))
 
 
 def test_the_reduced_matrices_interpolate_the_speed_dependence_exactly():

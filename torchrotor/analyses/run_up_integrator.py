@@ -115,22 +115,23 @@ def modal_model(
 def point_loads(system: SystemMatrices, force: torch.Tensor) -> torch.Tensor:
     """(B, 2N, e) the loads whose static shapes enrich the basis, in x and in y: the unbalances'
     two force vectors ([Re f; Im f] and [Im f; -Re f]: the force at phi = 0 and 90 degrees), unit
-    forces at the bearings (their damping and cross-coupling act at points and need the local
+    forces at the bearings and pedestals (their damping and cross-coupling act at points and need the local
     flexibility there: without them the paper rotor's steady peaks are off by 2e-3, with them by
     4e-5; unit moments at the disks, as the eigen-solve's reduction adds, gain little here)."""
     L = system.layout
     n = L.n
-    loads = [torch.stack([torch.cat([force.real, force.imag], -1), torch.cat([force.imag, -force.real], -1)], -1)]
+    loads = torch.stack([torch.cat([force.real, force.imag], -1), torch.cat([force.imag, -force.real], -1)], -1)
     local = []
-    if system.batch.n_bearings:
+    if system.batch.n_bearings:  # each bearing's unit force on the shaft (and its pedestal)
         a = system.bearings.connections.to(torch.float64)  # (B, S, n_bearings) on the support coordinates
-        full = a.new_zeros(a.shape[0], n, a.shape[-1])
-        full[:, L.supports.to(a.device)] = a
-        local.append(full)
+        local.append(a.new_zeros(a.shape[0], n, a.shape[-1]))
+        local[-1][:, L.supports.to(a.device)] = a
+    if L.n_pedestals:  # unit forces on the pedestals' own coordinates
+        local.append(torch.eye(n, dtype=torch.float64, device=force.device)[:, L.pedestals].expand(len(force), -1, -1))
     for X in local:  # in x and in y
         zero = torch.zeros_like(X)
-        loads += [torch.cat([X, zero], -2), torch.cat([zero, X], -2)]
-    return torch.cat(loads, -1)
+        loads = torch.cat([loads, torch.cat([X, zero], -2), torch.cat([zero, X], -2)], -1)
+    return loads
 
 
 def m_orthonormal(Q: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
@@ -226,14 +227,16 @@ def integrate(
     return z
 
 
-def recur(W: torch.Tensor, Gi: torch.Tensor, g: torch.Tensor, z: torch.Tensor, h: float) -> torch.Tensor:
+def recur(
+    W: torch.Tensor, Gi: torch.Tensor, g: torch.Tensor, z: torch.Tensor, h: float, in_numpy: bool | None = None
+) -> torch.Tensor:
     """The states z_1 .. z_n (n, B, 2r, 1) from z_0 = z (B, 2r, 1) = [eta; v] by the midpoint
     steps v+ = Gi (W z) + g, eta+ = eta + h/2 (v + v+) (integrate): the only sequential part,
     two batched mat-vecs per step.  On the CPU in numpy, whose small matmul costs about 5 us
     against torch's 10-20 us (and far more where torch's threads wait on a busy machine's
-    cores); elsewhere in torch."""
+    cores); elsewhere in torch (in_numpy: which, None for this rule)."""
     r = Gi.shape[-1]
-    if W.device.type != "cpu":
+    if not (W.device.type == "cpu" if in_numpy is None else in_numpy):
         out = []
         for Wi, Gii, gi in zip(W.unbind(0), Gi.unbind(0), g.unbind(0)):
             v = torch.baddbmm(gi, Gii, Wi @ z)
