@@ -189,7 +189,8 @@ def run_up(
     The basis: the undamped modes below cutoff_hz (default CUTOFF_FACTOR x the run's highest spin
     frequency; or the n_modes lowest of the 2N real ones, each whirl a pair), with the unbalances'
     static shapes.  The step: 1 / (steps_per_revolution x the highest spin frequency).  The reduced
-    matrices: at speed_nodes (odd) speeds over the run, interpolated piecewise quadratically.  At
+    matrices: at speed_nodes (odd) speeds over the run where a bearing is tabulated against speed,
+    at 3 where none is (exact: D2 is linear, K2 quadratic in Omega), interpolated piecewise quadratically.  At
     most max_samples samples per run (each the envelope over whole revolutions).  steady: also the
     steady response over the run's speeds (RunUp.steady).  progress: a bar (or log lines) per step."""
     batch = as_batch(rotors, device)
@@ -214,7 +215,9 @@ def run_up(
 
     system = discretise(with_load_knots(batch, unb))
     solver = ResponseSolver(system, unb, xs)
-    model = modal_model(system, solver.force, solver.stations.real, span, cut, n_modes, speed_nodes)
+    nodes = speed_nodes if batch.speed_dependent_bearings else 3  # D2, K2 quadratic in Omega: 3 are exact
+    with one_thread():  # eigh and solves of one geometry: threads only wait on a busy machine
+        model = modal_model(system, solver.force, solver.stations.real, span, cut, n_modes, nodes)
     schedules = []
     for a in accels:
         alpha = rpm_to_rad_s(a)
