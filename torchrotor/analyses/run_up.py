@@ -187,14 +187,14 @@ def run_up(
     bearing), starting from the steady response at rpm_from.
 
     The basis: the undamped modes below cutoff_hz (default CUTOFF_FACTOR x the run's highest spin
-    frequency; or the n_modes lowest of the 2N real ones, each whirl a pair), with the unbalances'
-    static shapes.  The step: 1 / (steps_per_revolution x the highest spin frequency).  The reduced
-    matrices: at speed_nodes (odd) speeds over the run where a bearing is tabulated against speed,
-    at 3 where none is (exact: D2 is linear, K2 quadratic in Omega), interpolated piecewise quadratically.  At
-    most max_samples samples per run (each the envelope over whole revolutions).  steady: also the
-    steady response over the run's speeds (RunUp.steady).  progress: a bar (or log lines) per step."""
-    batch = as_batch(rotors, device)
-    unb, xs, names = _checked(unbalances, batch.rotors, stations)
+    frequency; or the n_modes lowest of the 2N real ones, each whirl a pair), with the static
+    shapes of the unbalances' force and of unit forces at the bearings.  The step:
+    1 / (steps_per_revolution x the highest spin frequency).  The reduced matrices: at speed_nodes
+    (odd) speeds over the run where a bearing is tabulated against speed, at 3 where none is
+    (exact: D2 is linear, K2 quadratic in Omega), interpolated piecewise quadratically.  At most
+    max_samples samples per run (each the envelope over whole revolutions).  steady: also the
+    steady response over the run's speeds (RunUp.steady).  progress: a bar (or log lines) per
+    step.  Everything is checked before any work."""
     r0 = float(speeds([rpm_from], "rpm_from")[0])
     r1 = float(speeds([rpm_to], "rpm_to")[0])
     if r0 == r1:
@@ -209,6 +209,8 @@ def run_up(
     if speed_nodes % 2 == 0:
         raise ValueError(f"speed_nodes = {speed_nodes}: must be odd (panels of three speeds)")
     max_samples = integer(max_samples, "max_samples", minimum=1)
+    batch = as_batch(rotors, device)
+    unb, xs, names = _checked(unbalances, batch.rotors, stations)
     span = (rpm_to_rad_s(min(r0, r1)), rpm_to_rad_s(max(r0, r1)))
     grid = torch.linspace(*span, speed_nodes, dtype=torch.float64)
     batch.check_bearing_speeds(speeds_per_member(grid, len(batch), batch.device))

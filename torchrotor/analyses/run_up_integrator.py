@@ -202,14 +202,14 @@ def integrate(
     Dc, Kc = (model.coefficients(X).permute(1, 2, 0, 3, 4) for X in (model.D, model.K))
     Gc = (h / 2) * Dc + (h * h / 4) * Kc
     Gc[:, 0] += eye
-    steps = torch.arange(schedule.n_steps, dtype=torch.float64, device=z.device)
-    panel, u = model.panel(schedule.omega((steps + 0.5) * h))
     for start in range(0, schedule.n_steps, CHUNK):
         stop = min(start + CHUNK, schedule.n_steps)
+        steps = torch.arange(start, stop, dtype=torch.float64, device=z.device)
+        panel, u = model.panel(schedule.omega((steps + 0.5) * h))
         states: list[torch.Tensor] = []
-        for p in torch.unique_consecutive(panel[start:stop]).tolist():  # the chunk's steps panel by panel
-            sel = start + (panel[start:stop] == p).nonzero()[:, 0]
-            tm = (sel.to(torch.float64) + 0.5) * h
+        for p in torch.unique_consecutive(panel).tolist():  # the chunk's steps panel by panel
+            sel = (panel == p).nonzero()[:, 0]
+            tm = (steps[sel] + 0.5) * h
             om, x = schedule.omega(tm), u[sel][:, None, None, None]  # (s,), (s, 1, 1, 1)
             G = Gc[p, 0] + x * (Gc[p, 1] + x * Gc[p, 2])  # (s, B, r, r)
             K = Kc[p, 0] + x * (Kc[p, 1] + x * Kc[p, 2])
