@@ -9,6 +9,7 @@ import json
 import math
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -290,6 +291,16 @@ def test_a_batch_of_rotors_equals_each_rotor_alone():
         np.testing.assert_allclose(both.peak_amplitude_m[:, i], alone.peak_amplitude_m[:, 0], rtol=1e-6)
         np.testing.assert_allclose(both.peak_rpm[:, i], alone.peak_rpm[:, 0], rtol=1e-6)
     assert both.peak_rpm[0, 1, 0] > both.peak_rpm[0, 0, 0] * 1.05  # the stiffer rotor's critical is higher
+
+
+def test_a_rotor_with_a_growing_mode_is_warned_of():
+    """Cross-coupled stiffness of 5e6 N/m at each bearing makes a mode grow from rest on (tr.campbell
+    says so too): the run warns, naming the speeds; the same rotor without it does not."""
+    with pytest.warns(UserWarning, match=r"rotor 0 \(small\) has a growing mode at 3000 rpm to 3500 rpm"):
+        tr.run_up(small_rotor(k_cross=5e6), UNBALANCE, 3000, 3500, 20000, stations=[0.5], steady=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        tr.run_up(small_rotor(), UNBALANCE, 3000, 3500, 20000, stations=[0.5], steady=False)
 
 
 @pytest.mark.parametrize(

@@ -17,6 +17,7 @@ the acceleration's own transient.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,7 +30,7 @@ from ..model import Rotor
 from ..progress import Progress
 from ..solve.threads import one_thread
 from ..units import rad_s_to_rpm, rpm_to_hz, rpm_to_rad_s
-from ..validation import bounded, floats, integer, speeds, speeds_per_member
+from ..validation import bounded, floats, integer, speeds, speeds_per_member, user_stacklevel
 from .discretise import as_batch, discretise
 from .response import Unbalance, UnbalanceResponse, default_stations
 from .response_solver import ResponseSolver, with_load_knots
@@ -220,6 +221,15 @@ def run_up(
     nodes = speed_nodes if batch.speed_dependent_bearings else 3  # D2, K2 quadratic in Omega: 3 are exact
     with one_thread():  # eigh and solves of one geometry: threads only wait on a busy machine
         model = modal_model(system, solver.force, solver.stations.real, span, cut, n_modes, nodes)
+        unstable = model.unstable_rpm()
+    for b, at in enumerate(unstable):
+        if at:
+            warnings.warn(
+                f"rotor {b} ({batch.rotors[b].name or 'unnamed'}) has a growing mode at {at[0]:.0f} rpm"
+                f"{f' to {at[-1]:.0f} rpm' if len(at) > 1 else ''} of the run: its response there grows"
+                " without bound (tr.campbell: instability_onset_rpm)",
+                stacklevel=user_stacklevel(),
+            )
     schedules = []
     for a in accels:
         alpha = rpm_to_rad_s(a)

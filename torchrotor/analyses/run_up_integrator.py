@@ -68,6 +68,18 @@ class ModalModel:
         powers = torch.stack([torch.ones_like(u), u, u * u], -1)  # (s, 3)
         return tuple(torch.einsum("sk,bskij->bsij", powers, self.coefficients(X)[:, p]) for X in (self.D, self.K))  # type: ignore[return-value]
 
+    def unstable_rpm(self, count: int = 17) -> list[list[float]]:
+        """Per member, the speeds (rpm) of `count` evenly spaced over the run at which the reduced
+        rotor has a growing mode (an eigenvalue of [[0, I], [-K, -D]] with Re > 1e-9 |lambda|)."""
+        om = torch.linspace(float(self.nodes[0]), float(self.nodes[-1]), count, dtype=torch.float64)
+        D, K = self.matrices(om.to(self.P.device))
+        eye = torch.eye(self.size, dtype=torch.float64, device=self.P.device).expand_as(K)
+        A = torch.cat([torch.cat([torch.zeros_like(K), eye], -1), torch.cat([-K, -D], -1)], -2)
+        lam = torch.linalg.eigvals(A)
+        growing = (lam.real > 1e-9 * lam.abs().amax(-1, keepdim=True)).any(-1).cpu()  # (B, count)
+        rpm = (om * 30 / math.pi).tolist()
+        return [[rpm[i] for i in range(count) if row[i]] for row in growing.tolist()]
+
     def steady(self, omega0: float, alpha: float) -> torch.Tensor:
         """(B, r) complex phasor of the synchronous particular solution at the frozen speed omega0,
         for the force there (its tangential part -j alpha included): eta = Re(phasor e^{j phi})."""
