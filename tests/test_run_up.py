@@ -124,8 +124,8 @@ def _full_reference(rotor, rpm_from, rpm_to, accel, n_steps):
 
 def test_attenuation_and_shift_of_the_peak_against_solve_ivp_of_the_full_system():
     """Run-ups at 8000 and 20000 rpm/s and a coast-down at -20000 rpm/s (steps_per_revolution=128)
-    against Radau on the full system: the peak within 5e-4 in amplitude and speed (measured 2e-4,
-    the midpoint rule's h^2: 8e-4 at 64 steps per revolution), the attenuation 1 - A / A_steady
+    against Radau on the full system: the peak within 5e-4 in amplitude and speed (measured
+    1.0-2.6e-4; the midpoint rule's h^2: 4-10e-4 at 64 steps per revolution), the attenuation 1 - A / A_steady
     (8.7 %, 19.6 %, 31 %) and the shift from the steady peak's speed (+402, +737, -615 rpm)
     within 1 % of themselves."""
     rotor = small_rotor()
