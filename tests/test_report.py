@@ -214,6 +214,8 @@ def test_bad_input_is_refused_by_name():
         lateral_report(compressor(), (3000, 2000), progress=False)
     with pytest.raises(ValueError, match="rotor = 'x': give one torchrotor.Rotor"):
         lateral_report("x", OPERATING, progress=False)
+    with pytest.raises(ValueError, match="format = 'pdf': the page embeds its figures as 'png' or 'svg'"):
+        tr.LateralReport(*([None] * 7)).write("out", format="pdf")
 
 
 def test_the_command_prints_the_reports_content(page):

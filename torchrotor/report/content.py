@@ -67,8 +67,11 @@ class LateralReport:
 
     def write(self, out_dir, format: str = "png") -> list[Path]:
         """report.html (self-contained: its figures embedded), each figure as its own file, and
-        report.json; returns their paths."""
+        report.json; returns their paths.  format: 'png' or 'svg' (what a page shows)."""
         from .html import write_report
+
+        if format not in ("png", "svg"):
+            raise ValueError(f"format = {format!r}: the page embeds its figures as 'png' or 'svg'")
 
         return write_report(self, Path(out_dir), format)
 
