@@ -218,6 +218,15 @@ def test_bad_input_is_refused_by_name():
         tr.LateralReport(*([None] * 7)).write("out", format="pdf")
 
 
+def _approx(data):
+    """JSON data with every float pytest.approx'ed (1e-9 relative)."""
+    if isinstance(data, dict):
+        return {k: _approx(v) for k, v in data.items()}
+    if isinstance(data, list):
+        return [_approx(v) for v in data]
+    return pytest.approx(data, rel=1e-9, abs=1e-15) if isinstance(data, float) else data
+
+
 def test_the_command_prints_the_reports_content(page):
     """`torchrotor report --json` (the console script; no --out: nothing written) prints the
     content the page shows."""
@@ -233,7 +242,7 @@ def test_the_command_prints_the_reports_content(page):
     want = json.loads(report.to_json())
     assert got["files"] == []
     for key in ("critical_speeds", "unbalance_response", "bearing_loads", "level1_stability", "verdicts"):
-        assert got[key] == want[key]
+        assert _approx(got[key]) == want[key]  # the same to round-off (another process: 1e-9)
 
 
 def test_without_stages_level1_is_not_run_and_the_report_says_why():

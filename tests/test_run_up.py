@@ -354,8 +354,8 @@ def test_the_runup_command(tmp_path):
     """`torchrotor runup` prints the peaks against the acceleration and writes them, the figure, and JSON."""
     path = tmp_path / "small.toml"
     small_rotor().to_toml(path)
-    argv = ["runup", str(path), "--unbalance", "x=0.3,me=1e-4", "--rpm", "3000:5000", "--accel", "20000,40000"]
-    argv += ["--station", "0.5", "--json", "--out", str(tmp_path / "out"), "--no-progress"]
+    argv = ["runup", str(path), "--unbalance", "x=0.3,me=1e-4", "--speeds", "3000:5000", "--accel", "20000,40000"]
+    argv += ["--stations", "0.5", "--json", "--out", str(tmp_path / "out"), "--no-progress"]
     script = Path(sys.executable).parent / "torchrotor"
     out = subprocess.run([str(script), *argv], capture_output=True, text=True, check=True)
     data = json.loads(out.stdout)

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..analyses.frequency_response import frequency_response
 from ..arguments import print_json
+from ..units import rpm_to_hz
 from .common import load_rotor, number, output_folder
 from .response_commands import stations
 
@@ -59,7 +60,7 @@ def run_frf(args) -> int:
     if xf is None:
         xf = float(rotor.disks[0].position) if rotor.disks else rotor.length / 2
     xr = args.at if args.at is not None else [xf]
-    hz = args.hz if args.hz is not None else np.linspace(0.5, max(3 * args.rpm / 60, 100.0), 600).tolist()
+    hz = args.hz if args.hz is not None else np.linspace(0.5, max(3 * rpm_to_hz(args.rpm), 100.0), 600).tolist()
     frf = frequency_response(rotor, args.rpm, [xf], xr, hz)
     files = []
     if out is not None:

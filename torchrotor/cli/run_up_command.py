@@ -19,7 +19,7 @@ def rpm_pair(text: str) -> tuple[float, float]:
             raise ValueError
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"--rpm {text!r}: expected FROM:TO in rpm, both finite and >= 0, different (FROM > TO: a coast-down)"
+            f"--speeds {text!r}: expected FROM:TO in rpm, both finite and >= 0, different (FROM > TO: a coast-down)"
         ) from None
     return a, b
 
@@ -43,11 +43,13 @@ def register(sub, rotor_command) -> None:
         files=True,
     )
     p.add_argument("--unbalance", type=unbalance, action="append", required=True, help=UNBALANCE_HELP)
-    p.add_argument("--rpm", type=rpm_pair, required=True, help="FROM:TO rpm (FROM > TO: a coast-down)")
+    p.add_argument(
+        "--speeds", type=rpm_pair, required=True, help="the run's speeds FROM:TO, rpm (FROM > TO: a coast-down)"
+    )
     p.add_argument(
         "--accel", type=accelerations, required=True, help="accelerations A[,A2...], rpm/s (negative: coast-down)"
     )
-    p.add_argument("--station", type=stations, default=None, help="positions, m (default: each disk and bearing)")
+    p.add_argument("--stations", type=stations, default=None, help="positions, m (default: each disk and bearing)")
     p.add_argument(
         "-n",
         "--modes",
@@ -64,14 +66,14 @@ def register(sub, rotor_command) -> None:
 def run_runup(args) -> int:
     rotor = load_rotor(args)
     out = output_folder(args)
-    rpm_from, rpm_to = args.rpm
+    rpm_from, rpm_to = args.speeds
     result = run_up(
         rotor,
         args.unbalance,
         rpm_from,
         rpm_to,
         args.accel,
-        stations=args.station,
+        stations=args.stations,
         n_modes=args.n_modes,
         cutoff_hz=args.cutoff_hz,
         progress=not args.no_progress,

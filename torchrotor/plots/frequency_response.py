@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..units import rpm_to_hz
 from .figures import plt, save_figure
 
 if TYPE_CHECKING:
@@ -26,7 +27,7 @@ def plot_frf(frf: FrequencyResponse, path=None, member: int = 0, response: int =
     for label, h, style in curves:
         (line,) = ax_a.semilogy(hz, np.where(np.abs(h) > 0, np.abs(h), np.nan), style, lw=1.2, label=label)
         ax_p.plot(hz, -np.degrees(np.unwrap(np.angle(h))), style, lw=1.0, color=line.get_color())
-    spin_hz = frf.rpm / 60.0
+    spin_hz = rpm_to_hz(frf.rpm)
     if hz[0] <= spin_hz <= hz[-1]:
         for ax in (ax_a, ax_p):
             ax.axvline(spin_hz, color="0.4", ls=":", lw=1.0, label="1X (spin)" if ax is ax_a else None)
