@@ -19,7 +19,8 @@ def plot_run_up(result: RunUp, path=None, member: int = 0):
     P = len(result.station_names)
     cols = 1 if P == 1 else 2
     rows = math.ceil(P / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 2.6 * rows + 0.6), sharex=True, squeeze=False)
+    size = (8.0, 4.5) if P == 1 else (5.2 * cols, 2.6 * rows + 0.6)
+    fig, axes = plt.subplots(rows, cols, figsize=size, sharex=True, squeeze=False)
     steady = result.steady.refined(member) if result.steady is not None else None
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for p, name in enumerate(result.station_names):
@@ -44,6 +45,10 @@ def plot_run_up(result: RunUp, path=None, member: int = 0):
     kind = "run-up" if result.rpm_to > result.rpm_from else "coast-down"
     title = result.steady.system.batch.rotors[member].name if result.steady is not None else None
     fig.suptitle(f"{title or 'rotor'}: {kind} {result.rpm_from:g} -> {result.rpm_to:g} rpm, envelope per revolution")
+    if P == 1:  # one panel: its own legend, inside
+        axes[0, 0].legend(fontsize=8, loc="upper right")
+        fig.tight_layout()
+        return save_figure(fig, path)
     handles, labels = axes[0, 0].get_legend_handles_labels()
     fig.tight_layout(rect=(0, 0, 1, 1 - 0.5 / fig.get_figheight()))
     top = 1 - 0.36 / fig.get_figheight()  # under the title
