@@ -32,6 +32,7 @@ from torchrotor.cli import build_parser
 ROOT = Path(__file__).resolve().parents[1]
 ROTOR = ROOT / "data" / "turbine_generator.toml"
 SPACE = ROOT / "data" / "design_spaces" / "turbine_generator.toml"
+COMPRESSOR = ROOT / "data" / "compressor.toml"
 TORCHROTOR = Path(sys.executable).parent / "torchrotor"
 BARE = Path(__file__).resolve().parent / "bare_install"
 TIMEOUT_S = 600
@@ -132,6 +133,13 @@ def _cases(tmp: Path) -> dict[str, tuple[list, bool]]:
             ["tune", r, "--vary", "disks[*].thickness=0.16:0.24", "--operating", "100:200", "--out", tmp / "t"],
             True,
         ),
+        "bare stability": (["stability", COMPRESSOR, "--rpm", "9000", "--out", tmp / "lv"], True),
+        "bare frf": (["frf", r, "--rpm", "3000", "--hz", "5:60:12", "--out", tmp / "f"], True),
+        "bare runup": (
+            ["runup", r, "--unbalance", "disk=1,me=0.01", "--speeds", "700:800", "--accel", "600", "--out", tmp / "ru"],
+            True,
+        ),
+        "bare report": (["report", COMPRESSOR, "--operating", "6000:9000", "--out", tmp / "rp", "--no-progress"], True),
         "bare generate": (["generate", SPACE, "--samples", "1", "--out", tmp / "d"], True),
         "bare dataset info": (["dataset", "info", tmp], True),
         "bare whatif": (["whatif"], True),
@@ -180,6 +188,10 @@ def results(tmp_path_factory):
         "static",
         "sensitivities",
         "tune",
+        "stability",
+        "frf",
+        "runup",
+        "report",
     ],
 )
 def test_every_solver_command_runs_on_a_bare_install(results, name):
