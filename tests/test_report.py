@@ -245,6 +245,23 @@ def test_the_command_prints_the_reports_content(page):
         assert _approx(got[key]) == want[key]  # the same to round-off (another process: 1e-9)
 
 
+def test_an_anisotropic_tabulated_rotor_is_reported_in_the_stationary_form(tmp_path):
+    """Anisotropic bearings tabulated against speed: the stationary form throughout, each bearing's
+    eight coefficients at the MCS from its table, and the figure of them against speed."""
+    rotor = _uniform().replace(
+        bearings=(
+            tr.Bearing(0.0, k=(1e9, 1.2e9), k_yy=(2e9, 2.4e9), rpm=(0.0, 2000.0), outside="hold"),
+            tr.Bearing(2.0, 1e9),
+        )
+    )
+    report = lateral_report(rotor, (500.0, 1000.0), progress=False)
+    model = report.content["model"]
+    assert model["form"] == "stationary" and "reduction" in model["basis"]
+    assert model["bearings"][0]["k_yy"] == pytest.approx(float(rotor.bearings[0].table().raw(np.array([1000.0]))[4, 0]))
+    files = report.write(tmp_path)
+    assert (tmp_path / "bearings.png") in files and (tmp_path / "report.html").exists()
+
+
 def test_without_stages_level1_is_not_run_and_the_report_says_why():
     report = lateral_report(_uniform(), (500.0, 1000.0), progress=False)
     assert "no [[stages]]" in report.content["level1_stability"]["not_run"]

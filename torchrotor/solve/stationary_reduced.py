@@ -70,6 +70,11 @@ class StationaryReduction:
                 )
             )
 
+    @property
+    def sizes(self) -> torch.Tensor:
+        """(B,) each member's number of basis functions (the modal reduction's; per direction)."""
+        return self.reduction.sizes
+
     def matrices(self, group: ReducedGroup, omega: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(D2, K2) (g, S, 2r, 2r) real of the group's reduced stationary form at omega (g, S)
         rad/s (its M2 is the identity)."""
