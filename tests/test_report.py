@@ -14,6 +14,7 @@ from conftest import ROOT
 import torchrotor as tr
 from torchrotor.report import lateral_report
 from torchrotor.report.api617 import STANDARD_GRAVITY, journal_loads_kg, mass_beyond, placements
+from torchrotor.report.content import response_speeds
 from torchrotor.testing import STEEL
 
 OPERATING = (6000.0, 9000.0)
@@ -166,7 +167,7 @@ def test_the_pages_numbers_are_the_apis(page):
         _close(t.column(f"planes_{i}", "plane x (m)"), [p.x_m for p in planes])
         _close(t.column(f"planes_{i}", "W (kg)"), [p.w_kg for p in planes])
         _close(t.column(f"planes_{i}", "4U = 4 x 6350 W/N (g mm)"), [4 * 6350 * p.w_kg / hi for p in planes])
-        resp = tr.unbalance_response(rotor, [p.unbalance for p in planes], np.linspace(0.0, 1.25 * hi, 301))
+        resp = tr.unbalance_response(rotor, [p.unbalance for p in planes], response_speeds(row["rpm"], 1.25 * hi))
         near = [r for r in resp.peak_table(OPERATING) if abs(r["rpm"] - row["rpm"]) <= 0.15 * row["rpm"]]
         best = max(near, key=lambda r: r["amplitude_m"])
         peak = {h: t.column("response_peaks", h)[i] for h in t.tables["response_peaks"][0]}

@@ -32,7 +32,9 @@ from .api617 import journal_loads_kg, mass_beyond, placements
 #: the sweeps reach this many times the top of the operating range (API 617 looks to 125 % of trip speed)
 SWEEP_ABOVE = 1.25
 CAMPBELL_SPEEDS = 31
-RESPONSE_SPEEDS = 301
+#: each mode's response is solved at this many speeds over RESPONSE_BAND around its critical speed
+RESPONSE_SPEEDS = 121
+RESPONSE_BAND = 0.3
 #: a response peak belongs to a mode's critical speed within this fraction of it
 PEAK_WINDOW = 0.15
 #: the model's basis is judged by the error estimate of this many lowest forward modes at the top speed
@@ -117,6 +119,14 @@ def _model(rotor: Rotor, rpm: float) -> dict:
     }
 
 
+def response_speeds(critical_rpm: float, top_rpm: float) -> np.ndarray:
+    """The speeds (rpm) of a mode's unbalance response: RESPONSE_BAND either side of its critical
+    speed, within the sweep (its resonance and half-power band; a response over the whole range
+    finds every other mode's peaks too, which on an anisotropic rotor costs minutes)."""
+    lo = max(0.0, (1 - RESPONSE_BAND) * critical_rpm)
+    return np.linspace(lo, min(top_rpm, (1 + RESPONSE_BAND) * critical_rpm), RESPONSE_SPEEDS)
+
+
 def _mode_peak(resp: UnbalanceResponse, rpm: float, operating_rpm) -> dict | None:
     rows = [
         r
@@ -140,22 +150,19 @@ def lateral_report(
     lo, hi = bounds
     top = SWEEP_ABOVE * hi
     rotor = resolved(rotor)
-    with Progress(6, "report", "step", enabled=progress) as bar:
-        model = _model(rotor, hi)
-        bar.update(1)
-        c = campbell(rotor, rpm=np.linspace(0.0, top, CAMPBELL_SPEEDS), progress=False)
-        criticals = c.critical_speed_table(operating_rpm=(lo, hi))
-        for row in criticals:
-            row["counted"] = row["whirl"] != "backward"  # unbalance drives forward whirl
-        bar.update(1)
-        modes, rpm = [], np.linspace(0.0, top, RESPONSE_SPEEDS)
-        for row in criticals:
-            if row["whirl"] == "backward" or row["order"] != 1.0:
-                continue  # an unbalance drives forward whirl at 1X
+    model = _model(rotor, hi)
+    c = campbell(rotor, rpm=np.linspace(0.0, top, CAMPBELL_SPEEDS), progress=progress)
+    criticals = c.critical_speed_table(operating_rpm=(lo, hi))
+    for row in criticals:
+        row["counted"] = row["whirl"] != "backward"  # unbalance drives forward whirl
+    excited = [row for row in criticals if row["counted"] and row["order"] == 1.0]  # forward whirl at 1X
+    modes = []
+    with Progress(len(excited) + 3, "report", "analysis", enabled=progress) as bar:
+        for row in excited:
             planes = placements(rotor, row["rpm"], row["frequency_hz"], hi)
-            resp = unbalance_response(rotor, [p.unbalance for p in planes], rpm)
+            resp = unbalance_response(rotor, [p.unbalance for p in planes], response_speeds(row["rpm"], top))
             modes.append(ModeResponse(row, planes, resp, _mode_peak(resp, row["rpm"], (lo, hi))))
-        bar.update(1)
+            bar.update(1)
         ucs = critical_speed_map(rotor, operating_rpm=(lo, hi))
         bar.update(1)
         loads = static(rotor)

@@ -181,10 +181,11 @@ def _page(report: LateralReport, figures: dict[str, Path]) -> str:
 
     out.append("<h2>3. Unbalance response (API 617)</h2>")
     out.append(
-        '<p class="note">For each forward critical speed up to the sweep\'s end: 4U per plane (U = 6350 W/N g mm,'
-        " N the maximum continuous speed), placed at the crests of the mode's shape (a second plane 180 deg out of"
-        " phase where the shape has a second lobe of at least half the first). AF by the half-power method on the"
-        " response; margins by API 684.</p>"
+        '<p class="note">For each forward (or mixed) critical speed up to the sweep\'s end: 4U per plane'
+        " (U = 6350 W/N g mm, N the maximum continuous speed), placed at the crests of the mode's shape (a second"
+        " plane 180 deg out of phase where the shape has a second lobe of at least half the first). AF by the"
+        " half-power method on the response, solved over 30 % either side of the critical speed; margins by"
+        " API 684.</p>"
     )
     peaks = [dict(m["peak"] or {}, branch=m["branch"], critical_rpm=m["critical_rpm"]) for m in c["unbalance_response"]]
     out.append(table("response_peaks", PEAKS, peaks))
