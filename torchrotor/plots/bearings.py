@@ -33,9 +33,8 @@ def plot_bearing_coefficients(rotor: Rotor, path=None, operating_rpm=None):
         ax.set_ylabel(unit)
         ax.grid(alpha=0.3)
         ax.axhline(0.0, color="0.5", lw=0.6)
-    ax_c.legend(
-        fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, ncol=1 + len(tabulated) // 3
-    )
+    for ax in (ax_k, ax_c):
+        ax.legend(fontsize=7, loc="best", ncol=1 + len(tabulated) // 3)
     fig.suptitle(f"{rotor.name or 'rotor'}: bearing coefficients against speed (operating range shaded)")
     fig.tight_layout()
     return save_figure(fig, path)

@@ -37,7 +37,7 @@ RESPONSE_SPEEDS = 121
 RESPONSE_BAND = 0.3
 #: a response peak belongs to a mode's critical speed within this fraction of it
 PEAK_WINDOW = 0.15
-#: the model's basis is judged by the error estimate of this many lowest forward modes at the top speed
+#: the model's basis is judged by the error estimate of this many lowest modes at the top speed
 LISTED_MODES = 15
 #: the bearing coefficients in the model's table: RAW's order (model/speed_tables.py)
 COEFFICIENTS = ("k_xx", "k_xy", "c_xx", "c_xy", "k_yy", "k_yx", "c_yy", "c_yx")
@@ -81,8 +81,8 @@ class LateralReport:
 def _model(rotor: Rotor, rpm: float) -> dict:
     """The parts and their numbers; each bearing's eight coefficients at rpm."""
     solved = solve_form(rotor, rpm=[rpm])
-    listed = min(LISTED_MODES, int((solved.whirl[0, 0] == 1).sum()))
-    modes = solved.lowest(listed, "forward")
+    listed = min(LISTED_MODES, solved.n_modes)
+    modes = solved.lowest(listed)  # by frequency, either whirl (an anisotropic rotor's are mostly mixed)
     estimate = float(modes.error_estimate()[0, 0].max())
     basis = basis_summary(modes, estimate)  # type: ignore[arg-type]
     bearings = []

@@ -155,7 +155,7 @@ def _page(report: LateralReport, figures: dict[str, Path]) -> str:
         f"<p>length {number(m['length_m'])} m, mass {number(m['mass_kg'])} kg; {count(m['sections'], 'shaft section')},"
         f" {count(m['disks'], 'disk')}, {count(m['masses'], 'point mass')}, {count(m['bearings'], 'bearing')};"
         f" solved in the {html.escape(m['form'])} form.</p><p>{html.escape(m['basis'])}"
-        f" (these modes: the {m['estimated_modes']} lowest forward ones at {number(m['coefficients_rpm'])} rpm)</p>"
+        f" (these modes: the {m['estimated_modes']} lowest at {number(m['coefficients_rpm'])} rpm)</p>"
     )
     out.append("<h3>Shaft sections</h3>" + table("sections", SECTIONS, m["sections"]))
     if m["disks"]:
