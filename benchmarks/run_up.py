@@ -23,6 +23,7 @@ sys.path.insert(0, str(ROOT))
 
 import torchrotor as tr  # noqa: E402
 from torchrotor.analyses import run_up_integrator as ri  # noqa: E402
+from torchrotor.analyses import run_up_model  # noqa: E402
 from torchrotor.analyses.discretise import as_batch, discretise  # noqa: E402
 from torchrotor.analyses.response_solver import ResponseSolver, with_load_knots  # noqa: E402
 from torchrotor.solve.threads import one_thread  # noqa: E402
@@ -55,7 +56,7 @@ def main(argv=None) -> None:
     xs, _ = tr.analyses.response.default_stations(rotor)
     solver = ResponseSolver(system, [unbalance], xs)
     span = (0.0, args.rpm * math.pi / 30)
-    full = ri.modal_model(system, solver.force, solver.stations.real, span, math.inf, 2 * system.layout.n, 33)
+    full = run_up_model.modal_model(system, solver.force, solver.stations.real, span, math.inf, 2 * system.layout.n, 33)
     part = max(1, run.n_steps // 40)
     schedule = ri.Schedule(0.0, accel * math.pi / 30, args.seconds * part / run.n_steps, part)
     t = time.perf_counter()

@@ -21,7 +21,8 @@ import torchrotor as tr
 from torchrotor import Basis, Bearing, Disk, Rotor, Section
 from torchrotor.analyses.discretise import as_batch, discretise
 from torchrotor.analyses.response_solver import ResponseSolver, with_load_knots
-from torchrotor.analyses.run_up_integrator import Schedule, integrate, modal_model, recur
+from torchrotor.analyses.run_up_integrator import Schedule, integrate, recur
+from torchrotor.analyses.run_up_model import modal_model
 from torchrotor.solve.stationary import stationary_real_form
 from torchrotor.testing import STEEL
 

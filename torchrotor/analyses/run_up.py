@@ -34,7 +34,8 @@ from ..validation import bounded, floats, integer, speeds, speeds_per_member, us
 from .discretise import as_batch, discretise
 from .response import Unbalance, UnbalanceResponse, default_stations
 from .response_solver import ResponseSolver, with_load_knots
-from .run_up_integrator import Recorder, Schedule, integrate, modal_model, revolutions
+from .run_up_integrator import Recorder, Schedule, integrate, revolutions
+from .run_up_model import modal_model
 
 #: the default cutoff of the modal basis: this many times the highest spin frequency of the run
 CUTOFF_FACTOR = 3.0
