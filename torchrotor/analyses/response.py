@@ -214,6 +214,34 @@ class UnbalanceResponse:
         return plot_polar(self, path, member)
 
 
+def checked_unbalances(unbalances, rotors: Sequence[Rotor]) -> tuple[Unbalance, ...]:
+    """One or more Unbalance, each on every rotor's shaft (refused by name otherwise)."""
+    unb = (unbalances,) if isinstance(unbalances, Unbalance) else tuple(unbalances)
+    if not unb or not all(isinstance(u, Unbalance) for u in unb):
+        raise ValueError(f"unbalances = {unbalances!r}: give one or more torchrotor.Unbalance")
+    for each in rotors:
+        for u in unb:
+            u.x(each)
+    return unb
+
+
+def checked_stations(stations, rotors: Sequence[Rotor]) -> tuple[list[float], list[str]]:
+    """(positions m, names) of the stations asked for (None: each disk and bearing), each on every
+    rotor's shaft (refused by name otherwise)."""
+    if stations is None:
+        xs, names = default_stations(rotors[0])
+    else:
+        xs = floats(stations, "stations")
+        names = [f"x = {x:g} m" for x in xs]
+    if not xs:
+        raise ValueError("stations: this rotor has no disks or bearings; give the stations (m)")
+    for x in xs:
+        for each in rotors:
+            if not 0.0 <= x <= each.length:
+                raise ValueError(f"station x = {x!r} m: off the shaft, which spans [0, {each.length:g}] m")
+    return xs, names
+
+
 def unbalance_response(
     rotors: Rotor | Sequence[Rotor] | RotorBatch | SystemMatrices,
     unbalances: Unbalance | Sequence[Unbalance],
@@ -233,27 +261,12 @@ def unbalance_response(
     else:
         batch = as_batch(rotors, device)
         system = None
-    unb = (unbalances,) if isinstance(unbalances, Unbalance) else tuple(unbalances)
-    if not unb or not all(isinstance(u, Unbalance) for u in unb):
-        raise ValueError(f"unbalances = {unbalances!r}: give one or more torchrotor.Unbalance")
     rotor0 = (system.batch if system is not None else batch).rotors
-    for each in rotor0:
-        for u in unb:
-            u.x(each)
+    unb = checked_unbalances(unbalances, rotor0)
     r = speeds(rpm, "rpm").numpy().reshape(-1)  # refused by name there: none, NaN, infinite, negative
     if (np.diff(r) <= 0).any():
         raise ValueError(f"rpm = {r.tolist()[:8]}: must be finite, >= 0 and increasing")
-    if stations is None:
-        xs, names = default_stations(rotor0[0])
-    else:
-        xs = floats(stations, "stations")
-        names = [f"x = {x:g} m" for x in xs]
-    if not xs:
-        raise ValueError("stations: this rotor has no disks or bearings; give the stations (m)")
-    for x in xs:
-        for each in rotor0:
-            if not 0.0 <= x <= each.length:
-                raise ValueError(f"station x = {x!r} m: off the shaft, which spans [0, {each.length:g}] m")
+    xs, names = checked_stations(stations, rotor0)
     the_batch = system.batch if system is not None else batch
     the_batch.check_bearing_speeds(speeds_per_member(speeds_rad_s(r, None), len(the_batch), the_batch.device))
     system = discretise(with_load_knots(batch, unb)) if system is None else check_load_knots(system, unb)

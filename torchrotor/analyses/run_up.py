@@ -32,7 +32,7 @@ from ..solve.threads import one_thread
 from ..units import rad_s_to_rpm, rpm_to_hz, rpm_to_rad_s
 from ..validation import bounded, floats, integer, speeds, speeds_per_member, user_stacklevel
 from .discretise import as_batch, discretise
-from .response import Unbalance, UnbalanceResponse, default_stations
+from .response import Unbalance, UnbalanceResponse, checked_stations, checked_unbalances
 from .response_solver import ResponseSolver, with_load_knots
 from .run_up_integrator import Recorder, Schedule, integrate, revolutions
 from .run_up_model import modal_model
@@ -133,27 +133,6 @@ class RunUp:
         return write_csv(path, self.peaks(member))
 
 
-def _checked(unbalances, rotors: Sequence[Rotor], stations) -> tuple[tuple[Unbalance, ...], list[float], list[str]]:
-    unb = (unbalances,) if isinstance(unbalances, Unbalance) else tuple(unbalances)
-    if not unb or not all(isinstance(u, Unbalance) for u in unb):
-        raise ValueError(f"unbalances = {unbalances!r}: give one or more torchrotor.Unbalance")
-    for each in rotors:
-        for u in unb:
-            u.x(each)
-    if stations is None:
-        xs, names = default_stations(rotors[0])
-    else:
-        xs = floats(stations, "stations")
-        names = [f"x = {x:g} m" for x in xs]
-    if not xs:
-        raise ValueError("stations: this rotor has no disks or bearings; give the stations (m)")
-    for x in xs:
-        for each in rotors:
-            if not 0.0 <= x <= each.length:
-                raise ValueError(f"station x = {x!r} m: off the shaft, which spans [0, {each.length:g}] m")
-    return unb, xs, names
-
-
 def _accelerations(values, rpm_from: float, rpm_to: float) -> list[float]:
     out = floats(values, "acceleration_rpm_per_s")
     if not out:
@@ -212,7 +191,8 @@ def run_up(
         raise ValueError(f"speed_nodes = {speed_nodes}: must be odd (panels of three speeds)")
     max_samples = integer(max_samples, "max_samples", minimum=1)
     batch = as_batch(rotors, device)
-    unb, xs, names = _checked(unbalances, batch.rotors, stations)
+    unb = checked_unbalances(unbalances, batch.rotors)
+    xs, names = checked_stations(stations, batch.rotors)
     span = (rpm_to_rad_s(min(r0, r1)), rpm_to_rad_s(max(r0, r1)))
     grid = torch.linspace(*span, speed_nodes, dtype=torch.float64)
     batch.check_bearing_speeds(speeds_per_member(grid, len(batch), batch.device))

@@ -66,6 +66,18 @@ def once(pairs, flag: str, advice: str, show=None) -> dict:
     return out
 
 
+def positive_values(text: str, spacing) -> list[float]:
+    """'LOW:HIGH:COUNT' (spacing(LOW, HIGH, COUNT), inclusive; 0 < LOW < HIGH, COUNT >= 2) or a
+    comma list of positive numbers (ValueError: the caller names the flag)."""
+    if ":" in text:
+        a, b, n = text.split(":")
+        lo, hi, count = number(a, strict=True), number(b, strict=True), int(n)
+        if count < 2 or hi <= lo:
+            raise ValueError
+        return [float(v) for v in spacing(lo, hi, count)]
+    return [number(v, strict=True) for v in text.split(",")]
+
+
 #: the --rpm forms of every command that takes several speeds (speed_list)
 SPEEDS_HELP = "speeds, rev/min: one (3000), a comma list (0,1500,3000) or START:STOP:COUNT (0:3000:31)"
 

@@ -10,7 +10,7 @@ import numpy as np
 from ..analyses.frequency_response import frequency_response
 from ..arguments import print_json
 from ..units import rpm_to_hz
-from .common import load_rotor, number, output_folder
+from .common import load_rotor, output_folder, positive_values
 from .response_commands import stations
 
 HZ_HELP = (
@@ -21,13 +21,7 @@ HZ_HELP = (
 
 def frequencies(text: str) -> list[float]:
     try:
-        if ":" in text:
-            a, b, n = text.split(":")
-            lo, hi, count = number(a, strict=True), number(b, strict=True), int(n)
-            if count < 2 or hi <= lo:
-                raise ValueError
-            return np.linspace(lo, hi, count).tolist()
-        return [number(v, strict=True) for v in text.split(",")]
+        return positive_values(text, np.linspace)
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"--hz {text!r}: expected LOW:HIGH:COUNT (0 < LOW < HIGH, COUNT >= 2) or a comma list of positive Hz"

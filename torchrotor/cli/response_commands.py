@@ -13,7 +13,7 @@ from ..analyses.response_peaks import peak_rows
 from ..analyses.ucs import critical_speed_map
 from ..arguments import print_json
 from ..reports.tables import write_csv
-from .common import SPEEDS_HELP, load_rotor, number, output_folder, speed_list, speed_range
+from .common import SPEEDS_HELP, load_rotor, number, output_folder, positive_values, speed_list, speed_range
 
 UNBALANCE_HELP = "disk=I,me=KG_M[,phase=DEG] or x=M,me=KG_M[,phase=DEG]; repeat for several"
 
@@ -47,13 +47,7 @@ def stations(text: str) -> list[float]:
 def stiffness_range(text: str) -> list[float]:
     """'1e7:1e11:41' (log-spaced, inclusive) or a comma list, N/m."""
     try:
-        if ":" in text:
-            a, b, n = text.split(":")
-            lo, hi, count = number(a, strict=True), number(b, strict=True), int(n)
-            if count < 2 or hi <= lo:
-                raise ValueError
-            return np.logspace(math.log10(lo), math.log10(hi), count).tolist()
-        return [number(v, strict=True) for v in text.split(",")]
+        return positive_values(text, lambda lo, hi, n: np.logspace(math.log10(lo), math.log10(hi), n))
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"--stiffness {text!r}: expected LOW:HIGH:COUNT (log-spaced, 0 < LOW < HIGH, COUNT >= 2)"

@@ -96,8 +96,11 @@ def mode_shape(rotor: Rotor, rpm: float, frequency_hz: float, x: np.ndarray) -> 
     return np.real(u / u[np.argmax(np.abs(u))])
 
 
-def placements(rotor: Rotor, rpm: float, frequency_hz: float, mcs_rpm: float) -> list[Plane]:
-    """API 617's planes (module docstring) for the mode crossing 1X at rpm with frequency_hz."""
+def placements(
+    rotor: Rotor, rpm: float, frequency_hz: float, mcs_rpm: float, loads_kg: np.ndarray | None = None
+) -> list[Plane]:
+    """API 617's planes (module docstring) for the mode crossing 1X at rpm with frequency_hz;
+    loads_kg: the rotor's `journal_loads_kg` if known (a static solve otherwise)."""
     x = np.linspace(0.0, rotor.length, SHAPE_POINTS)
     crests = sorted(_crests(mode_shape(rotor, rpm, frequency_hz, x)), key=lambda c: -abs(c[1]))
     chosen = [crests[0]]
@@ -105,7 +108,7 @@ def placements(rotor: Rotor, rpm: float, frequency_hz: float, mcs_rpm: float) ->
     if other and abs(other[0][1]) >= SECOND_LOBE * abs(crests[0][1]):
         chosen.append(other[0])
     xs = [float(x[i]) for i, _ in chosen]
-    loads = journal_loads_kg(rotor)
+    loads = journal_loads_kg(rotor) if loads_kg is None else np.asarray(loads_kg, dtype=float)
     at = np.array([b.position for b in rotor.bearings], dtype=float)
     order = np.argsort(at)
     at, loads = at[order], loads[order]

@@ -156,10 +156,11 @@ def lateral_report(
     for row in criticals:
         row["counted"] = row["whirl"] != "backward"  # unbalance drives forward whirl
     excited = [row for row in criticals if row["counted"] and row["order"] == 1.0]  # forward whirl at 1X
+    journal_loads = journal_loads_kg(rotor)  # once: every mode's planes are sized from them
     modes = []
     with Progress(len(excited) + 3, "report", "analysis", enabled=progress) as bar:
         for row in excited:
-            planes = placements(rotor, row["rpm"], row["frequency_hz"], hi)
+            planes = placements(rotor, row["rpm"], row["frequency_hz"], hi, journal_loads)
             resp = unbalance_response(rotor, [p.unbalance for p in planes], response_speeds(row["rpm"], top))
             modes.append(ModeResponse(row, planes, resp, _mode_peak(resp, row["rpm"], (lo, hi))))
             bar.update(1)
@@ -174,13 +175,12 @@ def lateral_report(
             stability, stability_content = None, {"not_run": str(err)}
         bar.update(1)
     report = LateralReport(rotor, (lo, hi), c, modes, ucs, loads, stability)
-    report.content = _content(report, model, criticals, stability_content)
+    report.content = _content(report, model, criticals, stability_content, journal_loads)
     return report
 
 
-def _content(report: LateralReport, model: dict, criticals: list[dict], stability: dict) -> dict:
+def _content(report: LateralReport, model: dict, criticals: list[dict], stability: dict, loads: np.ndarray) -> dict:
     lo, hi = report.operating_rpm
-    loads = journal_loads_kg(report.rotor)
     responses = [
         {
             "branch": m.critical["branch"],
