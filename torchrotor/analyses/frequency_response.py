@@ -47,6 +47,7 @@ from ..solve.threads import solve_each
 from ..units import rpm_to_rad_s
 from ..validation import floats, real, speeds_per_member
 from .discretise import as_batch, discretise, with_knots
+from .response import on_shaft
 
 #: frequencies solved at once: a (B, chunk, 2N, 2N) complex system
 CHUNK = 32
@@ -186,11 +187,7 @@ def _positions(values, name: str, rotors: Sequence[Rotor]) -> list[float]:
     xs = floats(values, name)
     if not xs:
         raise ValueError(f"{name} = {values!r}: give one or more positions on the shaft, m")
-    for x in xs:
-        for rotor in rotors:
-            if not 0.0 <= x <= rotor.length:
-                raise ValueError(f"{name} = {x!r} m: off the shaft, which spans [0, {rotor.length:g}] m")
-    return xs
+    return on_shaft(xs, name, rotors)
 
 
 def frequency_response(

@@ -235,11 +235,16 @@ def checked_stations(stations, rotors: Sequence[Rotor]) -> tuple[list[float], li
         names = [f"x = {x:g} m" for x in xs]
     if not xs:
         raise ValueError("stations: this rotor has no disks or bearings; give the stations (m)")
+    return on_shaft(xs, "station x", rotors), names
+
+
+def on_shaft(xs: list[float], name: str, rotors: Sequence[Rotor]) -> list[float]:
+    """xs (m), each refused by `name` where it is off some rotor's shaft."""
     for x in xs:
         for each in rotors:
             if not 0.0 <= x <= each.length:
-                raise ValueError(f"station x = {x!r} m: off the shaft, which spans [0, {each.length:g}] m")
-    return xs, names
+                raise ValueError(f"{name} = {x!r} m: off the shaft, which spans [0, {each.length:g}] m")
+    return xs
 
 
 def unbalance_response(
