@@ -10,6 +10,7 @@ system is the one returned (not assembled twice).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import torch
@@ -48,7 +49,7 @@ def frequency_ceiling(batch: RotorBatch, coarse: SystemMatrices | None = None) -
     if basis.max_frequency_hz is not None:
         return ceiling_from_frequencies(basis, torch.zeros(len(batch), 1, dtype=torch.float64))
     coarse = assemble(batch, LocalShaftBasis(batch, 1)) if coarse is None else coarse
-    return ceiling_from_frequencies(basis, undamped_frequencies_hz(coarse))
+    return ceiling_from_frequencies(basis, undamped_frequencies_hz(coarse, count=max(1, math.ceil(basis.modes / 2))))
 
 
 def discretise(rotors: Rotor | Sequence[Rotor] | RotorBatch, device="cpu") -> SystemMatrices:

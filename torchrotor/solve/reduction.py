@@ -13,13 +13,18 @@ rotors.  `Modes.error_estimate()` bounds the projection's error with the discret
 
 from __future__ import annotations
 
+import functools
+import math
+
+import numpy as np
 import torch
 
 from ..assembly import MATRIX_FIELDS, SystemMatrices
 from ..basis.refine import ceiling_from_frequencies
 from ..modes.complex import sort_order
 from ..units import hz_to_rad_s, rad_s_to_hz
-from .screen import screen_matrices, solve_members
+from .screen import replace_matrices, screen_matrices, solve_members
+from .sparse import MemberMatrices, ShiftedFactors, lowest_modes, wants_sparse
 from .state_space import StateSpace, congruence
 from .threads import one_thread, solve_each
 
@@ -42,6 +47,10 @@ class ModalReduction:
     `members` (failed ones, whose results are discarded) get the min_modes lowest modes.
     `shift_hz` (B,) and `excluded_hz` (B,), the lowest undamped frequency left out (inf if
     none), bound the error of the projection (error_estimate.reduction_errors).
+
+    sparse: the undamped modes by shift-invert Lanczos and the solves and products on sparse
+    matrices, member by member (solve/sparse.py); None (default): where the rotor's coordinates
+    are many (`sparse.wants_sparse`).  Both give the same basis's span, so the same modes.
     """
 
     def __init__(
@@ -52,13 +61,19 @@ class ModalReduction:
         min_modes: int = 4,
         enrich: bool = True,
         members: tuple[bool, ...] | None = None,
+        sparse: bool | None = None,
     ):
         M = system.mass
-        Kr = system.stiffness.real
-        Kr = 0.5 * (Kr + Kr.transpose(-1, -2))
-        hz, all_shapes = generalized_eigh(Kr, M)
         B, n = M.shape[0], M.shape[-1]
+        self._system = system
         counted = torch.ones(B, dtype=torch.bool) if members is None else torch.tensor(members, dtype=torch.bool)
+        self.sparse = [MemberMatrices(system, b) for b in range(B)] if wants_sparse(system, sparse) else None
+        if self.sparse is None:
+            Kr = system.stiffness.real
+            Kr = 0.5 * (Kr + Kr.transpose(-1, -2))
+            hz, all_shapes = generalized_eigh(Kr, M)
+        else:
+            hz, all_shapes, lowest_w2 = self._lowest_modes(system, cutoff_hz, margin, min_modes)
         cutoff = self._cutoffs(system, cutoff_hz, hz, counted)
         counts = (
             (hz.cpu() < margin * cutoff[:, None])
@@ -68,22 +83,32 @@ class ModalReduction:
             .where(counted, torch.tensor(min(min_modes, n)))
         )
         # K_r + s^2 M, s the cutoff: factorised once for the enrichment and the error bound
-        self.shifted = _SPDSolver(Kr + (hz_to_rad_s(cutoff.to(M.device)) ** 2)[:, None, None] * M)
+        s2 = hz_to_rad_s(cutoff.to(M.device)) ** 2
+        if self.sparse is None:
+            self.shifted = _SPDSolver(Kr + s2[:, None, None] * M)
+        else:
+            self.shifted = ShiftedFactors(self.sparse, s2, lowest_w2)
         static = self._static_shapes(system, self.shifted) if enrich else None
         per_member = []
         for b in range(B):
             m = int(counts[b])
-            shapes, f = all_shapes[b, :, :m], hz[b, :m]
+            shapes, f = all_shapes[b][:, :m], hz[b, :m]
             if enrich and bool(counted[b]) and m < n:
                 low = shapes[:, : max(1, int((f < cutoff[b]).sum()))]  # the modes to be trusted
                 assert static is not None  # enrich: the static shapes were made
-                extra = torch.cat([static[b], self._krylov(system, low, self.shifted, b)], dim=-1)
+                extra = torch.cat([static[b], self._krylov(low, b)], dim=-1)
                 if m + extra.shape[-1] >= n:
                     shapes, f = all_shapes[b], hz[b]  # the enriched basis would span everything
                 else:
-                    Q = _m_orthonormal(torch.cat([shapes, extra], dim=-1)[None], M[b : b + 1])
-                    f, V = generalized_eigh(Q.transpose(-1, -2) @ Kr[b] @ Q, Q.transpose(-1, -2) @ M[b] @ Q)
-                    shapes, f = (Q @ V)[0], f[0]
+                    Q = _enriched(
+                        shapes,
+                        extra,
+                        lambda X: self._times(b, "mass", X),
+                        lambda X: self._times(b, "stiffness_real", X) + s2[b] * self._times(b, "mass", X),
+                    )
+                    Kq = Q.transpose(-1, -2) @ self._times(b, "stiffness_real", Q)
+                    f, V = generalized_eigh(Kq[None], (Q.transpose(-1, -2) @ self._times(b, "mass", Q))[None])
+                    shapes, f = Q @ V[0], f[0]
             per_member.append((shapes, f))
         sizes = torch.tensor([s.shape[-1] for s, _ in per_member])
         self.groups = []
@@ -102,7 +127,7 @@ class ModalReduction:
         self.cutoff_hz, self.margin, self.enrich = cutoff_hz, margin, enrich
         self.shift_hz = cutoff
         full = sizes >= n
-        left_out = hz.cpu().gather(1, counts.clamp_max(n - 1)[:, None])[:, 0]
+        left_out = hz.cpu().gather(1, counts.clamp_max(hz.shape[-1] - 1)[:, None])[:, 0]
         self.excluded_hz = torch.where(full, torch.full_like(left_out, float("inf")), left_out)
         with one_thread():
             self.projected = self._projected(system)
@@ -140,22 +165,74 @@ class ModalReduction:
             return M.new_zeros(M.shape[0], n, 0)
         return shifted(torch.cat(loads, dim=-1))
 
-    @staticmethod
-    def _krylov(system: SystemMatrices, shapes: torch.Tensor, shifted: _SPDSolver, b: int) -> torch.Tensor:
+    def _krylov(self, shapes: torch.Tensor, b: int) -> torch.Tensor:
         """(N, 2m): the first-order change of each mode below the cutoff with speed, K_s^-1 X psi
         for the gyroscopic and Coriolis matrix (Im C1) and the spin-stiffening one (K2): without
         them a truncated basis misses O(Omega^2) of every frequency (3e-4 at 3600 rpm on the
         paper rotor at 2 x its ceiling, against 1e-6 with them, docs/local-basis.md)."""
-        G = system.gyroscopic[b].imag
-        K2 = system.stiffness_2[b].real
-        return shifted(torch.cat([G @ shapes, K2 @ shapes], dim=-1), b)
+        moved = [self._times(b, "gyroscopic.imag", shapes), self._times(b, "stiffness_2.real", shapes)]
+        return self.shifted(torch.cat(moved, dim=-1), b)
+
+    def _times(self, b: int, matrix: str, X: torch.Tensor) -> torch.Tensor:
+        """A X for member b's matrix A named `matrix` ("mass", "stiffness_real": the symmetrised
+        Re K0, or a speed-split field with ".real"/".imag"), on dense or sparse matrices."""
+        if self.sparse is not None:
+            member = self.sparse[b]
+            if matrix == "mass":
+                return member.times(member.mass, X)
+            if matrix == "stiffness_real":
+                return member.times(member.stiffness_real, X)
+            field, part = matrix.split(".")
+            return member.times(member.matrix(field, part), X)
+        if matrix == "mass":
+            return self._system.mass[b] @ X
+        if matrix == "stiffness_real":
+            Kr = self._system.stiffness[b].real
+            return 0.5 * (Kr + Kr.T) @ X
+        field, part = matrix.split(".")
+        return getattr(getattr(self._system, field)[b], part) @ X
+
+    def _lowest_modes(self, system: SystemMatrices, cutoff_hz, margin: float, min_modes: int):
+        """The sparse path's undamped modes: every member's lowest ones up to past margin x its
+        cutoff (and past min_modes), by shift-invert Lanczos (sparse.lowest_modes): frequencies
+        (B, k) padded with inf, shapes per member (N, k_b), and each member's lowest w^2 (B,)."""
+        basis = system.batch.basis
+        index = max(0, math.ceil(basis.modes / 2) - 1)
+
+        given = None if isinstance(cutoff_hz, str) else torch.as_tensor(cutoff_hz, dtype=torch.float64).flatten()
+
+        def enough(b: int, hz: np.ndarray) -> bool:  # the cutoff known and a mode found past margin x it
+            if len(hz) <= max(min_modes, index):
+                return False
+            if given is None:  # "ceiling"
+                ceiling = float(ceiling_from_frequencies(basis, torch.as_tensor(hz)[None])[0])
+                cutoff = ceiling if ceiling > 0 else 1.0
+            else:
+                cutoff = float(given[b if given.numel() > 1 else 0])
+            return bool(hz[-1] >= margin * cutoff)
+
+        assert self.sparse is not None
+        start = 2 * max(min_modes, index) + 2
+        found = [lowest_modes(member, functools.partial(enough, b), start) for b, member in enumerate(self.sparse)]
+        k = max(w2.shape[0] for w2, _ in found)
+        hz = torch.full((len(found), k), float("inf"), dtype=torch.float64)
+        for b, (w2, _) in enumerate(found):
+            hz[b, : w2.shape[0]] = rad_s_to_hz(w2.clamp_min(0).sqrt())
+        lowest = torch.stack([w2[0] for w2, _ in found])
+        return hz.to(system.mass.device), [psi.to(system.mass.device) for _, psi in found], lowest
 
     def _projected(self, system: SystemMatrices) -> list[StateSpace]:
         """Each group's projected eq. (17), P^T (.) P (speed-independent: made once)."""
         out = []
         tables = system.bearing_tables
         for idx, P, _ in self.groups:
-            mats = [_real_congruence(P, getattr(system, f)[idx]) for f in MATRIX_FIELDS[1:]]
+            if self.sparse is None:
+                mats = [_real_congruence(P, getattr(system, f)[idx]) for f in MATRIX_FIELDS[1:]]
+            else:  # member by member, sparse times dense
+                mats = [
+                    torch.stack([self.sparse[b].congruence(f, P[i]) for i, b in enumerate(idx.tolist())])
+                    for f in MATRIX_FIELDS[1:]
+                ]
             projected = None
             if tables is not None:  # P^T U_b P of each bearing, for this group's members
                 members = tuple(idx.tolist())
@@ -234,26 +311,50 @@ def generalized_eigh(K: torch.Tensor, M: torch.Tensor):
     return rad_s_to_hz(w2.clamp_min(0).sqrt()), psi
 
 
-def undamped_frequencies_hz(system: SystemMatrices) -> torch.Tensor:
+def undamped_frequencies_hz(system: SystemMatrices, count: int | None = None) -> torch.Tensor:
     """Natural frequencies (B, N) in Hz, ascending, of the undamped rotor at rest with the
-    direct bearing stiffness (the real part of K0): the reference problem of the reduction."""
-    (M, _, _, K0, _, _), reasons = screen_matrices(system)  # a failing member gets M = I, K = 0: NaN here
-    Kr = K0.real
-    with one_thread():
-        hz = generalized_eigh(0.5 * (Kr + Kr.transpose(-1, -2)), M)[0]
+    direct bearing stiffness (the real part of K0): the reference problem of the reduction.
+    count: the lowest `count` alone (B, count), by shift-invert Lanczos where the coordinates
+    are many (solve/sparse.py)."""
+    matrices, reasons = screen_matrices(system)  # a failing member gets M = I, K = 0: NaN here
+    if count is not None and wants_sparse(system):
+        screened = replace_matrices(system, matrices) if any(reasons) else system
+        found = [
+            lowest_modes(MemberMatrices(screened, b), lambda hz: len(hz) >= count, count)[0]
+            for b in range(len(reasons))
+        ]
+        hz = rad_s_to_hz(torch.stack([w2[:count] for w2 in found]).clamp_min(0).sqrt()).to(system.mass.device)
+    else:
+        M, K0 = matrices[0], matrices[3]
+        Kr = K0.real
+        with one_thread():
+            hz = generalized_eigh(0.5 * (Kr + Kr.transpose(-1, -2)), M)[0]
+        hz = hz if count is None else hz[:, :count]
     bad = torch.tensor([r is not None for r in reasons], device=hz.device)
     return torch.where(bad[:, None], torch.full_like(hz, float("nan")), hz)
 
 
-def _m_orthonormal(Q: torch.Tensor, M: torch.Tensor) -> torch.Tensor:
-    """An M-orthonormal basis of span(Q) (B, n, k'), k' <= k: eigen-decomposition of the Gram
-    matrix, dropping directions that are (numerically) dependent in any member, done twice."""
-    for _ in range(2):
-        # unit M-norm columns first, so that the threshold sees dependence, not scale
-        Q = Q / torch.einsum("bnk,bnm,bmk->bk", Q, M, Q).sqrt()[:, None, :]
-        G = Q.transpose(-1, -2) @ M @ Q
+DEPENDENT = 1e-10
+
+
+def _enriched(shapes: torch.Tensor, extra: torch.Tensor, mass_times, energy_times) -> torch.Tensor:
+    """[shapes, E] (n, m + e'): the modes `shapes` (n, m, M-orthonormal eigenvectors of K_r) and an
+    M-orthonormal basis E of what the columns of `extra` (n, e) add to their span, e' <= e, for
+    X -> M X `mass_times` and X -> (K_r + s^2 M) X `energy_times`."""
+
+    def without_modes(E: torch.Tensor) -> torch.Tensor:
+        for _ in range(2):  # twice: round-off
+            E = E - shapes @ (shapes.transpose(-1, -2) @ mass_times(E))
+        return E
+
+    def orthonormal(E: torch.Tensor, times, threshold: float) -> torch.Tensor:
+        E = E / (E * times(E)).sum(0).sqrt()[None, :]
+        G = E.transpose(-1, -2) @ times(E)
         w, V = torch.linalg.eigh(0.5 * (G + G.transpose(-1, -2)))
-        keep = int((w > 1e-14 * w[..., -1:]).sum(-1).min())  # one count for the batch
-        w, V = w[..., -keep:], V[..., -keep:]
-        Q = Q @ (V / w.sqrt()[..., None, :])
-    return Q
+        keep = int((w > threshold * w[-1]).sum())
+        return without_modes(E @ (V[:, -keep:] / w[-keep:].sqrt()[None, :]))
+
+    E = without_modes(extra)
+    E = orthonormal(E, energy_times, DEPENDENT)
+    E = orthonormal(orthonormal(E, mass_times, 0.0), mass_times, 0.0)
+    return torch.cat([shapes, E], dim=-1)

@@ -15,6 +15,7 @@ from ..batch import RotorBatch
 from ..plausibility import BURST_STRAIN, SpinStrainWarning
 from ..units import rad_s_to_rpm
 from ..validation import user_stacklevel
+from .sparse import csr, scaled_mass_extremes, wants_sparse
 from .state_space import StateSpace
 from .threads import one_thread
 
@@ -69,9 +70,12 @@ def screen_matrices(system: SystemMatrices):
     M = torch.where(finite[:, None, None], system.mass, eye)
     # Jacobi-scaled (units differ between shaft and disk coordinates; that scaling is
     # harmless), its condition number: past ~1e13 float64 keeps no digits of the eigenvalues
-    s = M.diagonal(dim1=-2, dim2=-1).abs().clamp_min(1e-300).rsqrt()
-    with one_thread():
-        w = torch.linalg.eigvalsh(M * s[:, :, None] * s[:, None, :])
+    if wants_sparse(system):  # its extreme eigenvalues by Lanczos, not all of them
+        w = torch.tensor([scaled_mass_extremes(csr(M[b])) for b in range(M.shape[0])], dtype=torch.float64)
+    else:
+        s = M.diagonal(dim1=-2, dim2=-1).abs().clamp_min(1e-300).rsqrt()
+        with one_thread():
+            w = torch.linalg.eigvalsh(M * s[:, :, None] * s[:, None, :])
     info = (w[:, 0] <= 0).to(torch.int64)
     cond_bound = w[:, -1] / w[:, 0].clamp_min(1e-300)
     reasons: list[str | None] = []

@@ -33,11 +33,17 @@ class BearingMatrices:
     cross_stiffness: torch.Tensor  # k_cross
     damping: torch.Tensor  # c
     cross_damping: torch.Tensor  # c_cross
-    units: torch.Tensor  # (B, n_bearings, S, S): a_b a_b^T of each bearing (speed-dependent coefficients)
     connections: torch.Tensor  # (B, S, n_bearings): a_b = [Phi_b; -e_p]
     pedestal_mass: torch.Tensor  # (B, S, S): m_p on the pedestals' coordinates
     pedestal_stiffness: torch.Tensor  # (B, S, S): the isotropic part (k_xx + k_yy) / 2 of k_p
     pedestal_damping: torch.Tensor  # (B, S, S): the isotropic part of c_p
+
+    @property
+    def units(self) -> torch.Tensor:
+        """(B, n_bearings, S, S): a_b a_b^T of each bearing, for speed-dependent coefficients (made
+        when asked: n_bearings dense S x S matrices are 2 GB on a train of 64 bearings)."""
+        a = self.connections
+        return torch.einsum("bik,bjk->bkij", a, a)
 
 
 def _on_pedestals(values: torch.Tensor, ns: int) -> torch.Tensor:
@@ -65,7 +71,6 @@ def bearing_matrices(batch: RotorBatch, basis) -> BearingMatrices:
         weighted(batch.bearing_k_cross),
         weighted(batch.bearing_c),
         weighted(batch.bearing_c_cross),
-        torch.einsum("bik,bjk->bkij", a, a),
         a,
         _on_pedestals(batch.pedestal_mass, ns),
         _on_pedestals(batch.pedestal_k, ns),
