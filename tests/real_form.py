@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import torch
 
-from torchrotor.assembly import SystemMatrices, blockdiag, shaft_blocks
+from torchrotor.assembly import SystemMatrices, shaft_blocks
+from torchrotor.sparse_matrix import Sparse
 from torchrotor.validation import speeds_per_member
 
 
@@ -22,7 +23,7 @@ def real_form(system: SystemMatrices, omega: torch.Tensor):
     checks it; a reference for the tests, not a path of the solver.
     """
     L = system.layout
-    Mt, Rd, Rp, Ks, G = shaft_blocks(system.layout, system.shaft, system.disks, system.masses)
+    Mt, Rd, Rp, Ks, G = (X.dense() for X in shaft_blocks(system.layout, system.shaft, system.disks, system.masses))
     br = system.bearings
     dk = system.disks
     om = speeds_per_member(omega, len(system.batch), Mt.device)[..., None, None]  # (B, S, 1, 1)
@@ -33,8 +34,8 @@ def real_form(system: SystemMatrices, omega: torch.Tensor):
     xi, eta = slice(2 * ns, 2 * ns + nd), slice(2 * ns + nd, n2)
     ex = lambda a: a[:, None].expand(B, S, *a.shape[1:])  # noqa: E731
     Mt, Rd, Rp, Ks, G = map(ex, (Mt, Rd, Rp, Ks, G))
-    MD, KDe, KDc = (ex(blockdiag(t)) for t in (dk.mass, dk.elastic, dk.centrifugal))
-    Kk, Kx, Cc, Cx = (ex(t) for t in (br.stiffness, br.cross_stiffness, br.damping, br.cross_damping))
+    MD, KDe, KDc = (ex(Sparse.block_diagonal(t).dense()) for t in (dk.mass, dk.elastic, dk.centrifugal))
+    Kk, Kx, Cc, Cx = (ex(t.dense()) for t in (br.stiffness, br.cross_stiffness, br.damping, br.cross_damping))
     if system.bearing_tables is not None:  # each tabulated coefficient's difference from its mean, per speed
         d = system.batch.bearing_coefficient_changes(om[..., 0, 0])  # (B, S, n_bearings, 4)
         Kk, Kx, Cc, Cx = (

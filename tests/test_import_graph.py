@@ -148,7 +148,7 @@ def test_no_circle_beyond_the_known_ones_and_those_only_shrink():
 #: (the pipeline of the README's layout drawing; analyses and plots are peers: a result draws
 #: itself, a plot reads which peaks are resonances)
 LAYERS = [
-    {"units", "version", "validation", "quadrature", "progress", "arguments", "plausibility"},
+    {"units", "version", "validation", "quadrature", "progress", "arguments", "plausibility", "sparse_matrix"},
     {"model"},
     {"batch"},
     {"basis"},

@@ -21,13 +21,15 @@ recombines them.  docs/theory.md derives every block from the energies.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import dataclasses
+from dataclasses import dataclass, field
 
 import numpy as np
 import torch
 
 from .basis import ShaftBasis
 from .batch import RotorBatch
+from .sparse_matrix import Sparse
 from .substructures.bearing import BearingMatrices, bearing_matrices
 from .substructures.disk import DiskMatrices, disk_matrices
 from .substructures.mass import RigidBodyMatrices, mass_matrices
@@ -98,34 +100,22 @@ class DofLayout:
         return slice(start, start + self.n_disk_modes)
 
 
-def blockdiag(blocks: torch.Tensor) -> torch.Tensor:
-    """(B, M, n, n) -> (B, M n, M n)."""
-    B, M, n, _ = blocks.shape
-    out = blocks.new_zeros(B, M * n, M * n)
-    for i in range(M):
-        out[:, i * n : (i + 1) * n, i * n : (i + 1) * n] = blocks[:, i]
-    return out
-
-
 def shaft_blocks(layout: DofLayout, shaft: ShaftMatrices, disks: DiskMatrices, masses: RigidBodyMatrices):
-    """The shaft-coordinate blocks summed over the substructures: translational mass M_t,
-    diametral and polar inertia R_d, R_p (the shaft's, every disk's rigid-body part and the point
-    masses'), shaft stiffness, and the elastic disks' coupling G (B, M_e ND, NS)."""
+    """The shaft-coordinate blocks summed over the substructures (sparse, (B, NS, NS)):
+    translational mass M_t, diametral and polar inertia R_d, R_p (the shaft's, every disk's
+    rigid-body part and the point masses'), shaft stiffness, and the elastic disks' coupling G
+    (B, M_e ND, NS)."""
     L = layout
+    ns, nb = (L.n_shaft,) * 2, L.n_bending
     rigid = disks.rigid_body + masses
     Mt = shaft.translational_mass + rigid.translational_mass
-    Rd = torch.zeros_like(Mt)
-    Rp = torch.zeros_like(Mt)
-    Rd[:, L.bending, L.bending] = shaft.diametral_inertia + rigid.diametral_inertia
-    Rp[:, L.bending, L.bending] = shaft.polar_inertia + rigid.polar_inertia
-    Ks = torch.zeros_like(Mt)
-    Ks[:, L.bending, L.bending] = shaft.bending_stiffness
-    Ks[:, L.shear, L.shear] = shaft.shear_stiffness
+    Rd = (shaft.diametral_inertia + rigid.diametral_inertia).placed(0, 0, ns)
+    Rp = (shaft.polar_inertia + rigid.polar_inertia).placed(0, 0, ns)
+    Ks = shaft.bending_stiffness.placed(0, 0, ns) + shaft.shear_stiffness.placed(nb, nb, ns)
     # disk coupling G (B, M ND, NS), zero on the shear columns
-    B = Mt.shape[0]
-    G = Mt.new_zeros(B, len(L.elastic) * L.n_disk_modes, L.n_shaft)
-    G[:, :, L.bending] = disks.coupling.reshape(B, -1, L.n_bending)
-    return Mt, Rd, Rp, Ks, G
+    B = disks.coupling.shape[0]
+    G = Sparse.from_dense(disks.coupling.reshape(B, -1, nb), drop_zeros=True)
+    return Mt, Rd, Rp, Ks, G.placed(0, 0, (G.shape[0], L.n_shaft))
 
 
 #: SystemMatrices' speed-split matrices of eq. (17), in the order M, C0, C1, K0, K1, K2
@@ -178,16 +168,17 @@ class BearingTables:
 
 @dataclass(frozen=True)
 class SystemMatrices:
-    """Eq. (17) for a batch of rotors, split by the power of Omega (B, N, N), with the
-    substructures' own matrices it was summed from; built by `assemble` only."""
+    """Eq. (17) for a batch of rotors, split by the power of Omega, with the substructures' own
+    matrices it was summed from; built by `assemble` (or `with_matrices`) only.
+
+    The six speed-split matrices are kept sparse (`sparse(field)`, sparse_matrix.Sparse); `mass`,
+    `damping`, `gyroscopic`, `stiffness`, `stiffness_1`, `stiffness_2` are their dense (B, N, N)
+    tensors, made on first use and kept (a long rotor's sparse solve never asks for them)."""
 
     layout: DofLayout
-    mass: torch.Tensor  # real symmetric
-    damping: torch.Tensor  # C0, complex
-    gyroscopic: torch.Tensor  # C1, complex
-    stiffness: torch.Tensor  # K0, complex
-    stiffness_1: torch.Tensor  # K1, complex
-    stiffness_2: torch.Tensor  # K2, complex
+    #: M (real symmetric), C0, C1, K0, K1, K2 (complex), in MATRIX_FIELDS' order: each Sparse, or a
+    #: dense tensor (`with_matrices`)
+    matrices: tuple
     shaft: ShaftMatrices
     disks: DiskMatrices
     bearings: BearingMatrices
@@ -196,10 +187,67 @@ class SystemMatrices:
     batch: RotorBatch
     #: bearings tabulated against speed (None: every coefficient constant, in the six matrices)
     bearing_tables: BearingTables | None = None
+    _dense: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def sparse(self, name: str) -> Sparse:
+        """A speed-split matrix (MATRIX_FIELDS) as Sparse."""
+        X = self.matrices[MATRIX_FIELDS.index(name)]
+        return X if isinstance(X, Sparse) else Sparse.from_dense(X)
+
+    def dense(self, name: str) -> torch.Tensor:
+        """A speed-split matrix (MATRIX_FIELDS) as a dense (B, N, N) tensor (made once)."""
+        if name not in self._dense:
+            X = self.matrices[MATRIX_FIELDS.index(name)]
+            self._dense[name] = X.dense() if isinstance(X, Sparse) else X
+        return self._dense[name]
+
+    def finite(self) -> torch.Tensor:
+        """(B,) bool: every entry of every speed-split matrix finite (the dense ones where made:
+        they are what a dense solve uses, changed in place or not)."""
+        checks = [
+            torch.isfinite(self._dense[f]).flatten(1).all(1) if f in self._dense else self.sparse(f).finite()
+            for f in MATRIX_FIELDS
+        ]
+        return torch.stack(checks).all(0)
+
+    def with_matrices(self, **changes: torch.Tensor) -> SystemMatrices:
+        """The same system with some speed-split matrices replaced (dense (B, N, N) tensors)."""
+        matrices = tuple(changes.get(f, X) for f, X in zip(MATRIX_FIELDS, self.matrices))
+        kept = {f: X for f, X in self._dense.items() if f not in changes}
+        return dataclasses.replace(self, matrices=matrices, _dense=kept)
+
+    @property
+    def device(self) -> torch.device:
+        X = self.matrices[0]
+        return X.values.device if isinstance(X, Sparse) else X.device
+
+    @property
+    def mass(self) -> torch.Tensor:
+        return self.dense("mass")
+
+    @property
+    def damping(self) -> torch.Tensor:  # C0, complex
+        return self.dense("damping")
+
+    @property
+    def gyroscopic(self) -> torch.Tensor:  # C1, complex
+        return self.dense("gyroscopic")
+
+    @property
+    def stiffness(self) -> torch.Tensor:  # K0, complex
+        return self.dense("stiffness")
+
+    @property
+    def stiffness_1(self) -> torch.Tensor:  # K1, complex
+        return self.dense("stiffness_1")
+
+    @property
+    def stiffness_2(self) -> torch.Tensor:  # K2, complex
+        return self.dense("stiffness_2")
 
     def at(self, omega: torch.Tensor):
         """(M, C, K) at spin speeds omega (rad/s), shape (B, S) or (S,) -> (B, S, N, N)."""
-        om = speeds_per_member(omega, len(self.batch), self.mass.device)
+        om = speeds_per_member(omega, len(self.batch), self.device)
         M = self.mass[:, None].to(torch.complex128).expand(-1, om.shape[1], -1, -1)
         C, K = at_speeds(
             self.damping, self.gyroscopic, self.stiffness, self.stiffness_1, self.stiffness_2, om, self.bearing_tables
@@ -211,12 +259,15 @@ class SystemMatrices:
         slot = self.layout.elastic_slot(disk)
         assert slot is not None, "a rigid disk has no plate functions"
         phi = np.stack([self.disks.modes[b][slot].radial(np.asarray(r)) for b in range(len(self.batch))])
-        return torch.as_tensor(phi, device=self.mass.device)
+        return torch.as_tensor(phi, device=self.device)
 
 
-def on_supports(layout: DofLayout, X: torch.Tensor) -> torch.Tensor:
-    """(..., S, S) on the support coordinates (the shaft's, then the pedestals') as (..., N, N)."""
-    idx = layout.supports.to(X.device)
+def on_supports(layout: DofLayout, X):
+    """(..., S, S) on the support coordinates (the shaft's, then the pedestals') as (..., N, N):
+    a dense tensor or a Sparse one."""
+    idx = layout.supports.to(X.rows.device if isinstance(X, Sparse) else X.device)
+    if isinstance(X, Sparse):
+        return X.renumbered(idx, idx, (layout.n, layout.n))
     out = X.new_zeros(*X.shape[:-2], layout.n, layout.n)
     out[..., idx[:, None], idx[None, :]] = X
     return out
@@ -235,42 +286,37 @@ def assemble(batch: RotorBatch, shaft_basis: ShaftBasis, n_disk_modes: int | Non
     bearings = bearing_matrices(batch, basis)
     masses = mass_matrices(batch, basis)
     Mt, Rd, Rp, Ks, G = shaft_blocks(layout, shaft, disks, masses)
-    B, N, ns = len(batch), layout.n, layout.n_shaft
-    real = lambda: Mt.new_zeros(B, N, N)  # noqa: E731
-    M, K0, K2 = real(), real(), real()
-    sh, dd = slice(0, ns), slice(ns, layout.pedestals.start)
-    M[:, sh, sh] = Mt + Rd
-    M[:, dd, dd] = blockdiag(disks.mass)
-    M[:, dd, sh] = -G
-    M[:, sh, dd] = -G.transpose(1, 2)
-    K0[:, sh, sh] = Ks
-    K0[:, dd, dd] = blockdiag(disks.elastic)
-    K2[:, sh, sh] = -Mt + Rp - Rd
-    K2[:, dd, dd] = blockdiag(disks.centrifugal)
-    K2[:, dd, sh] = -G
-    K2[:, sh, dd] = -G.transpose(1, 2)
-    # the pedestals: a translational mass each (as M_t: 2 j Omega m_p, -Omega^2 m_p), held by k_p, c_p
-    Mp = on_supports(layout, bearings.pedestal_mass)
-    M, K2 = M + Mp, K2 - Mp
-    j = 1j
-    cplx = lambda a: a.to(torch.complex128)  # noqa: E731
-    big = lambda a: torch.nn.functional.pad(a, (0, N - ns, 0, N - ns))  # noqa: E731
+    N, d0 = layout.n, layout.n_shaft  # the plate coordinates start after the shaft's
+    full = (N, N)
+    sh = lambda X: X.placed(0, 0, full)  # noqa: E731  (shaft rows and columns)
+    dd = lambda X: Sparse.block_diagonal(X).placed(d0, d0, full)  # noqa: E731  (the plate blocks)
+    coupling = G.placed(d0, 0, full) + G.mT.placed(0, d0, full)  # G below the shaft block, G^T beside it
     on = lambda a: on_supports(layout, a)  # noqa: E731
+    # the pedestals: a translational mass each (as M_t: 2 j Omega m_p, -Omega^2 m_p), held by k_p, c_p
+    Mp = on(bearings.pedestal_mass)
+    M = sh(Mt + Rd) + dd(disks.mass) - coupling + Mp
+    K0 = sh(Ks) + dd(disks.elastic)
+    K2 = sh(Rp - Mt - Rd) + dd(disks.centrifugal) - coupling - Mp
+    j = 1j
     br = bearings
     c_direct, k_direct = br.damping + br.pedestal_damping, br.stiffness + br.pedestal_stiffness
+    matrices = (
+        M,
+        on(c_direct.to(torch.complex128) - j * br.cross_damping),
+        j * (sh(2 * Mt + 2 * Rd - Rp) + 2 * Mp).to(torch.complex128),
+        K0.to(torch.complex128) + on(k_direct.to(torch.complex128) - j * br.cross_stiffness),
+        on(br.cross_damping.to(torch.complex128) + j * c_direct),
+        K2.to(torch.complex128),
+    )
+    units = on_supports(layout, bearings.units) if batch.speed_dependent_bearings else None
     return SystemMatrices(
         layout,
-        mass=M,
-        damping=on(cplx(c_direct) - j * br.cross_damping),
-        gyroscopic=j * cplx(big(2 * Mt + 2 * Rd - Rp) + 2 * Mp),
-        stiffness=cplx(K0) + on(cplx(k_direct) - j * br.cross_stiffness),
-        stiffness_1=on(cplx(br.cross_damping) + j * c_direct),
-        stiffness_2=cplx(K2),
+        tuple(X.coalesced() for X in matrices),
         shaft=shaft,
         disks=disks,
         bearings=bearings,
         masses=masses,
         shaft_basis=basis,
         batch=batch,
-        bearing_tables=BearingTables(on(bearings.units), batch) if batch.speed_dependent_bearings else None,
+        bearing_tables=BearingTables(units, batch) if units is not None else None,
     )

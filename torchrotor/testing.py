@@ -14,7 +14,7 @@ import torch
 
 from .model import Material, Rotor
 
-__all__ = ["ALLOY_STEEL", "STEEL", "assert_same_spectrum", "mirrored", "scaled"]
+__all__ = ["ALLOY_STEEL", "STEEL", "assert_same_spectrum", "chained", "mirrored", "scaled"]
 
 #: a generic steel (rho 7800 kg/m^3, E 210 GPa, nu 0.3)
 STEEL = Material(7800.0, 2.1e11, 0.3)
@@ -75,3 +75,20 @@ def mirrored(rotor: Rotor) -> Rotor:
     for item in d.get("disks", []) + d.get("bearings", []):
         item["position"] = length - item["position"]
     return Rotor.from_dict(d)
+
+
+def chained(rotor: Rotor, k: int) -> Rotor:
+    """k copies of the rotor end to end, each copy's first section joined to the one before's last
+    (a train of k S long, with k times its disks, bearings and point masses): a rotor whose
+    coordinates grow like k, for how a solve's cost grows with the rotor (benchmarks/long_train.py)."""
+    if int(k) != k or k < 1:
+        raise ValueError(f"k = {k!r}: the number of copies must be a whole number >= 1")
+    d = rotor.to_dict()
+    length = rotor.length
+    shifts = [i * length for i in range(int(k))]
+    out = dict(d, name=f"{d.get('name', 'rotor')} x {int(k)}")
+    out["sections"] = [dict(sec, start=sec["start"] + x, end=sec["end"] + x) for x in shifts for sec in d["sections"]]
+    for key in ("disks", "bearings", "masses"):
+        if key in d:
+            out[key] = [dict(item, position=item["position"] + x) for x in shifts for item in d[key]]
+    return Rotor.from_dict(out)

@@ -217,7 +217,7 @@ def frequency_response(
     omega = speeds_per_member(torch.tensor([rpm_to_rad_s(spin)], dtype=torch.float64), len(batch), batch.device)
     batch.check_bearing_speeds(omega)
     system = discretise(with_knots(batch, xf))
-    B, dev = len(batch), system.mass.device
+    B, dev = len(batch), system.device
 
     def shapes(xs):
         return deflection(system.shaft_basis, torch.tensor(xs, dtype=torch.float64, device=dev).expand(B, -1))

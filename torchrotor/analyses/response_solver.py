@@ -98,7 +98,7 @@ class ResponseSolver:
         self.system = system
         self.driven = DRIVEN[SolveOptions.checked(system.batch, form).form]  # the form, picked once
         batch, L = system.batch, system.layout
-        B, dev = len(batch), system.mass.device
+        B, dev = len(batch), system.device
         xu = torch.tensor([[u.x(r) for u in unbalances] for r in batch.rotors], dtype=torch.float64, device=dev)
         me = torch.tensor(
             [u.magnitude * np.exp(1j * math.radians(u.phase_deg)) for u in unbalances],

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -137,7 +137,7 @@ def cross_coupled_systems(rotor: Rotor, stations, shares) -> Callable[[float], S
     extra = base.bearings.units[:, len(rotor.bearings) :].to(torch.complex128)  # (1, n_stations, S, S)
     w = torch.tensor(shares, dtype=torch.complex128, device=extra.device)
     unit = on_supports(base.layout, -1j * torch.einsum("k,bkij->bij", w, extra))
-    return lambda q: replace(base, stiffness=base.stiffness + q * unit)
+    return lambda q: base.with_matrices(stiffness=base.stiffness + q * unit)
 
 
 def _first_forward(systems: Sequence[SystemMatrices], rpm: float) -> tuple[np.ndarray, np.ndarray]:

@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING
 
 import torch
 
+from ..sparse_matrix import Sparse
+
 if TYPE_CHECKING:
     from .base import SolvedModes
 
@@ -29,17 +31,19 @@ def _on_rows(modes: SolvedModes, rows: slice | torch.Tensor) -> tuple[torch.Tens
     return (None, X[..., rows, :]) if P is None else (P[:, rows, :], X)
 
 
-def _energy(K: torch.Tensor, P: torch.Tensor | None, z: torch.Tensor) -> torch.Tensor:
+def _energy(K: torch.Tensor | Sparse, P: torch.Tensor | None, z: torch.Tensor) -> torch.Tensor:
     """z^H K' z per mode (B, S, m), K' = K (B, n, n) on z = Z's rows, or with z = q on the basis
     rows P (B, n, r): a part with few rows (a disk's plate modes) expands them, P q (n (r + n)
     products per mode), a larger one is projected, P^T K P (r^2 per mode)."""
     if P is not None:
         n, r = P.shape[-2], P.shape[-1]
         if n * (r + n) < r * r:
-            z, P = torch.einsum("bnr,bsrm->bsnm", P.to(z.dtype), z), None
+            z, P = P.to(z.dtype)[:, None] @ z, None  # a batched product: no copy of z (einsum made one)
         else:
-            P = P.to(K.dtype)
-            K = P.transpose(-1, -2) @ K @ P
+            P = P.to(K.values.dtype if isinstance(K, Sparse) else K.dtype)
+            K = P.transpose(-1, -2) @ (K @ P)  # a sparse K times P: never dense
+    if isinstance(K, Sparse):
+        K = K.dense()
     Kz = K.to(z.dtype)[:, None] @ z
     return (z.conj() * Kz).sum(-2).real
 
@@ -78,6 +82,6 @@ def disk_moment_balance(modes: SolvedModes) -> torch.Tensor:
     for slot, i in enumerate(L.elastic):
         P, z = _on_rows(modes, L.disk(i))
         gi = g[:, slot] if P is None else torch.einsum("bk,bkr->br", g[:, slot], P)
-        moments.append(torch.einsum("bk,bskm->bsm", gi.to(z.dtype), z))
+        moments.append((gi.to(z.dtype)[:, None, None, :] @ z)[..., 0, :])
     m = torch.stack(moments, dim=-1)  # (B, S, m, M)
     return m.sum(-1).abs() / m.abs().sum(-1).clamp_min(1e-300)

@@ -65,7 +65,7 @@ def embedding(system: SystemMatrices, richer: SystemMatrices) -> tuple[torch.Ten
     """V's coordinates within V+ (n,), and the new ones (n+ - n,), in V+'s numbering."""
     L, Lp = system.layout, richer.layout
     length = float(system.batch.length[0])
-    x = torch.linspace(0, length, 8 * Lp.n_shaft + 16, dtype=torch.float64, device=system.mass.device)
+    x = torch.linspace(0, length, 8 * Lp.n_shaft + 16, dtype=torch.float64, device=system.device)
     x = x[None].expand(len(system.batch), -1) * (system.batch.length[:, None] / length)
     bend = _selection(system.shaft_basis.bending(x)[0], richer.shaft_basis.bending(x)[0], "bending")
     shear = _selection(system.shaft_basis.shear(x)[0], richer.shaft_basis.shear(x)[0], "shear") + Lp.n_bending
@@ -80,9 +80,9 @@ def embedding(system: SystemMatrices, richer: SystemMatrices) -> tuple[torch.Ten
 def _blocks(richer: SystemMatrices, rows: torch.Tensor, cols: torch.Tensor):
     """The (rows, cols) blocks of V+'s speed-split matrices (and of its tabulated bearings' unit
     matrices, or None), for combining at each speed."""
-    pick = lambda X: X[..., rows, :][..., cols].to(torch.complex128)  # noqa: E731
-    mats = [pick(getattr(richer, f)) for f in MATRIX_FIELDS]
+    mats = [richer.sparse(f).select(rows, cols).dense().to(torch.complex128) for f in MATRIX_FIELDS]
     tables = richer.bearing_tables
+    pick = lambda X: X[..., rows, :][..., cols].to(torch.complex128)  # noqa: E731
     return mats, None if tables is None else tables.transformed(pick)
 
 
@@ -148,16 +148,13 @@ def reduction_errors(
     with s the reduction's shift and w_x the lowest undamped frequency left out (F is largest
     there).  A mode at or past w_x is not resolved: its estimate is infinite.
     """
-    M = system.mass
-    s2 = (hz_to_rad_s(reduction.shift_hz.to(M.device)) ** 2)[:, None, None]
+    dev = system.device
+    s2 = (hz_to_rad_s(reduction.shift_hz.to(dev)) ** 2)[:, None, None]
     shifted = reduction.shifted  # (K_r + s^2 M)^-1, factorised once
-    wx2 = (hz_to_rad_s(reduction.excluded_hz.to(M.device)) ** 2)[:, None]  # (B, 1)
+    wx2 = (hz_to_rad_s(reduction.excluded_hz.to(dev)) ** 2)[:, None]  # (B, 1)
     P = reduction.projection.to(torch.complex128)
     # the speed-split matrices applied to the basis once: (B, N, r) each
-    MP, C0P, C1P, K0P, K1P, K2P = (
-        X.to(torch.complex128) @ P
-        for X in (M, system.damping, system.gyroscopic, system.stiffness, system.stiffness_1, system.stiffness_2)
-    )
+    MP, C0P, C1P, K0P, K1P, K2P = (system.sparse(f) @ P for f in MATRIX_FIELDS)
     tables = system.bearing_tables
     UP = None if tables is None else tables.units.to(torch.complex128) @ P[:, None]  # (B, n_bearings, N, r)
     B, S, _, m = coordinates.shape

@@ -23,7 +23,7 @@ from ..assembly import MATRIX_FIELDS, SystemMatrices
 from ..basis.refine import ceiling_from_frequencies
 from ..modes.complex import sort_order
 from ..units import hz_to_rad_s, rad_s_to_hz
-from .screen import replace_matrices, screen_matrices, solve_members
+from .screen import screen_matrices, solve_members
 from .sparse import MemberMatrices, ShiftedFactors, lowest_modes, wants_sparse
 from .state_space import StateSpace, congruence
 from .threads import one_thread, solve_each
@@ -63,13 +63,12 @@ class ModalReduction:
         members: tuple[bool, ...] | None = None,
         sparse: bool | None = None,
     ):
-        M = system.mass
-        B, n = M.shape[0], M.shape[-1]
+        B, n, dev = len(system.batch), system.layout.n, system.device
         self._system = system
         counted = torch.ones(B, dtype=torch.bool) if members is None else torch.tensor(members, dtype=torch.bool)
         self.sparse = [MemberMatrices(system, b) for b in range(B)] if wants_sparse(system, sparse) else None
         if self.sparse is None:
-            Kr = system.stiffness.real
+            M, Kr = system.mass, system.stiffness.real
             Kr = 0.5 * (Kr + Kr.transpose(-1, -2))
             hz, all_shapes = generalized_eigh(Kr, M)
         else:
@@ -83,7 +82,8 @@ class ModalReduction:
             .where(counted, torch.tensor(min(min_modes, n)))
         )
         # K_r + s^2 M, s the cutoff: factorised once for the enrichment and the error bound
-        s2 = hz_to_rad_s(cutoff.to(M.device)) ** 2
+        s2 = hz_to_rad_s(cutoff.to(dev)) ** 2
+        self.shifted: _SPDSolver | ShiftedFactors
         if self.sparse is None:
             self.shifted = _SPDSolver(Kr + s2[:, None, None] * M)
         else:
@@ -116,7 +116,7 @@ class ModalReduction:
             idx = torch.nonzero(sizes == r).flatten()
             self.groups.append(
                 (
-                    idx.to(M.device),
+                    idx.to(dev),
                     torch.stack([per_member[i][0] for i in idx.tolist()]),
                     torch.stack([per_member[i][1] for i in idx.tolist()]),
                 )
@@ -142,13 +142,13 @@ class ModalReduction:
         return torch.as_tensor(cutoff_hz, dtype=torch.float64).cpu().expand(hz.shape[0]).clone()
 
     @staticmethod
-    def _static_shapes(system: SystemMatrices, shifted: _SPDSolver) -> torch.Tensor:
+    def _static_shapes(system: SystemMatrices, shifted: _SPDSolver | ShiftedFactors) -> torch.Tensor:
         """(B, N, e): the (shifted) static deflections under unit bearing forces (on the shaft
         and its pedestal, a_b), unit pedestal forces and unit disk moments.  Bearing damping acts at
         points and needs the local flexibility there; the disks' gyroscopic moments act on the
         shaft slope there."""
-        M, L = system.mass, system.layout
-        n = M.shape[-1]
+        L, B, dev = system.layout, len(system.batch), system.device
+        n = L.n
         loads = []
         if system.batch.n_bearings:
             a = system.bearings.connections  # (B, S, n_bearings) on the support coordinates
@@ -156,13 +156,13 @@ class ModalReduction:
             full[:, L.supports.to(a.device)] = a
             loads.append(full)
         if L.n_pedestals:
-            eye = torch.eye(n, dtype=M.dtype, device=M.device)[:, L.pedestals]
-            loads.append(eye.expand(M.shape[0], -1, -1))
+            eye = torch.eye(n, dtype=torch.float64, device=dev)[:, L.pedestals]
+            loads.append(eye.expand(B, -1, -1))
         if system.batch.n_disks:
             slope = system.shaft_basis.bending(system.batch.disk_position, 1)
             loads.append(torch.nn.functional.pad(slope, (0, 0, 0, n - system.layout.n_bending)))
         if not loads:
-            return M.new_zeros(M.shape[0], n, 0)
+            return torch.zeros(B, n, 0, dtype=torch.float64, device=dev)
         return shifted(torch.cat(loads, dim=-1))
 
     def _krylov(self, shapes: torch.Tensor, b: int) -> torch.Tensor:
@@ -219,7 +219,7 @@ class ModalReduction:
         for b, (w2, _) in enumerate(found):
             hz[b, : w2.shape[0]] = rad_s_to_hz(w2.clamp_min(0).sqrt())
         lowest = torch.stack([w2[0] for w2, _ in found])
-        return hz.to(system.mass.device), [psi.to(system.mass.device) for _, psi in found], lowest
+        return hz.to(system.device), [psi.to(system.device) for _, psi in found], lowest
 
     def _projected(self, system: SystemMatrices) -> list[StateSpace]:
         """Each group's projected eq. (17), P^T (.) P (speed-independent: made once)."""
@@ -316,19 +316,17 @@ def undamped_frequencies_hz(system: SystemMatrices, count: int | None = None) ->
     direct bearing stiffness (the real part of K0): the reference problem of the reduction.
     count: the lowest `count` alone (B, count), by shift-invert Lanczos where the coordinates
     are many (solve/sparse.py)."""
-    matrices, reasons = screen_matrices(system)  # a failing member gets M = I, K = 0: NaN here
-    if count is not None and wants_sparse(system):
-        screened = replace_matrices(system, matrices) if any(reasons) else system
+    screened, reasons = screen_matrices(system)  # a failing member gets M = I, K = 0: NaN here
+    if count is not None and wants_sparse(screened):
         found = [
             lowest_modes(MemberMatrices(screened, b), lambda hz: len(hz) >= count, count)[0]
             for b in range(len(reasons))
         ]
-        hz = rad_s_to_hz(torch.stack([w2[:count] for w2 in found]).clamp_min(0).sqrt()).to(system.mass.device)
+        hz = rad_s_to_hz(torch.stack([w2[:count] for w2 in found]).clamp_min(0).sqrt()).to(system.device)
     else:
-        M, K0 = matrices[0], matrices[3]
-        Kr = K0.real
+        Kr = screened.stiffness.real
         with one_thread():
-            hz = generalized_eigh(0.5 * (Kr + Kr.transpose(-1, -2)), M)[0]
+            hz = generalized_eigh(0.5 * (Kr + Kr.transpose(-1, -2)), screened.mass)[0]
         hz = hz if count is None else hz[:, :count]
     bad = torch.tensor([r is not None for r in reasons], device=hz.device)
     return torch.where(bad[:, None], torch.full_like(hz, float("nan")), hz)

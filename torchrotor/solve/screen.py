@@ -5,7 +5,6 @@ the member it happened in (with its reason) instead of failing the batch.
 
 from __future__ import annotations
 
-import dataclasses
 import warnings
 
 import torch
@@ -15,7 +14,7 @@ from ..batch import RotorBatch
 from ..plausibility import BURST_STRAIN, SpinStrainWarning
 from ..units import rad_s_to_rpm
 from ..validation import user_stacklevel
-from .sparse import csr, scaled_mass_extremes, wants_sparse
+from .sparse import scaled_mass_extremes, wants_sparse
 from .state_space import StateSpace
 from .threads import one_thread
 
@@ -63,16 +62,19 @@ def screen_matrices(system: SystemMatrices):
     """Members whose matrices are not finite or whose mass matrix is not positive definite
     are reported (reason per member, None if fine) and replaced by a harmless placeholder
     (M = I, the rest 0), so that the rest of the batch still solves (a solve's Workspace
-    keeps the result)."""
-    mats = [getattr(system, f) for f in MATRIX_FIELDS]
-    finite = torch.stack([torch.isfinite(m).flatten(1).all(1) for m in mats]).all(0)
-    eye = torch.eye(system.mass.shape[-1], dtype=system.mass.dtype, device=system.mass.device)
-    M = torch.where(finite[:, None, None], system.mass, eye)
-    # Jacobi-scaled (units differ between shaft and disk coordinates; that scaling is
-    # harmless), its condition number: past ~1e13 float64 keeps no digits of the eigenvalues
+    keeps the result): (the screened system, itself where every member is fine; reasons)."""
+    finite = system.finite()
     if wants_sparse(system):  # its extreme eigenvalues by Lanczos, not all of them
-        w = torch.tensor([scaled_mass_extremes(csr(M[b])) for b in range(M.shape[0])], dtype=torch.float64)
+        mass = system.sparse("mass")
+        w = torch.tensor(
+            [scaled_mass_extremes(mass.csr(b)) if ok else (1.0, 1.0) for b, ok in enumerate(finite.tolist())],
+            dtype=torch.float64,
+        )
     else:
+        eye = torch.eye(system.layout.n, dtype=torch.float64, device=system.device)
+        M = torch.where(finite[:, None, None], system.mass, eye)
+        # Jacobi-scaled (units differ between shaft and disk coordinates; that scaling is
+        # harmless), its condition number: past ~1e13 float64 keeps no digits of the eigenvalues
         s = M.diagonal(dim1=-2, dim2=-1).abs().clamp_min(1e-300).rsqrt()
         with one_thread():
             w = torch.linalg.eigvalsh(M * s[:, :, None] * s[:, None, :])
@@ -89,17 +91,16 @@ def screen_matrices(system: SystemMatrices):
         else:
             reasons.append(None)
     if not any(reasons):
-        return mats, reasons
-    bad = torch.tensor([r is not None for r in reasons], device=system.mass.device)[:, None, None]
-    clean = [
-        torch.where(bad, eye.to(m.dtype) if f == "mass" else torch.zeros((), dtype=m.dtype, device=m.device), m)
-        for f, m in zip(MATRIX_FIELDS, mats)
-    ]
-    return clean, reasons
-
-
-def replace_matrices(system: SystemMatrices, matrices) -> SystemMatrices:
-    return dataclasses.replace(system, **dict(zip(MATRIX_FIELDS, matrices)))
+        return system, reasons
+    bad = torch.tensor([r is not None for r in reasons], device=system.device)[:, None, None]
+    eye = torch.eye(system.layout.n, dtype=torch.float64, device=system.device)
+    zero = lambda m: torch.zeros((), dtype=m.dtype, device=m.device)  # noqa: E731
+    clean = {
+        f: torch.where(bad, eye.to(m.dtype) if f == "mass" else zero(m), m)
+        for f in MATRIX_FIELDS
+        for m in [system.dense(f)]
+    }
+    return system.with_matrices(**clean), reasons
 
 
 def solve_members(state: StateSpace, om: torch.Tensor, reasons: list, vectors: bool = True):

@@ -43,32 +43,26 @@ def wants_sparse(system, sparse: bool | None = None) -> bool:
     if sparse is not None:
         return bool(sparse)
     local = getattr(system.shaft_basis, "family", None) == "local"
-    return local and system.mass.device.type == "cpu" and system.layout.n >= SPARSE_FROM
-
-
-def csr(X: torch.Tensor) -> sp.csr_matrix:
-    """One member's (N, N) matrix as CSR, its exact zeros dropped."""
-    return sp.csr_matrix(X.detach().cpu().numpy())
+    return local and system.device.type == "cpu" and system.layout.n >= SPARSE_FROM
 
 
 class MemberMatrices:
-    """One member's eq. (17) matrices in CSR, made from the dense ones once: M, K_r (the real,
-    symmetrised K0), Im C1 and Re K2 (the reduction's Krylov vectors), and each complex
-    speed-split matrix on demand."""
+    """One member's eq. (17) matrices in CSR, from the system's sparse ones: M, K_r (the real,
+    symmetrised K0), and any speed-split matrix or its real or imaginary part on demand."""
 
     def __init__(self, system, b: int):
         self.system, self.b = system, b
-        self.mass = csr(system.mass[b])
-        Kr = system.stiffness[b].real
-        self.stiffness_real = csr(0.5 * (Kr + Kr.T))
+        self.mass = system.sparse("mass").csr(b)
+        Kr = system.sparse("stiffness").real.csr(b)
+        self.stiffness_real = (0.5 * (Kr + Kr.T)).tocsr()
         self._csr: dict[str, sp.csr_matrix] = {}
 
     def matrix(self, field: str, part: str | None = None) -> sp.csr_matrix:
         """A speed-split matrix of eq. (17) (`assembly.MATRIX_FIELDS`), or its real or imaginary part."""
         key = f"{field}.{part}"
         if key not in self._csr:
-            X = getattr(self.system, field)[self.b]
-            self._csr[key] = csr(X if part is None else getattr(X, part))
+            X = self.system.sparse(field)
+            self._csr[key] = (X if part is None else getattr(X, part)).csr(self.b)
         return self._csr[key]
 
     def times(self, A: sp.spmatrix, X: torch.Tensor) -> torch.Tensor:

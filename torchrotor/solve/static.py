@@ -112,7 +112,7 @@ def static_solve(
     A, the relative deflections u (B, nb, 2) and reactions (B, nb, 2), the translation r (B, N),
     the mass r^T M r (B,) and the load f (B, 2, N)."""
     batch, L = system.batch, system.layout
-    B, n, ns, dev = len(batch), L.n, L.n_shaft, system.mass.device
+    B, n, ns, dev = len(batch), L.n, L.n_shaft, system.device
     omega = torch.full((B, 1), float(rpm_to_rad_s(rpm)), dtype=torch.float64, device=dev)
     batch.check_bearing_speeds(omega)
     own = bearing_stiffness(batch, omega)

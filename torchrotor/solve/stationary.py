@@ -61,7 +61,7 @@ def anisotropic_parts(system: SystemMatrices, omega: torch.Tensor) -> tuple[torc
 
 def stationary_real_form(system: SystemMatrices, omega) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """(M2, D2, K2) (B, S, 2N, 2N) real at speeds omega (B, S) or (S,) rad/s (module docstring)."""
-    om = speeds_per_member(omega, len(system.batch), system.mass.device)
+    om = speeds_per_member(omega, len(system.batch), system.device)
     M, C, K = system.at(om)
     o = om.to(torch.complex128)[..., None, None]
     Cs = C - 2j * o * M

@@ -52,7 +52,7 @@ class StationaryReduction:
     def __init__(self, system: SystemMatrices, reduction: ModalReduction):
         self.system, self.reduction = system, reduction
         L, batch = system.layout, system.batch
-        supports = L.supports.to(system.mass.device)
+        supports = L.supports.to(system.device)
         pk, pc = pedestal_anisotropy(batch, L.n_shaft)  # (B, S, S) on the support coordinates
         units = system.bearings.units.to(torch.float64)  # (B, n_bearings, S, S)
         self.groups: list[ReducedGroup] = []

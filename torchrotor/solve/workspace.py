@@ -7,11 +7,11 @@ sensitivity, an error estimate) reuses what was already built."""
 
 from __future__ import annotations
 
-from ..assembly import SystemMatrices
+from ..assembly import MATRIX_FIELDS, SystemMatrices
 from ..modes.error_estimate import hierarchy_blocks
 from .options import SolveOptions
 from .reduction import ModalReduction
-from .screen import replace_matrices, screen_matrices
+from .screen import screen_matrices
 from .state_space import StateSpace
 from .stationary_reduced import StationaryReduction
 from .threads import one_thread
@@ -22,32 +22,32 @@ class Workspace:
 
     def __init__(self, system: SystemMatrices):
         self.system = system
-        self._screened: tuple[list, tuple] | None = None
+        self._screened: tuple[SystemMatrices, tuple] | None = None
         self._state_space: StateSpace | None = None
         self._reductions: dict[tuple, ModalReduction] = {}
         self._stationary: dict[tuple, StationaryReduction] = {}
         self._hierarchy: list | None = None
 
-    def screened(self) -> tuple[list, list]:
-        """(matrices, reasons): eq. (17)'s six speed-split matrices with every member that
-        cannot be solved replaced by a harmless placeholder, and why (None where fine; a copy:
-        a solve adds its own failures to it) (screen.screen_matrices)."""
+    def screened(self) -> tuple[SystemMatrices, list]:
+        """(system, reasons): eq. (17) with every member that cannot be solved replaced by a
+        harmless placeholder (the system itself where every member is fine), and why (None where
+        fine; a copy: a solve adds its own failures to it) (screen.screen_matrices)."""
         if self._screened is None:
-            matrices, reasons = screen_matrices(self.system)
-            self._screened = (matrices, tuple(reasons))
+            system, reasons = screen_matrices(self.system)
+            self._screened = (system, tuple(reasons))
         return self._screened[0], list(self._screened[1])
 
     @property
     def screened_system(self) -> SystemMatrices:
         """The system with its screened matrices (itself where every member is fine)."""
-        matrices, reasons = self.screened()
-        return self.system if not any(reasons) else replace_matrices(self.system, matrices)
+        return self.screened()[0]
 
     def state_space(self) -> StateSpace:
         """The full problem's first-order form (its congruences made once)."""
         if self._state_space is None:
-            M, C0, C1, K0, K1, K2 = self.screened()[0]
-            self._state_space = StateSpace(M, C0, C1, K0, K1, K2, tables=self.system.bearing_tables)
+            system = self.screened_system
+            M, C0, C1, K0, K1, K2 = (system.dense(f) for f in MATRIX_FIELDS)
+            self._state_space = StateSpace(M, C0, C1, K0, K1, K2, tables=system.bearing_tables)
         return self._state_space
 
     def reduction(self, options: SolveOptions, reasons: list) -> ModalReduction:

@@ -22,21 +22,22 @@ import torch
 
 from ..basis import deflection
 from ..batch import RotorBatch
+from ..sparse_matrix import Sparse
 
 
 @dataclass
 class BearingMatrices:
-    """Sum over bearings of coefficient * a_b a_b^T, and the pedestals' own terms: (B, S, S),
-    S = NS + P support coordinates."""
+    """Sum over bearings of coefficient * a_b a_b^T, and the pedestals' own terms: (B, S, S) sparse
+    (sparse_matrix.Sparse), S = NS + P support coordinates."""
 
-    stiffness: torch.Tensor  # k
-    cross_stiffness: torch.Tensor  # k_cross
-    damping: torch.Tensor  # c
-    cross_damping: torch.Tensor  # c_cross
+    stiffness: Sparse  # k
+    cross_stiffness: Sparse  # k_cross
+    damping: Sparse  # c
+    cross_damping: Sparse  # c_cross
     connections: torch.Tensor  # (B, S, n_bearings): a_b = [Phi_b; -e_p]
-    pedestal_mass: torch.Tensor  # (B, S, S): m_p on the pedestals' coordinates
-    pedestal_stiffness: torch.Tensor  # (B, S, S): the isotropic part (k_xx + k_yy) / 2 of k_p
-    pedestal_damping: torch.Tensor  # (B, S, S): the isotropic part of c_p
+    pedestal_mass: Sparse  # (B, S, S): m_p on the pedestals' coordinates
+    pedestal_stiffness: Sparse  # (B, S, S): the isotropic part (k_xx + k_yy) / 2 of k_p
+    pedestal_damping: Sparse  # (B, S, S): the isotropic part of c_p
 
     @property
     def units(self) -> torch.Tensor:
@@ -46,12 +47,11 @@ class BearingMatrices:
         return torch.einsum("bik,bjk->bkij", a, a)
 
 
-def _on_pedestals(values: torch.Tensor, ns: int) -> torch.Tensor:
+def _on_pedestals(values: torch.Tensor, ns: int) -> Sparse:
     """diag(values (B, P)) on the pedestal rows and columns of (B, S, S)."""
-    B, P = values.shape
-    out = values.new_zeros(B, ns + P, ns + P)
-    out[:, ns:, ns:] = torch.diag_embed(values)
-    return out
+    P = values.shape[1]
+    at = ns + torch.arange(P, device=values.device)
+    return Sparse(at, at, values, (ns + P, ns + P))
 
 
 def bearing_matrices(batch: RotorBatch, basis) -> BearingMatrices:
@@ -63,8 +63,8 @@ def bearing_matrices(batch: RotorBatch, basis) -> BearingMatrices:
     for p, b in enumerate(batch.pedestal_bearings):
         a[:, ns + p, b] = -1.0
 
-    def weighted(coef: torch.Tensor) -> torch.Tensor:
-        return torch.einsum("bk,bik,bjk->bij", coef, a, a)
+    def weighted(coef: torch.Tensor) -> Sparse:
+        return Sparse.gram(coef, a)
 
     return BearingMatrices(
         weighted(batch.bearing_k),
@@ -79,6 +79,7 @@ def bearing_matrices(batch: RotorBatch, basis) -> BearingMatrices:
 
 
 def pedestal_anisotropy(batch: RotorBatch, ns: int) -> tuple[torch.Tensor, torch.Tensor]:
-    """(B_k, B_c) (B, S, S): the pedestals' anisotropic parts ((k_xx - k_yy) / 2, (c_xx - c_yy) / 2),
+    """(B_k, B_c) (B, S, S) dense: the pedestals' anisotropic parts ((k_xx - k_yy) / 2, (c_xx - c_yy) / 2),
     which act on conj(P) (solve/stationary.py)."""
-    return _on_pedestals(batch.pedestal_anisotropy[..., 0], ns), _on_pedestals(batch.pedestal_anisotropy[..., 1], ns)
+    k, c = batch.pedestal_anisotropy[..., 0], batch.pedestal_anisotropy[..., 1]
+    return _on_pedestals(k, ns).dense(), _on_pedestals(c, ns).dense()

@@ -18,15 +18,16 @@ import torch
 
 from ..basis import deflection
 from ..batch import RotorBatch
+from ..sparse_matrix import Sparse
 
 
 @dataclass
 class RigidBodyMatrices:
-    """Rigid bodies' kinetic energy on the shaft coordinates: (B, NS, NS) and (B, NS1, NS1)."""
+    """Rigid bodies' kinetic energy on the shaft coordinates: (B, NS, NS) and (B, NS1, NS1), sparse."""
 
-    translational_mass: torch.Tensor  # sum m Phi(x)^T Phi(x)
-    diametral_inertia: torch.Tensor  # sum I_t Phi1'(x)^T Phi1'(x)
-    polar_inertia: torch.Tensor  # sum I_p Phi1'(x)^T Phi1'(x)
+    translational_mass: Sparse  # sum m Phi(x)^T Phi(x)
+    diametral_inertia: Sparse  # sum I_t Phi1'(x)^T Phi1'(x)
+    polar_inertia: Sparse  # sum I_p Phi1'(x)^T Phi1'(x)
 
     def __add__(self, other: RigidBodyMatrices) -> RigidBodyMatrices:
         return RigidBodyMatrices(
@@ -40,11 +41,7 @@ def rigid_bodies(basis, x: torch.Tensor, mass, transverse, polar) -> RigidBodyMa
     """The matrices of rigid bodies at x (B, K) m with mass (B, K) kg and inertias I_t, I_p (B, K) kg m^2."""
     phi = deflection(basis, x)  # (B, NS, K)
     slope = basis.bending(x, 1)  # (B, NS1, K)
-    return RigidBodyMatrices(
-        torch.einsum("bk,bik,bjk->bij", mass, phi, phi),
-        torch.einsum("bk,bik,bjk->bij", transverse, slope, slope),
-        torch.einsum("bk,bik,bjk->bij", polar, slope, slope),
-    )
+    return RigidBodyMatrices(Sparse.gram(mass, phi), Sparse.gram(transverse, slope), Sparse.gram(polar, slope))
 
 
 def mass_matrices(batch: RotorBatch, basis) -> RigidBodyMatrices:

@@ -17,22 +17,19 @@ import torch
 
 from ..basis import deflection
 from ..batch import RotorBatch
+from ..sparse_matrix import Sparse
 
 
 @dataclass
 class ShaftMatrices:
-    """Integrals over the shaft (B, n, n), coordinates [Q_1 (bending, NS1) | Q_2 (shear, NS2)]."""
+    """Integrals over the shaft (B, n, n, sparse_matrix.Sparse), coordinates [Q_1 (bending, NS1) |
+    Q_2 (shear, NS2)]."""
 
-    translational_mass: torch.Tensor  # int rho A [Phi1 Phi2]^T [Phi1 Phi2] dx      (NS, NS)
-    diametral_inertia: torch.Tensor  # int rho I Phi1'^T Phi1' dx                  (NS1, NS1)
-    polar_inertia: torch.Tensor  # int 2 rho I Phi1'^T Phi1' dx                (NS1, NS1)
-    bending_stiffness: torch.Tensor  # int E I Phi1''^T Phi1'' dx                  (NS1, NS1)
-    shear_stiffness: torch.Tensor  # int k G A Phi2'^T Phi2' dx                  (NS2, NS2)
-
-
-def _gram(weight: torch.Tensor, a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    """int weight a^T b: weight (B, Q), a (B, m, Q), b (B, n, Q) -> (B, m, n)."""
-    return torch.einsum("bq,biq,bjq->bij", weight, a, b)
+    translational_mass: Sparse  # int rho A [Phi1 Phi2]^T [Phi1 Phi2] dx      (NS, NS)
+    diametral_inertia: Sparse  # int rho I Phi1'^T Phi1' dx                  (NS1, NS1)
+    polar_inertia: Sparse  # int 2 rho I Phi1'^T Phi1' dx                (NS1, NS1)
+    bending_stiffness: Sparse  # int E I Phi1''^T Phi1'' dx                  (NS1, NS1)
+    shear_stiffness: Sparse  # int k G A Phi2'^T Phi2' dx                  (NS2, NS2)
 
 
 def shaft_matrices(batch: RotorBatch, basis) -> ShaftMatrices:
@@ -52,11 +49,11 @@ def shaft_matrices(batch: RotorBatch, basis) -> ShaftMatrices:
     slope = basis.bending(x, 1)
     curvature = basis.bending(x, 2)
     shear_strain = basis.shear(x, 1)
-    rotary = w * rho * inertia
+    rotary = Sparse.gram(w * rho * inertia, slope)
     return ShaftMatrices(
-        translational_mass=_gram(w * rho * area, phi, phi),
-        diametral_inertia=_gram(rotary, slope, slope),
-        polar_inertia=2 * _gram(rotary, slope, slope),
-        bending_stiffness=_gram(w * EI, curvature, curvature),
-        shear_stiffness=_gram(w * kGA, shear_strain, shear_strain),
+        translational_mass=Sparse.gram(w * rho * area, phi),
+        diametral_inertia=rotary,
+        polar_inertia=2 * rotary,
+        bending_stiffness=Sparse.gram(w * EI, curvature),
+        shear_stiffness=Sparse.gram(w * kGA, shear_strain),
     )
