@@ -13,8 +13,8 @@ import torchrotor.sparse_matrix as sparse_matrix
 from torchrotor.modes.error_estimate import reduction_errors
 from torchrotor.solve import ModalReduction
 from torchrotor.solve.reduction import generalized_eigh
-from torchrotor.solve.sparse import MemberMatrices, lowest_modes, scaled_mass_extremes, wants_sparse
-from torchrotor.sparse_matrix import Sparse
+from torchrotor.solve.sparse import MemberMatrices, lowest_modes, scaled_mass_extremes
+from torchrotor.sparse_matrix import Sparse, wants_sparse
 from torchrotor.testing import chained
 
 
@@ -154,3 +154,23 @@ def test_a_dense_matrix_that_would_not_fit_is_refused_with_its_size(paper_system
         system.dense("mass")
     monkeypatch.undo()
     assert system.mass.shape == (1, 142, 142)
+
+
+def test_the_discretisation_error_estimate_on_sparse_blocks_is_the_dense_one(train_2):
+    """error_estimate.mode_errors with the hierarchy's blocks sparse (each T_bb(lambda) by a sparse
+    LU) and dense (a batched solve): the same estimates, to round-off of the eigenvalues (an
+    estimate is a difference of two terms near lambda's size: 3e-12 absolute measured)."""
+    import torchrotor.modes.error_estimate as E
+
+    modes = tr.solve(train_2, rpm=[0.0, 3000.0])
+    richer = E.richer_system(train_2)
+    a, b = E.embedding(train_2, richer)
+    pairs = ((b, a), (b, b), (a, a))
+    dense = E.mode_errors(
+        modes.eigenvalues, modes.vectors, modes.omega, [E._blocks(richer, r, c, False) for r, c in pairs]
+    )
+    sparse = E.mode_errors(
+        modes.eigenvalues, modes.vectors, modes.omega, [E._blocks(richer, r, c, True) for r, c in pairs]
+    )
+    assert ((sparse - dense).abs() <= 1e-3 * dense + 1e-10).all()
+    assert ((sparse - dense).abs() / dense)[dense > 1e-6].max() < 1e-5  # 4e-7 measured

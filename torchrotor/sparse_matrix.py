@@ -19,6 +19,9 @@ import numpy as np
 import scipy.sparse as sp
 import torch
 
+#: coordinates from which the reduction's algebra is sparse (benchmarks/long_train.py: the dense
+#: eigh of 530 coordinates costs about what ARPACK does; from ~800 the sparse path is ahead)
+SPARSE_FROM = 800
 #: a gram whose points see more than this share of the functions is made dense (a global basis)
 DENSE_SHARE = 0.25
 
@@ -188,6 +191,15 @@ class Sparse:
     @property
     def batch_size(self) -> int:
         return int(self.values.shape[0])
+
+
+def wants_sparse(system, sparse: bool | None = None) -> bool:
+    """Whether `system`'s reduction uses the sparse algebra: `sparse` if said, else for a local
+    basis on the CPU with at least SPARSE_FROM coordinates."""
+    if sparse is not None:
+        return bool(sparse)
+    local = getattr(system.shaft_basis, "family", None) == "local"
+    return local and system.device.type == "cpu" and system.layout.n >= SPARSE_FROM
 
 
 def available_memory_bytes() -> int:

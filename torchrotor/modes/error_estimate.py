@@ -24,12 +24,15 @@ bounds the true error against much finer solves.
 
 from __future__ import annotations
 
+import numpy as np
 import torch
+from scipy.sparse.linalg import splu
 
 from ..assembly import MATRIX_FIELDS, SystemMatrices, assemble, at_speeds
 from ..basis import ShaftBasis
 from ..basis.local import LocalShaftBasis
 from ..basis.paper import PaperShaftBasis
+from ..sparse_matrix import Sparse, wants_sparse
 from ..units import hz_to_rad_s
 
 SAFETY = 2.0
@@ -50,13 +53,15 @@ def richer_system(system: SystemMatrices) -> SystemMatrices:
 
 
 def _selection(small: torch.Tensor, big: torch.Tensor, what: str) -> torch.Tensor:
-    """Indices i with big[:, i] == small[:, k] for every function k (values at sample points,
-    rows: functions (n, P) of member 0)."""
-    coef = torch.linalg.lstsq(big.T, small.T).solution  # (n_big, n_small)
-    index = coef.abs().argmax(0)
-    onehot = torch.zeros_like(coef)
-    onehot[index, torch.arange(coef.shape[1])] = 1.0
-    if not torch.allclose(coef, onehot, atol=1e-7):
+    """Indices i with big[i] == small[k] for every function k (values at sample points, rows:
+    functions (n, P) of member 0): each row matched by a random projection of its values (8
+    numbers per function, so matching costs n n+ 8, not a least-squares fit of n+ unknowns on P
+    points), then checked point by point."""
+    gen = torch.Generator(device="cpu").manual_seed(0)
+    R = torch.randn(small.shape[-1], 8, dtype=small.dtype, generator=gen).to(small.device)
+    index = torch.cdist(small @ R, big @ R).argmin(1)
+    scale = small.abs().amax(-1, keepdim=True).clamp_min(1e-300)
+    if not bool(((big[index] - small).abs() <= 1e-7 * scale).all()):
         raise RuntimeError(f"the richer basis does not contain the {what} functions as coordinates")
     return index
 
@@ -77,12 +82,13 @@ def embedding(system: SystemMatrices, richer: SystemMatrices) -> tuple[torch.Ten
     return keep, torch.nonzero(new).flatten()
 
 
-def _blocks(richer: SystemMatrices, rows: torch.Tensor, cols: torch.Tensor):
-    """The (rows, cols) blocks of V+'s speed-split matrices (and of its tabulated bearings' unit
-    matrices, or None), for combining at each speed."""
-    mats = [richer.sparse(f).select(rows, cols).dense().to(torch.complex128) for f in MATRIX_FIELDS]
+def _blocks(richer: SystemMatrices, rows: torch.Tensor, cols: torch.Tensor, sparse: bool):
+    """The (rows, cols) blocks of V+'s speed-split matrices (dense, or sparse for a long rotor),
+    and of its tabulated bearings' unit matrices (or None), for combining at each speed."""
+    picked = [richer.sparse(f).select(rows, cols).to(torch.complex128) for f in MATRIX_FIELDS]
     tables = richer.bearing_tables
     pick = lambda X: X[..., rows, :][..., cols].to(torch.complex128)  # noqa: E731
+    mats = picked if sparse else [X.dense() for X in picked]
     return mats, None if tables is None else tables.transformed(pick)
 
 
@@ -95,34 +101,63 @@ def _at(blocks, om: torch.Tensor):
 
 def hierarchy_blocks(system: SystemMatrices):
     """V+'s (new, V), (new, new) and (V, V) blocks: built once per geometry, by its workspace
-    (solve/workspace.py), for every error estimate of its modes."""
+    (solve/workspace.py), for every error estimate of its modes; sparse where V's coordinates are
+    many (solve/sparse.py's rule) and no bearing is tabulated."""
     richer = richer_system(system)
     a, b = embedding(system, richer)
-    return [_blocks(richer, r, c) for r, c in ((b, a), (b, b), (a, a))]
+    sparse = wants_sparse(system) and richer.bearing_tables is None
+    return [_blocks(richer, r, c, sparse) for r, c in ((b, a), (b, b), (a, a))]
+
+
+def _steps_dense(lam: torch.Tensor, z: torch.Tensor, om: torch.Tensor, blocks) -> torch.Tensor:
+    """The first-order steps delta (B, m) of the modes lam (B, m), z (B, N, m) at speeds om (B,)."""
+    ba, bb, aa = blocks
+    (Mba, Cba, Kba), (Mbb, Cbb, Kbb), (Maa, Caa, Kaa) = (_at(X, om) for X in (ba, bb, aa))
+    lam_r = lam[:, None, :]  # (B, 1, m)
+    Tba_z = lam_r**2 * (Mba @ z) + lam_r * (Cba @ z) + Kba @ z  # (B, nb, m)
+    lam_t = lam[:, :, None, None]  # (B, m, 1, 1)
+    Tbb = lam_t**2 * Mbb[:, None] + lam_t * Cbb[:, None] + Kbb[:, None]
+    x = torch.linalg.solve(Tbb, Tba_z.transpose(1, 2).unsqueeze(-1)).squeeze(-1)  # (B, m, nb)
+    coupled = (Tba_z.transpose(1, 2) * x).sum(-1)
+    Mz, Caz = Maa @ z, Caa @ z
+    own = (z * (lam_r**2 * Mz + lam_r * Caz + Kaa @ z)).sum(-2)
+    slope = (z * (2 * lam_r * Mz + Caz)).sum(-2)
+    return (coupled - own) / slope
+
+
+def _steps_sparse(lam: torch.Tensor, z: torch.Tensor, om: torch.Tensor, blocks) -> torch.Tensor:
+    """`_steps_dense` on sparse blocks, member by member: T_bb(lambda) factorised once per mode by a
+    sparse LU (it is banded), never a dense (m, nb, nb) batch."""
+    out = torch.empty(lam.shape, dtype=torch.complex128)
+    for b in range(lam.shape[0]):
+        w = float(om[b])
+        at = [
+            (M.csr(b), (C0 + w * C1).coalesced().csr(b), (K0 + w * K1 + w * w * K2).coalesced().csr(b))
+            for (M, C0, C1, K0, K1, K2), _ in blocks
+        ]
+        (Mba, Cba, Kba), (Mbb, Cbb, Kbb), (Maa, Caa, Kaa) = at
+        lb, zb = lam[b].cpu().numpy(), z[b].cpu().numpy()
+        Tba_z = lb**2 * (Mba @ zb) + lb * (Cba @ zb) + Kba @ zb  # (nb, m)
+        coupled = np.array(
+            [Tba_z[:, i] @ splu((l * l * Mbb + l * Cbb + Kbb).tocsc()).solve(Tba_z[:, i]) for i, l in enumerate(lb)]
+        )
+        Mz, Caz = Maa @ zb, Caa @ zb
+        own = (zb * (lb**2 * Mz + lb * Caz + Kaa @ zb)).sum(0)
+        slope = (zb * (2 * lb * Mz + Caz)).sum(0)
+        out[b] = torch.as_tensor((coupled - own) / slope)
+    return out.to(lam.device)
 
 
 def mode_errors(eigenvalues: torch.Tensor, vectors: torch.Tensor, omega: torch.Tensor, blocks) -> torch.Tensor:
     """Relative error estimate (B, S, m) of modes (eigenvalues (B, S, m), coordinates (B, S, N, m))
     on the system whose `hierarchy_blocks` are given."""
-    ba, bb, aa = blocks
     B, S, N, m = vectors.shape
     out = torch.empty(B, S, m, dtype=torch.float64, device=vectors.device)
     Z = vectors / vectors.abs().amax(-2, keepdim=True).clamp_min(1e-300)
+    steps = _steps_sparse if isinstance(blocks[0][0][0], Sparse) else _steps_dense
     for s in range(S):  # one speed at a time keeps memory at one speed's
         om = omega[:, s]
-        (Mba, Cba, Kba), (Mbb, Cbb, Kbb), (Maa, Caa, Kaa) = (_at(X, om) for X in (ba, bb, aa))
-        lam = eigenvalues[:, s, None, :]  # (B, 1, m)
-        z = Z[:, s]  # (B, N, m)
-        Tba_z = lam**2 * (Mba @ z) + lam * (Cba @ z) + Kba @ z  # (B, nb, m)
-        lam_t = eigenvalues[:, s, :, None, None]  # (B, m, 1, 1)
-        Tbb = lam_t**2 * Mbb[:, None] + lam_t * Cbb[:, None] + Kbb[:, None]
-        x = torch.linalg.solve(Tbb, Tba_z.transpose(1, 2).unsqueeze(-1)).squeeze(-1)  # (B, m, nb)
-        coupled = (Tba_z.transpose(1, 2) * x).sum(-1)
-        Mz = Maa @ z
-        Caz = Caa @ z
-        own = (z * (lam**2 * Mz + lam * Caz + Kaa @ z)).sum(-2)
-        slope = (z * (2 * lam * Mz + Caz)).sum(-2)
-        delta = (coupled - own) / slope
+        delta = steps(eigenvalues[:, s], Z[:, s], om, blocks)
         stationary = (eigenvalues[:, s] + 1j * om[:, None]).abs()
         rel = SAFETY * delta.abs() / stationary.clamp_min(1e-300)
         # a free rotor's rigid-body modes (zero frequency) are exact in both bases

@@ -34,6 +34,9 @@ if TYPE_CHECKING:
 
 #: speeds whose whirl is read at once: the readings are (B, speeds, m, points)
 WHIRL_CHUNK = 8
+#: a mode whose energy on one circle is below this share of the other's is on one circle alone
+#: (amplitude 1e-10: round-off; WHIRL_TOL, what counts as a circle at a point, is 1e-6)
+PURE_CIRCLE = 1e-20
 #: a forward_fraction this close to 1/2 is a straight line up to round-off
 LINE_TOL = 1e-6
 
@@ -177,6 +180,12 @@ def _whirl(system, circles_fg: tuple[torch.Tensor, torch.Tensor], basis=None, or
         energy = lambda v: (v.conj() * (M @ v)).sum(-2).real  # noqa: E731
     ef, eg = energy(f), energy(g)
     fraction = ef / (ef + eg).clamp_min(1e-300)
+    # a mode on one circle alone (isotropic supports: the other is zero to round-off) whirls that
+    # way at every point: its orbits need no reading along the shaft
+    forward, backward = eg <= PURE_CIRCLE * ef, ef <= PURE_CIRCLE * eg
+    pure = torch.where(forward, 1, -1)
+    if bool((forward | backward).all()):
+        return fraction, pure
     chunks = zip(f.split(WHIRL_CHUNK, 1), g.split(WHIRL_CHUNK, 1))
     whirl = torch.cat([whirl_direction(system, fc, gc, basis) for fc, gc in chunks], 1)
-    return fraction, whirl
+    return fraction, torch.where(forward | backward, pure, whirl)

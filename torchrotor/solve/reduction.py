@@ -22,9 +22,10 @@ import torch
 from ..assembly import MATRIX_FIELDS, SystemMatrices
 from ..basis.refine import ceiling_from_frequencies
 from ..modes.complex import sort_order
+from ..sparse_matrix import wants_sparse
 from ..units import hz_to_rad_s, rad_s_to_hz
 from .screen import screen_matrices, solve_members
-from .sparse import MemberMatrices, ShiftedFactors, lowest_modes, wants_sparse
+from .sparse import MemberMatrices, ShiftedFactors, lowest_modes
 from .state_space import StateSpace, congruence
 from .threads import one_thread, solve_each
 
@@ -50,7 +51,7 @@ class ModalReduction:
 
     sparse: the undamped modes by shift-invert Lanczos and the solves and products on sparse
     matrices, member by member (solve/sparse.py); None (default): where the rotor's coordinates
-    are many (`sparse.wants_sparse`).  Both give the same basis's span, so the same modes.
+    are many (`sparse_matrix.wants_sparse`).  Both give the same basis's span, so the same modes.
     """
 
     def __init__(

@@ -12,9 +12,10 @@ import torch
 from ..assembly import MATRIX_FIELDS, SystemMatrices
 from ..batch import RotorBatch
 from ..plausibility import BURST_STRAIN, SpinStrainWarning
+from ..sparse_matrix import wants_sparse
 from ..units import rad_s_to_rpm
 from ..validation import user_stacklevel
-from .sparse import scaled_mass_extremes, wants_sparse
+from .sparse import scaled_mass_extremes
 from .state_space import StateSpace
 from .threads import one_thread
 

@@ -4,7 +4,7 @@ In the local basis every shaft function lives on one or two elements (the two ri
 functions aside), a disk or a bearing couples the few functions that are not zero at its
 point, so eq. (17)'s matrices have O(N) entries.  The dense path's eigh, Cholesky and
 congruences cost O(N^3); here, for a rotor with at least SPARSE_FROM coordinates on a local
-basis:
+basis (`sparse_matrix.wants_sparse`):
 
   * the lowest undamped modes at rest, K_r psi = w^2 M psi, come from ARPACK's shift-invert
     Lanczos (scipy.sparse.linalg.eigsh) about sigma = -SHIFT_RAD_S^2, where K_r - sigma M is
@@ -29,21 +29,9 @@ from scipy.sparse.linalg import eigsh, splu
 
 from ..units import rad_s_to_hz
 
-#: coordinates from which the reduction's algebra is sparse (benchmarks/long_train.py: the dense
-#: eigh of 530 coordinates costs about what ARPACK does; from ~800 the sparse path is ahead)
-SPARSE_FROM = 800
 #: the Lanczos shift, -(1 rad/s)^2: below every natural frequency, and K_r + M stays positive
 #: definite on a free rotor's rigid-body modes
 SHIFT_RAD_S = 1.0
-
-
-def wants_sparse(system, sparse: bool | None = None) -> bool:
-    """Whether `system`'s reduction uses the sparse algebra: `sparse` if said, else for a local
-    basis on the CPU with at least SPARSE_FROM coordinates."""
-    if sparse is not None:
-        return bool(sparse)
-    local = getattr(system.shaft_basis, "family", None) == "local"
-    return local and system.device.type == "cpu" and system.layout.n >= SPARSE_FROM
 
 
 class MemberMatrices:

@@ -46,6 +46,12 @@ class ReducedGroup:
     pedestal_c: torch.Tensor  #: (g, r, r) and damping
 
 
+def _units(Pa: torch.Tensor) -> torch.Tensor:
+    """(g, n_bearings, r, r) P^T U_b P = (P^T a_b)(P^T a_b)^T from Pa = P^T a (g, r, n_bearings):
+    never the bearings' N x N unit matrices."""
+    return torch.einsum("grk,gsk->gkrs", Pa, Pa)
+
+
 class StationaryReduction:
     """The stationary real form of `system` on each member's basis of `reduction` (module docstring)."""
 
@@ -54,7 +60,7 @@ class StationaryReduction:
         L, batch = system.layout, system.batch
         supports = L.supports.to(system.device)
         pk, pc = pedestal_anisotropy(batch, L.n_shaft)  # (B, S, S) on the support coordinates
-        units = system.bearings.units.to(torch.float64)  # (B, n_bearings, S, S)
+        a = system.bearings.connections.to(torch.float64)  # (B, S, n_bearings): U_b = a_b a_b^T
         self.groups: list[ReducedGroup] = []
         for (idx, P, _), state in zip(reduction.groups, reduction.projected):
             Ps = P[:, supports]  # (g, S, r): the basis on the support coordinates
@@ -64,7 +70,7 @@ class StationaryReduction:
                     idx,
                     P,
                     state,
-                    (Pt[:, None] @ units[idx] @ Ps[:, None]).to(torch.complex128),
+                    _units(Pt @ a[idx]).to(torch.complex128),
                     (Pt @ pk[idx] @ Ps).to(torch.complex128),
                     (Pt @ pc[idx] @ Ps).to(torch.complex128),
                 )
@@ -75,9 +81,9 @@ class StationaryReduction:
         """(B,) each member's number of basis functions (the modal reduction's; per direction)."""
         return self.reduction.sizes
 
-    def matrices(self, group: ReducedGroup, omega: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """(D2, K2) (g, S, 2r, 2r) real of the group's reduced stationary form at omega (g, S)
-        rad/s (its M2 is the identity)."""
+    def _parts(self, group: ReducedGroup, omega: torch.Tensor):
+        """(Cs, Ks, Bc, Bk) (g, S, r, r) complex at omega (g, S) rad/s: the stationary frame's
+        damping and stiffness on U = x + j y, and the anisotropic parts acting on conj(U)."""
         batch, idx, state = self.system.batch, group.idx, group.state
         C, K = at_speeds(state.C0, state.C1, state.K0, state.K1, state.K2, omega, state.tables)
         o = omega.to(torch.complex128)[..., None, None]
@@ -90,9 +96,43 @@ class StationaryReduction:
         d = d.to(torch.complex128)
         Bk = torch.einsum("gsk,gkij->gsij", d[..., 0] + 1j * d[..., 1], group.units) + group.pedestal_k[:, None]
         Bc = torch.einsum("gsk,gkij->gsij", d[..., 2] + 1j * d[..., 3], group.units) + group.pedestal_c[:, None]
-        D2 = real_blocks(Cs) + conjugate_blocks(Bc.expand_as(Cs))
-        K2 = real_blocks(Ks) + conjugate_blocks(Bk.expand_as(Ks))
-        return D2, K2
+        return Cs, Ks, Bc.expand_as(Cs), Bk.expand_as(Ks)
+
+    def matrices(self, group: ReducedGroup, omega: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(D2, K2) (g, S, 2r, 2r) real of the group's reduced stationary form at omega (g, S)
+        rad/s (its M2 is the identity)."""
+        Cs, Ks, Bc, Bk = self._parts(group, omega)
+        return real_blocks(Cs) + conjugate_blocks(Bc), real_blocks(Ks) + conjugate_blocks(Bk)
+
+    def _eig(self, group: ReducedGroup, omega: torch.Tensor, k: int, vectors: bool):
+        """The k eigenvalues (g, S, k) of lowest frequency with Im >= 0 and their state vectors'
+        upper halves (g, S, 2r, k) (None: vectors=False).  Where nothing acts on conj(U) (the
+        supports isotropic at these speeds) the real form splits exactly into the complex one and
+        its conjugate: y'' + Cs y' + Ks y = 0 has the eigenpairs (s, u), the real form (s, [u; -j u])
+        and (conj s, [conj u; j conj u]) (real_blocks(X) [u; -j u] = [X u; -j X u]), so a 2r complex
+        eig does the 4r real one's work (about half the time)."""
+        Cs, Ks, Bc, Bk = self._parts(group, omega)
+        if bool((Bc == 0).all()) and bool((Bk == 0).all()):
+            ls, vs = eig(companion(Cs, Ks), vectors=vectors)
+            up = ls.imag >= 0
+            lg = torch.where(up, ls, ls.conj())
+            order = torch.argsort(lg.imag, dim=-1)[..., :k]
+            lam = torch.gather(lg, -1, order)
+            if vs is None:
+                return lam, None
+            r = Cs.shape[-1]
+            u = vs[..., :r, :]
+            upper = torch.cat([u, -1j * u], dim=-2)  # [u; -j u] for s, its conjugate for conj(s)
+            upper = torch.where(up[..., None, :], upper, upper.conj())
+            return lam, torch.gather(upper, -1, order[..., None, :].expand(-1, -1, 2 * r, -1))
+        D2, K2 = real_blocks(Cs) + conjugate_blocks(Bc), real_blocks(Ks) + conjugate_blocks(Bk)
+        lg, vg = eig(companion(D2, K2), vectors=vectors)
+        order = torch.argsort(lg.imag, dim=-1, descending=True)[..., : lg.shape[-1] // 2].flip(-1)[..., :k]
+        lam = torch.gather(lg, -1, order)
+        if vg is None:
+            return lam, None
+        r2 = D2.shape[-1]
+        return lam, torch.gather(vg[..., :r2, :], -1, order[..., None, :].expand(-1, -1, r2, -1))
 
     def solve(self, omega: torch.Tensor, vectors: bool = True):
         """Eigenvalues (B, S, k) with Im >= 0 (one of each conjugate pair), the k = 2 n_modes of
@@ -107,16 +147,15 @@ class StationaryReduction:
         for group in self.groups:
             idx, P = group.idx, group.P
             r = P.shape[-1]
-            lg, vg = eig(companion(*self.matrices(group, omega[idx])), vectors=vectors)
-            order = torch.argsort(lg.imag, dim=-1, descending=True)[..., : lg.shape[-1] // 2].flip(-1)[..., :k]
-            lam[idx] = torch.gather(lg, -1, order)
-            if q is None or y is None or vg is None:
+            lg, yg = self._eig(group, omega[idx], k, vectors)
+            lam[idx, :, : lg.shape[-1]] = lg
+            if q is None or y is None or yg is None:
                 continue
-            yg = torch.gather(vg[..., : 2 * r, :], -1, order[..., None, :].expand(-1, -1, 2 * r, -1))
+            kk = yg.shape[-1]
             Pc = P.to(torch.complex128)[:, None]
-            q[idx] = torch.cat([Pc @ yg[..., :r, :], Pc @ yg[..., r:, :]], dim=-2)
-            y[idx, :, :r] = yg[..., :r, :]
-            y[idx, :, r_max : r_max + r] = yg[..., r:, :]
+            q[idx, :, :, :kk] = torch.cat([Pc @ yg[..., :r, :], Pc @ yg[..., r:, :]], dim=-2)
+            y[idx, :, :r, :kk] = yg[..., :r, :]
+            y[idx, :, r_max : r_max + r, :kk] = yg[..., r:, :]
         return lam, q, y
 
     def left_vectors(self, lam: torch.Tensor, omega: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
