@@ -90,3 +90,45 @@ def test_the_stationary_sweep_finds_the_complex_sweeps_critical_speeds(paper_rot
     b = tr.campbell(paper_rotor, rpm=rpm, form="stationary").critical_speeds()
     assert len(a) == len(b) >= 8
     np.testing.assert_allclose([c.rpm for c in b], [c.rpm for c in a], rtol=1e-8)
+
+
+def test_on_isotropic_supports_the_split_is_the_real_forms_own_eig(paper_rotor):
+    """Nothing acts on conj(U): the 4r real form splits into the complex 2r one and its conjugate
+    (StationaryReduction._eig).  Against the 4r real eig on the same basis: the same eigenvalues
+    (1e-11), vectors that solve the real form (residual 1e-11), each mode on one circle."""
+    import torch
+
+    from torchrotor.solve.state_space import companion
+    from torchrotor.solve.stationary import conjugate_blocks, real_blocks
+    from torchrotor.solve.threads import eig
+
+    modes = tr.stationary_modes(paper_rotor, rpm=[0.0, 3000.0])
+    reduction = modes.reduction
+    group = reduction.groups[0]
+    omega = modes.omega[group.idx]
+    k = 2 * reduction.reduction.n_modes
+    lam, upper = reduction._eig(group, omega, k, vectors=True)
+    Cs, Ks, Bc, Bk = reduction._parts(group, omega)
+    assert bool((Bc == 0).all()) and bool((Bk == 0).all())  # the split was taken
+    D2, K2 = real_blocks(Cs) + conjugate_blocks(Bc), real_blocks(Ks) + conjugate_blocks(Bk)
+    real = eig(companion(D2, K2), vectors=False)[0]
+    real = real[real.imag >= 0]
+    nearest = (lam[..., :, None] - real[None, None, None, :]).abs().min(-1).values
+    assert float((nearest / lam.abs().amax(-1, keepdim=True)).max()) < 1e-11
+    s = lam[..., None, :]
+    residual = s**2 * upper + s * (D2.to(s.dtype) @ upper) + K2.to(s.dtype) @ upper
+    size = (
+        s.abs() ** 2
+        + s.abs() * torch.linalg.matrix_norm(D2)[..., None, None]
+        + torch.linalg.matrix_norm(K2)[..., None, None]
+    )
+    assert (
+        float(
+            (
+                torch.linalg.vector_norm(residual, dim=-2) / (size[..., 0, :] * torch.linalg.vector_norm(upper, dim=-2))
+            ).max()
+        )
+        < 1e-11
+    )
+    assert set(modes.whirl.flatten().tolist()) <= {-1, 1}
+    np.testing.assert_array_equal(modes.forward_fraction.numpy() > 0.5, modes.whirl.numpy() == 1)
