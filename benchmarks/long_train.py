@@ -2,10 +2,11 @@
 (`torchrotor.testing.chained`: 4k elastic disks, 4k bearings), the default solve at one speed and
 a 31-speed Campbell diagram with its 1X critical speeds, each in a fresh process.
 
-    python benchmarks/long_train.py [--ks 1,2,4,8,16] [--campbell 1,4,16] [--dense]
+    python benchmarks/long_train.py [--ks 1,2,4,8,16] [--campbell 1,4,16] [--repeat 1] [--dense]
 
 Printed per k: the coordinates N, the reduced basis r, the solve's seconds (the first call in the
-process, imports excluded) and the process's peak memory (ru_maxrss), and the ratio to k = 1
+process, imports excluded; the min over --repeat fresh processes) and the process's peak memory
+(ru_maxrss, the largest), and the ratio to k = 1
 (goal at k = 16: at most 32x the time, at most 1 GB).  --dense: the same solves on the dense path
 (ModalReduction(sparse=False) on a densified system), for the before/after table.
 """
@@ -66,8 +67,12 @@ def measure(k: int, what: str) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def table(ks: list[int], what: str) -> None:
-    rows = [measure(k, what) for k in ks]
+def table(ks: list[int], what: str, repeat: int = 1) -> None:
+    rows = []
+    for k in ks:
+        runs = [measure(k, what) for _ in range(repeat)]
+        best = min(runs, key=lambda row: row["seconds"])
+        rows.append(dict(best, peak_gb=max(row["peak_gb"] for row in runs)))
     base = rows[0]
     print(f"\n{what} (fresh process each)")
     print(f"{'k':>3} {'N':>6} {'r/criticals':>12} {'time s':>8} {'x k=1':>7} {'peak GB':>8}")
@@ -81,15 +86,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ks", default="1,2,4,8,16")
     parser.add_argument("--campbell", default="1,4,16")
+    parser.add_argument("--repeat", type=int, default=1)
     parser.add_argument("--dense", action="store_true")
     parser.add_argument("--worker", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker:
         _worker(int(args.worker[0]), args.worker[1])
         return
-    table([int(k) for k in args.ks.split(",")], "solve")
+    ks = [int(k) for k in args.ks.split(",")]
+    table(ks, "solve", args.repeat)
     if args.dense:
-        table([int(k) for k in args.ks.split(",")], "dense")
+        table(ks, "dense", args.repeat)
     if args.campbell:
         table([int(k) for k in args.campbell.split(",")], "campbell")
 

@@ -19,9 +19,9 @@ import numpy as np
 import scipy.sparse as sp
 import torch
 
-#: coordinates from which the reduction's algebra is sparse (benchmarks/long_train.py: the dense
-#: eigh of 530 coordinates costs about what ARPACK does; from ~800 the sparse path is ahead)
-SPARSE_FROM = 800
+#: coordinates from which the reduction's algebra is sparse (measured on trains of paper rotors:
+#: at 282 coordinates the dense solve took 0.24 s and the sparse one 0.32 s; at 530, 0.71 s and 0.42 s)
+SPARSE_FROM = 400
 #: a gram whose points see more than this share of the functions is made dense (a global basis)
 DENSE_SHARE = 0.25
 

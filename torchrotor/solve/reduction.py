@@ -30,6 +30,10 @@ from .state_space import StateSpace, congruence
 from .threads import one_thread, solve_each
 
 
+#: the most memory the reduced eig's speeds take at once (state matrices, workspace, vectors)
+EIG_CHUNK_BYTES = 512 * 2**20
+
+
 class ModalReduction:
     """The lowest undamped, non-rotating modes of each rotor of a SystemMatrices, enriched.
 
@@ -260,19 +264,25 @@ class ModalReduction:
         lam = torch.full((B, S, k), complex("nan+nanj"), dtype=torch.complex128, device=omega.device)
         q = torch.zeros((B, S, r, k), dtype=torch.complex128, device=omega.device) if vectors else None
         reasons = list(reasons)
-        for (idx, _, _), state in zip(self.groups, self.projected):
-            sub = [reasons[i] for i in idx.tolist()]
-            lg, qg, sub = solve_members(state, omega[idx], sub, vectors)
-            for i, why in zip(idx.tolist(), sub):
-                reasons[i] = why
-            keep = min(k, lg.shape[-1])
-            order = sort_order(lg, omega[idx])[..., :keep]
-            lam[idx, :, :keep] = torch.gather(lg, -1, order)
-            if q is None or qg is None:
-                continue
-            q[idx, :, : qg.shape[-2], :keep] = torch.gather(
-                qg, -1, order[..., None, :].expand(-1, -1, qg.shape[-2], -1)
-            )
+        for (idx, P, _), state in zip(self.groups, self.projected):
+            # the speeds in chunks: each one's state matrices, eig workspace and vectors within
+            # EIG_CHUNK_BYTES (a long rotor's critical speeds re-solve 142 speeds at once)
+            per_speed = 8 * len(idx) * (2 * P.shape[-1]) ** 2 * 16
+            chunk = max(1, EIG_CHUNK_BYTES // per_speed)
+            for start in range(0, S, chunk):
+                at = slice(start, min(S, start + chunk))
+                sub = [reasons[i] for i in idx.tolist()]
+                lg, qg, sub = solve_members(state, omega[idx, at], sub, vectors)
+                for i, why in zip(idx.tolist(), sub):
+                    reasons[i] = why
+                keep = min(k, lg.shape[-1])
+                order = sort_order(lg, omega[idx, at])[..., :keep]
+                lam[idx, at, :keep] = torch.gather(lg, -1, order)
+                if q is None or qg is None:
+                    continue
+                q[idx, at, : qg.shape[-2], :keep] = torch.gather(
+                    qg, -1, order[..., None, :].expand(-1, -1, qg.shape[-2], -1)
+                )
         return lam, q, reasons
 
 
