@@ -29,7 +29,6 @@ from .sparse import MemberMatrices, ShiftedFactors, lowest_modes
 from .state_space import StateSpace, congruence
 from .threads import one_thread, solve_each
 
-
 #: the most memory the reduced eig's speeds take at once (state matrices, workspace, vectors)
 EIG_CHUNK_BYTES = 512 * 2**20
 
