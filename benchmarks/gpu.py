@@ -68,7 +68,7 @@ def main():
 def steps(system, rpm, family):
     """Each step alone on each device, on the same matrices: where should it run?"""
     from torchrotor.solve import StateSpace, eig
-    from torchrotor.solve.reduction import generalized_eigh
+    from torchrotor.solve.dense import generalized_eigh
     from torchrotor.units import RAD_S_PER_RPM
 
     A = StateSpace.of(system).matrix((rpm * RAD_S_PER_RPM).expand(len(system.batch), -1))

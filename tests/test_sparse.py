@@ -12,7 +12,7 @@ import torchrotor as tr
 import torchrotor.sparse_matrix as sparse_matrix
 from torchrotor.modes.error_estimate import reduction_errors
 from torchrotor.solve import ModalReduction
-from torchrotor.solve.reduction import generalized_eigh
+from torchrotor.solve.dense import generalized_eigh
 from torchrotor.solve.sparse import MemberMatrices, lowest_modes, scaled_mass_extremes
 from torchrotor.sparse_matrix import Sparse, wants_sparse
 from torchrotor.testing import chained

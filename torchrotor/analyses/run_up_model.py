@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import torch
 
 from ..assembly import SystemMatrices
-from ..solve.reduction import generalized_eigh
+from ..solve.dense import generalized_eigh
 from ..solve.stationary import real_blocks, stationary_real_form
 
 #: speeds of the full form evaluated at once (each (B, s, 2N, 2N))

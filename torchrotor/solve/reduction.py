@@ -24,10 +24,12 @@ from ..basis.refine import ceiling_from_frequencies
 from ..modes.complex import sort_order
 from ..sparse_matrix import wants_sparse
 from ..units import hz_to_rad_s, rad_s_to_hz
+from .dense import SPDSolver, generalized_eigh, real_congruence
+from .enrichment import enriched
 from .screen import screen_matrices, solve_members
 from .sparse import MemberMatrices, ShiftedFactors, lowest_modes
-from .state_space import StateSpace, congruence
-from .threads import one_thread, solve_each
+from .state_space import StateSpace
+from .threads import one_thread
 
 #: the most memory the reduced eig's speeds take at once (state matrices, workspace, vectors)
 EIG_CHUNK_BYTES = 512 * 2**20
@@ -87,9 +89,9 @@ class ModalReduction:
         )
         # K_r + s^2 M, s the cutoff: factorised once for the enrichment and the error bound
         s2 = hz_to_rad_s(cutoff.to(dev)) ** 2
-        self.shifted: _SPDSolver | ShiftedFactors
+        self.shifted: SPDSolver | ShiftedFactors
         if self.sparse is None:
-            self.shifted = _SPDSolver(Kr + s2[:, None, None] * M)
+            self.shifted = SPDSolver(Kr + s2[:, None, None] * M)
         else:
             self.shifted = ShiftedFactors(self.sparse, s2, lowest_w2)
         static = self._static_shapes(system, self.shifted) if enrich else None
@@ -104,7 +106,7 @@ class ModalReduction:
                 if m + extra.shape[-1] >= n:
                     shapes, f = all_shapes[b], hz[b]  # the enriched basis would span everything
                 else:
-                    Q = _enriched(
+                    Q = enriched(
                         shapes,
                         extra,
                         lambda X: self._times(b, "mass", X),
@@ -146,7 +148,7 @@ class ModalReduction:
         return torch.as_tensor(cutoff_hz, dtype=torch.float64).cpu().expand(hz.shape[0]).clone()
 
     @staticmethod
-    def _static_shapes(system: SystemMatrices, shifted: _SPDSolver | ShiftedFactors) -> torch.Tensor:
+    def _static_shapes(system: SystemMatrices, shifted: SPDSolver | ShiftedFactors) -> torch.Tensor:
         """(B, N, e): the (shifted) static deflections under unit bearing forces (on the shaft
         and its pedestal, a_b), unit pedestal forces and unit disk moments.  Bearing damping acts at
         points and needs the local flexibility there; the disks' gyroscopic moments act on the
@@ -231,7 +233,7 @@ class ModalReduction:
         tables = system.bearing_tables
         for idx, P, _ in self.groups:
             if self.sparse is None:
-                mats = [_real_congruence(P, getattr(system, f)[idx]) for f in MATRIX_FIELDS[1:]]
+                mats = [real_congruence(P, getattr(system, f)[idx]) for f in MATRIX_FIELDS[1:]]
             else:  # member by member, sparse times dense
                 mats = [
                     torch.stack([self.sparse[b].congruence(f, P[i]) for i, b in enumerate(idx.tolist())])
@@ -240,7 +242,7 @@ class ModalReduction:
             projected = None
             if tables is not None:  # P^T U_b P of each bearing, for this group's members
                 members = tuple(idx.tolist())
-                projected = tables.transformed(lambda U: _real_congruence(P[:, None], U[idx]), members)
+                projected = tables.transformed(lambda U: real_congruence(P[:, None], U[idx]), members)
             C0, C1, K0, K1, K2 = mats
             out.append(StateSpace(None, C0, C1, K0, K1, K2, tables=projected))  # P^T M P = I
         return out
@@ -285,42 +287,6 @@ class ModalReduction:
         return lam, q, reasons
 
 
-def _real_congruence(P: torch.Tensor, X: torch.Tensor) -> torch.Tensor:
-    """P^T X P (complex) for a real P: two real products for a complex X."""
-    part = lambda A: P.transpose(-1, -2) @ A @ P  # noqa: E731
-    return torch.complex(part(X.real), part(X.imag)) if X.is_complex() else part(X).to(torch.complex128)
-
-
-class _SPDSolver:
-    """X -> A^{-1} X for a batch of symmetric positive definite A (X (B, N, k)), or for member b
-    alone (X (N, k)), by one Cholesky factorisation.  (Not a batched LU, torch.linalg.solve: on
-    the CPU it can hang once torch.set_num_threads has been called, pytorch/pytorch#141358.)  A
-    member that is not positive definite (`not_positive_definite`, (B,) bool) is solved on its own."""
-
-    def __init__(self, A: torch.Tensor):
-        self.A = A
-        self.L, info = torch.linalg.cholesky_ex(A)
-        self.not_positive_definite = info != 0
-        self._bad = torch.nonzero(self.not_positive_definite).flatten().tolist()
-
-    def __call__(self, X: torch.Tensor, b: int | None = None) -> torch.Tensor:
-        if b is not None:
-            return torch.linalg.solve(self.A[b], X) if b in self._bad else torch.cholesky_solve(X, self.L[b])
-        out = torch.cholesky_solve(X, self.L)
-        if self._bad:
-            out[self._bad] = solve_each(self.A[self._bad], X[self._bad])  # no batched LU
-        return out
-
-
-def generalized_eigh(K: torch.Tensor, M: torch.Tensor):
-    """K psi = M psi w^2 for symmetric K and SPD M (batched): frequencies (Hz) and M-orthonormal psi."""
-    L = torch.linalg.cholesky(M)
-    Kt = congruence(L, K)
-    w2, vec = torch.linalg.eigh(0.5 * (Kt + Kt.transpose(-1, -2)))
-    psi = torch.linalg.solve_triangular(L.transpose(-1, -2), vec, upper=True)
-    return rad_s_to_hz(w2.clamp_min(0).sqrt()), psi
-
-
 def undamped_frequencies_hz(system: SystemMatrices, count: int | None = None) -> torch.Tensor:
     """Natural frequencies (B, N) in Hz, ascending, of the undamped rotor at rest with the
     direct bearing stiffness (the real part of K0): the reference problem of the reduction.
@@ -340,29 +306,3 @@ def undamped_frequencies_hz(system: SystemMatrices, count: int | None = None) ->
         hz = hz if count is None else hz[:, :count]
     bad = torch.tensor([r is not None for r in reasons], device=hz.device)
     return torch.where(bad[:, None], torch.full_like(hz, float("nan")), hz)
-
-
-DEPENDENT = 1e-10
-
-
-def _enriched(shapes: torch.Tensor, extra: torch.Tensor, mass_times, energy_times) -> torch.Tensor:
-    """[shapes, E] (n, m + e'): the modes `shapes` (n, m, M-orthonormal eigenvectors of K_r) and an
-    M-orthonormal basis E of what the columns of `extra` (n, e) add to their span, e' <= e, for
-    X -> M X `mass_times` and X -> (K_r + s^2 M) X `energy_times`."""
-
-    def without_modes(E: torch.Tensor) -> torch.Tensor:
-        for _ in range(2):  # twice: round-off
-            E = E - shapes @ (shapes.transpose(-1, -2) @ mass_times(E))
-        return E
-
-    def orthonormal(E: torch.Tensor, times, threshold: float) -> torch.Tensor:
-        E = E / (E * times(E)).sum(0).sqrt()[None, :]
-        G = E.transpose(-1, -2) @ times(E)
-        w, V = torch.linalg.eigh(0.5 * (G + G.transpose(-1, -2)))
-        keep = int((w > threshold * w[-1]).sum())
-        return without_modes(E @ (V[:, -keep:] / w[-keep:].sqrt()[None, :]))
-
-    E = without_modes(extra)
-    E = orthonormal(E, energy_times, DEPENDENT)
-    E = orthonormal(orthonormal(E, mass_times, 0.0), mass_times, 0.0)
-    return torch.cat([shapes, E], dim=-1)

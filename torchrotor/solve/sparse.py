@@ -11,7 +11,7 @@ basis (`sparse_matrix.wants_sparse`):
     positive definite even for a free rotor's rigid-body modes, asking for more modes until one
     lies past the frequency the caller needs (`lowest_modes`);
   * the shifted solves (K_r + s^2 M)^-1 X come from one sparse LU (SuperLU, scipy.sparse.linalg.splu)
-    per member (`ShiftedFactors`, the dense `_SPDSolver`'s interface);
+    per member (`ShiftedFactors`, the dense `SPDSolver`'s interface);
   * products X psi and congruences P^T X P are sparse-times-dense (`MemberMatrices`).
 
 Each member is solved on its own (the sparse factors are per matrix; a long rotor is one member
@@ -113,7 +113,7 @@ def scaled_mass_extremes(M: sp.csr_matrix) -> tuple[float, float]:
 
 
 class ShiftedFactors:
-    """X -> (K_r + s^2 M)^-1 X per member by one sparse LU each: `reduction._SPDSolver`'s
+    """X -> (K_r + s^2 M)^-1 X per member by one sparse LU each: `dense.SPDSolver`'s
     interface (X (B, N, k), or member b's X (N, k)).  `not_positive_definite` (B,) bool: a member
     whose lowest w^2 lies below -s^2 (K_r + s^2 M is indefinite there)."""
 
