@@ -16,7 +16,9 @@ For every rotor of the batch,
   (M carries m_p, the pedestals' masses, on their coordinates)
 
 The matrices that do not depend on the speed are built once per geometry; `at(omega)` only
-recombines them.  docs/theory.md derives every block from the energies.
+recombines them.  They are assembled sparse (sparse_matrix.Sparse: a local basis couples only
+neighbouring functions) and made dense where a dense algorithm asks.  docs/theory.md derives
+every block from the energies.
 """
 
 from __future__ import annotations
