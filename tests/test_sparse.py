@@ -24,17 +24,6 @@ def paper_system(paper_rotor):
 
 
 @pytest.fixture(scope="module")
-def coo_system(paper_rotor):
-    """The paper rotor assembled with every matrix in coordinate form (a small one is kept dense,
-    sparse_matrix.DENSE_ENTRIES; here nothing is)."""
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(sparse_matrix, "DENSE_ENTRIES", 0)
-        system = tr.discretise(paper_rotor)
-    assert system.sparse("stiffness").full is None
-    return system
-
-
-@pytest.fixture(scope="module")
 def train_2(paper_rotor):
     """Two paper rotors end to end: 8 disks, 8 bearings, 270 coordinates (both paths are cheap)."""
     return tr.discretise(chained(paper_rotor, 2))
@@ -44,27 +33,18 @@ def _relative(a: torch.Tensor, b: torch.Tensor) -> float:
     return float((a - b).abs().max() / b.abs().max())
 
 
-def test_the_gram_of_local_functions_is_the_dense_integral_on_a_few_entries(paper_system, monkeypatch):
-    monkeypatch.setattr(sparse_matrix, "DENSE_ENTRIES", 0)
+def test_the_gram_of_local_functions_is_the_dense_integral_on_a_few_entries(paper_system):
     basis, batch = paper_system.shaft_basis, paper_system.batch
     x, w, _ = basis.quadrature(batch)
     for f in (basis.bending(x, 2), basis.bending(x, 0), basis.shear(x, 1)):
         dense = torch.einsum("bq,biq,bjq->bij", w, f, f)
         gram = Sparse.gram(w, f)
-        assert gram.full is None
         assert _relative(gram.dense(), dense) < 1e-14
         assert gram.nnz < 0.2 * f.shape[1] ** 2  # banded (and the two rigid-body rows)
 
 
-def test_the_assembly_in_coordinate_form_is_the_dense_one(paper_system, coo_system):
-    """The same eq. (17) whether its pieces are kept dense (a small rotor) or in coordinate form."""
-    for f in ("mass", "damping", "gyroscopic", "stiffness", "stiffness_1", "stiffness_2"):
-        dense = paper_system.dense(f)
-        assert _relative(coo_system.dense(f), dense) < 1e-15
-
-
-def test_sparse_operations_are_the_dense_ones(coo_system):
-    K = coo_system.sparse("stiffness")
+def test_sparse_operations_are_the_dense_ones(paper_system):
+    K = paper_system.sparse("stiffness")
     D = K.dense()
     X = torch.randn(1, K.shape[1], 3, dtype=torch.complex128, generator=torch.Generator().manual_seed(0))
     assert _relative(K @ X, D @ X) < 1e-14
@@ -167,8 +147,7 @@ def test_a_long_train_is_solved_without_a_dense_matrix(paper_rotor):
 
 
 def test_a_dense_matrix_that_would_not_fit_is_refused_with_its_size(paper_system, monkeypatch):
-    monkeypatch.setattr(sparse_matrix, "DENSE_ENTRIES", 0)
-    system = tr.discretise(paper_system.batch.rotors[0])  # in coordinate form: nothing dense yet
+    system = tr.discretise(paper_system.batch.rotors[0])  # a fresh one: nothing dense made yet
     monkeypatch.setattr(sparse_matrix, "available_memory_bytes", lambda: 100_000)
     needs = r"a dense \(1, 142, 142\) torch.float64 matrix needs 0.000161 GB and 0.0001 GB"
     with pytest.raises(MemoryError, match=needs):

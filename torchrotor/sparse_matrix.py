@@ -22,9 +22,6 @@ import torch
 #: coordinates from which the reduction's algebra is sparse (measured on trains of paper rotors:
 #: at 282 coordinates the dense solve took 0.24 s and the sparse one 0.32 s; at 530, 0.71 s and 0.42 s)
 SPARSE_FROM = 400
-#: a matrix of at most this many entries (SPARSE_FROM^2) is kept dense: a small rotor's
-#: assembly and solve are the dense ones
-DENSE_ENTRIES = SPARSE_FROM**2
 #: a gram whose points see more than this share of the functions is made dense (a global basis)
 DENSE_SHARE = 0.25
 
@@ -32,51 +29,37 @@ DENSE_SHARE = 0.25
 @dataclass(frozen=True)
 class Sparse:
     """(B, n, m) matrices: member b's entry k is values[b, k] at (rows[k], cols[k]); repeated
-    positions add (module docstring).  A small one (n m <= DENSE_ENTRIES) is kept as its dense
-    tensor `full` instead: every operation is then the dense one, so a small rotor's assembly
-    costs what a dense one does."""
+    positions add (module docstring)."""
 
     rows: torch.Tensor  # (nnz,) int64
     cols: torch.Tensor  # (nnz,) int64
     values: torch.Tensor  # (B, nnz)
     shape: tuple[int, int]
-    full: torch.Tensor | None = None  # (B, n, m): a small matrix, dense
 
     # -- making ---------------------------------------------------------------------------------
     @classmethod
-    def of_dense(cls, X: torch.Tensor) -> Sparse:
-        """X (B, n, m) kept dense."""
-        empty = torch.zeros(0, dtype=torch.int64, device=X.device)
-        return cls(empty, empty, X.new_zeros(X.shape[0], 0), (X.shape[1], X.shape[2]), X)
-
-    @classmethod
     def from_dense(cls, X: torch.Tensor, drop_zeros: bool = False) -> Sparse:
-        """X (B, n, m): kept dense where small, else with the full pattern, or (drop_zeros)
-        without the entries zero in every member."""
+        """X (B, n, m) with the full pattern, or (drop_zeros) without the entries zero in every member."""
         B, n, m = X.shape
-        if n * m <= DENSE_ENTRIES:
-            return cls.of_dense(X)
         if drop_zeros:
-            return cls._nonzeros(X)
+            rows, cols = torch.nonzero((X != 0).any(0), as_tuple=True)
+            return cls(rows, cols, X[:, rows, cols], (n, m))
         r = torch.arange(n, device=X.device)
         c = torch.arange(m, device=X.device)
         return cls(r.repeat_interleave(m), c.repeat(n), X.reshape(B, n * m), (n, m))
 
     @classmethod
-    def _nonzeros(cls, X: torch.Tensor) -> Sparse:
-        """X (B, n, m) in coordinate form, without the entries zero in every member."""
-        rows, cols = torch.nonzero((X != 0).any(0), as_tuple=True)
-        return cls(rows, cols, X[:, rows, cols], (X.shape[1], X.shape[2]))
+    def zeros(cls, B: int, n: int, m: int, like: torch.Tensor) -> Sparse:
+        empty = torch.zeros(0, dtype=torch.int64, device=like.device)
+        return cls(empty, empty, like.new_zeros(B, 0), (n, m))
 
     @classmethod
     def gram(cls, weight: torch.Tensor, a: torch.Tensor, b: torch.Tensor | None = None) -> Sparse:
         """sum_q weight_q a_iq b_jq: weight (B, Q), a (B, n, Q), b (B, m, Q) (default a) -> (B, n, m),
-        on the pairs of functions that are not zero together at a point (dense where small)."""
+        on the pairs of functions that are not zero together at a point."""
         b = a if b is None else b
         B, n, Q = a.shape
         m = b.shape[1]
-        if n * m <= DENSE_ENTRIES:
-            return cls.of_dense(torch.einsum("bq,biq,bjq->bij", weight, a, b))
         ia, va = _active(a)
         ib, vb = _active(b)
         if ia.shape[0] > DENSE_SHARE * n or ib.shape[0] > DENSE_SHARE * m:
@@ -91,8 +74,6 @@ class Sparse:
     def block_diagonal(cls, blocks: torch.Tensor) -> Sparse:
         """(B, K, n, n) -> (B, K n, K n)."""
         B, K, n, _ = blocks.shape
-        if (K * n) ** 2 <= DENSE_ENTRIES:
-            return cls.of_dense(_block_diag(blocks))
         r = torch.arange(n, device=blocks.device)
         k = torch.arange(K, device=blocks.device)
         rows = (k[:, None, None] * n + r[None, :, None]).expand(K, n, n).reshape(-1)
@@ -102,14 +83,12 @@ class Sparse:
     # -- arithmetic -----------------------------------------------------------------------------
     def __add__(self, other: Sparse) -> Sparse:
         assert self.shape == other.shape, f"shapes {self.shape} and {other.shape}"
-        if self.full is not None or other.full is not None:
-            return Sparse.of_dense(self.dense() + other.dense())
         dtype = torch.promote_types(self.values.dtype, other.values.dtype)
         values = torch.cat([self.values.to(dtype), other.values.to(dtype)], dim=1)
         return Sparse(torch.cat([self.rows, other.rows]), torch.cat([self.cols, other.cols]), values, self.shape)
 
     def __neg__(self) -> Sparse:
-        return self._map(lambda v: -v)
+        return self.with_values(-self.values)
 
     def __sub__(self, other: Sparse) -> Sparse:
         return self + (-other)
@@ -117,44 +96,32 @@ class Sparse:
     def __mul__(self, factor) -> Sparse:
         """A number, or one per member (B,)."""
         if isinstance(factor, torch.Tensor) and factor.dim() == 1:
-            return self._map(lambda v: v * factor.reshape(-1, *([1] * (v.dim() - 1))))
-        return self._map(lambda v: v * factor)
+            factor = factor[:, None]
+        return self.with_values(self.values * factor)
 
     __rmul__ = __mul__
 
-    def _map(self, f) -> Sparse:
-        """The same pattern with f of the values (or of the dense tensor)."""
-        if self.full is not None:
-            return Sparse.of_dense(f(self.full))
-        return Sparse(self.rows, self.cols, f(self.values), self.shape)
+    def with_values(self, values: torch.Tensor) -> Sparse:
+        return Sparse(self.rows, self.cols, values, self.shape)
 
     def to(self, dtype: torch.dtype) -> Sparse:
-        return self._map(lambda v: v.to(dtype))
+        return self.with_values(self.values.to(dtype))
 
     @property
     def real(self) -> Sparse:
-        return self._map(lambda v: v.real if v.is_complex() else v)
+        return self.with_values(self.values.real) if self.values.is_complex() else self
 
     @property
     def imag(self) -> Sparse:
-        return self._map(lambda v: v.imag if v.is_complex() else torch.zeros_like(v))
+        return self.with_values(self.values.imag if self.values.is_complex() else torch.zeros_like(self.values))
 
     @property
     def mT(self) -> Sparse:
         """The transpose of every member."""
-        if self.full is not None:
-            return Sparse.of_dense(self.full.transpose(-1, -2))
         return Sparse(self.cols, self.rows, self.values, (self.shape[1], self.shape[0]))
 
     def renumbered(self, rows: torch.Tensor, cols: torch.Tensor, shape: tuple[int, int]) -> Sparse:
-        """The same entries in a larger numbering: old row i becomes rows[i], old column j cols[j]
-        (each to a different one)."""
-        if self.full is not None:
-            if shape[0] * shape[1] > DENSE_ENTRIES:
-                return Sparse._nonzeros(self.full).renumbered(rows, cols, shape)
-            out = self.full.new_zeros(self.full.shape[0], *shape)
-            out[:, rows[:, None], cols[None, :]] = self.full
-            return Sparse.of_dense(out)
+        """The same entries in a larger numbering: old row i becomes rows[i], old column j cols[j]."""
         return Sparse(rows[self.rows], cols[self.cols], self.values, shape)
 
     def placed(self, row: int, col: int, shape: tuple[int, int]) -> Sparse:
@@ -165,8 +132,6 @@ class Sparse:
 
     def select(self, rows: torch.Tensor, cols: torch.Tensor) -> Sparse:
         """The (rows, cols) block, renumbered 0.. in the order given."""
-        if self.full is not None:
-            return Sparse.of_dense(self.full[:, rows][:, :, cols])
         dev = self.rows.device
         new_row = torch.full((self.shape[0],), -1, dtype=torch.int64, device=dev)
         new_col = torch.full((self.shape[1],), -1, dtype=torch.int64, device=dev)
@@ -178,12 +143,10 @@ class Sparse:
 
     def members(self, index) -> Sparse:
         """The members `index` (a tensor or list of indices, or a slice)."""
-        return self._map(lambda v: v[index])
+        return self.with_values(self.values[index])
 
     def coalesced(self) -> Sparse:
         """Each position once (repeated ones summed), in row-major order."""
-        if self.full is not None:
-            return self
         key = self.rows * self.shape[1] + self.cols
         unique, inverse = torch.unique(key, sorted=True, return_inverse=True)
         values = self.values.new_zeros(self.values.shape[0], len(unique)).index_add_(1, inverse, self.values)
@@ -192,8 +155,6 @@ class Sparse:
     # -- using ----------------------------------------------------------------------------------
     def dense(self) -> torch.Tensor:
         """(B, n, m); refused (MemoryError, with the estimate) where it would not fit in memory."""
-        if self.full is not None:
-            return self.full
         B = self.values.shape[0]
         n, m = self.shape
         check_fits(B * n * m * self.values.element_size(), f"a dense ({B}, {n}, {m}) {self.values.dtype} matrix")
@@ -203,8 +164,6 @@ class Sparse:
 
     def csr(self, b: int) -> sp.csr_matrix:
         """Member b as a scipy CSR matrix (repeated positions summed)."""
-        if self.full is not None:
-            return sp.csr_matrix(self.full[b].detach().cpu().numpy())
         v = self.values[b].detach().cpu().numpy()
         r, c = self.rows.cpu().numpy(), self.cols.cpu().numpy()
         return sp.csr_matrix((v, (r, c)), shape=self.shape)
@@ -212,9 +171,7 @@ class Sparse:
     def __matmul__(self, X: torch.Tensor) -> torch.Tensor:
         """Every member times X (B, m, k) -> (B, n, k) (on the CPU by scipy's CSR product, member by
         member: no (nnz, k) intermediate)."""
-        dtype = torch.promote_types(self.values.dtype if self.full is None else self.full.dtype, X.dtype)
-        if self.full is not None:
-            return self.full.to(dtype) @ X.to(dtype)
+        dtype = torch.promote_types(self.values.dtype, X.dtype)
         if X.device.type == "cpu":
             each = [self.csr(b) @ X[b].detach().numpy() for b in range(self.batch_size)]
             return torch.as_tensor(np.stack(each)).to(dtype)
@@ -225,30 +182,15 @@ class Sparse:
 
     def finite(self) -> torch.Tensor:
         """(B,) bool: every entry of the member finite."""
-        if self.full is not None:
-            return torch.isfinite(self.full).flatten(1).all(1)
         return torch.isfinite(self.values).all(1)
 
     @property
-    def device(self) -> torch.device:
-        return (self.full if self.full is not None else self.values).device
-
-    @property
     def nnz(self) -> int:
-        return self.shape[0] * self.shape[1] if self.full is not None else int(self.rows.numel())
+        return int(self.rows.numel())
 
     @property
     def batch_size(self) -> int:
-        return int((self.full if self.full is not None else self.values).shape[0])
-
-
-def _block_diag(blocks: torch.Tensor) -> torch.Tensor:
-    """(B, K, n, n) -> (B, K n, K n) dense."""
-    B, K, n, _ = blocks.shape
-    out = blocks.new_zeros(B, K * n, K * n)
-    for i in range(K):
-        out[:, i * n : (i + 1) * n, i * n : (i + 1) * n] = blocks[:, i]
-    return out
+        return int(self.values.shape[0])
 
 
 def wants_sparse(system, sparse: bool | None = None) -> bool:
