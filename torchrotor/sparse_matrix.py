@@ -141,10 +141,6 @@ class Sparse:
         keep = (r >= 0) & (c >= 0)
         return Sparse(r[keep], c[keep], self.values[:, keep], (len(rows), len(cols)))
 
-    def members(self, index) -> Sparse:
-        """The members `index` (a tensor or list of indices, or a slice)."""
-        return self.with_values(self.values[index])
-
     def coalesced(self) -> Sparse:
         """Each position once (repeated ones summed), in row-major order."""
         key = self.rows * self.shape[1] + self.cols
@@ -232,8 +228,3 @@ def _active(a: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     A = max(1, int(nonzero.sum(0).max())) if a.shape[-1] else 1
     order = torch.argsort((~nonzero).to(torch.int8), dim=0, stable=True)[:A]  # active ones first
     return order, a.gather(1, order[None].expand(a.shape[0], -1, -1))
-
-
-def as_numpy_csr(X: Sparse | torch.Tensor, b: int) -> sp.csr_matrix:
-    """Member b of a Sparse, or of a dense (B, n, m) tensor, as CSR."""
-    return X.csr(b) if isinstance(X, Sparse) else sp.csr_matrix(np.asarray(X[b].detach().cpu().numpy()))
